@@ -1,0 +1,3 @@
+tether_add_library(tether_sim_robot DIR ${CMAKE_CURRENT_SOURCE_DIR}
+  DEPS tether_protocol tether_common PkgConfig::BULLET)
+tether_add_apps(DIR ${CMAKE_CURRENT_SOURCE_DIR} DEPS tether_sim_robot CLI11::CLI11)

@@ -1,0 +1,37 @@
+include(GoogleTest)
+
+# tether_add_test(<name> LABEL unit|integration|stress SOURCES <files>... DEPS <targets>...
+#                 [TIMEOUT seconds])
+# A GoogleTest executable whose cases are each a ctest test carrying the label.
+function(tether_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_LABEL MATCHES "^(unit|integration|stress)$")
+    message(FATAL_ERROR "tether_add_test(${name}): LABEL must be unit, integration or stress")
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE TETHER_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  tether_target_options(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# tether_add_bench(<name> SOURCES <files>... DEPS <targets>...): a bench_<area> executable in build/bin.
+function(tether_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  tether_target_options(${name})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+# Each area keeps its tests in its own folder (test/common, test/model, ...).
+file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_area ${_areas})
+  if(IS_DIRECTORY ${_area} AND EXISTS ${_area}/CMakeLists.txt)
+    add_subdirectory(${_area})
+  endif()
+endforeach()
