@@ -43,4 +43,5 @@ endif()
 
 install(DIRECTORY deploy/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tether
         FILES_MATCHING PATTERN "*.yaml" PATTERN "*.xml" PATTERN "*.urdf" PATTERN "*.csv" PATTERN "*.service"
-        PATTERN "*.sh" PATTERN "*.idl")
+        PATTERN "*.sh")
+install(DIRECTORY protocol/idl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tether/idl FILES_MATCHING PATTERN "*.idl")

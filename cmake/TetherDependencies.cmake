@@ -7,7 +7,7 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
 
 # Bullet: Debian's BulletConfig.cmake points at paths that do not exist; use the double-precision
 # build through pkg-config instead (the library Tether's simulator needs anyway).

@@ -44,6 +44,10 @@ bool CsvRecorder::record(std::span<const double> values) {
                                 std::to_string(columns_.size()) + " columns");
   }
   std::vector<double>* slot = queue_.beginPush();
+  while (slot == nullptr && options_.wait_when_full) {
+    std::this_thread::yield();
+    slot = queue_.beginPush();
+  }
   if (slot == nullptr) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;

@@ -19,6 +19,9 @@ namespace tether {
 struct CsvRecorderOptions {
   double flush_interval_s = 0.5;
   std::size_t queue_rows = 8192;
+  /// Real-time loops drop a row rather than wait (the default). A lockstep run, which has no
+  /// deadline and must record every row, waits for the writer instead.
+  bool wait_when_full = false;
 };
 
 class CsvRecorder {
@@ -31,8 +34,8 @@ class CsvRecorder {
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
 
-  /// Queues one row (one value per column, in column order). Never blocks, never allocates.
-  /// Returns false, and counts the row as dropped, when the queue is full.
+  /// Queues one row (one value per column, in column order). Never allocates. When the queue is
+  /// full it returns false and counts the row as dropped, or, with wait_when_full, waits for room.
   bool record(std::span<const double> values);
 
   /// Writes everything queued, flushes and closes the file. Idempotent; the destructor calls it.

@@ -1,0 +1,75 @@
+# Tether operator station settings. SI units. Every key is optional (defaults shown); unknown keys
+# are errors. Device frame F_h: x forward (away from the operator), y left, z up.
+loop:
+  rate_hz: 1000              # the haptic loop
+  realtime_priority: 80      # SCHED_FIFO when permitted; 0 for normal scheduling
+
+clutch:
+  mode: hold                 # hold: engaged while the button is held; toggle: each press flips
+  button: 0
+
+coupling:                    # x_d = x_d0 + scale * R_rh (x_h - x_h0), in the robot's yaw frame F_r
+  scale: 3.0                 # robot metres per device metre (0.075 m device radius -> 0.225 m)
+  device_yaw_in_robot_deg: 0 # R_rh: the device's heading in F_r
+  target_min_robot: [-0.2, -1.0, 0.0]   # workspace limits on x_d in F_r
+  target_max_robot: [1.5, 1.0, 1.5]
+  reanchor: last_target      # on clutch-in: last_target (no jump) or end_effector (the paper)
+
+rendering:                   # robot F/T force -> device force
+  scale: 0.15                # device N per robot N (stable against the 5 kN/m loopback wall)
+  lowpass_cutoff_hz: 30
+  deadband_n: 0.2
+  engage_below_n: 1.0        # forces engage only once the force to render is below this
+  ramp_s: 0.5
+  feedback_timeout_s: 0.1    # watchdog: feedback older than this fades out
+  fade_s: 0.2
+
+passivity:                   # time-domain passivity observer/controller at the device port
+  enabled: false             # off, as in the paper's experiments
+  max_damping_ns_per_m: 20
+
+device:
+  sim:                       # omega.3-like desktop device
+    mass_kg: 0.25
+    damping_ns_per_m: 2.0    # B: stabilizing damping
+    max_force_n: 12.0
+    workspace_radius_m: 0.075
+    max_stiffness_n_per_m: 3000
+    max_damping_ns_per_m: 20
+    end_stop_stiffness_n_per_m: 2000
+    max_speed_m_s: 1.0       # over-speed: forces off
+    watchdog_s: 0.05         # forces off when not commanded for this long
+
+hand:                        # the simulated operator's hand on the handle
+  mass_kg: 0.4
+  stiffness_n_per_m: 250
+  damping_ns_per_m: 12
+
+motion:                      # built-in intended motions (F_h)
+  amplitude_m: 0.04
+  bandwidth_hz: 0.4
+  circle_radius_m: 0.03
+  circle_period_s: 4.0
+  figure_eight_size_m: 0.04
+  figure_eight_period_s: 6.0
+  reach_radius_m: 0.05
+  reach_move_s: 1.2
+  reach_hold_s: 0.5
+  zigzag_amplitude_m: 0.05
+  zigzag_stroke_s: 2.0
+  zigzag_advance_m_s: 0.0
+
+push:                        # approach-and-push: approach along direction, then hold a force
+  direction: [1, 0, 0]
+  approach_speed_m_s: 0.03
+  max_travel_m: 0.07
+  contact_threshold_n: 1.0
+  target_force_n: 5.0
+  ramp_s: 0.3
+
+loopback:                    # the in-process spring wall standing in for the robot (--link loopback)
+  wall_point_world: [0.75, 0.0, 0.0]
+  wall_normal_world: [1, 0, 0]   # points into the wall
+  wall_stiffness_n_per_m: 5000
+  ee_start_world: [0.6, 0.0, 0.5]
+  one_way_delay_s: 0.0

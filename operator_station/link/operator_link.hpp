@@ -1,0 +1,55 @@
+#pragma once
+// What the haptic loop needs from the wire, independent of how it is carried (DDS to a
+// robot_server, or an in-process peer for tests and demos). Vectors in the world frame F_w.
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "common/clock.hpp"
+#include "common/se3.hpp"
+
+namespace tether {
+
+/// The paper's target (x_d, v_d) in F_w, as the operator sends it at the haptic rate.
+struct TargetCommand {
+  std::uint64_t seq = 0;
+  TimeNs stamp_ns = 0;
+  Eigen::Vector3d x_d_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_d_world = Eigen::Vector3d::Zero();
+  bool clutch_engaged = false;
+};
+
+/// The robot's F/T sensor wrench in F_w with the echo of the newest target it had applied.
+struct WrenchSample {
+  std::uint64_t seq = 0;
+  TimeNs stamp_ns = 0;
+  TimeNs received_ns = 0;  // operator clock
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();
+  std::uint64_t applied_target_seq = 0;
+  TimeNs applied_target_stamp_ns = 0;
+};
+
+/// What the operator side needs of RobotStatus: the robot's base pose (for F_r) and end effector.
+struct RobotPoseSample {
+  std::uint64_t seq = 0;
+  TimeNs received_ns = 0;
+  Transform base_world;
+  Eigen::Vector3d ee_world = Eigen::Vector3d::Zero();
+  bool running = false;
+};
+
+class OperatorLink {
+ public:
+  virtual ~OperatorLink() = default;
+  virtual void publishTarget(const TargetCommand& target) = 0;
+  /// The newest wrench since the last call; false when nothing new arrived.
+  virtual bool takeWrench(WrenchSample& out) = 0;
+  /// The newest robot pose since the last call; false when nothing new arrived.
+  virtual bool takeRobotPose(RobotPoseSample& out) = 0;
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace tether

@@ -1,0 +1,139 @@
+#include "operator_station/loop/haptic_loop.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+namespace tether {
+namespace {
+constexpr std::size_t kMaxRoundTrips = 200'000;
+}
+
+HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& link,
+                       HapticLoopParameters parameters)
+    : clock_(clock),
+      device_(device),
+      link_(link),
+      parameters_(parameters),
+      dt_(1.0 / parameters.rate_hz),
+      t0_(clock.now()),
+      clutch_(parameters.clutch_mode),
+      coupling_(parameters.coupling),
+      renderer_(parameters.rendering) {
+  if (!(parameters_.rate_hz > 0)) throw std::invalid_argument("haptic loop: rate must be > 0");
+  if (parameters_.passivity) passivity_.emplace(dt_, parameters_.passivity_max_damping_ns_per_m);
+  round_trips_.reserve(kMaxRoundTrips);
+  row_.resize(recorderColumns().size());
+}
+
+std::vector<std::string> HapticLoop::recorderColumns() {
+  return {"t",         "x_h",
+          "y_h",       "z_h",
+          "vx_h",      "vy_h",
+          "vz_h",      "clutch",
+          "x_d",       "y_d",
+          "z_d",       "vx_d",
+          "vy_d",      "vz_d",
+          "x_ee",      "y_ee",
+          "z_ee",      "fx_w",
+          "fy_w",      "fz_w",
+          "fx_dev",    "fy_dev",
+          "fz_dev",    "feedback_age",
+          "rendering", "passivity_energy"};
+}
+
+void HapticLoop::tick() {
+  const TimeNs now = clock_.now();
+  state_.t_s = nsToSeconds(now - t0_);
+  state_.device = device_.read();
+  ++counters_.ticks;
+
+  if (link_.takeRobotPose(pose_)) {
+    T_wr_ = yawFrame(pose_.base_world);
+    state_.ee_world = pose_.ee_world;
+    if (!state_.robot_known) coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
+    state_.robot_known = true;
+  }
+  if (!state_.robot_known) {
+    // Nothing to couple to yet: no target goes out, no force comes in.
+    device_.commandForce(Eigen::Vector3d::Zero());
+    record();
+    return;
+  }
+
+  const bool button = (state_.device.buttons >> parameters_.clutch_button) & 1u;
+  state_.clutch_engaged = clutch_.update(button);
+  if (clutch_.justEngaged()) {
+    coupling_.engage(state_.device.position_m, worldToRobotPoint(T_wr_, state_.ee_world));
+    ++counters_.clutch_engagements;
+  }
+  const TargetRobotFrame& target =
+      coupling_.update(state_.device.position_m, state_.device.velocity_m_s, state_.clutch_engaged);
+  state_.target.seq = ++seq_;
+  state_.target.stamp_ns = now;
+  state_.target.x_d_world = robotToWorldPoint(T_wr_, target.x_d);
+  state_.target.v_d_world = T_wr_.rotation * target.v_d;
+  state_.target.clutch_engaged = state_.clutch_engaged;
+  link_.publishTarget(state_.target);
+  ++counters_.targets_sent;
+
+  WrenchSample incoming;
+  if (link_.takeWrench(incoming)) {
+    wrench_ = incoming;
+    have_wrench_ = true;
+    ++counters_.wrenches_received;
+    if (wrench_.applied_target_seq > last_echo_seq_ && wrench_.applied_target_seq > 0) {
+      last_echo_seq_ = wrench_.applied_target_seq;
+      const TimeNs rtt = now - wrench_.applied_target_stamp_ns;
+      if (round_trips_.size() < kMaxRoundTrips) {
+        round_trips_.push_back(rtt);
+      } else {
+        round_trips_[round_trip_next_] = rtt;
+        round_trip_next_ = (round_trip_next_ + 1) % kMaxRoundTrips;
+      }
+    }
+  }
+  state_.force_world = have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero();
+  state_.feedback_age_s = have_wrench_ ? nsToSeconds(now - wrench_.received_ns)
+                                       : std::numeric_limits<double>::infinity();
+
+  const Eigen::Vector3d force_h =
+      worldToDeviceVector(T_wr_, parameters_.coupling.device_to_robot, state_.force_world);
+  Eigen::Vector3d command = renderer_.update(dt_, force_h, state_.feedback_age_s);
+  if (passivity_) {
+    command = passivity_->update(command, state_.device.velocity_m_s);
+    const double max = parameters_.rendering.max_force_n;
+    if (command.norm() > max) command *= max / command.norm();
+    state_.passivity_energy = passivity_->energy();
+    state_.passivity_damping = passivity_->damping();
+  }
+  state_.force_device = command;
+  state_.rendering = renderer_.state();
+  device_.commandForce(command);
+  counters_.max_force_n = std::max(counters_.max_force_n, command.norm());
+  counters_.sum_force_n += command.norm();
+  record();
+}
+
+void HapticLoop::record() {
+  if (recorder_ == nullptr) return;
+  const auto& s = state_;
+  std::size_t i = 0;
+  auto put3 = [&](const Eigen::Vector3d& v) {
+    for (int k = 0; k < 3; ++k) row_[i++] = v(k);
+  };
+  row_[i++] = s.t_s;
+  put3(s.device.position_m);
+  put3(s.device.velocity_m_s);
+  row_[i++] = s.clutch_engaged ? 1.0 : 0.0;
+  put3(s.target.x_d_world);
+  put3(s.target.v_d_world);
+  put3(s.ee_world);
+  put3(s.force_world);
+  put3(s.force_device);
+  row_[i++] = std::isfinite(s.feedback_age_s) ? s.feedback_age_s : -1.0;
+  row_[i++] = static_cast<double>(s.rendering);
+  row_[i++] = s.passivity_energy;
+  recorder_->record(row_);
+}
+
+}  // namespace tether

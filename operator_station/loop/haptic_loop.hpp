@@ -1,0 +1,102 @@
+#pragma once
+// One tick of the operator station at the haptic rate:
+//   device.read -> clutch -> coupling x_d, v_d in F_r -> F_w with the robot's yaw frame -> send
+//   -> newest wrench -> F_w to F_h -> force rendering -> optional passivity layer -> device force.
+// The loop never waits on the network; it allocates nothing per tick once running.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "common/clock.hpp"
+#include "common/csv_recorder.hpp"
+#include "operator_station/device/haptic_device.hpp"
+#include "operator_station/link/operator_link.hpp"
+#include "operator_station/teleop/clutch.hpp"
+#include "operator_station/teleop/force_rendering.hpp"
+#include "operator_station/teleop/position_coupling.hpp"
+
+namespace tether {
+
+struct HapticLoopParameters {
+  double rate_hz = 1000.0;
+  ClutchMode clutch_mode = ClutchMode::kHold;
+  int clutch_button = 0;
+  CouplingParameters coupling;
+  ForceRenderingParameters rendering;
+  bool passivity = false;
+  double passivity_max_damping_ns_per_m = 20.0;
+};
+
+/// What one tick saw and did (for the GUI, the recorder and tests).
+struct HapticTickState {
+  double t_s = 0.0;
+  DeviceReading device;
+  bool robot_known = false;
+  bool clutch_engaged = false;
+  TargetCommand target;
+  Eigen::Vector3d ee_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();   // newest measured wrench force
+  Eigen::Vector3d force_device = Eigen::Vector3d::Zero();  // commanded to the device, F_h
+  double feedback_age_s = 0.0;
+  RenderingState rendering = RenderingState::kWaitingForFeedback;
+  double passivity_energy = 0.0;
+  double passivity_damping = 0.0;
+};
+
+struct HapticLoopCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t targets_sent = 0;
+  std::uint64_t wrenches_received = 0;
+  std::uint64_t clutch_engagements = 0;
+  double max_force_n = 0.0;
+  double sum_force_n = 0.0;
+};
+
+class HapticLoop {
+ public:
+  HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& link,
+             HapticLoopParameters parameters);
+
+  /// Records every tick to recorder (nullptr: none); the columns are recorderColumns().
+  void setRecorder(CsvRecorder* recorder) { recorder_ = recorder; }
+  static std::vector<std::string> recorderColumns();
+
+  void tick();
+
+  const HapticTickState& state() const { return state_; }
+  const HapticLoopCounters& counters() const { return counters_; }
+  /// Round trips (operator send -> robot applied -> wrench back), newest up to a fixed count.
+  const std::vector<TimeNs>& roundTrips() const { return round_trips_; }
+  const PassivityController* passivity() const { return passivity_ ? &*passivity_ : nullptr; }
+  const ForceRenderer& renderer() const { return renderer_; }
+  const Transform& robotYawFrame() const { return T_wr_; }
+
+ private:
+  void record();
+
+  const Clock& clock_;
+  HapticDevice& device_;
+  OperatorLink& link_;
+  HapticLoopParameters parameters_;
+  double dt_;
+  TimeNs t0_;
+  ClutchState clutch_;
+  PositionCoupling coupling_;
+  ForceRenderer renderer_;
+  std::optional<PassivityController> passivity_;
+  CsvRecorder* recorder_ = nullptr;
+  Transform T_wr_;
+  RobotPoseSample pose_;
+  WrenchSample wrench_;
+  bool have_wrench_ = false;
+  std::uint64_t last_echo_seq_ = 0;
+  std::uint64_t seq_ = 0;
+  HapticTickState state_;
+  HapticLoopCounters counters_;
+  std::vector<TimeNs> round_trips_;
+  std::size_t round_trip_next_ = 0;
+  std::vector<double> row_;
+};
+
+}  // namespace tether

@@ -1,0 +1,177 @@
+#include "operator_station/operator_settings.hpp"
+
+#include <cmath>
+
+#include "common/config.hpp"
+
+namespace tether {
+namespace {
+
+const auto kPositive = [](double v) {
+  return v > 0;
+};
+const auto kNonNegative = [](double v) {
+  return v >= 0;
+};
+
+Eigen::Vector3d unit(const ConfigNode& node, const std::string& key,
+                     const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d v = node.getOr<Eigen::Vector3d>(key, fallback);
+  if (!(v.norm() > 1e-9)) node.fail(key, "must be a non-zero vector");
+  return v.normalized();
+}
+
+void readLoop(const ConfigNode& node, OperatorSettings& s) {
+  s.loop.rate_hz = node.getOr<double>(
+      "rate_hz", 1000.0, [](double v) { return v >= 100 && v <= 10000; },
+      "must be in [100, 10000]");
+  s.realtime_priority = node.getOr<int>(
+      "realtime_priority", 80, [](int v) { return v >= 0 && v <= 99; }, "must be in [0, 99]");
+}
+
+void readClutch(const ConfigNode& node, OperatorSettings& s) {
+  const std::string mode = node.getOr<std::string>(
+      "mode", "hold", [](const std::string& m) { return m == "hold" || m == "toggle"; },
+      "must be hold or toggle");
+  s.loop.clutch_mode = mode == "hold" ? ClutchMode::kHold : ClutchMode::kToggle;
+  s.loop.clutch_button = node.getOr<int>(
+      "button", 0, [](int b) { return b >= 0 && b < 32; }, "must be in [0, 31]");
+  s.sim_device.clutch_button = s.loop.clutch_button;
+}
+
+void readCoupling(const ConfigNode& node, OperatorSettings& s) {
+  auto& c = s.loop.coupling;
+  c.scale = node.getOr<double>("scale", c.scale, kPositive, "must be > 0");
+  const double yaw_deg = node.getOr<double>("device_yaw_in_robot_deg", 0.0);
+  c.device_to_robot = eulerZyxToRotation<double>(Eigen::Vector3d(yaw_deg * M_PI / 180.0, 0, 0));
+  c.target_min_robot = node.getOr<Eigen::Vector3d>("target_min_robot", c.target_min_robot);
+  c.target_max_robot = node.getOr<Eigen::Vector3d>("target_max_robot", c.target_max_robot);
+  if ((c.target_min_robot.array() > c.target_max_robot.array()).any()) {
+    node.fail("target_min_robot", "must be <= target_max_robot on every axis");
+  }
+  const std::string reanchor = node.getOr<std::string>(
+      "reanchor", "last_target",
+      [](const std::string& r) { return r == "last_target" || r == "end_effector"; },
+      "must be last_target or end_effector");
+  c.reanchor =
+      reanchor == "last_target" ? ReanchorSource::kLastTarget : ReanchorSource::kEndEffector;
+}
+
+void readRendering(const ConfigNode& node, OperatorSettings& s) {
+  auto& r = s.loop.rendering;
+  r.scale = node.getOr<double>("scale", r.scale, kNonNegative, "must be >= 0");
+  r.lowpass_cutoff_hz =
+      node.getOr<double>("lowpass_cutoff_hz", r.lowpass_cutoff_hz, kNonNegative, "must be >= 0");
+  r.deadband_n = node.getOr<double>("deadband_n", r.deadband_n, kNonNegative, "must be >= 0");
+  r.engage_below_n =
+      node.getOr<double>("engage_below_n", r.engage_below_n, kPositive, "must be > 0");
+  r.ramp_s = node.getOr<double>("ramp_s", r.ramp_s, kPositive, "must be > 0");
+  r.feedback_timeout_s =
+      node.getOr<double>("feedback_timeout_s", r.feedback_timeout_s, kPositive, "must be > 0");
+  r.fade_s = node.getOr<double>("fade_s", r.fade_s, kPositive, "must be > 0");
+}
+
+void readPassivity(const ConfigNode& node, OperatorSettings& s) {
+  s.loop.passivity = node.getOr<bool>("enabled", false);
+  s.loop.passivity_max_damping_ns_per_m =
+      node.getOr<double>("max_damping_ns_per_m", s.sim_device.specs.max_damping_ns_per_m,
+                         kNonNegative, "must be >= 0");
+}
+
+void readSimDevice(const ConfigNode& node, OperatorSettings& s) {
+  auto& d = s.sim_device;
+  d.mass_kg = node.getOr<double>("mass_kg", d.mass_kg, kPositive, "must be > 0");
+  d.damping_ns_per_m =
+      node.getOr<double>("damping_ns_per_m", d.damping_ns_per_m, kPositive, "must be > 0");
+  d.specs.max_force_n =
+      node.getOr<double>("max_force_n", d.specs.max_force_n, kPositive, "must be > 0");
+  d.specs.workspace_radius_m = node.getOr<double>("workspace_radius_m", d.specs.workspace_radius_m,
+                                                  kPositive, "must be > 0");
+  d.specs.max_stiffness_n_per_m = node.getOr<double>(
+      "max_stiffness_n_per_m", d.specs.max_stiffness_n_per_m, kPositive, "must be > 0");
+  d.specs.max_damping_ns_per_m = node.getOr<double>(
+      "max_damping_ns_per_m", d.specs.max_damping_ns_per_m, kNonNegative, "must be >= 0");
+  d.wall_stiffness_n_per_m = node.getOr<double>("end_stop_stiffness_n_per_m",
+                                                d.wall_stiffness_n_per_m, kPositive, "must be > 0");
+  d.max_speed_m_s = node.getOr<double>("max_speed_m_s", d.max_speed_m_s, kPositive, "must be > 0");
+  d.watchdog_s = node.getOr<double>("watchdog_s", d.watchdog_s, kPositive, "must be > 0");
+}
+
+void readHand(const ConfigNode& node, OperatorSettings& s) {
+  auto& h = s.hand;
+  h.mass_kg = node.getOr<double>("mass_kg", h.mass_kg, kNonNegative, "must be >= 0");
+  h.stiffness_n_per_m =
+      node.getOr<double>("stiffness_n_per_m", h.stiffness_n_per_m, kPositive, "must be > 0");
+  h.damping_ns_per_m =
+      node.getOr<double>("damping_ns_per_m", h.damping_ns_per_m, kNonNegative, "must be >= 0");
+}
+
+void readMotion(const ConfigNode& node, OperatorSettings& s) {
+  auto& m = s.motion;
+  m.amplitude_m = node.getOr<double>("amplitude_m", m.amplitude_m, kPositive, "must be > 0");
+  m.bandwidth_hz = node.getOr<double>("bandwidth_hz", m.bandwidth_hz, kPositive, "must be > 0");
+  m.circle_radius_m =
+      node.getOr<double>("circle_radius_m", m.circle_radius_m, kPositive, "must be > 0");
+  m.circle_period_s =
+      node.getOr<double>("circle_period_s", m.circle_period_s, kPositive, "must be > 0");
+  m.figure_eight_size_m =
+      node.getOr<double>("figure_eight_size_m", m.figure_eight_size_m, kPositive, "must be > 0");
+  m.figure_eight_period_s = node.getOr<double>("figure_eight_period_s", m.figure_eight_period_s,
+                                               kPositive, "must be > 0");
+  m.reach_radius_m =
+      node.getOr<double>("reach_radius_m", m.reach_radius_m, kPositive, "must be > 0");
+  m.reach_move_s = node.getOr<double>("reach_move_s", m.reach_move_s, kPositive, "must be > 0");
+  m.reach_hold_s = node.getOr<double>("reach_hold_s", m.reach_hold_s, kNonNegative, "must be >= 0");
+  m.zigzag_amplitude_m =
+      node.getOr<double>("zigzag_amplitude_m", m.zigzag_amplitude_m, kPositive, "must be > 0");
+  m.zigzag_stroke_s =
+      node.getOr<double>("zigzag_stroke_s", m.zigzag_stroke_s, kPositive, "must be > 0");
+  m.zigzag_advance_m_s = node.getOr<double>("zigzag_advance_m_s", m.zigzag_advance_m_s);
+}
+
+void readPush(const ConfigNode& node, OperatorSettings& s) {
+  auto& p = s.push;
+  p.direction = unit(node, "direction", p.direction);
+  p.approach_speed_m_s =
+      node.getOr<double>("approach_speed_m_s", p.approach_speed_m_s, kPositive, "must be > 0");
+  p.max_travel_m = node.getOr<double>("max_travel_m", p.max_travel_m, kPositive, "must be > 0");
+  p.contact_threshold_n =
+      node.getOr<double>("contact_threshold_n", p.contact_threshold_n, kPositive, "must be > 0");
+  p.target_force_n =
+      node.getOr<double>("target_force_n", p.target_force_n, kPositive, "must be > 0");
+  p.ramp_s = node.getOr<double>("ramp_s", p.ramp_s, kPositive, "must be > 0");
+}
+
+void readLoopback(const ConfigNode& node, OperatorSettings& s) {
+  auto& l = s.loopback;
+  l.wall_point_world = node.getOr<Eigen::Vector3d>("wall_point_world", l.wall_point_world);
+  l.wall_normal_world = unit(node, "wall_normal_world", l.wall_normal_world);
+  l.wall_stiffness_n_per_m = node.getOr<double>("wall_stiffness_n_per_m", l.wall_stiffness_n_per_m,
+                                                kPositive, "must be > 0");
+  l.ee_start_world = node.getOr<Eigen::Vector3d>("ee_start_world", l.ee_start_world);
+  l.one_way_delay_s =
+      node.getOr<double>("one_way_delay_s", l.one_way_delay_s, kNonNegative, "must be >= 0");
+}
+
+}  // namespace
+
+OperatorSettings loadOperatorSettings(const std::string& path) {
+  const ConfigFile file = ConfigFile::load(path);
+  const ConfigNode root = file.root();
+  OperatorSettings s;
+  readLoop(root.childOr("loop"), s);
+  readClutch(root.childOr("clutch"), s);
+  readCoupling(root.childOr("coupling"), s);
+  readRendering(root.childOr("rendering"), s);
+  readSimDevice(root.childOr("device").childOr("sim"), s);
+  s.loop.rendering.max_force_n = s.sim_device.specs.max_force_n;
+  readPassivity(root.childOr("passivity"), s);
+  readHand(root.childOr("hand"), s);
+  readMotion(root.childOr("motion"), s);
+  readPush(root.childOr("push"), s);
+  readLoopback(root.childOr("loopback"), s);
+  file.finish();
+  return s;
+}
+
+}  // namespace tether

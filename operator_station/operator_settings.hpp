@@ -1,0 +1,41 @@
+#pragma once
+// The operator station's settings, read from YAML (deploy/operator.yaml) with exact errors.
+
+#include <string>
+
+#include "operator_station/device/sim_device.hpp"
+#include "operator_station/human/human_operator.hpp"
+#include "operator_station/link/loopback_spring_wall.hpp"
+#include "operator_station/loop/haptic_loop.hpp"
+
+namespace tether {
+
+struct MotionSettings {
+  double amplitude_m = 0.04;  // smooth random, per axis
+  double bandwidth_hz = 0.4;
+  double circle_radius_m = 0.03;
+  double circle_period_s = 4.0;
+  double figure_eight_size_m = 0.04;
+  double figure_eight_period_s = 6.0;
+  double reach_radius_m = 0.05;
+  double reach_move_s = 1.2;
+  double reach_hold_s = 0.5;
+  double zigzag_amplitude_m = 0.05;
+  double zigzag_stroke_s = 2.0;
+  double zigzag_advance_m_s = 0.0;
+};
+
+struct OperatorSettings {
+  HapticLoopParameters loop;
+  int realtime_priority = 80;
+  SimDeviceParameters sim_device;
+  HandParameters hand;
+  MotionSettings motion;
+  PushParameters push;
+  SpringWallParameters loopback;
+};
+
+/// Reads path; throws ConfigError ("<file>: <key> <what> (got <value>)") on any bad or unknown key.
+OperatorSettings loadOperatorSettings(const std::string& path);
+
+}  // namespace tether

@@ -1,0 +1,293 @@
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "common/clock.hpp"
+#include "common/config.hpp"
+#include "operator_station/device/gamepad_device.hpp"
+#include "operator_station/device/plugin_device.hpp"
+#include "operator_station/device/replay_device.hpp"
+#include "operator_station/device/sim_device.hpp"
+#include "operator_station/human/intended_trajectory.hpp"
+#include "operator_station/link/loopback_spring_wall.hpp"
+#include "operator_station/loop/haptic_loop.hpp"
+#include "operator_station/operator_settings.hpp"
+
+namespace tether {
+namespace {
+
+constexpr TimeNs kMs = 1'000'000;
+
+std::string writeFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string csvError(const std::string& text) {
+  const std::string path = writeFile("traj.csv", text);
+  try {
+    loadTrajectoryCsv(path);
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    return what.substr(path.size());  // the part after the file name
+  }
+  return "no error";
+}
+
+TEST(TrajectoryCsv, ReadsAndResamples) {
+  const std::string path =
+      writeFile("ok.csv", "t,x,y,z,clutch\n0,0,0,0,1\n1,0.02,0,0,1\n2,0.02,0.01,0,0\n");
+  const SampledTrajectory trajectory = loadTrajectoryCsv(path);
+  EXPECT_EQ(trajectory.points().size(), 3u);
+  EXPECT_DOUBLE_EQ(trajectory.duration(), 2.0);
+  const IntendedSample s = trajectory.sample(0.25);
+  EXPECT_NEAR(s.position.x(), 0.005, 1e-15);
+  EXPECT_NEAR(s.velocity.x(), 0.02, 1e-15);
+  EXPECT_TRUE(s.clutch);
+  EXPECT_FALSE(trajectory.sample(2.5).clutch);
+  EXPECT_NEAR(trajectory.sample(1.5).position.y(), 0.005, 1e-15);
+}
+
+TEST(TrajectoryCsv, ErrorsNameLineAndColumn) {
+  EXPECT_EQ(csvError("time,x,y,z\n0,0,0,0\n"),
+            ":1:1: header column 1 must be 't' (header must be t,x,y,z[,clutch])");
+  EXPECT_EQ(csvError("t,x,y\n0,0,0\n"),
+            ":1:4: header column 4 must be 'z' (header must be t,x,y,z[,clutch])");
+  EXPECT_EQ(csvError("t,x,y,z\n0,0,0,0\n0.1,0.01,abc,0\n"),
+            ":3:3: 'abc' is not a finite number (column y)");
+  EXPECT_EQ(csvError("t,x,y,z\n0,0,0,0\n0.1,0.01,0\n"), ":3:4: expected 4 values, found 3");
+  EXPECT_EQ(csvError("t,x,y,z\n0,0,0,0\n0,0.01,0,0\n"),
+            ":3:1: time 0 s does not increase (previous 0 s)");
+  EXPECT_EQ(csvError("t,x,y,z,clutch\n0,0,0,0,2\n"), ":2:5: clutch must be 0 or 1 (got 2)");
+  EXPECT_EQ(csvError("t,x,y,z\n0,0,nan,0\n"), ":2:3: 'nan' is not a finite number (column y)");
+  EXPECT_EQ(csvError("t,x,y,z\n"), ":2:1: no samples after the header");
+  EXPECT_THROW(loadTrajectoryCsv("/nonexistent/x.csv"), std::runtime_error);
+}
+
+HapticLoopParameters loopParameters() {
+  HapticLoopParameters p;
+  p.coupling.scale = 3.0;
+  p.rendering.scale = 0.15;
+  return p;
+}
+
+struct PushRun {
+  std::vector<double> wall_force;
+  std::vector<Eigen::Vector3d> targets;
+  double device_force = 0.0;
+  std::uint64_t wrenches = 0;
+};
+
+PushRun runPush(double seconds, bool passivity) {
+  SimClock clock;
+  PushParameters push;
+  push.target_force_n = 5.0;
+  auto human = std::make_shared<HumanOperatorModel>(HandParameters{}, push);
+  SimDevice device(clock, SimDeviceParameters{}, human);
+  SpringWallParameters wall;
+  LoopbackSpringWall link(clock, wall);
+  HapticLoopParameters p = loopParameters();
+  p.passivity = passivity;
+  HapticLoop loop(clock, device, link, p);
+  device.open();
+  PushRun run;
+  for (int k = 0; k < static_cast<int>(seconds * 1000); ++k) {
+    loop.tick();
+    run.wall_force.push_back(link.wallForce().x());
+    run.targets.push_back(loop.state().target.x_d_world);
+    clock.advance(kMs);
+  }
+  run.device_force = loop.state().force_device.x();
+  run.wrenches = loop.counters().wrenches_received;
+  return run;
+}
+
+TEST(HapticLoop, PushingOnTheLoopbackWallReachesTheForceBalance) {
+  const PushRun run = runPush(10.0, false);
+  // At rest the hand's 5 N is balanced by the device force: scale x the wall's force on the robot,
+  // less the deadband.
+  const ForceRenderingParameters r = loopParameters().rendering;
+  const double wall = run.wall_force.back();
+  EXPECT_NEAR(wall, -(5.0 + r.deadband_n) / r.scale, 0.01 * 5.0 / r.scale);
+  EXPECT_NEAR(run.device_force, -5.0, 0.05);
+  EXPECT_GT(run.wrenches, 9000u);
+  // And it is quiet there: no oscillation over the last two seconds.
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t k = run.wall_force.size() - 2000; k < run.wall_force.size(); ++k) {
+    lo = std::min(lo, run.wall_force[k]);
+    hi = std::max(hi, run.wall_force[k]);
+  }
+  EXPECT_LT(hi - lo, 0.05);
+}
+
+TEST(HapticLoop, LockstepRunsAreBitIdentical) {
+  const PushRun a = runPush(3.0, true), b = runPush(3.0, true);
+  ASSERT_EQ(a.wall_force.size(), b.wall_force.size());
+  for (std::size_t k = 0; k < a.wall_force.size(); ++k) {
+    ASSERT_EQ(a.wall_force[k], b.wall_force[k]);
+    ASSERT_EQ(a.targets[k], b.targets[k]);
+  }
+}
+
+TEST(HapticLoop, ReplayThroughClutchOutAndInKeepsTheTargetContinuous) {
+  // Engaged 0-1 s moving +x, clutch out 1-2 s moving back, engaged again 2-3 s moving +y.
+  std::string csv = "t,x,y,z,clutch\n";
+  for (int k = 0; k <= 3000; k += 10) {
+    const double t = k * 1e-3;
+    const double x = t < 1 ? 0.02 * t : t < 2 ? 0.02 - 0.04 * (t - 1) : -0.02;
+    const double y = t < 2 ? 0.0 : 0.01 * (t - 2);
+    csv += fmt::format("{},{},{},0,{}\n", t, x, y, (t >= 1.0 && t < 2.0) ? 0 : 1);
+  }
+  SimClock clock;
+  ReplayDevice device(clock, loadTrajectoryCsv(writeFile("replay.csv", csv)));
+  LoopbackSpringWall link(clock, SpringWallParameters{});
+  HapticLoop loop(clock, device, link, loopParameters());
+  device.open();
+  Eigen::Vector3d previous = Eigen::Vector3d::Constant(NAN);
+  double max_step = 0.0;
+  for (int k = 0; k <= 3000; ++k) {
+    loop.tick();
+    const Eigen::Vector3d x_d = loop.state().target.x_d_world;
+    if (previous.allFinite()) max_step = std::max(max_step, (x_d - previous).norm());
+    previous = x_d;
+    clock.advance(kMs);
+  }
+  EXPECT_LT(max_step, 3.0 * 0.02 * 1e-3 + 1e-9);  // never more than scale x device speed x dt
+  // Net: 3 x the engaged device motion (the backward motion was clutched out): x up to the last
+  // engaged tick at 0.999 s, y from 2 s to 3 s.
+  const Eigen::Vector3d start = SpringWallParameters{}.ee_start_world;
+  EXPECT_LT((previous - (start + Eigen::Vector3d(3 * 0.02 * 0.999, 3 * 0.01, 0))).norm(), 1e-9);
+  EXPECT_EQ(loop.counters().clutch_engagements, 2u);
+}
+
+TEST(HapticLoop, NoTargetIsSentBeforeTheRobotIsKnown) {
+  class SilentLink final : public OperatorLink {
+   public:
+    void publishTarget(const TargetCommand&) override { ++sent; }
+    bool takeWrench(WrenchSample&) override { return false; }
+    bool takeRobotPose(RobotPoseSample&) override { return false; }
+    std::string describe() const override { return "silent"; }
+    int sent = 0;
+  } link;
+  SimClock clock;
+  SimDevice device(clock, SimDeviceParameters{}, nullptr);
+  HapticLoop loop(clock, device, link, loopParameters());
+  device.open();
+  for (int k = 0; k < 100; ++k) {
+    loop.tick();
+    clock.advance(kMs);
+  }
+  EXPECT_EQ(link.sent, 0);
+  EXPECT_EQ(loop.state().force_device, Eigen::Vector3d::Zero());
+}
+
+TEST(PluginDevice, TheInTreePluginBehavesExactlyAsTheSimDevice) {
+  SimClock clock;
+  PluginDevice plugin(clock, TETHER_SIM_PLUGIN_PATH, "motion=circle,amplitude=0.03");
+  SimDevice direct(clock, SimDeviceParameters{},
+                   std::make_shared<HumanOperatorModel>(HandParameters{}, makeCircle(0.03, 4.0)));
+  EXPECT_EQ(plugin.name(), "plugin:tether sim device");
+  EXPECT_DOUBLE_EQ(plugin.specs().max_force_n, 12.0);
+  plugin.open();
+  direct.open();
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d f(0.5 * std::sin(k * 1e-3), 0.2, 0.0);
+    plugin.commandForce(f);
+    direct.commandForce(f);
+    clock.advance(kMs);
+    const DeviceReading a = plugin.read(), b = direct.read();
+    ASSERT_EQ(a.position_m, b.position_m) << "tick " << k;
+    ASSERT_EQ(a.buttons, b.buttons);
+  }
+  EXPECT_GT(direct.read().position_m.norm(), 0.01);
+  EXPECT_TRUE(plugin.status().forces_enabled);
+}
+
+TEST(PluginDevice, LoadErrorsNameTheFile) {
+  SimClock clock;
+  try {
+    PluginDevice bad(clock, "/nonexistent/libnothing.so", "");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(
+        std::string(e.what()).rfind("device plugin /nonexistent/libnothing.so: cannot load", 0), 0u)
+        << e.what();
+  }
+  try {
+    PluginDevice bad(clock, TETHER_SIM_PLUGIN_PATH, "motion=dance");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "create failed: motion must be random, circle, figure8 or none (got 'dance')"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(GamepadDevice, SticksGiveVelocityIntegratedToPositionAndAButtonIsTheClutch) {
+  SimClock clock;
+  // /dev/null opens and reads as an empty event stream; the events come from the test.
+  GamepadDevice pad(
+      clock,
+      {.path = "/dev/null", .max_speed_m_s = 0.1, .deadzone = 0.1, .workspace_radius_m = 0.075});
+  pad.open();
+  for (int code : {ABS_X, ABS_Y, ABS_RY}) pad.setAxisRange(code, -100, 100);
+  auto event = [&](int type, int code, int value) {
+    input_event e{};
+    e.type = static_cast<__u16>(type);
+    e.code = static_cast<__u16>(code);
+    e.value = value;
+    pad.applyEvent(e);
+  };
+  event(EV_ABS, ABS_Y, -100);  // left stick fully up: forward at full speed
+  event(EV_ABS, ABS_X, 5);     // inside the deadzone: no sideways motion
+  event(EV_KEY, BTN_SOUTH, 1);
+  clock.advance(500 * kMs);
+  DeviceReading r = pad.read();
+  EXPECT_LT((r.position_m - Eigen::Vector3d(0.05, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((r.velocity_m_s - Eigen::Vector3d(0.1, 0, 0)).norm(), 1e-12);
+  EXPECT_EQ(r.buttons, 1u);
+  // Half stick past the deadzone: (0.55 - 0.1) / 0.9 = 0.5 of full speed, to the left (+y).
+  event(EV_ABS, ABS_Y, 0);
+  event(EV_ABS, ABS_X, -55);
+  event(EV_KEY, BTN_SOUTH, 0);
+  clock.advance(200 * kMs);
+  r = pad.read();
+  EXPECT_LT((r.position_m - Eigen::Vector3d(0.05, 0.01, 0)).norm(), 1e-12);
+  EXPECT_EQ(r.buttons, 0u);
+  // The workspace sphere bounds the integrated position.
+  event(EV_ABS, ABS_X, 0);
+  event(EV_ABS, ABS_Y, -100);
+  clock.advance(2000 * kMs);
+  r = pad.read();
+  EXPECT_NEAR(r.position_m.norm(), 0.075, 1e-12);
+  EXPECT_FALSE(pad.specs().renders_force);
+}
+
+TEST(OperatorSettings, TheShippedFileLoadsAndBadKeysAreNamed) {
+  const OperatorSettings s =
+      loadOperatorSettings(std::string(TETHER_SOURCE_DIR) + "/deploy/operator.yaml");
+  EXPECT_EQ(s.loop.rate_hz, 1000.0);
+  EXPECT_EQ(s.sim_device.specs.max_force_n, 12.0);
+  EXPECT_EQ(s.loop.rendering.max_force_n, 12.0);
+  const std::string path = writeFile("op.yaml", "coupling:\n  scale: -2\n");
+  try {
+    loadOperatorSettings(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": coupling.scale must be > 0 (got -2)");
+  }
+  const std::string typo = writeFile("op2.yaml", "rendering:\n  scal: 0.2\n");
+  try {
+    loadOperatorSettings(typo);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), typo + ": unknown key rendering.scal (line 2)");
+  }
+}
+
+}  // namespace
+}  // namespace tether
