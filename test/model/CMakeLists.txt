@@ -1,0 +1,7 @@
+tether_add_test(test_model_kinematics LABEL unit SOURCES test_model_kinematics.cpp DEPS tether_model)
+tether_add_test(test_model_dynamics LABEL unit SOURCES test_model_dynamics.cpp DEPS tether_model)
+tether_add_test(test_model_allocation LABEL unit SOURCES test_model_allocation.cpp DEPS tether_model)
+tether_add_test(test_model_loader LABEL unit SOURCES test_model_loader.cpp DEPS tether_model)
+target_compile_definitions(test_model_loader PRIVATE MODEL_INFO_EXE="$<TARGET_FILE:model_info>")
+add_dependencies(test_model_loader model_info)
+tether_add_bench(bench_model SOURCES bench_model.cpp DEPS tether_model)

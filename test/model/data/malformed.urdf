@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<robot name="malformed">
+  <link name="base">
+    <inertial>
+      <mass value="1.0"/>
+  </link>
+</robot>
