@@ -48,8 +48,8 @@ void drawPanel(cv::Mat& image, const Panel& panel, const std::string& title,
   }
   cv::circle(image, panel.map(s.target.x_d_world), 7, {80, 220, 80}, 2, cv::LINE_AA);
   cv::circle(image, panel.map(s.ee_world), 5, {60, 160, 240}, cv::FILLED, cv::LINE_AA);  // orange
-  // Force arrow from the end effector, 0.02 m per newton.
-  const Eigen::Vector3d tip = s.ee_world + 0.02 * s.force_world;
+  // Force arrow from the end effector, 0.01 m per newton.
+  const Eigen::Vector3d tip = s.ee_world + 0.01 * s.force_world;
   cv::arrowedLine(image, panel.map(s.ee_world), panel.map(tip), {60, 60, 240}, 2, cv::LINE_AA, 0,
                   0.2);
 }

@@ -22,7 +22,7 @@ LoopbackSpringWall::LoopbackSpringWall(const Clock& clock, SpringWallParameters 
 }
 
 std::string LoopbackSpringWall::describe() const {
-  return fmt::format("loopback spring wall (k = {} N/m, one-way delay {} ms)",
+  return fmt::format("loopback wall {} N/m, delay {} ms",
                      parameters_.wall_stiffness_n_per_m, parameters_.one_way_delay_s * 1e3);
 }
 
