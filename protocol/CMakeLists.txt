@@ -1,2 +1,26 @@
+# tether_protocol: the wire. IDL types (idlc), DDS wrappers and QoS, validation, link metrics,
+# impairment injection; apps/: link_emulator.
+if(NOT COMMAND idlc_generate)
+  message(FATAL_ERROR "protocol: idlc_generate not found (CycloneDDS CMake package without idlc/Generate.cmake; install cyclonedds-tools)")
+endif()
+
+# The generated C goes into this library with its own (C) flags: our -Werror set is C++ only.
+idlc_generate(TARGET tether_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/tether.idl
+              BASE_DIR ${PROJECT_SOURCE_DIR} WARNINGS no-implicit-extensibility)
+get_target_property(_tether_idl_sources tether_idl INTERFACE_SOURCES)
+
 tether_add_library(tether_protocol DIR ${CMAKE_CURRENT_SOURCE_DIR} DEPS tether_common CycloneDDS::ddsc)
+target_sources(tether_protocol PRIVATE ${_tether_idl_sources})
+add_dependencies(tether_protocol tether_idl_generate)
+target_include_directories(tether_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tether>)
+# Where an installed executable finds deploy/cyclonedds.xml when the source tree is gone.
+target_compile_definitions(tether_protocol PRIVATE
+  TETHER_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/tether")
+foreach(_src ${_tether_idl_sources})
+  if(_src MATCHES "\\.h$")
+    install(FILES ${_src} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tether/protocol/idl)
+  endif()
+endforeach()
+
 tether_add_apps(DIR ${CMAKE_CURRENT_SOURCE_DIR} DEPS tether_protocol CLI11::CLI11)

@@ -1,0 +1,278 @@
+#pragma once
+// A thin RAII layer over Cyclone DDS's C API: participant, topic, typed writer and reader, a
+// waitset reception thread, and reader listener events (deadline missed, liveliness changed,
+// writers matched) delivered to the application through a queue it polls.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include <dds/dds.h>
+
+#include "common/clock.hpp"
+#include "common/spsc_queue.hpp"
+#include "protocol/streams.hpp"
+
+namespace tether {
+
+/// A failed DDS call: what was attempted and Cyclone's reason.
+class DdsError : public std::runtime_error {
+ public:
+  DdsError(const std::string& what, dds_return_t code);
+  dds_return_t code() const { return code_; }
+
+ private:
+  dds_return_t code_;
+};
+
+/// Returns e when it is a valid entity, throws DdsError naming `what` otherwise.
+dds_entity_t checkEntity(dds_entity_t e, const std::string& what);
+
+/// Owns one DDS entity; deleting it deletes its children.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  ~Entity() { reset(); }
+  Entity(Entity&& other) noexcept : handle_(other.handle_) { other.handle_ = 0; }
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+
+  dds_entity_t get() const { return handle_; }
+  void reset();
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+/// A DDS participant in one domain. The first one in a process applies useTetherDdsConfig().
+class Participant {
+ public:
+  explicit Participant(dds_domainid_t domain);
+  dds_entity_t handle() const { return entity_.get(); }
+  dds_domainid_t domain() const { return domain_; }
+
+ private:
+  Entity entity_;
+  dds_domainid_t domain_;
+};
+
+/// Owned dds_qos_t built from a StreamQos.
+using QosPtr = std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)>;
+QosPtr makeQos(const StreamQos& qos);
+
+/// A topic of IDL type T; by default "tether/<robot>/<stream>" with the stream's default QoS.
+template <typename T>
+class Topic {
+ public:
+  Topic(const Participant& participant, std::string_view robot)
+      : Topic(participant, topicName(robot, StreamTraits<T>::kStream),
+              defaultQos(StreamTraits<T>::kStream)) {}
+  Topic(const Participant& participant, std::string name, const StreamQos& qos)
+      : name_(std::move(name)), qos_(qos) {
+    const QosPtr q = makeQos(qos_);
+    entity_ =
+        Entity(checkEntity(dds_create_topic(participant.handle(), StreamTraits<T>::descriptor(),
+                                            name_.c_str(), q.get(), nullptr),
+                           "create topic " + name_));
+  }
+
+  dds_entity_t handle() const { return entity_.get(); }
+  const std::string& name() const { return name_; }
+  const StreamQos& qos() const { return qos_; }
+
+ private:
+  std::string name_;
+  StreamQos qos_;
+  Entity entity_;
+};
+
+/// What a reader's listener reports. Trivially copyable, so queueing it allocates nothing.
+struct StreamEvent {
+  enum class Kind : std::uint8_t {
+    kDeadlineMissed,     // no sample within the deadline; total_count counts misses so far
+    kLivelinessChanged,  // a writer became alive or not alive (lost its lease, or was deleted)
+    kMatched,            // a writer matched or unmatched; alive_count is the current match count
+  };
+  Kind kind = Kind::kDeadlineMissed;
+  char topic[48] = {};  // topic name, truncated
+  TimeNs time = 0;      // CLOCK_MONOTONIC when Cyclone reported it
+  std::uint32_t total_count = 0;
+  std::int32_t alive_count = 0;      // liveliness: writers alive now; matched: current matches
+  std::int32_t not_alive_count = 0;  // liveliness: writers known but not alive
+  std::int32_t alive_change = 0;
+  std::int32_t not_alive_change = 0;
+
+  /// A writer stopped being alive (lease expired or deleted).
+  bool writerLost() const { return kind == Kind::kLivelinessChanged && alive_change < 0; }
+};
+
+const char* eventKindName(StreamEvent::Kind kind);
+
+/// Listener events from any number of readers (Cyclone's threads) to one consumer thread. Pushing
+/// takes a short lock and never allocates; a full queue drops the event and counts it.
+class EventQueue {
+ public:
+  explicit EventQueue(std::size_t capacity = 256) : queue_(capacity) {}
+  void push(const StreamEvent& event);
+  /// The oldest event into `out`; false when there is none.
+  bool poll(StreamEvent& out) { return queue_.tryPop(out); }
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  std::mutex push_mutex_;
+  SpscQueue<StreamEvent> queue_;
+  std::atomic<std::uint64_t> dropped_{0};
+};
+
+namespace detail {
+/// Installs the listener callbacks that turn reader statuses into StreamEvents.
+struct ReaderListenerContext {
+  EventQueue* events = nullptr;
+  std::string topic;
+  std::function<void()> on_data;  // set: drain the reader on data available
+};
+dds_listener_t* makeReaderListener(ReaderListenerContext* context);
+void setReaderListener(dds_entity_t reader, ReaderListenerContext* context);
+std::uint32_t publicationMatches(dds_entity_t writer);
+std::uint32_t subscriptionMatches(dds_entity_t reader);
+}  // namespace detail
+
+template <typename T>
+class Writer {
+ public:
+  Writer(const Participant& participant, const Topic<T>& topic) {
+    const QosPtr q = makeQos(topic.qos());
+    entity_ = Entity(
+        checkEntity(dds_create_writer(participant.handle(), topic.handle(), q.get(), nullptr),
+                    "create writer on " + topic.name()));
+  }
+
+  /// Publishes one sample; false (and counted) when Cyclone refuses it.
+  bool write(const T& sample) {
+    if (dds_write(entity_.get(), &sample) == DDS_RETCODE_OK) return true;
+    ++write_errors_;
+    return false;
+  }
+  std::uint32_t matchedReaders() const { return detail::publicationMatches(entity_.get()); }
+  std::uint64_t writeErrors() const { return write_errors_; }
+  dds_entity_t handle() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+  std::uint64_t write_errors_ = 0;
+};
+
+template <typename T>
+class Reader {
+ public:
+  Reader(const Reader&) = delete;  // handlers hold its address
+  Reader& operator=(const Reader&) = delete;
+
+  /// With `events`, deadline-missed, liveliness-changed and matched statuses are pushed there.
+  Reader(const Participant& participant, const Topic<T>& topic, EventQueue* events = nullptr)
+      : context_(std::make_unique<detail::ReaderListenerContext>()) {
+    context_->events = events;
+    context_->topic = topic.name();
+    const QosPtr q = makeQos(topic.qos());
+    dds_listener_t* listener =
+        events != nullptr ? detail::makeReaderListener(context_.get()) : nullptr;
+    const dds_entity_t reader =
+        dds_create_reader(participant.handle(), topic.handle(), q.get(), listener);
+    if (listener != nullptr) dds_delete_listener(listener);
+    entity_ = Entity(checkEntity(reader, "create reader on " + topic.name()));
+  }
+
+  /// Takes every pending sample and keeps the newest valid one in `out` (which is left untouched
+  /// when there is none). Deserialises into `out` directly: no allocation for Tether's types.
+  bool takeLatest(T& out) {
+    bool any = false;
+    takeEach([&](const T& sample, const dds_sample_info_t&) {
+      out = sample;
+      any = true;
+    });
+    return any;
+  }
+
+  /// Calls f(sample, info) for each pending valid sample, oldest first; returns how many.
+  template <typename F>
+  std::size_t takeEach(F&& f) {
+    std::size_t n = 0;
+    for (;;) {
+      void* buffers[1] = {&scratch_};
+      dds_sample_info_t info[1];
+      const dds_return_t got = dds_take(entity_.get(), buffers, info, 1, 1);
+      if (got <= 0) break;
+      if (!info[0].valid_data) continue;
+      ++n;
+      f(static_cast<const T&>(scratch_), static_cast<const dds_sample_info_t&>(info[0]));
+    }
+    return n;
+  }
+
+  /// Inline reception: on_sample(const T&, const dds_sample_info_t&) runs on Cyclone's receive
+  /// thread as each sample arrives, with no thread hop (the lowest latency). It must be short and
+  /// never block: validate, then publish into a TripleBuffer or an SpscQueue. Use either this or a
+  /// ReceiveThread for one reader, not both.
+  template <typename F>
+  void onData(F on_sample) {
+    context_->on_data = [this, on_sample = std::move(on_sample)]() mutable {
+      takeEach(on_sample);
+    };
+    detail::setReaderListener(entity_.get(), context_.get());
+  }
+
+  std::uint32_t matchedWriters() const { return detail::subscriptionMatches(entity_.get()); }
+  dds_entity_t handle() const { return entity_.get(); }
+  const std::string& topicName() const { return context_->topic; }
+
+ private:
+  std::unique_ptr<detail::ReaderListenerContext> context_;  // outlives the reader entity
+  T scratch_{};
+  Entity entity_;  // deleted first: no callback runs once it is gone
+};
+
+/// One thread that waits on a waitset and drains readers as samples arrive, calling the handler
+/// registered for each. Register every reader before start(); stop() (or the destructor) joins.
+/// Destroy it before the readers it drains.
+class ReceiveThread {
+ public:
+  explicit ReceiveThread(const Participant& participant);
+  ~ReceiveThread();
+  ReceiveThread(const ReceiveThread&) = delete;
+  ReceiveThread& operator=(const ReceiveThread&) = delete;
+
+  /// on_sample(const T&, const dds_sample_info_t&) runs on the reception thread for each sample.
+  template <typename T, typename F>
+  void add(Reader<T>& reader, F on_sample) {
+    addDrain(reader.handle(),
+             [&reader, on_sample = std::move(on_sample)]() mutable { reader.takeEach(on_sample); });
+  }
+
+  void start();
+  void stop();
+
+ private:
+  void addDrain(dds_entity_t reader, std::function<void()> drain);
+  void run();
+
+  struct Handler {
+    Entity condition;
+    std::function<void()> drain;
+  };
+  Entity waitset_;
+  Entity guard_;
+  std::vector<Handler> handlers_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace tether

@@ -1,0 +1,71 @@
+#pragma once
+// The streams on Tether's wire: which IDL type each carries, its topic name and its QoS.
+
+#include <string>
+#include <string_view>
+
+#include <dds/dds.h>
+
+#include "common/clock.hpp"
+#include "protocol/idl/tether.h"
+
+namespace tether {
+
+enum class Stream { kTarget, kWrench, kStatus, kState, kCommand };
+
+/// The <stream> part of the topic name: "target", "wrench", "status", "state", "command".
+const char* streamName(Stream stream);
+
+/// "tether/<robot>/<stream>". Throws std::invalid_argument naming the robot when it is empty or
+/// holds anything but letters, digits and '_'.
+std::string topicName(std::string_view robot, Stream stream);
+
+/// QoS of one stream, the same on the writer and the reader side.
+struct StreamQos {
+  bool reliable = false;
+  bool transient_local = false;
+  int depth = 1;        // keep-last depth
+  TimeNs deadline = 0;  // 0: none
+  TimeNs lease = 0;     // automatic liveliness lease; 0: infinite
+};
+
+/// A periodic stream: best effort, keep-last 1, deadline of deadline_periods periods, automatic
+/// liveliness with the given lease (a silent or dead peer is noticed within it).
+StreamQos periodicQos(TimeNs period, int deadline_periods = 10, TimeNs lease = 250'000'000);
+/// Status and configuration: reliable, transient-local, keep-last 1 (a late joiner gets the
+/// latest).
+StreamQos statusQos();
+/// The default for each stream (target 1 kHz, wrench 400 Hz, state and command 1 kHz, status).
+StreamQos defaultQos(Stream stream);
+
+/// Compile-time link from an IDL type to its descriptor and stream.
+template <typename T>
+struct StreamTraits;
+
+template <>
+struct StreamTraits<tether_TeleopTarget> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_TeleopTarget_desc; }
+  static constexpr Stream kStream = Stream::kTarget;
+};
+template <>
+struct StreamTraits<tether_WrenchFeedback> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_WrenchFeedback_desc; }
+  static constexpr Stream kStream = Stream::kWrench;
+};
+template <>
+struct StreamTraits<tether_RobotStatus> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_RobotStatus_desc; }
+  static constexpr Stream kStream = Stream::kStatus;
+};
+template <>
+struct StreamTraits<tether_RobotState> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_RobotState_desc; }
+  static constexpr Stream kStream = Stream::kState;
+};
+template <>
+struct StreamTraits<tether_JointCommand> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_JointCommand_desc; }
+  static constexpr Stream kStream = Stream::kCommand;
+};
+
+}  // namespace tether

@@ -1,0 +1,150 @@
+#pragma once
+// Validation of every received sample: finite numbers, magnitudes within configured bounds, stamp
+// neither in the future beyond a tolerance nor older than a staleness limit, sequence number moving
+// forward. A rejected sample is counted by reason, logged at a bounded rate, and never acted on.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "common/clock.hpp"
+#include "common/log.hpp"
+#include "protocol/idl/tether.h"
+#include "protocol/sequence_tracker.hpp"
+
+namespace tether {
+
+enum class RejectReason : std::uint8_t {
+  kNotANumber,
+  kInfinite,
+  kOutOfBounds,
+  kStale,
+  kFuture,
+  kDuplicate,
+  kReordered,
+};
+inline constexpr std::size_t kRejectReasonCount = 7;
+
+/// "not_a_number", "infinite", "out_of_bounds", "stale", "future", "duplicate", "reordered".
+const char* rejectReasonName(RejectReason reason);
+
+struct RejectCounts {
+  std::array<std::uint64_t, kRejectReasonCount> count{};
+
+  std::uint64_t operator[](RejectReason reason) const {
+    return count[static_cast<std::size_t>(reason)];
+  }
+  std::uint64_t total() const;
+  void toWire(tether_RejectCounters& out) const;
+};
+
+/// Freshness of a stamp against the receiver's clock (one time base, see link_metrics.hpp).
+struct FreshnessLimits {
+  TimeNs max_age = 200'000'000;   // older than this: stale
+  TimeNs max_future = 5'000'000;  // ahead of the receiver by more than this: future
+};
+
+struct TargetLimits {
+  double max_position_m = 20.0;   // |x_d| in F_w
+  double max_velocity_mps = 5.0;  // |v_d|
+  double max_angular_velocity_radps = 10.0;
+  double max_acceleration_mps2 = 50.0;
+  double quaternion_norm_tolerance = 1e-3;  // | |q| - 1 |
+};
+
+struct WrenchLimits {
+  double max_force_n = 2000.0;
+  double max_torque_nm = 500.0;
+};
+
+struct StatusLimits {
+  double max_position_m = 1000.0;
+  double quaternion_norm_tolerance = 1e-3;
+};
+
+struct RobotStateLimits {
+  double max_abs_position = 100.0;  // joints [rad] or [m]
+  double max_abs_velocity = 100.0;
+  double max_abs_torque_nm = 2000.0;
+};
+
+struct JointCommandLimits {
+  double max_abs_torque_nm = 2000.0;
+  double max_abs_position = 100.0;
+  double max_abs_velocity = 100.0;
+  double max_gain = 1e5;
+};
+
+/// Content checks (finite first, then bounds); nullopt when the sample's numbers are acceptable.
+std::optional<RejectReason> checkContent(const tether_TeleopTarget& m, const TargetLimits& limits);
+std::optional<RejectReason> checkContent(const tether_WrenchFeedback& m,
+                                         const WrenchLimits& limits);
+std::optional<RejectReason> checkContent(const tether_RobotStatus& m, const StatusLimits& limits);
+std::optional<RejectReason> checkContent(const tether_RobotState& m,
+                                         const RobotStateLimits& limits);
+std::optional<RejectReason> checkContent(const tether_JointCommand& m,
+                                         const JointCommandLimits& limits);
+
+/// The checks common to every stream, in order: content verdict, freshness, sequence.
+/// A sequence number more than SequenceTracker::kWindow below the newest accepted one on a fresh
+/// stamp means the sender restarted: accepted, and counted in restarts().
+class SampleGate {
+ public:
+  SampleGate(std::string stream, FreshnessLimits freshness, TimeNs log_interval = kNsPerSecond);
+
+  /// Returns the reason when the sample must be dropped; counts and (rate-limited) logs it.
+  std::optional<RejectReason> check(std::uint64_t seq, TimeNs stamp, TimeNs now,
+                                    std::optional<RejectReason> content);
+
+  const RejectCounts& rejects() const { return rejects_; }
+  std::uint64_t accepted() const { return accepted_; }
+  std::uint64_t restarts() const { return restarts_; }
+  const std::string& stream() const { return stream_; }
+
+ private:
+  std::optional<RejectReason> reject(RejectReason reason, std::uint64_t seq, TimeNs stamp,
+                                     TimeNs now);
+
+  std::string stream_;
+  FreshnessLimits freshness_;
+  LogThrottle throttle_;
+  SequenceTracker sequence_;
+  RejectCounts rejects_;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t restarts_ = 0;
+};
+
+/// A gate plus the content limits of one IDL type.
+template <typename T, typename Limits>
+class Validator {
+ public:
+  Validator(std::string stream, Limits limits = {}, FreshnessLimits freshness = {},
+            TimeNs log_interval = kNsPerSecond)
+      : limits_(limits), gate_(std::move(stream), freshness, log_interval) {}
+
+  /// True when the sample may be acted on.
+  bool accept(const T& m, TimeNs now) {
+    return !gate_.check(m.seq, m.stamp_ns, now, checkContent(m, limits_));
+  }
+  std::optional<RejectReason> check(const T& m, TimeNs now) {
+    return gate_.check(m.seq, m.stamp_ns, now, checkContent(m, limits_));
+  }
+
+  const RejectCounts& rejects() const { return gate_.rejects(); }
+  std::uint64_t accepted() const { return gate_.accepted(); }
+  std::uint64_t restarts() const { return gate_.restarts(); }
+  const Limits& limits() const { return limits_; }
+
+ private:
+  Limits limits_;
+  SampleGate gate_;
+};
+
+using TargetValidator = Validator<tether_TeleopTarget, TargetLimits>;
+using WrenchValidator = Validator<tether_WrenchFeedback, WrenchLimits>;
+using StatusValidator = Validator<tether_RobotStatus, StatusLimits>;
+using RobotStateValidator = Validator<tether_RobotState, RobotStateLimits>;
+using JointCommandValidator = Validator<tether_JointCommand, JointCommandLimits>;
+
+}  // namespace tether

@@ -1,0 +1,26 @@
+# Protocol tests: validation, link metrics, impairments (unit); DDS between real processes, listener
+# events and the link emulator (integration); bench_link. Each DDS test uses its own domain ids
+# (170-179, the bench 180-181) so that tests running in parallel do not see each other.
+
+# The other process of the two-process tests.
+add_executable(tether_protocol_peer protocol_peer_main.cpp peer.cpp)
+target_link_libraries(tether_protocol_peer PRIVATE tether_protocol)
+tether_target_options(tether_protocol_peer)
+
+tether_add_test(test_protocol_unit LABEL unit
+  SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp
+  DEPS tether_protocol)
+
+tether_add_test(test_protocol_two_process LABEL integration SOURCES test_two_process.cpp DEPS tether_protocol)
+target_compile_definitions(test_protocol_two_process PRIVATE TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
+add_dependencies(test_protocol_two_process tether_protocol_peer)
+
+tether_add_test(test_protocol_events LABEL integration SOURCES test_stream_events.cpp DEPS tether_protocol)
+target_compile_definitions(test_protocol_events PRIVATE TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
+add_dependencies(test_protocol_events tether_protocol_peer)
+
+tether_add_test(test_protocol_link_emulator LABEL integration SOURCES test_link_emulator.cpp DEPS tether_protocol)
+target_compile_definitions(test_protocol_link_emulator PRIVATE TETHER_LINK_EMULATOR_EXE="$<TARGET_FILE:link_emulator>")
+add_dependencies(test_protocol_link_emulator link_emulator)
+
+tether_add_bench(bench_link SOURCES bench_link.cpp peer.cpp DEPS tether_protocol)

@@ -1,0 +1,148 @@
+#include "test/protocol/peer.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "common/clock.hpp"
+#include "protocol/dds.hpp"
+
+namespace tether::test {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) {
+  g_stop.store(true);
+}
+
+struct Options {
+  std::string mode;
+  int domain = -1;
+  std::string robot = "sim";
+  double rate_hz = 1000.0;
+  double seconds = 1.0;
+  double pause_s = 0.0;
+  std::string exit = "clean";
+  std::string reception = "waitset";
+};
+
+bool parse(int argc, char** argv, Options& o) {
+  if (argc < 2) return false;
+  o.mode = argv[1];
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string key = argv[i];
+    const char* value = argv[i + 1];
+    if (key == "--domain")
+      o.domain = std::atoi(value);
+    else if (key == "--robot")
+      o.robot = value;
+    else if (key == "--rate")
+      o.rate_hz = std::atof(value);
+    else if (key == "--seconds")
+      o.seconds = std::atof(value);
+    else if (key == "--pause")
+      o.pause_s = std::atof(value);
+    else if (key == "--exit")
+      o.exit = value;
+    else if (key == "--reception")
+      o.reception = value;
+    else {
+      std::fprintf(stderr, "peer: unknown option %s\n", key.c_str());
+      return false;
+    }
+  }
+  return o.domain >= 0 && (o.mode == "echo" || o.mode == "send") &&
+         (o.exit == "clean" || o.exit == "crash") &&
+         (o.reception == "waitset" || o.reception == "listener");
+}
+
+int runEcho(const Options& o) {
+  SteadyClock clock;
+  Participant participant(o.domain);
+  Topic<tether_TeleopTarget> target_topic(participant, o.robot);
+  Topic<tether_WrenchFeedback> wrench_topic(participant, o.robot);
+  Writer<tether_WrenchFeedback> wrenches(participant, wrench_topic);
+  tether_WrenchFeedback fb{};
+  // The reader comes after everything its handler uses, so it is deleted (and its listener with
+  // it) before they are.
+  auto echo = [&](const tether_TeleopTarget& t, const dds_sample_info_t&) {
+    const TimeNs received = clock.now();
+    fb.seq += 1;
+    echoWrench(t, fb);
+    fb.applied_target_seq = t.seq;
+    fb.applied_target_stamp_ns = t.stamp_ns;
+    fb.applied_target_received_ns = received;
+    fb.stamp_ns = clock.now();
+    wrenches.write(fb);
+  };
+  Reader<tether_TeleopTarget> targets(participant, target_topic);
+  ReceiveThread receive(participant);
+  if (o.reception == "waitset") {
+    receive.add(targets, echo);
+    receive.start();
+  } else {
+    targets.onData(echo);
+  }
+  const TimeNs end = clock.now() + secondsToNs(o.seconds);
+  while (!g_stop.load() && clock.now() < end) clock.sleepUntil(clock.now() + 10'000'000);
+  receive.stop();
+  return 0;
+}
+
+int runSend(const Options& o) {
+  SteadyClock clock;
+  Participant participant(o.domain);
+  Topic<tether_TeleopTarget> target_topic(participant, o.robot);
+  Writer<tether_TeleopTarget> targets(participant, target_topic);
+  const TimeNs discovery_end = clock.now() + 20 * kNsPerSecond;
+  while (targets.matchedReaders() == 0 && clock.now() < discovery_end && !g_stop.load()) {
+    clock.sleepUntil(clock.now() + 10'000'000);
+  }
+  if (targets.matchedReaders() == 0) {
+    std::fprintf(stderr, "peer send: no reader matched within 20 s\n");
+    return 1;
+  }
+  const TimeNs period = secondsToNs(1.0 / o.rate_hz);
+  const TimeNs start = clock.now();
+  const auto count = static_cast<unsigned long long>(o.seconds * o.rate_hz);
+  tether_TeleopTarget t{};
+  for (unsigned long long k = 0; k < count && !g_stop.load(); ++k) {
+    clock.sleepUntil(start + static_cast<TimeNs>(k) * period);
+    senderTarget(k + 1, t);
+    t.stamp_ns = clock.now();
+    targets.write(t);
+  }
+  const TimeNs pause_end = clock.now() + secondsToNs(o.pause_s);
+  while (!g_stop.load() && clock.now() < pause_end) clock.sleepUntil(clock.now() + 10'000'000);
+  if (o.exit == "crash") {
+    std::fflush(stderr);
+    _exit(0);  // no DDS clean-up: the readers must notice by the liveliness lease
+  }
+  return 0;
+}
+
+}  // namespace
+
+int runPeer(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) {
+    std::fprintf(stderr,
+                 "usage: echo|send --domain D [--robot R] [--rate HZ] [--seconds S] [--pause S] "
+                 "[--exit clean|crash] [--reception waitset|listener]\n");
+    return 2;
+  }
+  std::signal(SIGTERM, onSignal);
+  std::signal(SIGINT, onSignal);
+  try {
+    return o.mode == "echo" ? runEcho(o) : runSend(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "peer: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace tether::test
