@@ -23,9 +23,11 @@
 #include "common/rate_loop.hpp"
 #include "operator_station/device/device_factory.hpp"
 #include "operator_station/gui/operator_view.hpp"
+#include "operator_station/link/dds_operator_link.hpp"
 #include "operator_station/link/loopback_spring_wall.hpp"
 #include "operator_station/loop/haptic_loop.hpp"
 #include "operator_station/operator_settings.hpp"
+#include "protocol/impairment_cli.hpp"
 
 namespace {
 
@@ -45,7 +47,9 @@ struct Options {
   std::string record;
   std::string trajectory;
   std::string link = "loopback";
-  std::string impair_up, impair_down;
+  std::string robot = "sim";
+  int domain = 0;
+  ImpairmentOptions impair;
   bool gui = false;
   std::string snapshot;
   bool lockstep = false;
@@ -111,14 +115,11 @@ void printSummary(const HapticLoop& loop, const RateLoop& rate, double elapsed_s
 int run(const Options& o) {
   setLogLevel(o.log_level);
   const OperatorSettings settings = loadOperatorSettings(o.config);
-  if (o.link != "loopback") {
+  const LinkImpairment impairment = o.impair.parse();
+  if (o.link == "loopback" && (impairment.up.active() || impairment.down.active())) {
     throw std::invalid_argument(
-        "--link must be loopback (the DDS link to robot_server is not built yet; got '" + o.link +
-        "')");
-  }
-  if (!o.impair_up.empty() || !o.impair_down.empty()) {
-    throw std::invalid_argument(
-        "--impair-up/--impair-down apply to the DDS link, which is not built yet");
+        "--impair, --impair-up and --impair-down apply to --link dds "
+        "(the loopback peer has its own loopback.one_way_delay_s)");
   }
   SteadyClock wall_clock;
   SimClock sim_clock;
@@ -133,7 +134,14 @@ int run(const Options& o) {
     request.replay_trajectory = loadTrajectoryCsv(o.trajectory);
   }
   std::unique_ptr<HapticDevice> device = makeDevice(clock, settings, std::move(request));
-  LoopbackSpringWall link(clock, settings.loopback);
+  std::unique_ptr<OperatorLink> link_owner;
+  if (o.link == "dds") {
+    link_owner =
+        std::make_unique<DdsOperatorLink>(clock, DdsLinkOptions{o.domain, o.robot, impairment});
+  } else {
+    link_owner = std::make_unique<LoopbackSpringWall>(clock, settings.loopback);
+  }
+  OperatorLink& link = *link_owner;
   HapticLoop loop(clock, *device, link, settings.loop);
 
   std::unique_ptr<CsvRecorder> recorder;
@@ -144,7 +152,7 @@ int run(const Options& o) {
                                              CsvRecorderOptions{.wait_when_full = o.lockstep});
     loop.setRecorder(recorder.get());
   }
-  OperatorViewScene scene{true, settings.loopback.wall_point_world,
+  OperatorViewScene scene{o.link == "loopback", settings.loopback.wall_point_world,
                           settings.loopback.wall_normal_world, link.describe()};
   if (o.gui) cv::namedWindow("tether operator station", cv::WINDOW_AUTOSIZE);
 
@@ -220,11 +228,12 @@ int main(int argc, char** argv) {
       "--trajectory", o.trajectory,
       "CSV t,x,y,z[,clutch]: the operator's intended motion (sim) or the device motion (replay)");
   app.add_option("--link", o.link,
-                 "loopback (an in-process spring wall standing in for the robot)");
-  app.add_option("--impair-up", o.impair_up,
-                 "impairment of the operator -> robot direction (DDS link)");
-  app.add_option("--impair-down", o.impair_down,
-                 "impairment of the robot -> operator direction (DDS link)");
+                 "dds (robot_server over DDS) or loopback (an in-process spring wall)")
+      ->check(CLI::IsMember({"dds", "loopback"}));
+  app.add_option("--robot", o.robot,
+                 "robot name in the topics tether/<robot>/<stream> (--link dds)");
+  app.add_option("--domain", o.domain, "DDS domain (--link dds)")->check(CLI::Range(0, 230));
+  addImpairmentOptions(app, o.impair);
   app.add_flag("--gui", o.gui, "show the operator view in a window");
   app.add_option("--snapshot", o.snapshot, "save the final operator view as a PNG");
   app.add_flag("--lockstep", o.lockstep,

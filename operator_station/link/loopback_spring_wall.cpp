@@ -22,8 +22,8 @@ LoopbackSpringWall::LoopbackSpringWall(const Clock& clock, SpringWallParameters 
 }
 
 std::string LoopbackSpringWall::describe() const {
-  return fmt::format("loopback wall {} N/m, delay {} ms",
-                     parameters_.wall_stiffness_n_per_m, parameters_.one_way_delay_s * 1e3);
+  return fmt::format("loopback wall {} N/m, delay {} ms", parameters_.wall_stiffness_n_per_m,
+                     parameters_.one_way_delay_s * 1e3);
 }
 
 Eigen::Vector3d LoopbackSpringWall::wallForce() const {

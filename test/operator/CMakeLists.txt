@@ -4,3 +4,5 @@ tether_add_test(test_operator_station LABEL unit
 target_compile_definitions(test_operator_station PRIVATE
   TETHER_SIM_PLUGIN_PATH="$<TARGET_FILE:tether_sim_device_plugin>")
 add_dependencies(test_operator_station tether_sim_device_plugin)
+
+tether_add_test(test_operator_dds LABEL integration SOURCES test_dds_link.cpp DEPS tether_operator_station TIMEOUT 120)

@@ -1,0 +1,93 @@
+#include "operator_station/link/dds_operator_link.hpp"
+
+#include <fmt/format.h>
+
+namespace tether {
+
+DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
+    : clock_(clock),
+      options_(std::move(options)),
+      participant_(options_.domain),
+      target_topic_(participant_, options_.robot),
+      wrench_topic_(participant_, options_.robot),
+      status_topic_(participant_, options_.robot),
+      target_writer_(participant_, target_topic_),
+      impaired_targets_(target_writer_, options_.impairment.up, clock_),
+      wrench_inbox_(options_.impairment.down, clock_),
+      status_inbox_(options_.impairment.down, clock_),
+      wrench_validator_("wrench"),
+      status_validator_("status", StatusLimits{}, FreshnessLimits{.max_age = 2 * kNsPerSecond}) {
+  if (!clock_.isSimulated()) impaired_targets_.startThread();
+  wrench_reader_ = std::make_unique<Reader<tether_WrenchFeedback>>(participant_, wrench_topic_);
+  wrench_reader_->onData([this](const tether_WrenchFeedback& s, const dds_sample_info_t&) {
+    wrench_inbox_.submit(s);
+  });
+  status_reader_ = std::make_unique<Reader<tether_RobotStatus>>(participant_, status_topic_);
+  status_reader_->onData(
+      [this](const tether_RobotStatus& s, const dds_sample_info_t&) { status_inbox_.submit(s); });
+}
+
+DdsOperatorLink::~DdsOperatorLink() {
+  wrench_reader_.reset();
+  status_reader_.reset();
+  impaired_targets_.stopThread();
+}
+
+std::string DdsOperatorLink::describe() const {
+  return fmt::format("dds domain {} robot '{}' (up {}, down {})", options_.domain, options_.robot,
+                     options_.impairment.up.describe(), options_.impairment.down.describe());
+}
+
+void DdsOperatorLink::publishTarget(const TargetCommand& target) {
+  tether_TeleopTarget& m = outgoing_;
+  m.seq = target.seq;
+  m.stamp_ns = target.stamp_ns;
+  m.frame = tether_FRAME_WORLD;
+  m.clutch_engaged = target.clutch_engaged;
+  for (int i = 0; i < 3; ++i) {
+    m.x_d[i] = target.x_d_world(i);
+    m.v_d[i] = target.v_d_world(i);
+  }
+  impaired_targets_.write(m);
+  if (clock_.isSimulated()) impaired_targets_.pump();
+}
+
+bool DdsOperatorLink::takeWrench(WrenchSample& out) {
+  const TimeNs now = clock_.now();
+  bool any = false;
+  wrench_inbox_.release([&](const tether_WrenchFeedback& m) {
+    if (!wrench_validator_.accept(m, now)) return;  // counted and logged by the validator
+    out.seq = m.seq;
+    out.stamp_ns = m.stamp_ns;
+    out.received_ns = now;
+    out.force_world = Eigen::Vector3d(m.force_world[0], m.force_world[1], m.force_world[2]);
+    out.torque_world = Eigen::Vector3d(m.torque_world[0], m.torque_world[1], m.torque_world[2]);
+    out.applied_target_seq = m.applied_target_seq;
+    out.applied_target_stamp_ns = m.applied_target_stamp_ns;
+    any = true;
+  });
+  return any;
+}
+
+bool DdsOperatorLink::takeRobotPose(RobotPoseSample& out) {
+  const TimeNs now = clock_.now();
+  bool any = false;
+  status_inbox_.release([&](const tether_RobotStatus& m) {
+    if (!status_validator_.accept(m, now)) return;
+    const auto& base = m.base_pose_world;
+    const Eigen::Quaterniond q(base.orientation[0], base.orientation[1], base.orientation[2],
+                               base.orientation[3]);
+    out.seq = m.seq;
+    out.received_ns = now;
+    out.base_world.rotation = q.normalized().toRotationMatrix();
+    out.base_world.translation =
+        Eigen::Vector3d(base.position[0], base.position[1], base.position[2]);
+    out.ee_world = Eigen::Vector3d(m.ee_pose_world.position[0], m.ee_pose_world.position[1],
+                                   m.ee_pose_world.position[2]);
+    out.running = m.mode == tether_ROBOT_MODE_RUNNING;
+    any = true;
+  });
+  return any;
+}
+
+}  // namespace tether

@@ -1,0 +1,58 @@
+#pragma once
+// The operator's side of the wire over DDS: TeleopTarget out (through the --impair-up stage),
+// WrenchFeedback and RobotStatus in (through the --impair-down inbox, then validation). Reception
+// runs inline on Cyclone's threads and only hands samples over; validation, counting and the
+// latest-wins choice happen on the haptic loop's thread in takeWrench()/takeRobotPose().
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "operator_station/link/operator_link.hpp"
+#include "protocol/dds.hpp"
+#include "protocol/impaired_writer.hpp"
+#include "protocol/impairment.hpp"
+#include "protocol/validation.hpp"
+
+namespace tether {
+
+struct DdsLinkOptions {
+  int domain = 0;
+  std::string robot = "sim";
+  LinkImpairment impairment;  // up: targets we send; down: wrench and status we receive
+};
+
+class DdsOperatorLink final : public OperatorLink {
+ public:
+  DdsOperatorLink(Clock& clock, DdsLinkOptions options);
+  ~DdsOperatorLink() override;
+
+  void publishTarget(const TargetCommand& target) override;
+  bool takeWrench(WrenchSample& out) override;
+  bool takeRobotPose(RobotPoseSample& out) override;
+  std::string describe() const override;
+
+  const RejectCounts& wrenchRejects() const { return wrench_validator_.rejects(); }
+  const RejectCounts& statusRejects() const { return status_validator_.rejects(); }
+  std::uint32_t matchedRobots() const { return target_writer_.matchedReaders(); }
+
+ private:
+  Clock& clock_;
+  DdsLinkOptions options_;
+  Participant participant_;
+  Topic<tether_TeleopTarget> target_topic_;
+  Topic<tether_WrenchFeedback> wrench_topic_;
+  Topic<tether_RobotStatus> status_topic_;
+  Writer<tether_TeleopTarget> target_writer_;
+  ImpairedWriter<tether_TeleopTarget> impaired_targets_;
+  ImpairedInbox<tether_WrenchFeedback> wrench_inbox_;
+  ImpairedInbox<tether_RobotStatus> status_inbox_;
+  WrenchValidator wrench_validator_;
+  StatusValidator status_validator_;
+  tether_TeleopTarget outgoing_{};
+  // Declared last: destroyed first, so no callback runs into the members above.
+  std::unique_ptr<Reader<tether_WrenchFeedback>> wrench_reader_;
+  std::unique_ptr<Reader<tether_RobotStatus>> status_reader_;
+};
+
+}  // namespace tether
