@@ -7,6 +7,7 @@ loop:
 clutch:
   mode: hold                 # hold: engaged while the button is held; toggle: each press flips
   button: 0
+  deadman_button: -1         # enable button held to be coupled and feel forces; -1: none
 
 coupling:                    # x_d = x_d0 + scale * R_rh (x_h - x_h0), in the robot's yaw frame F_r
   scale: 3.0                 # robot metres per device metre (0.075 m device radius -> 0.225 m)

@@ -37,6 +37,13 @@ void readClutch(const ConfigNode& node, OperatorSettings& s) {
   s.loop.clutch_button = node.getOr<int>(
       "button", 0, [](int b) { return b >= 0 && b < 32; }, "must be in [0, 31]");
   s.sim_device.clutch_button = s.loop.clutch_button;
+  s.loop.deadman_button = node.getOr<int>(
+      "deadman_button", -1, [](int b) { return b >= -1 && b < 32; },
+      "must be -1 (none) or in [0, 31]");
+  if (s.loop.deadman_button == s.loop.clutch_button) {
+    node.fail("deadman_button",
+              "must differ from clutch.button (got " + std::to_string(s.loop.deadman_button) + ")");
+  }
 }
 
 void readCoupling(const ConfigNode& node, OperatorSettings& s) {

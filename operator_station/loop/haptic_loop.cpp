@@ -61,7 +61,9 @@ void HapticLoop::tick() {
   }
 
   const bool button = (state_.device.buttons >> parameters_.clutch_button) & 1u;
-  state_.clutch_engaged = clutch_.update(button);
+  state_.deadman_held = parameters_.deadman_button < 0 ||
+                        ((state_.device.buttons >> parameters_.deadman_button) & 1u);
+  state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
   if (clutch_.justEngaged()) {
     coupling_.engage(state_.device.position_m, worldToRobotPoint(T_wr_, state_.ee_world));
     ++counters_.clutch_engagements;
@@ -99,6 +101,7 @@ void HapticLoop::tick() {
   const Eigen::Vector3d force_h =
       worldToDeviceVector(T_wr_, parameters_.coupling.device_to_robot, state_.force_world);
   Eigen::Vector3d command = renderer_.update(dt_, force_h, state_.feedback_age_s);
+  if (!state_.deadman_held) command.setZero();
   if (passivity_) {
     command = passivity_->update(command, state_.device.velocity_m_s);
     const double max = parameters_.rendering.max_force_n;

@@ -22,6 +22,9 @@ struct HapticLoopParameters {
   double rate_hz = 1000.0;
   ClutchMode clutch_mode = ClutchMode::kHold;
   int clutch_button = 0;
+  /// Enable (deadman) button: when >= 0, the operator is coupled and forces are rendered only
+  /// while it is held; releasing it drops the clutch and zeroes the force at once.
+  int deadman_button = -1;
   CouplingParameters coupling;
   ForceRenderingParameters rendering;
   bool passivity = false;
@@ -34,6 +37,7 @@ struct HapticTickState {
   DeviceReading device;
   bool robot_known = false;
   bool clutch_engaged = false;
+  bool deadman_held = true;
   TargetCommand target;
   Eigen::Vector3d ee_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_world = Eigen::Vector3d::Zero();   // newest measured wrench force

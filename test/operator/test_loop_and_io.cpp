@@ -291,3 +291,70 @@ TEST(OperatorSettings, TheShippedFileLoadsAndBadKeysAreNamed) {
 
 }  // namespace
 }  // namespace tether
+
+namespace tether {
+namespace {
+
+// A device moving at constant velocity whose buttons the test sets.
+class ScriptedDevice final : public HapticDevice {
+ public:
+  explicit ScriptedDevice(const Clock& clock) : clock_(clock) {}
+  void open() override {}
+  void close() override {}
+  DeviceReading read() override {
+    DeviceReading r;
+    r.velocity_m_s = Eigen::Vector3d(0.02, 0, 0);
+    r.position_m = r.velocity_m_s * nsToSeconds(clock_.now());
+    r.buttons = buttons;
+    return r;
+  }
+  void commandForce(const Eigen::Vector3d& f) override { last_force = f; }
+  void enableForces(bool) override {}
+  DeviceSpecs specs() const override { return {}; }
+  DeviceStatus status() const override { return {true, ForceOffCause::kNone}; }
+  std::string name() const override { return "scripted"; }
+  std::uint32_t buttons = 0;
+  Eigen::Vector3d last_force = Eigen::Vector3d::Zero();
+
+ private:
+  const Clock& clock_;
+};
+
+TEST(HapticLoop, ReleasingTheDeadmanButtonDecouplesAndZeroesTheForceAtOnce) {
+  SimClock clock;
+  ScriptedDevice device(clock);
+  SpringWallParameters wall;
+  wall.wall_point_world = Eigen::Vector3d(0.55, 0, 0);  // the end effector starts in contact
+  LoopbackSpringWall link(clock, wall);
+  HapticLoopParameters p = loopParameters();
+  p.deadman_button = 1;
+  p.rendering.engage_below_n = 1e6;  // render the contact force from the start
+  p.rendering.ramp_s = 0.01;
+  HapticLoop loop(clock, device, link, p);
+  auto run = [&](std::uint32_t buttons, int ticks) {
+    device.buttons = buttons;
+    for (int k = 0; k < ticks; ++k) {
+      loop.tick();
+      clock.advance(kMs);
+    }
+  };
+  run(0b01, 200);  // clutch held, deadman not: nothing moves, no force
+  EXPECT_FALSE(loop.state().clutch_engaged);
+  EXPECT_EQ(device.last_force, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d x_d_start = loop.state().target.x_d_world;
+  run(0b11, 500);  // both held: coupled, forces on
+  EXPECT_TRUE(loop.state().clutch_engaged);
+  EXPECT_GT(device.last_force.norm(), 0.1);
+  const Eigen::Vector3d x_d_engaged = loop.state().target.x_d_world;
+  EXPECT_NEAR((x_d_engaged - x_d_start).x(), 3 * 0.02 * 0.499, 1e-9);
+  run(0b01, 1);  // deadman released: one tick later everything is off
+  EXPECT_FALSE(loop.state().clutch_engaged);
+  EXPECT_EQ(device.last_force, Eigen::Vector3d::Zero());
+  EXPECT_EQ(loop.state().target.v_d_world, Eigen::Vector3d::Zero());
+  run(0b01, 300);
+  EXPECT_LT((loop.state().target.x_d_world - x_d_engaged).norm(),
+            3 * 0.02 * 1e-3 + 1e-12);  // frozen
+}
+
+}  // namespace
+}  // namespace tether
