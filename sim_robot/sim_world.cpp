@@ -1,0 +1,729 @@
+#include "sim_robot/sim_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+#include <Eigen/Geometry>
+
+#include "sim_robot/sensor_noise.hpp"
+
+#ifndef BT_USE_DOUBLE_PRECISION
+#error "sim_robot needs Bullet in double precision (pkg-config bullet-float64)"
+#endif
+
+namespace tether {
+
+namespace {
+
+// Box and cylinder shapes keep their outer size; Bullet's default 0.04 m margin is larger than
+// the 0.03 m half-width of the thighs, so it is set to 1 mm.
+constexpr double kShapeMargin = 0.001;
+// Impulse bound of a joint-limit constraint per step (N m s); large enough never to bind.
+constexpr double kJointLimitMaxImpulse = 1.0e3;
+// Joint-limit constraints join the solver within this distance (plus one step at the velocity
+// clamp) of a limit, rad or m.
+constexpr double kJointLimitMargin = 0.05;
+
+btVector3 toBt(const Eigen::Vector3d& v) {
+  return btVector3(v.x(), v.y(), v.z());
+}
+Eigen::Vector3d toEigen(const btVector3& v) {
+  return Eigen::Vector3d(v.x(), v.y(), v.z());
+}
+btQuaternion toBt(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q(r);
+  return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+btTransform toBt(const Transform& t) {
+  return btTransform(toBt(t.rotation), toBt(t.translation));
+}
+Transform toTransform(const btTransform& t) {
+  Transform out;
+  const btQuaternion q = t.getRotation();
+  out.rotation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  out.translation = toEigen(t.getOrigin());
+  return out;
+}
+
+/// Which pairs of robot links may collide: not a link with itself or its rigid group (links
+/// joined by fixed joints), nor a group with the group it hangs from (adjacent bodies overlap at
+/// their joint by construction).
+std::vector<char> selfCollisionMatrix(const RobotDescription& robot, bool enabled) {
+  const int n = static_cast<int>(robot.links.size());
+  std::vector<char> allowed(static_cast<std::size_t>(n * n), 0);
+  if (!enabled) return allowed;
+  std::vector<int> group(n, 0);
+  for (int i = 1; i < n; ++i) {
+    group[i] = robot.links[i].joint == SimJointKind::kFixed ? group[robot.links[i].parent] : i;
+  }
+  const auto parentGroup = [&](int g) {
+    return g == 0 ? -1 : group[robot.links[g].parent];
+  };
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const int ga = group[a], gb = group[b];
+      const bool adjacent = ga == gb || parentGroup(ga) == gb || parentGroup(gb) == ga;
+      allowed[static_cast<std::size_t>(a * n + b)] = adjacent ? 0 : 1;
+    }
+  }
+  return allowed;
+}
+
+/// A link collider that applies the self-collision matrix to pairs of the same multibody.
+class FilteredLinkCollider final : public btMultiBodyLinkCollider {
+ public:
+  FilteredLinkCollider(btMultiBody* body, int link, const std::vector<char>* allowed, int n)
+      : btMultiBodyLinkCollider(body, link), allowed_(allowed), n_(n) {}
+
+  bool checkCollideWithOverride(const btCollisionObject* co) const override {
+    const btMultiBodyLinkCollider* other = btMultiBodyLinkCollider::upcast(co);
+    if (other == nullptr || other->m_multiBody != m_multiBody) return true;
+    const int a = m_link + 1, b = other->m_link + 1;
+    return (*allowed_)[static_cast<std::size_t>(a * n_ + b)] != 0;
+  }
+
+ private:
+  const std::vector<char>* allowed_;
+  int n_;
+};
+
+}  // namespace
+
+struct SimWorld::Impl {
+  explicit Impl(const SimSettings& s);
+  ~Impl();
+
+  void buildRobot();
+  void addStaticObject(btCollisionShape* shape, const Transform& pose, double friction,
+                       const std::string& name);
+  void buildScene();
+  void excludeConfiguredPairs();
+  void updateJointLimitConstraints();
+  void updateKinematics();
+  Transform comPose(int link) const;  // T_world_com of links[link]
+  void readState();
+  void readContacts();
+  void updateDistalMomenta(bool keep_previous);
+  int robotLink(const btCollisionObject* object) const;  // index into links, or -1
+  std::string objectName(const btCollisionObject* object) const;
+
+  SimSettings settings;
+  RobotDescription robot;
+  double dt;
+  std::vector<std::string> joint_names;
+  std::vector<int> joint_bullet_link;
+  std::vector<double> joint_effort;
+
+  btDefaultCollisionConfiguration collision_configuration;
+  btCollisionDispatcher dispatcher{&collision_configuration};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_configuration};
+
+  std::unique_ptr<btMultiBody> body;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<FilteredLinkCollider>> colliders;  // per link, may be null
+  std::vector<std::unique_ptr<btCollisionObject>> static_objects;
+  std::vector<std::string> static_names;
+  std::vector<SceneShape> static_shapes;
+  std::vector<char> self_collision_allowed;
+
+  struct JointLimit {
+    int joint = -1;
+    double lower = 0.0, upper = 0.0;
+    std::unique_ptr<btMultiBodyJointLimitConstraint> constraint;
+    bool active = false;
+  };
+  std::vector<JointLimit> limits;
+  double limit_margin = 0.0;
+
+  // Sensing.
+  std::vector<int> foot_of_link;  // per link: index into state.feet, or -1
+  std::vector<char> distal;       // per link: beyond the F/T sensor
+  std::vector<int> distal_links;
+  int ft_link = -1;
+  std::vector<Eigen::Vector3d> distal_momentum;  // world, per distal link
+  std::vector<Eigen::Vector3d> distal_angular_momentum;
+  std::vector<Eigen::Vector3d> distal_momentum_rate;
+  std::vector<Eigen::Vector3d> distal_angular_momentum_rate;
+  std::vector<Eigen::Vector3d> distal_com;
+  std::vector<btVector3> omega_local, velocity_local;  // compTreeLinkVelocities scratch
+  btAlignedObjectArray<btQuaternion> world_to_local;
+  btAlignedObjectArray<btVector3> local_origin;
+
+  SimState state;
+  SimState measured;
+  SensorNoise noise;
+};
+
+SimWorld::Impl::Impl(const SimSettings& s)
+    : settings(s),
+      robot(describeUrdf(s.urdf_path, s.base_type == BaseType::kFixed)),
+      dt(s.timeStep()),
+      noise(s.noise) {
+  validateSimSettings(settings);
+  world.setGravity(toBt(settings.gravity_world));
+  btContactSolverInfo& info = world.getSolverInfo();
+  info.m_numIterations = settings.solver_iterations;
+  // Stop iterating once an iteration changes the impulses by less than this (sum of squares,
+  // (N s)^2); warm-started contacts at rest converge in a few iterations.
+  info.m_leastSquaresResidualThreshold = settings.solver_residual_threshold;
+  // Two friction directions per contact (isotropic friction) and both impulses written back to
+  // the manifold points, which the contact sensing reads.
+  info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  buildRobot();
+  buildScene();
+  excludeConfiguredPairs();
+
+  const int n = static_cast<int>(robot.links.size());
+  foot_of_link.assign(n, -1);
+  for (std::size_t k = 0; k < settings.foot_links.size(); ++k) {
+    const int link = robot.findLink(settings.foot_links[k]);
+    if (link < 0) {
+      throw SimUrdfError("sim_robot: " + settings.source + ": robot.foot_links: " +
+                         settings.foot_links[k] + " is not a link of " + robot.source_path);
+    }
+    foot_of_link[link] = static_cast<int>(k);
+  }
+  distal.assign(n, 0);
+  ft_link = robot.findLink(settings.ft_sensor_link);
+  if (ft_link >= 0) {
+    for (int i = 0; i < n; ++i) {
+      for (int j = i; j >= 0; j = robot.links[j].parent) {
+        if (j == ft_link) {
+          distal[i] = 1;
+          distal_links.push_back(i);
+          break;
+        }
+      }
+    }
+  }
+  const std::size_t d = distal_links.size();
+  distal_momentum.assign(d, Eigen::Vector3d::Zero());
+  distal_angular_momentum.assign(d, Eigen::Vector3d::Zero());
+  distal_momentum_rate.assign(d, Eigen::Vector3d::Zero());
+  distal_angular_momentum_rate.assign(d, Eigen::Vector3d::Zero());
+  distal_com.assign(d, Eigen::Vector3d::Zero());
+  omega_local.resize(n);
+  velocity_local.resize(n);
+  world_to_local.resize(n);
+  local_origin.resize(n);
+
+  const int nj = static_cast<int>(robot.joints.size());
+  state.joint_position = Eigen::VectorXd::Zero(nj);
+  state.joint_velocity = Eigen::VectorXd::Zero(nj);
+  state.joint_torque = Eigen::VectorXd::Zero(nj);
+  state.feet.assign(settings.foot_links.size(), FootContact{});
+  measured = state;
+}
+
+SimWorld::Impl::~Impl() {
+  for (auto& limit : limits) {
+    if (limit.active) world.removeMultiBodyConstraint(limit.constraint.get());
+  }
+  for (auto& collider : colliders) {
+    if (collider) world.removeCollisionObject(collider.get());
+  }
+  for (auto& object : static_objects) world.removeCollisionObject(object.get());
+  if (body) world.removeMultiBody(body.get());
+}
+
+void SimWorld::Impl::buildRobot() {
+  const int n = static_cast<int>(robot.links.size());
+  const bool fixed_base = settings.base_type == BaseType::kFixed;
+  const SimLink& base = robot.links[0];
+  body = std::make_unique<btMultiBody>(n - 1, base.mass, toBt(base.principal_inertia), fixed_base,
+                                       /*canSleep=*/false);
+  for (int i = 1; i < n; ++i) {
+    const SimLink& link = robot.links[i];
+    const SimLink& parent = robot.links[link.parent];
+    // Bullet's link frames are the centres of mass on the principal axes (as its URDF importer).
+    const Transform parent_com_to_joint = parent.com_to_link * link.parent_to_joint;
+    const Transform& com_to_link = link.com_to_link;
+    const btQuaternion rot_parent_to_this =
+        toBt(Eigen::Matrix3d(com_to_link.rotation * parent_com_to_joint.rotation.transpose()));
+    const btVector3 parent_com_to_pivot = toBt(parent_com_to_joint.translation);
+    const btVector3 pivot_to_com = toBt(Eigen::Vector3d(-com_to_link.translation));
+    const btVector3 axis = toBt(Eigen::Vector3d(com_to_link.rotation * link.axis_link));
+    const btVector3 inertia = toBt(link.principal_inertia);
+    const int b = RobotDescription::bulletIndex(i);
+    const int bp = RobotDescription::bulletIndex(link.parent);
+    switch (link.joint) {
+      case SimJointKind::kFixed:
+        body->setupFixed(b, link.mass, inertia, bp, rot_parent_to_this, parent_com_to_pivot,
+                         pivot_to_com);
+        break;
+      case SimJointKind::kRevolute:
+        body->setupRevolute(b, link.mass, inertia, bp, rot_parent_to_this, axis,
+                            parent_com_to_pivot, pivot_to_com, /*disableParentCollision=*/true);
+        break;
+      case SimJointKind::kPrismatic:
+        body->setupPrismatic(b, link.mass, inertia, bp, rot_parent_to_this, axis,
+                             parent_com_to_pivot, pivot_to_com, /*disableParentCollision=*/true);
+        break;
+    }
+  }
+  body->finalizeMultiDof();
+  body->setLinearDamping(settings.linear_damping);
+  body->setAngularDamping(settings.angular_damping);
+  body->setMaxCoordinateVelocity(settings.max_coordinate_velocity);
+  body->setUseGyroTerm(true);
+  body->setHasSelfCollision(settings.self_collision);
+  body->setCanSleep(false);
+  world.addMultiBody(body.get());
+
+  for (const SimJoint& joint : robot.joints) {
+    joint_names.push_back(joint.name);
+    joint_bullet_link.push_back(RobotDescription::bulletIndex(joint.link));
+    joint_effort.push_back(joint.effort);
+    if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
+      JointLimit limit;
+      limit.joint = static_cast<int>(joint_names.size()) - 1;
+      limit.lower = joint.lower;
+      limit.upper = joint.upper;
+      limit.constraint = std::make_unique<btMultiBodyJointLimitConstraint>(
+          body.get(), RobotDescription::bulletIndex(joint.link), joint.lower, joint.upper);
+      limit.constraint->setMaxAppliedImpulse(kJointLimitMaxImpulse);
+      limits.push_back(std::move(limit));
+    }
+  }
+  // A limit row farther than one step at the velocity clamp can apply no impulse in that step;
+  // leaving it out of the solver changes nothing but its cost.
+  limit_margin = kJointLimitMargin + settings.max_coordinate_velocity * dt;
+
+  self_collision_allowed = selfCollisionMatrix(robot, settings.self_collision);
+  colliders.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const SimLink& link = robot.links[i];
+    if (link.shapes.empty()) continue;
+    auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false);
+    for (const SimShape& shape : link.shapes) {
+      std::unique_ptr<btCollisionShape> primitive;
+      switch (shape.kind) {
+        case SimShapeKind::kBox:
+          primitive = std::make_unique<btBoxShape>(toBt(Eigen::Vector3d(0.5 * shape.size)));
+          break;
+        case SimShapeKind::kCylinder:
+          primitive = std::make_unique<btCylinderShapeZ>(
+              btVector3(shape.size.x(), shape.size.y(), 0.5 * shape.size.z()));
+          break;
+        case SimShapeKind::kSphere:
+          primitive = std::make_unique<btSphereShape>(shape.size.x());
+          break;
+      }
+      if (shape.kind != SimShapeKind::kSphere) primitive->setMargin(kShapeMargin);
+      compound->addChildShape(toBt(link.com_to_link * shape.link_to_shape), primitive.get());
+      shapes.push_back(std::move(primitive));
+    }
+    auto collider = std::make_unique<FilteredLinkCollider>(
+        body.get(), RobotDescription::bulletIndex(i), &self_collision_allowed, n);
+    collider->setCollisionShape(compound.get());
+    collider->setFriction(settings.link_friction);
+    collider->setRestitution(0.0);
+    collider->setRollingFriction(0.0);
+    collider->setSpinningFriction(0.0);
+    collider->setActivationState(DISABLE_DEACTIVATION);
+    shapes.push_back(std::move(compound));
+    // A fixed base is part of the static world: it does not collide with the ground or boxes.
+    const bool static_root = i == 0 && fixed_base;
+    const int group =
+        static_root ? btBroadphaseProxy::StaticFilter : btBroadphaseProxy::DefaultFilter;
+    const int mask = static_root ? btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter
+                                 : btBroadphaseProxy::AllFilter;
+    world.addCollisionObject(collider.get(), group, mask);
+    if (i == 0) {
+      body->setBaseCollider(collider.get());
+    } else {
+      body->getLink(RobotDescription::bulletIndex(i)).m_collider = collider.get();
+    }
+    colliders[i] = std::move(collider);
+  }
+}
+
+/// The configured pairs that never collide (physics.self_collision_exclude).
+void SimWorld::Impl::excludeConfiguredPairs() {
+  const int n = static_cast<int>(robot.links.size());
+  for (const auto& [first, second] : settings.self_collision_exclude) {
+    const int a = robot.findLink(first);
+    const int b = robot.findLink(second);
+    if (a < 0 || b < 0) {
+      throw SimUrdfError("sim_robot: " + settings.source + ": physics.self_collision_exclude: " +
+                         (a < 0 ? first : second) + " is not a link of " + robot.source_path);
+    }
+    self_collision_allowed[static_cast<std::size_t>(a * n + b)] = 0;
+    self_collision_allowed[static_cast<std::size_t>(b * n + a)] = 0;
+  }
+}
+
+void SimWorld::Impl::updateJointLimitConstraints() {
+  for (JointLimit& limit : limits) {
+    const double q = state.joint_position(limit.joint);
+    const bool near = q < limit.lower + limit_margin || q > limit.upper - limit_margin;
+    if (near && !limit.active) world.addMultiBodyConstraint(limit.constraint.get());
+    if (!near && limit.active) world.removeMultiBodyConstraint(limit.constraint.get());
+    limit.active = near;
+  }
+}
+
+void SimWorld::Impl::addStaticObject(btCollisionShape* shape, const Transform& pose,
+                                     double friction, const std::string& name) {
+  auto object = std::make_unique<btCollisionObject>();
+  object->setCollisionShape(shape);
+  object->setWorldTransform(toBt(pose));
+  object->setFriction(friction);
+  object->setRestitution(0.0);
+  object->setRollingFriction(0.0);
+  object->setSpinningFriction(0.0);
+  object->setUserIndex(static_cast<int>(static_objects.size()));
+  world.addCollisionObject(object.get(), btBroadphaseProxy::StaticFilter,
+                           btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+  static_names.push_back(name);
+  static_objects.push_back(std::move(object));
+}
+
+void SimWorld::Impl::buildScene() {
+  auto ground = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), settings.ground_height);
+  addStaticObject(ground.get(), Transform::identity(), settings.ground_friction, "ground");
+  shapes.push_back(std::move(ground));
+
+  std::vector<SimBoxSettings> boxes = settings.static_boxes;
+  if (settings.block_enabled) boxes.insert(boxes.begin(), settings.block);
+  for (const SimBoxSettings& box : boxes) {
+    auto shape = std::make_unique<btBoxShape>(toBt(Eigen::Vector3d(0.5 * box.size)));
+    shape->setMargin(kShapeMargin);
+    Transform pose;
+    pose.rotation = eulerZyxToRotation<double>(box.euler_zyx);
+    pose.translation = box.position_world;
+    addStaticObject(shape.get(), pose, box.friction, box.name);
+    if (box.contact_stiffness > 0.0) {
+      static_objects.back()->setContactStiffnessAndDamping(box.contact_stiffness,
+                                                           box.contact_damping);
+    }
+    shapes.push_back(std::move(shape));
+    SceneShape drawn;
+    drawn.owner = box.name;
+    drawn.kind = SimShapeKind::kBox;
+    drawn.size = box.size;
+    drawn.pose_world = pose;
+    static_shapes.push_back(drawn);
+  }
+}
+
+void SimWorld::Impl::updateKinematics() {
+  body->forwardKinematics(world_to_local, local_origin);
+  body->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+}
+
+Transform SimWorld::Impl::comPose(int link) const {
+  if (link == 0) return toTransform(body->getBaseWorldTransform());
+  const int b = RobotDescription::bulletIndex(link);
+  Transform pose;
+  pose.translation = toEigen(body->localPosToWorld(b, btVector3(0, 0, 0)));
+  for (int axis = 0; axis < 3; ++axis) {
+    btVector3 unit(0, 0, 0);
+    unit[axis] = 1.0;
+    pose.rotation.col(axis) = toEigen(body->localDirToWorld(b, unit));
+  }
+  return pose;
+}
+
+void SimWorld::Impl::readState() {
+  for (std::size_t j = 0; j < joint_bullet_link.size(); ++j) {
+    state.joint_position(static_cast<Eigen::Index>(j)) = body->getJointPos(joint_bullet_link[j]);
+    state.joint_velocity(static_cast<Eigen::Index>(j)) = body->getJointVel(joint_bullet_link[j]);
+  }
+  const Transform base_com = toTransform(body->getBaseWorldTransform());
+  state.base_pose_world = base_com * robot.links[0].com_to_link;
+  const Eigen::Vector3d omega = toEigen(body->getBaseOmega());
+  state.base_angular_velocity_world = omega;
+  state.base_linear_velocity_world =
+      toEigen(body->getBaseVel()) +
+      omega.cross(state.base_pose_world.translation - base_com.translation);
+}
+
+/// Momentum and angular momentum (about each CoM) of the links beyond the sensor; with
+/// keep_previous, their rates over the step just taken.
+void SimWorld::Impl::updateDistalMomenta(bool keep_previous) {
+  if (distal_links.empty()) return;
+  body->compTreeLinkVelocities(omega_local.data(), velocity_local.data());
+  for (std::size_t k = 0; k < distal_links.size(); ++k) {
+    const int link = distal_links[k];
+    const int b = RobotDescription::bulletIndex(link);
+    const SimLink& info = robot.links[link];
+    const btVector3 inertia = toBt(info.principal_inertia);
+    const Eigen::Vector3d momentum =
+        info.mass * toEigen(body->localDirToWorld(b, velocity_local[link]));
+    const Eigen::Vector3d angular = toEigen(body->localDirToWorld(b, inertia * omega_local[link]));
+    if (keep_previous) {
+      distal_momentum_rate[k] = (momentum - distal_momentum[k]) / dt;
+      distal_angular_momentum_rate[k] = (angular - distal_angular_momentum[k]) / dt;
+    } else {
+      distal_momentum_rate[k].setZero();
+      distal_angular_momentum_rate[k].setZero();
+    }
+    distal_momentum[k] = momentum;
+    distal_angular_momentum[k] = angular;
+    distal_com[k] = toEigen(body->localPosToWorld(b, btVector3(0, 0, 0)));
+  }
+}
+
+int SimWorld::Impl::robotLink(const btCollisionObject* object) const {
+  const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(object);
+  if (collider == nullptr || collider->m_multiBody != body.get()) return -1;
+  return collider->m_link + 1;
+}
+
+std::string SimWorld::Impl::objectName(const btCollisionObject* object) const {
+  const int link = robotLink(object);
+  if (link >= 0) return robot.links[link].name;
+  const int index = object->getUserIndex();
+  if (index >= 0 && index < static_cast<int>(static_names.size())) return static_names[index];
+  return "unknown";
+}
+
+/// Foot forces and the F/T wrench from the impulses the solver applied in the last step.
+void SimWorld::Impl::readContacts() {
+  for (FootContact& foot : state.feet) {
+    foot.in_contact = false;
+    foot.force_world.setZero();
+  }
+  Eigen::Vector3d ft_force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ft_torque = Eigen::Vector3d::Zero();
+  state.ft_in_contact = false;
+  const Transform sensor =
+      ft_link >= 0 ? comPose(ft_link) * robot.links[ft_link].com_to_link : Transform::identity();
+  const Eigen::Vector3d& s = sensor.translation;
+
+  const auto account = [&](int link, int other, const Eigen::Vector3d& force,
+                           const Eigen::Vector3d& point, bool pushing) {
+    if (link < 0) return;
+    const int foot = foot_of_link[link];
+    if (foot >= 0) {
+      state.feet[foot].force_world += force;
+      state.feet[foot].in_contact = state.feet[foot].in_contact || pushing;
+    }
+    if (distal[link] && !(other >= 0 && distal[other])) {
+      ft_force += force;
+      ft_torque += (point - s).cross(force);
+      state.ft_in_contact = state.ft_in_contact || pushing;
+    }
+  };
+
+  const int manifolds = dispatcher.getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    const int link_a = robotLink(manifold->getBody0());
+    const int link_b = robotLink(manifold->getBody1());
+    if (link_a < 0 && link_b < 0) continue;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& point = manifold->getContactPoint(p);
+      // Impulses on body A; the normal points from B to A.
+      const btVector3 impulse = point.m_normalWorldOnB * point.m_appliedImpulse +
+                                point.m_lateralFrictionDir1 * point.m_appliedImpulseLateral1 +
+                                point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2;
+      const Eigen::Vector3d force_on_a = toEigen(impulse) / dt;
+      const bool pushing = point.m_appliedImpulse > 0.0;
+      account(link_a, link_b, force_on_a, toEigen(point.getPositionWorldOnA()), pushing);
+      account(link_b, link_a, -force_on_a, toEigen(point.getPositionWorldOnB()), pushing);
+    }
+  }
+
+  // Newton-Euler of the links beyond the sensor: what they push on the arm is the contact wrench
+  // plus their weight minus their rate of momentum.
+  const Eigen::Vector3d& g = settings.gravity_world;
+  for (std::size_t k = 0; k < distal_links.size(); ++k) {
+    const double mass = robot.links[distal_links[k]].mass;
+    const Eigen::Vector3d r = distal_com[k] - s;
+    const Eigen::Vector3d net = mass * g - distal_momentum_rate[k];
+    ft_force += net;
+    ft_torque += r.cross(net) - distal_angular_momentum_rate[k];
+  }
+  state.ft_sensor_pose_world = sensor;
+  state.ft_wrench_sensor.head<3>() = sensor.rotation.transpose() * ft_force;
+  state.ft_wrench_sensor.tail<3>() = sensor.rotation.transpose() * ft_torque;
+}
+
+// ---- SimWorld ----
+
+SimWorld::SimWorld(const SimSettings& settings) : impl_(std::make_unique<Impl>(settings)) {
+  reset(Eigen::VectorXd::Zero(numJoints()), Transform::identity());
+}
+
+SimWorld::~SimWorld() = default;
+
+const SimSettings& SimWorld::settings() const {
+  return impl_->settings;
+}
+const RobotDescription& SimWorld::robot() const {
+  return impl_->robot;
+}
+int SimWorld::numJoints() const {
+  return static_cast<int>(impl_->joint_names.size());
+}
+const std::vector<std::string>& SimWorld::jointNames() const {
+  return impl_->joint_names;
+}
+int SimWorld::jointIndex(const std::string& joint_name) const {
+  const auto& names = impl_->joint_names;
+  const auto it = std::find(names.begin(), names.end(), joint_name);
+  if (it == names.end()) {
+    throw std::out_of_range("sim_robot: " + impl_->robot.source_path + " has no actuated joint " +
+                            joint_name);
+  }
+  return static_cast<int>(it - names.begin());
+}
+double SimWorld::timeStep() const {
+  return impl_->dt;
+}
+double SimWorld::totalMass() const {
+  return impl_->robot.totalMass();
+}
+
+void SimWorld::reset(const Eigen::Ref<const Eigen::VectorXd>& joint_position,
+                     const Transform& base_pose_world) {
+  Impl& w = *impl_;
+  if (joint_position.size() != numJoints()) {
+    throw std::invalid_argument("SimWorld::reset: " + std::to_string(joint_position.size()) +
+                                " joint positions for " + std::to_string(numJoints()) + " joints");
+  }
+  w.body->setBaseWorldTransform(toBt(base_pose_world * w.robot.links[0].com_to_link.inverse()));
+  w.body->setBaseVel(btVector3(0, 0, 0));
+  w.body->setBaseOmega(btVector3(0, 0, 0));
+  for (int j = 0; j < numJoints(); ++j) {
+    w.body->setJointPos(w.joint_bullet_link[j], joint_position(j));
+    w.body->setJointVel(w.joint_bullet_link[j], 0.0);
+  }
+  w.body->clearForcesAndTorques();
+  w.updateKinematics();
+  // Forget cached contacts (and their warm-start impulses) from before the jump.
+  for (auto& collider : w.colliders) {
+    if (collider && collider->getBroadphaseHandle() != nullptr) {
+      w.broadphase.getOverlappingPairCache()->cleanProxyFromPairs(collider->getBroadphaseHandle(),
+                                                                  &w.dispatcher);
+    }
+  }
+  w.state.step = 0;
+  w.state.time_s = 0.0;
+  w.state.joint_torque.setZero();
+  w.readState();
+  w.updateDistalMomenta(false);
+  w.readContacts();
+  if (w.settings.noise.enabled()) {
+    w.noise.apply(w.state, w.measured);
+  }
+}
+
+void SimWorld::setVelocity(const Eigen::Ref<const Eigen::VectorXd>& joint_velocity,
+                           const Eigen::Vector3d& base_linear_velocity_world,
+                           const Eigen::Vector3d& base_angular_velocity_world) {
+  Impl& w = *impl_;
+  if (joint_velocity.size() != numJoints()) {
+    throw std::invalid_argument("SimWorld::setVelocity: " + std::to_string(joint_velocity.size()) +
+                                " joint velocities for " + std::to_string(numJoints()) + " joints");
+  }
+  const Eigen::Vector3d com = toEigen(w.body->getBasePos());
+  w.body->setBaseOmega(toBt(base_angular_velocity_world));
+  w.body->setBaseVel(toBt(Eigen::Vector3d(
+      base_linear_velocity_world +
+      base_angular_velocity_world.cross(com - w.state.base_pose_world.translation))));
+  for (int j = 0; j < numJoints(); ++j) {
+    w.body->setJointVel(w.joint_bullet_link[j], joint_velocity(j));
+  }
+  w.readState();
+  w.updateDistalMomenta(false);
+}
+
+void SimWorld::step(const Eigen::Ref<const Eigen::VectorXd>& joint_torque) {
+  Impl& w = *impl_;
+  w.body->clearForcesAndTorques();
+  const int n = numJoints();
+  for (int j = 0; j < n; ++j) {
+    const double requested = std::isfinite(joint_torque(j)) ? joint_torque(j) : 0.0;
+    const double applied = std::clamp(requested, -w.joint_effort[j], w.joint_effort[j]);
+    w.state.joint_torque(j) = applied;
+    w.body->addJointTorque(w.joint_bullet_link[j], applied);
+  }
+  w.updateJointLimitConstraints();
+  // maxSubSteps = 0: exactly one internal step of dt, no interpolation.
+  w.world.stepSimulation(w.dt, 0, w.dt);
+  ++w.state.step;
+  w.state.time_s = static_cast<double>(w.state.step) * w.dt;
+  w.readState();
+  w.updateDistalMomenta(true);
+  w.readContacts();
+  if (w.settings.noise.enabled()) w.noise.apply(w.state, w.measured);
+}
+
+const SimState& SimWorld::state() const {
+  return impl_->state;
+}
+
+const SimState& SimWorld::measurement() const {
+  return impl_->settings.noise.enabled() ? impl_->measured : impl_->state;
+}
+
+Transform SimWorld::linkPose(const std::string& link_name) const {
+  const int link = impl_->robot.findLink(link_name);
+  if (link < 0) {
+    throw std::out_of_range("sim_robot: " + impl_->robot.source_path + " has no link " + link_name);
+  }
+  return impl_->comPose(link) * impl_->robot.links[link].com_to_link;
+}
+
+std::vector<SimContact> SimWorld::contacts() const {
+  const Impl& w = *impl_;
+  std::vector<SimContact> out;
+  const int manifolds = w.dispatcher.getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* manifold = w.dispatcher.getManifoldByIndexInternal(m);
+    const int link_a = w.robotLink(manifold->getBody0());
+    const int link_b = w.robotLink(manifold->getBody1());
+    if (link_a < 0 && link_b < 0) continue;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& point = manifold->getContactPoint(p);
+      if (!(point.m_appliedImpulse > 0.0)) continue;
+      const btVector3 impulse = point.m_normalWorldOnB * point.m_appliedImpulse +
+                                point.m_lateralFrictionDir1 * point.m_appliedImpulseLateral1 +
+                                point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2;
+      const bool a_is_robot = link_a >= 0;
+      SimContact contact;
+      contact.link = w.objectName(a_is_robot ? manifold->getBody0() : manifold->getBody1());
+      contact.other = w.objectName(a_is_robot ? manifold->getBody1() : manifold->getBody0());
+      contact.position_world =
+          toEigen(a_is_robot ? point.getPositionWorldOnA() : point.getPositionWorldOnB());
+      contact.force_world = (a_is_robot ? 1.0 : -1.0) * toEigen(impulse) / w.dt;
+      out.push_back(contact);
+    }
+  }
+  return out;
+}
+
+std::vector<SceneShape> SimWorld::sceneShapes() const {
+  const Impl& w = *impl_;
+  std::vector<SceneShape> out;
+  for (std::size_t i = 0; i < w.robot.links.size(); ++i) {
+    const SimLink& link = w.robot.links[i];
+    if (link.shapes.empty()) continue;
+    const Transform link_pose = w.comPose(static_cast<int>(i)) * link.com_to_link;
+    for (const SimShape& shape : link.shapes) {
+      SceneShape drawn;
+      drawn.owner = link.name;
+      drawn.robot = true;
+      drawn.kind = shape.kind;
+      drawn.size = shape.size;
+      drawn.pose_world = link_pose * shape.link_to_shape;
+      out.push_back(drawn);
+    }
+  }
+  out.insert(out.end(), w.static_shapes.begin(), w.static_shapes.end());
+  return out;
+}
+
+}  // namespace tether
