@@ -2,7 +2,7 @@
 # Units are SI. Every key is optional; an unknown key is an error.
 
 robot:
-  urdf: deploy/robots/quadruped_manipulator.urdf
+  urdf: robots/quadruped_manipulator.urdf   # relative to this file
   base: floating                 # floating (quadruped) or fixed (arm_fixed_base.urdf)
   foot_links: [LF_FOOT, LH_FOOT, RF_FOOT, RH_FOOT]   # contact flags and forces per foot
   ft_sensor_link: ft_sensor      # wrench of this link and everything beyond it, in its frame

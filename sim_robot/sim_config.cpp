@@ -1,5 +1,6 @@
 #include "sim_robot/sim_config.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -52,6 +53,11 @@ SimSettings readSettings(const ConfigFile& file, const YAML::Node& raw) {
 
   const ConfigNode robot = root.childOr("robot");
   s.urdf_path = robot.getOr<std::string>("urdf", s.urdf_path);
+  // A relative description path is relative to the configuration file, wherever it is run from.
+  if (robot.has("urdf") && std::filesystem::path(s.urdf_path).is_relative()) {
+    s.urdf_path =
+        (std::filesystem::path(s.source).parent_path() / s.urdf_path).lexically_normal().string();
+  }
   const std::string base = robot.getOr<std::string>("base", "floating");
   if (base == "floating") {
     s.base_type = BaseType::kFloating;

@@ -154,7 +154,13 @@ int run(const Options& o) {
   }
   OperatorViewScene scene{o.link == "loopback", settings.loopback.wall_point_world,
                           settings.loopback.wall_normal_world, link.describe()};
-  if (o.gui) cv::namedWindow("tether operator station", cv::WINDOW_AUTOSIZE);
+  if (o.gui) {
+    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+      throw std::invalid_argument(
+          "--gui needs a display (DISPLAY is not set); use --snapshot FILE.png");
+    }
+    cv::namedWindow("tether operator station", cv::WINDOW_AUTOSIZE);
+  }
 
   std::fprintf(stderr, "operator_station: device %s, link %s, %s clock, %.0f Hz, %.1f s\n",
                device->name().c_str(), link.describe().c_str(), o.lockstep ? "lockstep" : "wall",

@@ -31,6 +31,8 @@
 #include "sim_robot/sim_world.hpp"
 #include "sim_robot/snapshot.hpp"
 
+#include <opencv2/highgui.hpp>
+
 namespace {
 
 using namespace tether;
@@ -41,13 +43,14 @@ void onSignal(int) {
 }
 
 struct Options {
-  std::string config = "deploy/sim.yaml";
+  std::string config = std::string(TETHER_SOURCE_DIR) + "/deploy/sim.yaml";
   std::string urdf;
   std::string base;
   double rate_hz = 0.0;
   bool hold = false;
   double duration_s = 0.0;
   std::string snapshot;
+  bool view = false;
   bool free_run = false;
   int realtime_priority = 0;
   bool dds = false;
@@ -168,6 +171,14 @@ int run(const Options& options, bool config_given) {
   Eigen::VectorXd commanded = zero;
   bool commands_active = false;
   const TimeNs command_timeout = secondsToNs(options.command_timeout_s);
+  TimeNs next_view = start;
+  if (options.view) {
+    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+      throw std::invalid_argument(
+          "--view needs a display (DISPLAY is not set); use --snapshot FILE.png");
+    }
+    cv::namedWindow("tether sim_robot", cv::WINDOW_AUTOSIZE);
+  }
   const auto step = [&]() {
     const TimeNs t0 = clock.now();
     const bool have_command = dds && dds->poll(command_timeout);
@@ -206,6 +217,14 @@ int run(const Options& options, bool config_given) {
       last_late = stats.late;
       last_dropped = stats.dropped;
       step_times.clear();
+    }
+    if (options.view && t1 >= next_view) {
+      // The window refreshes at about 30 Hz of wall time; the pacer absorbs the drawing time.
+      const std::string caption =
+          fmt::format("{}  t = {:.2f} s", world.robot().name, world.state().time_s);
+      cv::imshow("tether sim_robot", renderOrthographicViews(world.sceneShapes(), {}, caption));
+      cv::pollKey();
+      next_view = t1 + 33'000'000;
     }
     return !g_stop.load() && world.state().step < max_steps;
   };
@@ -251,6 +270,8 @@ int main(int argc, char** argv) {
   app.add_flag("--hold", options.hold, "keep the robot at its nominal pose (PD + gravity comp.)");
   app.add_option("--duration", options.duration_s, "stop after this simulated time (s); 0 = run")
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--view", options.view,
+               "show the side, front and top views in a window (needs a display)");
   app.add_option("--snapshot", options.snapshot,
                  "write orthographic views of the last frame (PNG)");
   app.add_flag("--free-run", options.free_run, "step as fast as possible instead of real time");
@@ -272,8 +293,14 @@ int main(int argc, char** argv) {
   try {
     setLogLevel(options.log_level);
     return run(options, config_given);
+  } catch (const ConfigError& e) {
+    spdlog::error("sim_robot: config {}", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("sim_robot: {}", e.what());
+    return 2;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    spdlog::error("sim_robot: {}", e.what());
     return 1;
   }
 }
