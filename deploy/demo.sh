@@ -29,6 +29,10 @@ echo "demo:   (a tracked point end effector in front of a 5 kN/m spring wall) an
 echo
 "$bin/operator_station" --config "$root/deploy/operator.yaml" --device sim --motion push \
     --duration "$duration" --record "$out/operator.csv" --snapshot "$out/operator.png"
+echo
+echo "demo: the simulated robot: sim_robot stands the quadrupedal manipulator with its bring-up PD and"
+echo "demo: gravity compensation from the model, paced to the wall clock (Bullet, 1 kHz):"
+"$bin/sim_robot" --hold --duration 5 --snapshot "$out/sim_robot.png"
 if [ -x "$bin/model_info" ] && [ -f "$root/deploy/robots/quadruped_manipulator.urdf" ]; then
   echo
   echo "demo: the robot model at its standing configuration (model_info, JSON to $out/model_info.json):"
@@ -41,4 +45,5 @@ print(f"  {len(m['joint_names'])} actuated joints, nq {m['nq']}, nv {m['nv']}, t
 PY
 fi
 echo
-echo "demo: recorded ticks in $out/operator.csv, final operator view in $out/operator.png"
+echo "demo: recorded ticks in $out/operator.csv, final operator view in $out/operator.png,"
+echo "demo: the standing robot in $out/sim_robot.png"
