@@ -1,0 +1,141 @@
+#include "robot_server/mpc/mpc_runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <utility>
+
+namespace tether {
+namespace {
+
+MpcObservation observationPrototype(int nx) {
+  MpcObservation observation;
+  observation.x = Vector::Zero(nx);
+  return observation;
+}
+
+}  // namespace
+
+MpcRunner::MpcRunner(std::shared_ptr<const OptimalControlProblem> problem, MpcSettings settings,
+                     Matrix u_cold_start, Clock& clock, MpcMode mode)
+    : mpc_(std::move(problem), std::move(settings), std::move(u_cold_start)),
+      clock_(clock),
+      mode_(mode),
+      policies_(mpc_.plan()),
+      observations_(observationPrototype(mpc_.solver().problem().stateDim())),
+      pending_(mpc_.plan()) {
+  records_.reserve(std::min<std::size_t>(mpc_.settings().max_records, 4096));
+}
+
+MpcRunner::~MpcRunner() {
+  stop();
+}
+
+void MpcRunner::setObservation(double t, ConstVectorRef x) {
+  MpcObservation& slot = observations_.writeSlot();
+  slot.t = t;
+  slot.x = x;
+  observations_.publish();
+  observation_fresh_.store(true, std::memory_order_release);
+  wake_.notify_one();
+}
+
+void MpcRunner::start() {
+  if (mode_ != MpcMode::kRealTime) {
+    throw std::logic_error("mpc: start() is for real-time mode; in lockstep mode call trigger()");
+  }
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] { threadLoop(); });
+}
+
+void MpcRunner::stop() {
+  if (!running_.exchange(false)) return;
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void MpcRunner::threadLoop() {
+  while (running_.load(std::memory_order_acquire)) {
+    if (!observations_.update()) {
+      std::unique_lock<std::mutex> lock(wake_mutex_);
+      // A missed notification costs at most the timeout.
+      wake_.wait_for(lock, std::chrono::milliseconds(1), [this] {
+        return observation_fresh_.load(std::memory_order_acquire) ||
+               !running_.load(std::memory_order_acquire);
+      });
+      observation_fresh_.store(false, std::memory_order_release);
+      continue;
+    }
+    const MpcObservation& observation = observations_.read();
+    const std::ptrdiff_t record = solveAndRecord(observation.t, observation.x);
+    if (mpc_.solver().result().policy_valid) publish(mpc_.plan(), record);
+  }
+}
+
+std::ptrdiff_t MpcRunner::solveAndRecord(double t, ConstVectorRef x) {
+  const auto start = std::chrono::steady_clock::now();
+  const SolverResult& result = mpc_.update(t, x);
+  const double solve_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  MpcCallRecord record;
+  record.observation_time = t;
+  record.solve_time = solve_time;
+  record.iterations = result.iterations;
+  record.cost = result.cost;
+  record.merit = result.merit;
+  record.constraint_violation =
+      std::max(result.max_equality_violation, result.max_inequality_violation);
+  record.status = result.status;
+  std::lock_guard<std::mutex> lock(records_mutex_);
+  if (records_.size() >= mpc_.settings().max_records) return -1;
+  records_.push_back(record);
+  return static_cast<std::ptrdiff_t>(records_.size()) - 1;
+}
+
+void MpcRunner::publish(const FeedbackPolicy& policy, std::ptrdiff_t record) {
+  const double now = nsToSeconds(clock_.now());
+  policies_.writeSlot() = policy;
+  policies_.publish();
+  num_published_.fetch_add(1, std::memory_order_acq_rel);
+  if (record >= 0) {
+    std::lock_guard<std::mutex> lock(records_mutex_);
+    MpcCallRecord& entry = records_[static_cast<std::size_t>(record)];
+    entry.published = true;
+    entry.publish_time = now;
+    if (has_published_) entry.replaced_policy_age = now - published_stamp_;
+  }
+  has_published_ = true;
+  published_stamp_ = policy.stamp();
+}
+
+void MpcRunner::trigger(double t, ConstVectorRef x) {
+  if (mode_ != MpcMode::kLockstep) {
+    throw std::logic_error(
+        "mpc: trigger() is for lockstep mode; in real-time mode call "
+        "setObservation()");
+  }
+  publishDue();
+  const TimeNs triggered = clock_.now();
+  const std::ptrdiff_t record = solveAndRecord(t, x);
+  if (!mpc_.solver().result().policy_valid) return;
+  // A newer solution supersedes one still in flight.
+  pending_ = mpc_.plan();
+  pending_record_ = record;
+  pending_due_ = triggered + mpc_.settings().emulated_latency;
+  has_pending_ = true;
+  publishDue();
+}
+
+bool MpcRunner::publishDue() {
+  if (!has_pending_ || clock_.now() < pending_due_) return false;
+  has_pending_ = false;
+  publish(pending_, pending_record_);
+  return true;
+}
+
+std::vector<MpcCallRecord> MpcRunner::records() const {
+  std::lock_guard<std::mutex> lock(records_mutex_);
+  return records_;
+}
+
+}  // namespace tether

@@ -1,0 +1,108 @@
+#pragma once
+// Runs a RealTimeIterationMpc and publishes its policies through a lock-free latest-value buffer:
+// - real-time mode: on its own thread, solving whenever a new observation has arrived;
+// - lockstep mode: the caller triggers each solve, whose policy becomes visible only once the
+//   clock has advanced by the emulated latency (publishDue(), called every tick).
+// Records per call: solve time, iterations, cost, constraint violation, age of the replaced policy.
+
+#include <atomic>
+#include <condition_variable>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "common/clock.hpp"
+#include "common/triple_buffer.hpp"
+#include "robot_server/mpc/real_time_iteration.hpp"
+
+namespace tether {
+
+enum class MpcMode { kRealTime, kLockstep };
+
+struct MpcObservation {
+  double t = 0.0;  // s, on the runner's clock
+  Vector x;
+};
+
+struct MpcCallRecord {
+  double observation_time = 0.0;  // s
+  double solve_time = 0.0;        // s of wall-clock compute
+  int iterations = 0;
+  double cost = 0.0;
+  double merit = 0.0;
+  double constraint_violation = 0.0;  // max over nodes of |g| (equalities), -h (inequalities)
+  SolverStatus status = SolverStatus::kNotSolved;
+  bool published = false;
+  double publish_time = std::numeric_limits<double>::quiet_NaN();  // s, when it became visible
+  /// Age of the policy it replaced at that moment: publish_time - replaced stamp (NaN: first).
+  double replaced_policy_age = std::numeric_limits<double>::quiet_NaN();
+};
+
+class MpcRunner {
+ public:
+  MpcRunner(std::shared_ptr<const OptimalControlProblem> problem, MpcSettings settings,
+            Matrix u_cold_start, Clock& clock, MpcMode mode);
+  ~MpcRunner();
+  MpcRunner(const MpcRunner&) = delete;
+  MpcRunner& operator=(const MpcRunner&) = delete;
+
+  MpcMode mode() const { return mode_; }
+
+  /// Reader side for the whole-body controller (one reader thread).
+  TripleBuffer<FeedbackPolicy>& policyBuffer() { return policies_; }
+
+  // ---- real-time mode ----
+  /// Newest observation (one writer thread); the MPC thread takes the latest.
+  void setObservation(double t, ConstVectorRef x);
+  void start();
+  void stop();
+
+  // ---- lockstep mode (all on the caller's thread) ----
+  /// Solves at (t, x) now; the policy is published once clock.now() >= now + emulated latency.
+  void trigger(double t, ConstVectorRef x);
+  /// Publishes the pending policy if its time has come; returns whether it did.
+  bool publishDue();
+  bool hasPending() const { return has_pending_; }
+
+  /// Copy of the call records so far.
+  std::vector<MpcCallRecord> records() const;
+  std::uint64_t numPublished() const { return num_published_.load(std::memory_order_acquire); }
+  const RealTimeIterationMpc& mpc() const { return mpc_; }
+
+ private:
+  void threadLoop();
+  /// Solves and returns the record (its index in records_), or -1 when not recorded.
+  std::ptrdiff_t solveAndRecord(double t, ConstVectorRef x);
+  void publish(const FeedbackPolicy& policy, std::ptrdiff_t record);
+
+  RealTimeIterationMpc mpc_;
+  Clock& clock_;
+  MpcMode mode_;
+  TripleBuffer<FeedbackPolicy> policies_;
+  TripleBuffer<MpcObservation> observations_;
+
+  // Lockstep.
+  FeedbackPolicy pending_;
+  bool has_pending_ = false;
+  TimeNs pending_due_ = 0;
+  std::ptrdiff_t pending_record_ = -1;
+
+  // Publication bookkeeping (writer side).
+  bool has_published_ = false;
+  double published_stamp_ = 0.0;
+  std::atomic<std::uint64_t> num_published_{0};
+
+  mutable std::mutex records_mutex_;
+  std::vector<MpcCallRecord> records_;
+
+  // Real-time thread.
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> observation_fresh_{false};
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;
+};
+
+}  // namespace tether

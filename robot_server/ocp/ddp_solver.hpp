@@ -1,0 +1,176 @@
+#pragma once
+// Gauss-Newton DDP (iLQR) on a discretized optimal control problem: LQ approximation along the
+// nominal (parallel), backward Riccati pass with Levenberg-Marquardt regularization of the input
+// Hessian (projected equalities eliminated in its null space), forward rollout under the new
+// feedback policy with an Armijo line search on the merit, convergence tests. Failures are reported
+// in SolverResult; the policy is never filled from non-finite numbers.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+#include "robot_server/ocp/feedback_policy.hpp"
+#include "robot_server/ocp/problem.hpp"
+#include "robot_server/ocp/thread_pool.hpp"
+
+namespace tether {
+
+struct SolverSettings {
+  double horizon = 1.0;                // s
+  int num_nodes = 50;                  // N intervals of horizon / N; the policy has N + 1 nodes
+  int max_iterations = 20;             // per solve()
+  int num_threads = 2;                 // for the LQ approximation
+  double merit_tolerance = 1e-9;       // converged when |merit change| <= tol max(1, |merit|)
+  double constraint_tolerance = 1e-6;  // ... and the max equality violation is below this
+  double regularization_min = 1e-9;    // first nonzero Levenberg-Marquardt value
+  double regularization_max = 1e8;     // give up above
+  double regularization_factor = 10.0;
+  double armijo = 1e-4;      // sufficient decrease: merit change <= armijo * predicted change
+  double step_factor = 0.5;  // backtracking
+  double min_step = 1e-3;
+  double projection_penalty = 1e3;  // merit weight of dt |g|^2 of projected equalities
+  double rank_tolerance = 1e-9;     // relative pivot threshold for the projected input Jacobian
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+enum class SolverStatus {
+  kNotSolved,
+  kConverged,
+  kMaxIterations,
+  kLineSearchFailed,
+  kRegularizationFailed,
+  kRankDeficientConstraint,
+  kNonFinite,
+};
+
+const char* solverStatusName(SolverStatus status);
+
+struct IterationInfo {
+  double merit = 0.0;  // after the iteration
+  double cost = 0.0;
+  double max_equality_violation = 0.0;
+  double max_inequality_violation = 0.0;
+  double step = 0.0;  // accepted alpha (0: none)
+  double regularization = 0.0;
+  double predicted_change = 0.0;
+  double lq_ms = 0.0;
+  double riccati_ms = 0.0;
+  double line_search_ms = 0.0;
+  int rollouts = 0;
+};
+
+struct SolverResult {
+  SolverStatus status = SolverStatus::kNotSolved;
+  std::string message;
+  int iterations = 0;
+  double initial_merit = 0.0;
+  double merit = 0.0;
+  double cost = 0.0;
+  double max_equality_violation = 0.0;    // what convergence requires below the tolerance
+  double max_inequality_violation = 0.0;  // tolerated by the relaxed barrier, reported
+  std::vector<IterationInfo> history;
+
+  /// True when the nominal and the gains are finite and belong together (gains from a backward pass
+  /// at the nominal or the one before the accepted step): the policy can be used.
+  bool policy_valid = false;
+  bool ok() const {
+    return status == SolverStatus::kConverged || status == SolverStatus::kMaxIterations;
+  }
+};
+
+class DdpSolver {
+ public:
+  DdpSolver(std::shared_ptr<const OptimalControlProblem> problem, SolverSettings settings);
+  DdpSolver(const DdpSolver&) = delete;
+  DdpSolver& operator=(const DdpSolver&) = delete;
+
+  /// Rolls out u_guess (nu x N, open loop) from x0 at t0, then iterates.
+  const SolverResult& solve(double t0, ConstVectorRef x0, ConstMatrixRef u_guess);
+  /// Rolls out the guess policy in closed loop from x0 at t0 (the MPC warm start), then iterates.
+  const SolverResult& solve(double t0, ConstVectorRef x0, const FeedbackPolicy& guess);
+
+  // ---- step by step (MPC, benchmarks) ----
+  void initialize(double t0, ConstVectorRef x0, ConstMatrixRef u_guess);
+  void initialize(double t0, ConstVectorRef x0, const FeedbackPolicy& guess);
+  /// Up to max_iterations iterations from the current nominal.
+  const SolverResult& iterate(int max_iterations);
+  void computeLqApproximation();
+  enum class BackwardPassResult { kOk, kNotPositiveDefinite, kRankDeficient };
+  BackwardPassResult backwardPass(double regularization);
+  /// Rolls out u = u_bar + alpha k + K (x - x_bar) into the candidate; returns its merit (inf if
+  /// not finite).
+  double rolloutCandidate(double alpha);
+  /// Makes the candidate the nominal.
+  void acceptCandidate();
+
+  /// Nominal, gains and node times as a policy with N + 1 nodes (the last input and gain held).
+  void fillPolicy(FeedbackPolicy& policy) const;
+
+  const OptimalControlProblem& problem() const { return *problem_; }
+  const SolverSettings& settings() const { return settings_; }
+  const SolverResult& result() const { return result_; }
+  int numNodes() const { return N_; }
+  double timeStep() const { return dt_; }
+  const Vector& times() const { return times_; }
+  const Matrix& states() const { return X_; }       // nx x (N + 1)
+  const Matrix& inputs() const { return U_; }       // nu x N
+  const Matrix& feedforward() const { return k_; }  // nu x N
+  auto gain(int n) const { return K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_); }
+  const Matrix& multipliers() const { return multipliers_; }  // multiplierRows x N
+  const std::vector<LqNode>& lqNodes() const { return nodes_; }
+  double merit() const { return merit_; }
+  /// Predicted cost change of a full step: dV1 + dV2 (from the last backward pass).
+  double predictedChange(double alpha) const;
+
+ private:
+  double meritOf(const StageValue& total) const;
+  void setTimes(double t0);
+  double rolloutNominal(const std::function<void(int, ConstVectorRef, VectorRef)>& input_law);
+  bool projectNode(int n, double regularization);
+  void formOrthogonalFactor(int m);
+  void updateValueFunction(int n);
+  void fail(SolverStatus status, std::string message);
+
+  std::shared_ptr<const OptimalControlProblem> problem_;
+  SolverSettings settings_;
+  int nx_, nu_, N_;
+  double dt_;
+  ThreadPool pool_;
+  std::vector<ProblemData> data_;  // one per worker
+  std::function<void(int, int, int)> lq_body_;
+
+  // Nominal and candidate.
+  Vector times_;
+  Matrix X_, U_, X_new_, U_new_;
+  Matrix multipliers_;
+  std::vector<StageValue> values_, values_new_;
+  StageValue total_, total_new_;
+  double merit_ = 0.0;
+  bool has_gains_ = false;
+
+  // LQ model and policy update.
+  std::vector<LqNode> nodes_;
+  Matrix k_, K_;
+  double dV1_ = 0.0, dV2_ = 0.0;
+  int failed_node_ = -1;
+
+  // Backward-pass workspace.
+  Vector Vx_, Qx_, Qu_, Quu_k_, dx_, u_tmp_;
+  Matrix Vxx_, Qxx_, Quu_, Qux_, Vxx_A_, Vxx_B_, Quu_K_, T_xx_;
+  Eigen::LLT<Matrix> llt_;
+  // Projection workspace.
+  Eigen::ColPivHouseholderQR<Matrix> qr_;
+  Eigen::LLT<Matrix> llt_reduced_;
+  Matrix D_t_, Q_full_, P_c_, W_, Quu_Z_, H_, G_, Qux_tmp_;
+  Vector a_, y_, v_, q_workspace_;
+
+  SolverResult result_;
+};
+
+}  // namespace tether

@@ -1,0 +1,12 @@
+# Optimal control solver (robot_server/ocp) and MPC core (robot_server/mpc).
+tether_add_test(test_ocp LABEL unit
+  SOURCES test_problem_terms.cpp test_lqr.cpp test_nonlinear.cpp
+  DEPS tether_robot_server)
+
+# Tests that count heap allocations: malloc/calloc/realloc are wrapped at link time.
+tether_add_test(test_ocp_alloc LABEL unit
+  SOURCES allocation_counter.cpp test_policy.cpp test_mpc.cpp
+  DEPS tether_robot_server)
+target_link_options(test_ocp_alloc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+
+tether_add_bench(bench_solver SOURCES bench_solver.cpp DEPS tether_robot_server)
