@@ -1,0 +1,153 @@
+#include "robot_server/teleop/arm_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "robot_server/ocp/constraint.hpp"
+#include "robot_server/teleop/end_effector_costs.hpp"
+
+namespace tether {
+
+void ArmKinematicSystem::flow(double, ConstVectorRef, ConstVectorRef u, SystemData*,
+                              VectorRef dxdt) const {
+  dxdt = u;
+}
+
+void ArmKinematicSystem::linearize(double, ConstVectorRef, ConstVectorRef u, SystemData*,
+                                   VectorRef dxdt, MatrixRef A, MatrixRef B) const {
+  dxdt = u;
+  A.setZero();
+  B.setIdentity();
+}
+
+Matrix TeleopOcp::coldStartInputs(int num_nodes) const {
+  return u_nominal.replicate(1, num_nodes);
+}
+
+Eigen::Vector3d TeleopOcp::eePosition(ConstVectorRef x) const {
+  KinematicsCache& cache = KinematicsCache::forThread(*model);
+  cache.update(x.segment(q_offset, model->model().nq));
+  return cache.placement(ee_frame).translation;
+}
+
+std::string resolveProjectPath(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (fs::exists(path) || fs::path(path).is_absolute()) return path;
+#ifdef TETHER_SOURCE_DIR
+  const fs::path candidate = fs::path(TETHER_SOURCE_DIR) / path;
+  if (fs::exists(candidate)) return candidate.string();
+#endif
+  return path;
+}
+
+BoxBarrierCost::BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier)
+    : bounds_(std::move(bounds)), barrier_(barrier) {
+  for (const Bound& b : bounds_) {
+    if (!(b.lower < b.upper)) {
+      throw std::invalid_argument("teleop: BoxBarrierCost: bound on " +
+                                  std::string(b.on_input ? "input " : "state ") +
+                                  std::to_string(b.index) + " needs lower < upper");
+    }
+  }
+}
+
+double BoxBarrierCost::value(double, ConstVectorRef x, ConstVectorRef u) const {
+  double sum = 0.0;
+  for (const Bound& b : bounds_) {
+    const double z = b.on_input ? u(b.index) : x(b.index);
+    sum += barrier_.value(z - b.lower) + barrier_.value(b.upper - z);
+  }
+  return sum;
+}
+
+void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef u,
+                                               double scale, QuadraticModel& model) const {
+  for (const Bound& b : bounds_) {
+    const double z = b.on_input ? u(b.index) : x(b.index);
+    const double lo = z - b.lower, hi = b.upper - z;
+    model.value += scale * (barrier_.value(lo) + barrier_.value(hi));
+    const double d1 = scale * (barrier_.derivative(lo) - barrier_.derivative(hi));
+    const double d2 = scale * (barrier_.secondDerivative(lo) + barrier_.secondDerivative(hi));
+    if (b.on_input) {
+      model.du(b.index) += d1;
+      model.duu(b.index, b.index) += d2;
+    } else {
+      model.dx(b.index) += d1;
+      model.dxx(b.index, b.index) += d2;
+    }
+  }
+}
+
+double BoxBarrierCost::minMargin(ConstVectorRef x, ConstVectorRef u) const {
+  double out = std::numeric_limits<double>::infinity();
+  for (const Bound& b : bounds_) {
+    const double z = b.on_input ? u(b.index) : x(b.index);
+    out = std::min({out, z - b.lower, b.upper - z});
+  }
+  return out;
+}
+
+void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
+                    int v_offset, const RelaxedBarrier& barrier) {
+  std::vector<BoxBarrierCost::Bound> bounds;
+  const int qb = model.num_base_dofs;
+  for (std::size_t i = 0; i < model.joint_limits.size(); ++i) {
+    const JointLimits& l = model.joint_limits[i];
+    const int j = static_cast<int>(i);
+    if (std::isfinite(l.lower) && std::isfinite(l.upper)) {
+      bounds.push_back({false, q_offset + qb + j, l.lower, l.upper});
+    }
+    if (!(l.velocity > 0.0)) {
+      throw std::invalid_argument("teleop: " + model.source_path + ": joint '" +
+                                  model.joint_names[i] + "' needs a velocity limit > 0");
+    }
+    bounds.push_back({true, v_offset + j, -l.velocity, l.velocity});
+  }
+  problem.addStageCost("joint_limits",
+                       std::make_shared<BoxBarrierCost>(std::move(bounds), barrier));
+}
+
+TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
+  const EndEffectorTaskSettings& task = settings.task;
+  TeleopOcp ocp;
+  ocp.model = std::make_shared<SharedRobotModel>(
+      RobotModel::fromUrdf(resolveProjectPath(task.urdf), BaseType::kFixed));
+  const RobotModel& model = ocp.model->model();
+  const int n = model.nq;
+  ocp.ee_frame = model.frameIndex(task.ee_frame);
+  ocp.q_offset = 0;
+  ocp.x_nominal = model.nominal_configuration;
+  ocp.u_nominal = Vector::Zero(n);
+
+  auto base = std::make_shared<DiscretizedSystem>(std::make_shared<ArmKinematicSystem>(n),
+                                                  Integrator::kExplicitEuler);
+  auto system = std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode));
+  ocp.layout = system->layout();
+  const int nx = ocp.layout.stateDim();
+  ocp.problem = std::make_shared<OptimalControlProblem>(system);
+
+  const FrameInState ee{ocp.model, ocp.ee_frame, 0};
+  ocp.problem->addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
+                                               ee, ocp.layout.xdOffset(), task.ee_position_weight));
+  KinematicsCache nominal(model);
+  nominal.update(ocp.x_nominal);
+  ocp.problem->addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
+                                                  ee, nominal.placement(ocp.ee_frame).rotation,
+                                                  task.ee_orientation_weight));
+  Matrix Q = Matrix::Zero(nx, nx);
+  Q.topLeftCorner(n, n).diagonal().setConstant(task.joint_posture_weight);
+  Vector x_ref = Vector::Zero(nx);
+  x_ref.head(n) = ocp.x_nominal;
+  ocp.problem->addStageCost("posture_and_input",
+                            std::make_shared<QuadraticStageCost>(
+                                std::move(Q), Matrix::Identity(n, n) * task.joint_velocity_weight,
+                                std::move(x_ref), Vector::Zero(n)));
+  addJointLimits(*ocp.problem, model, 0, 0, task.limit_barrier);
+  return ocp;
+}
+
+}  // namespace tether

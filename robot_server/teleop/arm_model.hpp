@@ -1,0 +1,82 @@
+#pragma once
+// The fixed-base arm, kinematic as in OCS2's manipulator examples (x = q_j, u = v_j), and its
+// target-augmented teleoperation problem: end-effector position against x_d from the state, fixed
+// orientation, soft nominal posture, joint position and velocity limits by relaxed barrier.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robot_server/ocp/problem.hpp"
+#include "robot_server/ocp/target_augmentation.hpp"
+#include "robot_server/teleop/kinematics_cache.hpp"
+#include "robot_server/teleop/teleop_settings.hpp"
+
+namespace tether {
+
+/// dq_j/dt = v_j.
+class ArmKinematicSystem final : public ContinuousSystem {
+ public:
+  explicit ArmKinematicSystem(int num_joints) : n_(num_joints) {}
+  int stateDim() const override { return n_; }
+  int inputDim() const override { return n_; }
+  void flow(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data,
+            VectorRef dxdt) const override;
+  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
+                 MatrixRef A, MatrixRef B) const override;
+
+ private:
+  int n_;
+};
+
+/// A teleoperation problem built for one robot and mode, with what the MPC and the WBC need.
+struct TeleopOcp {
+  std::shared_ptr<OptimalControlProblem> problem;
+  std::shared_ptr<const SharedRobotModel> model;
+  TargetAugmentation layout;
+  int ee_frame = -1;
+  int q_offset = 0;  // where q = (q_b, q_j) or q_j starts in the state
+  Vector x_nominal;  // the unaugmented nominal state (standing / ready pose)
+  Vector u_nominal;  // gravity-compensating forces, zero joint velocities
+  /// The cold-start input guess (nu x N): u_nominal at every node.
+  Matrix coldStartInputs(int num_nodes) const;
+  /// End-effector position at the unaugmented state x.
+  Eigen::Vector3d eePosition(ConstVectorRef x) const;
+};
+
+/// Loads settings.task.urdf (relative paths from the project root) as a fixed-base model.
+TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode);
+
+/// Box limits lower <= z_i <= upper on single state or input entries by the relaxed barrier,
+/// sum_i B(z_i - lower_i) + B(upper_i - z_i), as a stage cost with a diagonal Hessian: the same
+/// integrated value a problem inequality would add to the merit, without dense Jacobian products.
+class BoxBarrierCost final : public StageCost {
+ public:
+  struct Bound {
+    bool on_input = false;
+    int index = 0;
+    double lower = 0.0;
+    double upper = 0.0;
+  };
+  BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier);
+  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
+                                 QuadraticModel& model) const override;
+  /// Smallest distance to a bound over the entries (negative: violated).
+  double minMargin(ConstVectorRef x, ConstVectorRef u) const;
+
+ private:
+  std::vector<Bound> bounds_;
+  RelaxedBarrier barrier_;
+};
+
+/// Joint position limits on the state block [q_offset + base dofs, ...) and velocity limits
+/// |v_j| <= v_max on the input block [v_offset, v_offset + n), n the actuated joints, as one
+/// BoxBarrierCost named "joint_limits"; continuous joints get no position limit.
+void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
+                    int v_offset, const RelaxedBarrier& barrier);
+
+/// Resolves a project-relative path against TETHER_SOURCE_DIR when it does not exist as given.
+std::string resolveProjectPath(const std::string& path);
+
+}  // namespace tether

@@ -1,0 +1,104 @@
+#include "robot_server/teleop/end_effector_costs.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "common/rotations.hpp"
+
+namespace tether {
+namespace {
+
+void requireFrame(const FrameInState& ee, const char* who) {
+  if (!ee.model) throw std::invalid_argument(std::string("teleop: ") + who + " needs a model");
+  if (ee.frame < 0 || ee.frame >= ee.model->model().numFrames()) {
+    throw std::invalid_argument(std::string("teleop: ") + who + ": frame index " +
+                                std::to_string(ee.frame) + " is not a frame of " +
+                                ee.model->model().name);
+  }
+  if (ee.model->model().nq > kMaxConfigurationDim) {
+    throw std::invalid_argument(std::string("teleop: ") + who + ": at most " +
+                                std::to_string(kMaxConfigurationDim) + " coordinates (got " +
+                                std::to_string(ee.model->model().nq) + ")");
+  }
+}
+
+KinematicsCache& kinematicsAt(const FrameInState& ee, ConstVectorRef x) {
+  KinematicsCache& cache = KinematicsCache::forThread(*ee.model);
+  cache.update(x.segment(ee.q_offset, ee.model->model().nq));
+  return cache;
+}
+
+}  // namespace
+
+EndEffectorPositionCost::EndEffectorPositionCost(FrameInState ee, int x_d_offset,
+                                                 Eigen::Vector3d weights)
+    : ee_(std::move(ee)), x_d_offset_(x_d_offset), weights_(weights) {
+  requireFrame(ee_, "EndEffectorPositionCost");
+}
+
+Eigen::Vector3d EndEffectorPositionCost::error(ConstVectorRef x) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  return cache.placement(ee_.frame).translation - x.segment<3>(x_d_offset_);
+}
+
+double EndEffectorPositionCost::value(double, ConstVectorRef x, ConstVectorRef) const {
+  const Eigen::Vector3d e = error(x);
+  return 0.5 * e.dot(weights_.cwiseProduct(e));
+}
+
+void EndEffectorPositionCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef,
+                                                        double scale, QuadraticModel& model) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  const Eigen::Vector3d e = cache.placement(ee_.frame).translation - x.segment<3>(x_d_offset_);
+  const Eigen::Vector3d Qe = weights_.cwiseProduct(e);
+  const int nq = ee_.model->model().nq;
+  const int qo = ee_.q_offset;
+  const int xo = x_d_offset_;
+  const auto J = cache.jacobian(ee_.frame).topRows<3>();
+  model.value += scale * 0.5 * e.dot(Qe);
+  model.dx.segment(qo, nq).noalias() += scale * (J.transpose() * Qe);
+  model.dx.segment<3>(xo) -= scale * Qe;
+  const Eigen::Matrix3d Q = (scale * weights_).asDiagonal();
+  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxConfigurationDim> QJ = Q * J;
+  model.dxx.block(qo, qo, nq, nq).noalias() += J.transpose() * QJ;
+  model.dxx.block(qo, xo, nq, 3) -= QJ.transpose();
+  model.dxx.block(xo, qo, 3, nq) -= QJ;
+  model.dxx.block<3, 3>(xo, xo) += Q;
+}
+
+EndEffectorOrientationCost::EndEffectorOrientationCost(FrameInState ee,
+                                                       Eigen::Matrix3d rotation_ref, double weight)
+    : ee_(std::move(ee)), rotation_ref_(rotation_ref), weight_(weight) {
+  requireFrame(ee_, "EndEffectorOrientationCost");
+}
+
+double EndEffectorOrientationCost::value(double, ConstVectorRef x, ConstVectorRef) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  return 0.5 * weight_ * (cache.placement(ee_.frame).rotation - rotation_ref_).squaredNorm();
+}
+
+void EndEffectorOrientationCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef,
+                                                           double scale,
+                                                           QuadraticModel& model) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  const Eigen::Matrix3d& R = cache.placement(ee_.frame).rotation;
+  const Eigen::Matrix3d E = R - rotation_ref_;
+  const int nq = ee_.model->model().nq;
+  const int qo = ee_.q_offset;
+  const auto& J = cache.jacobian(ee_.frame);
+  // Column k of G: vec(dR/dq_k) = vec([omega_k]x R), omega_k the angular Jacobian column.
+  Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim> G(9, nq);
+  for (int k = 0; k < nq; ++k) {
+    const Eigen::Vector3d omega = J.block<3, 1>(3, k);
+    const Eigen::Matrix3d dR = skew(omega) * R;
+    G.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
+  }
+  const Eigen::Map<const Eigen::Matrix<double, 9, 1>> e(E.data());
+  const double w = scale * weight_;
+  model.value += 0.5 * w * e.squaredNorm();
+  model.dx.segment(qo, nq).noalias() += w * (G.transpose() * e);
+  model.dxx.block(qo, qo, nq, nq).noalias() += w * (G.transpose() * G);
+}
+
+}  // namespace tether

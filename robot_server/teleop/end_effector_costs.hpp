@@ -1,0 +1,57 @@
+#pragma once
+// The paper's end-effector tracking cost: position error against the target x_d read from the
+// (augmented) state, and a fixed end-effector orientation. The robot's configuration q sits at
+// [q_offset, q_offset + nq) of the state (0 for the arm, 6 for the legged manipulator).
+
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "robot_server/ocp/cost.hpp"
+#include "robot_server/teleop/kinematics_cache.hpp"
+
+namespace tether {
+
+/// Largest configuration the end-effector terms take (their scratch lives on the stack).
+inline constexpr int kMaxConfigurationDim = 64;
+
+/// Where a kinematic term finds the robot's configuration and its frame.
+struct FrameInState {
+  std::shared_ptr<const SharedRobotModel> model;
+  int frame = -1;
+  int q_offset = 0;
+};
+
+/// l = 1/2 (p_ee(q) - x_d)' Q (p_ee(q) - x_d), x_d = x[x_d_offset, x_d_offset + 3), Q diagonal.
+/// Gauss-Newton Hessian, exact gradient.
+class EndEffectorPositionCost final : public StageCost {
+ public:
+  EndEffectorPositionCost(FrameInState ee, int x_d_offset, Eigen::Vector3d weights);
+  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
+                                 QuadraticModel& model) const override;
+  /// p_ee(q) - x_d at state x.
+  Eigen::Vector3d error(ConstVectorRef x) const;
+
+ private:
+  FrameInState ee_;
+  int x_d_offset_;
+  Eigen::Vector3d weights_;
+};
+
+/// l = w/2 ||R_ee(q) - R_ref||_F^2 = w (3 - tr(R_ref' R_ee)): a fixed end-effector orientation.
+/// Gauss-Newton on the nine entries of R_ee - R_ref (dR/dq_k = [omega_k]x R), exact gradient.
+class EndEffectorOrientationCost final : public StageCost {
+ public:
+  EndEffectorOrientationCost(FrameInState ee, Eigen::Matrix3d rotation_ref, double weight);
+  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
+                                 QuadraticModel& model) const override;
+
+ private:
+  FrameInState ee_;
+  Eigen::Matrix3d rotation_ref_;
+  double weight_;
+};
+
+}  // namespace tether

@@ -1,0 +1,170 @@
+#include "robot_server/teleop/legged_constraints.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+namespace tether {
+
+StanceFootVelocityConstraint::StanceFootVelocityConstraint(CentroidalModelInfo info, int foot)
+    : info_(std::move(info)), foot_(foot) {
+  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet) {
+    throw std::invalid_argument("teleop: StanceFootVelocityConstraint: foot must be in [0, 4)");
+  }
+}
+
+void StanceFootVelocityConstraint::value(double, ConstVectorRef x, ConstVectorRef u,
+                                         VectorRef g) const {
+  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  cache.update(x, u, false);
+  g = cache.footVelocity(foot_);
+}
+
+void StanceFootVelocityConstraint::linearApproximation(double, ConstVectorRef x, ConstVectorRef u,
+                                                       VectorRef g, MatrixRef dg_dx,
+                                                       MatrixRef dg_du) const {
+  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  cache.update(x, u, true);
+  g = cache.footVelocity(foot_);
+  const int nx = info_.stateDim();
+  dg_dx.leftCols(nx) = cache.footVelocityDx(foot_);
+  dg_dx.rightCols(dg_dx.cols() - nx).setZero();
+  dg_du = cache.footVelocityDu(foot_);
+}
+
+FrictionConeConstraint::FrictionConeConstraint(int force_offset, double mu, double eps)
+    : force_offset_(force_offset), mu_(mu), eps_(eps) {
+  if (!(mu > 0.0)) throw std::invalid_argument("teleop: friction coefficient must be > 0");
+}
+
+void FrictionConeConstraint::value(double, ConstVectorRef, ConstVectorRef u, VectorRef g) const {
+  const Eigen::Vector3d f = u.segment<3>(force_offset_);
+  g(0) = mu_ * f.z() - std::sqrt(f.x() * f.x() + f.y() * f.y() + eps_ * eps_);
+}
+
+void FrictionConeConstraint::linearApproximation(double t, ConstVectorRef x, ConstVectorRef u,
+                                                 VectorRef g, MatrixRef dg_dx,
+                                                 MatrixRef dg_du) const {
+  value(t, x, u, g);
+  const Eigen::Vector3d f = u.segment<3>(force_offset_);
+  const double r = std::sqrt(f.x() * f.x() + f.y() * f.y() + eps_ * eps_);
+  dg_dx.setZero();
+  dg_du.setZero();
+  dg_du(0, force_offset_) = -f.x() / r;
+  dg_du(0, force_offset_ + 1) = -f.y() / r;
+  dg_du(0, force_offset_ + 2) = mu_;
+}
+
+double signedDistance(const BaseCylinder& c, const Eigen::Vector3d& p, Eigen::Vector3d* grad) {
+  const Eigen::Vector3d d = p - c.center;
+  const double rho = std::hypot(d.x(), d.y());
+  const double dr = rho - c.radius;
+  const double dz = std::abs(d.z()) - c.half_height;
+  const Eigen::Vector3d radial =
+      rho > 1e-12 ? Eigen::Vector3d(d.x() / rho, d.y() / rho, 0.0) : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d axial(0.0, 0.0, d.z() >= 0.0 ? 1.0 : -1.0);
+  if (dr > 0.0 && dz > 0.0) {
+    const double dist = std::hypot(dr, dz);
+    if (grad) *grad = (dr * radial + dz * axial) / dist;
+    return dist;
+  }
+  if (dr > dz) {
+    if (grad) *grad = radial;
+    return dr;
+  }
+  if (grad) *grad = axial;
+  return dz;
+}
+
+double signedDistance(const BaseBox& b, const Eigen::Vector3d& p, Eigen::Vector3d* grad) {
+  const Eigen::Vector3d d = p - b.center;
+  const Eigen::Vector3d q = d.cwiseAbs() - b.half_extents;
+  const Eigen::Vector3d sign(d.x() >= 0 ? 1.0 : -1.0, d.y() >= 0 ? 1.0 : -1.0,
+                             d.z() >= 0 ? 1.0 : -1.0);
+  if ((q.array() > 0.0).any()) {
+    const Eigen::Vector3d outside = q.cwiseMax(0.0);
+    const double dist = outside.norm();
+    if (grad) *grad = sign.cwiseProduct(outside) / dist;
+    return dist;
+  }
+  Eigen::Index axis = 0;
+  const double dist = q.maxCoeff(&axis);
+  if (grad) {
+    grad->setZero();
+    (*grad)(axis) = sign(axis);
+  }
+  return dist;
+}
+
+SelfCollisionConstraint::SelfCollisionConstraint(std::shared_ptr<const SharedRobotModel> model,
+                                                 int q_offset, int base_frame,
+                                                 std::vector<Point> points, BaseCylinder cage,
+                                                 BaseBox box, double margin)
+    : model_(std::move(model)),
+      q_offset_(q_offset),
+      base_frame_(base_frame),
+      points_(std::move(points)),
+      cage_(cage),
+      box_(box),
+      margin_(margin) {
+  if (points_.empty()) throw std::invalid_argument("teleop: SelfCollisionConstraint needs points");
+}
+
+Eigen::Vector3d SelfCollisionConstraint::pointInBase(KinematicsCache& cache, int frame) const {
+  const Transform& base = cache.placement(base_frame_);
+  return base.rotation.transpose() * (cache.placement(frame).translation - base.translation);
+}
+
+void SelfCollisionConstraint::value(double, ConstVectorRef x, ConstVectorRef, VectorRef g) const {
+  KinematicsCache& cache = KinematicsCache::forThread(*model_);
+  cache.update(x.segment(q_offset_, model_->model().nq));
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const Eigen::Vector3d p = pointInBase(cache, points_[i].frame);
+    const double offset = points_[i].radius + margin_;
+    g(2 * i) = signedDistance(cage_, p, nullptr) - offset;
+    g(2 * i + 1) = signedDistance(box_, p, nullptr) - offset;
+  }
+}
+
+void SelfCollisionConstraint::linearApproximation(double, ConstVectorRef x, ConstVectorRef,
+                                                  VectorRef g, MatrixRef dg_dx,
+                                                  MatrixRef dg_du) const {
+  KinematicsCache& cache = KinematicsCache::forThread(*model_);
+  const int nq = model_->model().nq;
+  cache.update(x.segment(q_offset_, nq));
+  dg_dx.setZero();
+  dg_du.setZero();
+  const Transform& base = cache.placement(base_frame_);
+  const auto& J_base = cache.jacobian(base_frame_);
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const int frame = points_[i].frame;
+    const Eigen::Vector3d p = pointInBase(cache, frame);
+    const Eigen::Vector3d r = cache.placement(frame).translation - base.translation;
+    const auto& J_point = cache.jacobian(frame);
+    const double offset = points_[i].radius + margin_;
+    Eigen::Vector3d grad_cage, grad_box;
+    g(2 * i) = signedDistance(cage_, p, &grad_cage) - offset;
+    g(2 * i + 1) = signedDistance(box_, p, &grad_box) - offset;
+    // dp_B/dq_k = R_B' (J_point,k - J_base,k - omega_base,k x r), as world rows then rotated.
+    const Eigen::Vector3d gc = base.rotation * grad_cage;
+    const Eigen::Vector3d gb = base.rotation * grad_box;
+    for (int k = 0; k < nq; ++k) {
+      const Eigen::Vector3d dr =
+          J_point.block<3, 1>(0, k) - J_base.block<3, 1>(0, k) - J_base.block<3, 1>(3, k).cross(r);
+      dg_dx(2 * i, q_offset_ + k) = gc.dot(dr);
+      dg_dx(2 * i + 1, q_offset_ + k) = gb.dot(dr);
+    }
+  }
+}
+
+double SelfCollisionConstraint::minCageDistance(ConstVectorRef x) const {
+  Vector g(dim());
+  value(0.0, x, Vector(), g);
+  double out = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < points_.size(); ++i) out = std::min(out, g(2 * i) + margin_);
+  return out;
+}
+
+}  // namespace tether

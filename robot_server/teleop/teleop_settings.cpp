@@ -1,0 +1,121 @@
+#include "robot_server/teleop/teleop_settings.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace tether {
+namespace {
+
+bool positiveInt(int v) {
+  return v > 0;
+}
+
+Eigen::Vector3d readWeights(const ConfigNode& node, const std::string& key,
+                            const Eigen::Vector3d& fallback) {
+  if (!node.has(key)) return fallback;
+  const Eigen::Vector3d w = node.get<Eigen::Vector3d>(key);
+  if ((w.array() < 0.0).any()) node.fail(key, "must be >= 0 component-wise");
+  return w;
+}
+
+RelaxedBarrier readBarrier(const ConfigNode& node, const std::string& key,
+                           const RelaxedBarrier& fallback) {
+  const ConfigNode b = node.childOr(key);
+  RelaxedBarrier out;
+  out.mu = b.getOr<double>("mu", fallback.mu, positive, "must be > 0");
+  out.delta = b.getOr<double>("delta", fallback.delta, positive, "must be > 0");
+  return out;
+}
+
+void readTask(const ConfigNode& node, EndEffectorTaskSettings& task) {
+  task.urdf = node.getOr<std::string>("urdf", task.urdf);
+  task.ee_frame = node.getOr<std::string>("ee_frame", task.ee_frame);
+  task.ee_position_weight = readWeights(node, "ee_position_weight", task.ee_position_weight);
+  task.ee_orientation_weight = node.getOr<double>(
+      "ee_orientation_weight", task.ee_orientation_weight, nonNegative, "must be >= 0");
+  task.joint_posture_weight = node.getOr<double>("joint_posture_weight", task.joint_posture_weight,
+                                                 nonNegative, "must be >= 0");
+  task.joint_velocity_weight = node.getOr<double>(
+      "joint_velocity_weight", task.joint_velocity_weight, positive, "must be > 0");
+  task.limit_barrier = readBarrier(node, "limit_barrier", task.limit_barrier);
+}
+
+}  // namespace
+
+int TeleopMpcSettings::numNodes() const {
+  return static_cast<int>(std::lround(horizon / node_spacing));
+}
+
+MpcSettings TeleopMpcSettings::toMpcSettings() const {
+  MpcSettings out;
+  out.solver.horizon = horizon;
+  out.solver.num_nodes = numNodes();
+  out.solver.max_iterations = std::max(iterations_per_call, cold_start_iterations);
+  out.solver.num_threads = threads;
+  out.iterations_per_call = iterations_per_call;
+  out.cold_start_iterations = cold_start_iterations;
+  return out;
+}
+
+TeleopSettings readTeleopSettings(const ConfigNode& root) {
+  TeleopSettings s;
+  const ConfigNode mpc = root.child("mpc");
+  const std::string mode = mpc.get<std::string>("mode");
+  try {
+    s.mpc.mode = parseControllerMode(mode);
+  } catch (const std::invalid_argument& e) {
+    mpc.fail("mode", e.what());
+  }
+  s.mpc.horizon = mpc.get<double>("horizon", positive, "must be > 0");
+  s.mpc.node_spacing = mpc.get<double>(
+      "node_spacing", [&](double v) { return v > 0.0 && v <= s.mpc.horizon; },
+      "must be in (0, mpc.horizon]");
+  s.mpc.iterations_per_call =
+      mpc.getOr<int>("iterations_per_call", s.mpc.iterations_per_call, positiveInt, "must be > 0");
+  s.mpc.cold_start_iterations = mpc.getOr<int>("cold_start_iterations", s.mpc.cold_start_iterations,
+                                               positiveInt, "must be > 0");
+  s.mpc.threads = mpc.getOr<int>("threads", s.mpc.threads, positiveInt, "must be > 0");
+  s.mpc.oracle_iterations =
+      mpc.getOr<int>("oracle_iterations", s.mpc.oracle_iterations, positiveInt, "must be > 0");
+
+  readTask(root.childOr("arm"), s.arm.task);
+
+  const ConfigNode legged = root.childOr("legged_manipulator");
+  readTask(legged, s.legged.task);
+  s.legged.friction_coefficient = legged.getOr<double>(
+      "friction_coefficient", s.legged.friction_coefficient, positive, "must be > 0");
+  s.legged.contact_force_weight = legged.getOr<double>(
+      "contact_force_weight", s.legged.contact_force_weight, positive, "must be > 0");
+  s.legged.base_position_weight = legged.getOr<double>(
+      "base_position_weight", s.legged.base_position_weight, nonNegative, "must be >= 0");
+  s.legged.base_orientation_weight = legged.getOr<double>(
+      "base_orientation_weight", s.legged.base_orientation_weight, nonNegative, "must be >= 0");
+  s.legged.momentum_weight = legged.getOr<double>("momentum_weight", s.legged.momentum_weight,
+                                                  nonNegative, "must be >= 0");
+  s.legged.friction_barrier = readBarrier(legged, "friction_barrier", s.legged.friction_barrier);
+  s.legged.collision_barrier = readBarrier(legged, "collision_barrier", s.legged.collision_barrier);
+  s.legged.collision_margin = legged.getOr<double>("collision_margin", s.legged.collision_margin,
+                                                   nonNegative, "must be >= 0");
+  s.legged.ee_collision_radius = legged.getOr<double>(
+      "ee_collision_radius", s.legged.ee_collision_radius, nonNegative, "must be >= 0");
+  s.legged.cage_radius =
+      legged.getOr<double>("cage_radius", s.legged.cage_radius, positive, "must be > 0");
+  s.legged.cage_height =
+      legged.getOr<double>("cage_height", s.legged.cage_height, positive, "must be > 0");
+  if (legged.has("base_box_size")) {
+    s.legged.base_box_size = legged.get<Eigen::Vector3d>("base_box_size");
+    if ((s.legged.base_box_size.array() <= 0.0).any()) {
+      legged.fail("base_box_size", "must be > 0 component-wise");
+    }
+  }
+  return s;
+}
+
+TeleopSettings loadTeleopSettings(const std::string& path) {
+  const ConfigFile file = ConfigFile::load(path);
+  TeleopSettings s = readTeleopSettings(file.root());
+  file.finish();
+  return s;
+}
+
+}  // namespace tether

@@ -1,0 +1,71 @@
+#pragma once
+// The teleoperation MPC's settings (deploy/robot.yaml: mpc, arm, legged_manipulator), validated
+// through common/config.hpp so every error names the file, the key and the value.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "common/config.hpp"
+#include "robot_server/mpc/real_time_iteration.hpp"
+#include "robot_server/ocp/relaxed_barrier.hpp"
+#include "robot_server/teleop/controller_mode.hpp"
+
+namespace tether {
+
+struct TeleopMpcSettings {
+  ControllerMode mode = ControllerMode::kAugmented;
+  double horizon = 1.0;         // s
+  double node_spacing = 0.02;   // s
+  int iterations_per_call = 1;  // warm-started calls
+  int cold_start_iterations = 30;
+  int threads = 2;             // LQ approximation workers
+  int oracle_iterations = 30;  // oracle: iterations per tick (to convergence)
+
+  int numNodes() const;
+  MpcSettings toMpcSettings() const;
+};
+
+/// Terms shared by both robots.
+struct EndEffectorTaskSettings {
+  std::string urdf;
+  std::string ee_frame = "ee";
+  Eigen::Vector3d ee_position_weight = Eigen::Vector3d::Constant(200.0);
+  double ee_orientation_weight = 5.0;
+  double joint_posture_weight = 0.5;
+  double joint_velocity_weight = 0.5;  // R on v_j
+  RelaxedBarrier limit_barrier{0.1, 0.02};
+};
+
+struct ArmTaskSettings {
+  EndEffectorTaskSettings task{"deploy/robots/arm_fixed_base.urdf"};
+};
+
+struct LeggedTaskSettings {
+  EndEffectorTaskSettings task{"deploy/robots/quadruped_manipulator.urdf"};
+  double friction_coefficient = 0.7;
+  double contact_force_weight = 1e-3;  // R on the forces around gravity compensation
+  double base_position_weight = 50.0;  // soft nominal posture of the base
+  double base_orientation_weight = 50.0;
+  double momentum_weight = 5.0;
+  RelaxedBarrier friction_barrier{0.1, 5.0};     // on mu f_z - |f_t| (N)
+  RelaxedBarrier collision_barrier{0.02, 0.01};  // on signed distances (m)
+  double collision_margin = 0.03;     // m, the soft buffer around the cage and the base box
+  double ee_collision_radius = 0.04;  // m, sphere around the end-effector and the wrist
+  double cage_radius = 0.08;          // m, the LiDAR cage cylinder (centre: the lidar_cage frame)
+  double cage_height = 0.12;          // m
+  Eigen::Vector3d base_box_size = Eigen::Vector3d(0.6, 0.3, 0.15);  // m, centred on the base
+};
+
+struct TeleopSettings {
+  TeleopMpcSettings mpc;
+  ArmTaskSettings arm;
+  LeggedTaskSettings legged;
+};
+
+/// Reads mpc, arm and legged_manipulator from root (the keys it reads are marked read).
+TeleopSettings readTeleopSettings(const ConfigNode& root);
+/// Loads path and requires every key of the file to be read.
+TeleopSettings loadTeleopSettings(const std::string& path);
+
+}  // namespace tether
