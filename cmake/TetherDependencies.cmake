@@ -7,6 +7,7 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # DDS Security file checks (libssl-dev)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
 
 # Bullet: Debian's BulletConfig.cmake points at paths that do not exist; use the double-precision

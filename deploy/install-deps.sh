@@ -13,7 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   libalglib-dev
-  openssl
+  openssl libssl-dev
 )
 
 missing=()

@@ -1,5 +1,5 @@
-# tether_protocol: the wire. IDL types (idlc), DDS wrappers and QoS, validation, link metrics,
-# impairment injection; apps/: link_emulator.
+# tether_protocol: the wire. IDL types (idlc), DDS wrappers and QoS, DDS Security, control
+# authority, validation, link metrics, impairment injection; apps/: link_emulator.
 if(NOT COMMAND idlc_generate)
   message(FATAL_ERROR "protocol: idlc_generate not found (CycloneDDS CMake package without idlc/Generate.cmake; install cyclonedds-tools)")
 endif()
@@ -9,7 +9,10 @@ idlc_generate(TARGET tether_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/tether.idl
               BASE_DIR ${PROJECT_SOURCE_DIR} WARNINGS no-implicit-extensibility)
 get_target_property(_tether_idl_sources tether_idl INTERFACE_SOURCES)
 
-tether_add_library(tether_protocol DIR ${CMAKE_CURRENT_SOURCE_DIR} DEPS tether_common CycloneDDS::ddsc)
+# OpenSSL (libcrypto, found in cmake/TetherDependencies.cmake) checks the DDS Security files
+# before Cyclone gets them.
+tether_add_library(tether_protocol DIR ${CMAKE_CURRENT_SOURCE_DIR} DEPS tether_common CycloneDDS::ddsc
+  OpenSSL::Crypto)
 target_sources(tether_protocol PRIVATE ${_tether_idl_sources})
 add_dependencies(tether_protocol tether_idl_generate)
 target_include_directories(tether_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>

@@ -1,6 +1,7 @@
 #include "protocol/dds.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "protocol/dds_config.hpp"
@@ -40,6 +41,7 @@ void onLivelinessChanged(dds_entity_t, const dds_liveliness_changed_status_t sta
   event.not_alive_count = static_cast<std::int32_t>(status.not_alive_count);
   event.alive_change = status.alive_count_change;
   event.not_alive_change = status.not_alive_count_change;
+  event.publication_handle = status.last_publication_handle;
   context->events->push(event);
 }
 
@@ -50,6 +52,7 @@ void onSubscriptionMatched(dds_entity_t, const dds_subscription_matched_status_t
   event.total_count = status.total_count;
   event.alive_count = static_cast<std::int32_t>(status.current_count);
   event.alive_change = status.current_count_change;
+  event.publication_handle = status.last_publication_handle;
   context->events->push(event);
 }
 
@@ -88,6 +91,58 @@ Participant::Participant(dds_domainid_t domain) : domain_(domain) {
   entity_ = Entity(checkEntity(dds_create_participant(domain, nullptr, nullptr),
                                "create participant in domain " + std::to_string(domain) +
                                    " (check CYCLONEDDS_URI=" + useTetherDdsConfig() + ")"));
+}
+
+Participant::Participant(dds_domainid_t domain, const SecurityOptions& security) : domain_(domain) {
+  if (!security.enabled) {
+    *this = Participant(domain);
+    return;
+  }
+  useTetherDdsConfig();
+  checkSecurityFiles(security);
+  QosPtr q(dds_create_qos(), &dds_delete_qos);
+  addSecurityQos(q.get(), security);
+  const dds_entity_t p = dds_create_participant(domain, q.get(), nullptr);
+  if (p < 0) {
+    throw DdsError("create secure participant '" + security.participant + "' in domain " +
+                       std::to_string(domain) + " (Cyclone refused permissions " +
+                       security.permissions + " or governance " + security.governance +
+                       "; a process holds one secure identity per domain)",
+                   p);
+  }
+  entity_ = Entity(p);
+  secure_ = true;
+}
+
+bool Guid::operator==(const Guid& other) const {
+  return std::memcmp(v, other.v, sizeof(v)) == 0;
+}
+
+bool Guid::isNil() const {
+  for (std::uint8_t b : v) {
+    if (b != 0) return false;
+  }
+  return true;
+}
+
+std::string Guid::str() const {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf),
+                "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1],
+                v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14],
+                v[15]);
+  return buf;
+}
+
+bool matchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t publication,
+                           WriterIdentity& out) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (ep == nullptr) return false;
+  static_assert(sizeof(ep->key.v) == sizeof(out.writer.v));
+  std::memcpy(out.writer.v, ep->key.v, sizeof(out.writer.v));
+  std::memcpy(out.participant.v, ep->participant_key.v, sizeof(out.participant.v));
+  dds_builtintopic_free_endpoint(ep);
+  return true;
 }
 
 QosPtr makeQos(const StreamQos& qos) {

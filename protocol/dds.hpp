@@ -18,6 +18,7 @@
 
 #include "common/clock.hpp"
 #include "common/spsc_queue.hpp"
+#include "protocol/security.hpp"
 #include "protocol/streams.hpp"
 
 namespace tether {
@@ -54,16 +55,42 @@ class Entity {
 };
 
 /// A DDS participant in one domain. The first one in a process applies useTetherDdsConfig().
+/// With enabled SecurityOptions the files are checked first (checkSecurityFiles: SecurityError, one
+/// line naming the file) and passed to Cyclone as dds.sec.* QoS properties: the participant then
+/// only matches peers authenticated by the same identity CA and allowed by their permissions.
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain);
+  Participant(dds_domainid_t domain, const SecurityOptions& security);
   dds_entity_t handle() const { return entity_.get(); }
   dds_domainid_t domain() const { return domain_; }
+  bool secure() const { return secure_; }
 
  private:
   Entity entity_;
   dds_domainid_t domain_;
+  bool secure_ = false;
 };
+
+/// A DDS GUID (participant or endpoint); the participant part identifies the peer process's
+/// participant, which DDS Security authenticates (its GUID prefix is bound to its certificate).
+struct Guid {
+  std::uint8_t v[16] = {};
+  bool operator==(const Guid& other) const;
+  bool operator!=(const Guid& other) const { return !(*this == other); }
+  bool isNil() const;
+  /// "0123abcd:..." for logs.
+  std::string str() const;
+};
+
+/// Who wrote a sample a reader received: the writer's GUID and its participant's GUID, from the
+/// publication handle in dds_sample_info_t. False when the writer is no longer matched.
+struct WriterIdentity {
+  Guid writer;
+  Guid participant;
+};
+bool matchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t publication,
+                           WriterIdentity& out);
 
 /// Owned dds_qos_t built from a StreamQos.
 using QosPtr = std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)>;
@@ -110,6 +137,8 @@ struct StreamEvent {
   std::int32_t not_alive_count = 0;  // liveliness: writers known but not alive
   std::int32_t alive_change = 0;
   std::int32_t not_alive_change = 0;
+  // liveliness: the writer whose liveliness changed; matched: the last writer matched or unmatched
+  dds_instance_handle_t publication_handle = 0;
 
   /// A writer stopped being alive (lease expired or deleted).
   bool writerLost() const { return kind == Kind::kLivelinessChanged && alive_change < 0; }

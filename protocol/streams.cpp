@@ -16,6 +16,10 @@ const char* streamName(Stream stream) {
       return "state";
     case Stream::kCommand:
       return "command";
+    case Stream::kControl:
+      return "control";
+    case Stream::kControlRequest:
+      return "control_request";
   }
   return "unknown";
 }
@@ -54,6 +58,14 @@ StreamQos statusQos() {
   return qos;
 }
 
+StreamQos controlQos() {
+  StreamQos qos;
+  qos.reliable = true;
+  qos.transient_local = true;
+  qos.depth = 1;
+  return qos;
+}
+
 StreamQos defaultQos(Stream stream) {
   switch (stream) {
     case Stream::kTarget:
@@ -66,6 +78,9 @@ StreamQos defaultQos(Stream stream) {
       return periodicQos(1'000'000);
     case Stream::kStatus:
       return statusQos();
+    case Stream::kControl:
+    case Stream::kControlRequest:
+      return controlQos();
   }
   return statusQos();
 }

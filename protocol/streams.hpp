@@ -11,9 +11,10 @@
 
 namespace tether {
 
-enum class Stream { kTarget, kWrench, kStatus, kState, kCommand };
+enum class Stream { kTarget, kWrench, kStatus, kState, kCommand, kControl, kControlRequest };
 
-/// The <stream> part of the topic name: "target", "wrench", "status", "state", "command".
+/// The <stream> part of the topic name: "target", "wrench", "status", "state", "command",
+/// "control" (ControlGrant), "control_request" (ControlRequest).
 const char* streamName(Stream stream);
 
 /// "tether/<robot>/<stream>". Throws std::invalid_argument naming the robot when it is empty or
@@ -35,7 +36,10 @@ StreamQos periodicQos(TimeNs period, int deadline_periods = 10, TimeNs lease = 2
 /// Status and configuration: reliable, transient-local, keep-last 1 (a late joiner gets the
 /// latest).
 StreamQos statusQos();
-/// The default for each stream (target 1 kHz, wrench 400 Hz, state and command 1 kHz, status).
+/// Control requests and grants: reliable, transient-local, keep-last 1 per instance.
+StreamQos controlQos();
+/// The default for each stream (target 1 kHz, wrench 400 Hz, state and command 1 kHz, status,
+/// control).
 StreamQos defaultQos(Stream stream);
 
 /// Compile-time link from an IDL type to its descriptor and stream.
@@ -66,6 +70,16 @@ template <>
 struct StreamTraits<tether_JointCommand> {
   static const dds_topic_descriptor_t* descriptor() { return &tether_JointCommand_desc; }
   static constexpr Stream kStream = Stream::kCommand;
+};
+template <>
+struct StreamTraits<tether_ControlGrant> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_ControlGrant_desc; }
+  static constexpr Stream kStream = Stream::kControl;
+};
+template <>
+struct StreamTraits<tether_ControlRequest> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_ControlRequest_desc; }
+  static constexpr Stream kStream = Stream::kControlRequest;
 };
 
 }  // namespace tether

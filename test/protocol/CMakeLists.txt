@@ -1,6 +1,7 @@
 # Protocol tests: validation, link metrics, impairments (unit); DDS between real processes, listener
 # events and the link emulator (integration); bench_link. Each DDS test uses its own domain ids
-# (170-179, the bench 180-181) so that tests running in parallel do not see each other.
+# (170-179, the bench 180-181; security and control authority 190-197, the secure bench 198) so
+# that tests running in parallel do not see each other.
 
 # The other process of the two-process tests.
 add_executable(tether_protocol_peer protocol_peer_main.cpp peer.cpp)
@@ -8,7 +9,7 @@ target_link_libraries(tether_protocol_peer PRIVATE tether_protocol)
 tether_target_options(tether_protocol_peer)
 
 tether_add_test(test_protocol_unit LABEL unit
-  SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp
+  SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp test_control_authority.cpp
   DEPS tether_protocol)
 
 tether_add_test(test_protocol_two_process LABEL integration SOURCES test_two_process.cpp DEPS tether_protocol)
@@ -24,3 +25,17 @@ target_compile_definitions(test_protocol_link_emulator PRIVATE TETHER_LINK_EMULA
 add_dependencies(test_protocol_link_emulator link_emulator)
 
 tether_add_bench(bench_link SOURCES bench_link.cpp peer.cpp DEPS tether_protocol)
+
+# DDS Security (issue 11): the checks of the PKI files (unit, needs openssl and make-pki.sh).
+tether_add_test(test_protocol_security_files LABEL unit SOURCES test_security_files.cpp
+  DEPS tether_protocol CLI11::CLI11 TIMEOUT 60)
+# DDS Security between processes (domains 190-195).
+tether_add_test(test_protocol_security LABEL integration SOURCES test_security.cpp DEPS tether_protocol
+  TIMEOUT 90)
+target_compile_definitions(test_protocol_security PRIVATE TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
+add_dependencies(test_protocol_security tether_protocol_peer)
+# Control authority over DDS (domains 196-197).
+tether_add_test(test_protocol_control LABEL integration SOURCES test_control_link.cpp DEPS tether_protocol
+  TIMEOUT 90)
+target_compile_definitions(test_protocol_control PRIVATE TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
+add_dependencies(test_protocol_control tether_protocol_peer)

@@ -6,15 +6,24 @@
 // Two cases: target_stream takes samples inline (Reader::onData, on Cyclone's receive thread),
 // target_stream_waitset through a ReceiveThread on both ends. median_ratio is Tether's one-way
 // median over ddsperf's half round trip; half_rtt_ratio compares half round trips on both sides.
-//   bench_link [--seconds 10] [--json]
+// With --secure, a third case target_stream_secure: the inline case again with DDS Security on
+// both ends (a PKI made by deploy/security/make-pki.sh in a temporary folder; governance: encrypted
+// payload, signed submessages with origin authentication, protected discovery and liveliness);
+// median_ratio_vs_plain is its median over that of a plain inline stream run at the same time (both
+// written on the same 1 kHz tick, after ddsperf has finished), so both see the same load.
+//   bench_link [--seconds 10] [--json] [--secure]
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -31,6 +40,8 @@ using namespace tether;
 
 constexpr dds_domainid_t kDomain = 180;
 constexpr dds_domainid_t kDdsperfDomain = 181;
+constexpr dds_domainid_t kSecureDomain = 198;
+constexpr unsigned long long kProbeSeq = 1'000'000;  // sequence numbers of readiness probes
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -105,6 +116,111 @@ TargetFigures measureTargetStream(double seconds, const std::string& reception) 
   return f;
 }
 
+/// One operator end of a target stream against an echo peer (inline reception on both ends),
+/// plain or, with a PKI folder, secure on both ends.
+class EchoLink {
+ public:
+  EchoLink(dds_domainid_t domain, const std::string& pki, int warmup, int count)
+      : robot_(peerArgs(domain, pki)),
+        warmup_(warmup),
+        participant_(pki.empty() ? Participant(domain)
+                                 : Participant(domain, SecurityOptions::fromPkiDir(
+                                                           pki, "operator_station"))),
+        target_topic_(participant_, "sim"),
+        wrench_topic_(participant_, "sim"),
+        targets_(participant_, target_topic_),
+        wrenches_(participant_, wrench_topic_) {
+    f_.one_way_us.reserve(static_cast<std::size_t>(count));
+    f_.rtt_us.reserve(static_cast<std::size_t>(count));
+    f_.sent = count;
+    wrenches_.onData([this](const tether_WrenchFeedback& fb, const dds_sample_info_t&) {
+      const TimeNs now = clock_.now();
+      echoed_.store(true);
+      if (fb.applied_target_seq <= static_cast<std::uint64_t>(warmup_) ||
+          fb.applied_target_seq >= kProbeSeq) {
+        return;
+      }
+      std::lock_guard lock(mutex_);
+      f_.one_way_us.push_back(
+          static_cast<double>(fb.applied_target_received_ns - fb.applied_target_stamp_ns) * 1e-3);
+      f_.rtt_us.push_back(static_cast<double>(now - fb.applied_target_stamp_ns) * 1e-3);
+    });
+  }
+  bool matched() const { return targets_.matchedReaders() > 0 && wrenches_.matchedWriters() > 0; }
+  bool echoed() const { return echoed_.load(); }
+  void send(unsigned long long seq) {
+    test::senderTarget(seq, t_);
+    t_.stamp_ns = clock_.now();
+    targets_.write(t_);
+  }
+  TargetFigures figures() {
+    std::lock_guard lock(mutex_);
+    return f_;
+  }
+
+ private:
+  static std::vector<std::string> peerArgs(dds_domainid_t domain, const std::string& pki) {
+    std::vector<std::string> a{
+        selfPath(),  "--peer", "echo",        "--domain", std::to_string(domain),
+        "--seconds", "600",    "--reception", "listener"};
+    if (!pki.empty()) {
+      for (const char* x : {"--pki", pki.c_str(), "--participant", "robot_server"}) a.push_back(x);
+    }
+    return a;
+  }
+
+  test::ChildProcess robot_;
+  SteadyClock clock_;
+  int warmup_;
+  std::mutex mutex_;
+  TargetFigures f_;
+  std::atomic<bool> echoed_{false};
+  tether_TeleopTarget t_{};
+  Participant participant_;
+  Topic<tether_TeleopTarget> target_topic_;
+  Topic<tether_WrenchFeedback> wrench_topic_;
+  Writer<tether_TeleopTarget> targets_;
+  Reader<tether_WrenchFeedback> wrenches_;  // last: deleted first, with its listener
+};
+
+/// The plain and the secure target stream at the same time, 1 kHz each, written on the same tick
+/// (alternating which goes first), so both see exactly the same load.
+std::pair<TargetFigures, TargetFigures> measurePlainAndSecure(double seconds,
+                                                              const std::string& pki) {
+  const int warmup = 500;
+  const int count = static_cast<int>(seconds * 1000.0);
+  EchoLink plain(kDomain, "", warmup, count);
+  EchoLink secure(kSecureDomain, pki, warmup, count);
+  SteadyClock clock;
+  if (!test::waitFor([&] { return plain.matched() && secure.matched(); }, 30.0)) {
+    throw std::runtime_error("bench_link: the echo peers were not discovered within 30 s");
+  }
+  // Matching precedes the key exchange: wait for the secure link to carry samples.
+  const TimeNs ready_end = clock.now() + 10 * kNsPerSecond;
+  unsigned long long probe = kProbeSeq;
+  while (!(plain.echoed() && secure.echoed()) && clock.now() < ready_end) {
+    clock.sleepUntil(clock.now() + 1'000'000);
+    plain.send(probe);
+    secure.send(probe);
+    ++probe;
+  }
+  if (!secure.echoed()) throw std::runtime_error("bench_link: no secure echo within 10 s");
+  const TimeNs start = clock.now();
+  for (int k = 1; k <= warmup + count; ++k) {
+    clock.sleepUntil(start + static_cast<TimeNs>(k) * 1'000'000);
+    const auto seq = static_cast<unsigned long long>(k);
+    if (k % 2 == 0) {
+      plain.send(seq);
+      secure.send(seq);
+    } else {
+      secure.send(seq);
+      plain.send(seq);
+    }
+  }
+  clock.sleepUntil(clock.now() + 200'000'000);
+  return {plain.figures(), secure.figures()};
+}
+
 /// ddsperf pong and ping (1 kHz, best effort, `size` bytes) running alongside Tether's own
 /// measurement, so both see the same load on a shared machine.
 class Ddsperf {
@@ -156,6 +272,23 @@ class Ddsperf {
   test::ChildProcess ping_;
 };
 
+/// deploy/security/make-pki.sh run into a temporary folder, removed afterwards.
+struct TempPkiDir {
+  TempPkiDir() {
+    char pattern[] = "/tmp/bench_link_pki_XXXXXX";
+    if (mkdtemp(pattern) == nullptr) throw std::runtime_error("bench_link: mkdtemp failed");
+    dir = pattern;
+    const std::string cmd =
+        "bash " TETHER_SOURCE_DIR "/deploy/security/make-pki.sh --quiet --out '" + dir + "'";
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench_link: failed: " + cmd);
+  }
+  ~TempPkiDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  std::string dir;
+};
+
 struct Summary {
   double median = 0.0, p99 = 0.0, max = 0.0, rtt_median = 0.0, echoed = 0.0;  // us, ratio
   std::size_t n = 0;
@@ -178,14 +311,17 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "--peer") return test::runPeer(argc - 1, argv + 1);
   double seconds = 10.0;
   bool json = false;
+  bool secure = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json")
       json = true;
+    else if (a == "--secure")
+      secure = true;
     else if (a == "--seconds" && i + 1 < argc)
       seconds = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_link [--seconds S] [--json]\n");
+      std::fprintf(stderr, "usage: bench_link [--seconds S] [--json] [--secure]\n");
       return 2;
     }
   }
@@ -193,9 +329,11 @@ int main(int argc, char** argv) {
     const std::string uri = useTetherDdsConfig();
     // Tether's types are plain aligned structs: their XCDR1 payload is exactly sizeof().
     const std::size_t payload = sizeof(tether_TeleopTarget);
-    // ddsperf runs over both of Tether's cases (each: discovery, 0.5 s warm-up, `seconds`).
+    // ddsperf runs over Tether's plain cases (each: discovery, 0.5 s warm-up, `seconds`).
     SteadyClock clock;
     Ddsperf ddsperf(2.0 * seconds + 12.0, payload);
+    std::unique_ptr<TempPkiDir> pki;
+    if (secure) pki = std::make_unique<TempPkiDir>();
     clock.sleepUntil(clock.now() + 2 * kNsPerSecond);  // ddsperf's discovery
     const TimeNs from = clock.now();
     const Summary inline_rx = summarize(measureTargetStream(seconds, "listener"));
@@ -203,6 +341,14 @@ int main(int argc, char** argv) {
     const TimeNs to = clock.now();
     std::vector<double> ddsperf_medians, ddsperf_p99s;
     ddsperf.finish(from, to, ddsperf_medians, ddsperf_p99s);
+    // After ddsperf: plain and secure streams at the same time, against each other.
+    Summary plain_rx, secure_rx;
+    if (secure) {
+      const auto [p, q] = measurePlainAndSecure(seconds, pki->dir);
+      plain_rx = summarize(p);
+      secure_rx = summarize(q);
+    }
+    const double vs_plain = plain_rx.median > 0.0 ? secure_rx.median / plain_rx.median : 0.0;
     // ddsperf's ping statistics are already half round trips: it records (t_now - t_sent) / 2.
     const double ddsperf_median = quantile(ddsperf_medians, 0.5);
     const double ddsperf_p99 = quantile(ddsperf_p99s, 0.5);
@@ -225,6 +371,14 @@ int main(int argc, char** argv) {
       std::printf("{");
       print("target_stream", inline_rx, false);
       print("target_stream_waitset", thread_rx, true);
+      if (secure) {
+        std::printf(
+            ", \"target_stream_secure\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"max_us\": "
+            "%.3f, \"rtt_median_us\": %.3f, \"plain_median_us\": %.3f, "
+            "\"median_ratio_vs_plain\": %.3f, \"echoed_ratio\": %.4f}",
+            secure_rx.median, secure_rx.p99, secure_rx.max, secure_rx.rtt_median, plain_rx.median,
+            vs_plain, secure_rx.echoed);
+      }
       std::printf("}\n");
     } else {
       std::printf("bench_link: %s, TeleopTarget payload %zu bytes, 1 kHz, %.0f s per case\n",
@@ -243,6 +397,12 @@ int main(int argc, char** argv) {
       std::printf("median %.1f us, p99 %.1f us (median of %zu per-second figures)\n",
                   ddsperf_median, ddsperf_p99, ddsperf_medians.size());
       std::printf("  target: median ratio <= 1.5\n");
+      if (secure) {
+        print("plain, beside the secure   ", plain_rx);
+        print("DDS Security, inline       ", secure_rx);
+        std::printf("  security cost: one-way median %.1f us vs %.1f us plain (ratio %.2f)\n",
+                    secure_rx.median, plain_rx.median, vs_plain);
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -6,9 +6,11 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 
 #include "common/clock.hpp"
+#include "protocol/control_authority.hpp"
 #include "protocol/dds.hpp"
 
 namespace tether::test {
@@ -28,7 +30,19 @@ struct Options {
   double pause_s = 0.0;
   std::string exit = "clean";
   std::string reception = "waitset";
+  std::string pki;          // with --pki: secure, identity --participant from this PKI folder
+  std::string participant;  // operator_station, robot_server, sim_robot, ...
+  double discovery_timeout_s = 20.0;
+  std::string acquire;  // with --acquire ID: hold control authority before sending
 };
+
+/// Exit status of a sender whose target writer the local permissions refuse.
+constexpr int kExitNotAllowed = 3;
+
+Participant makeParticipant(const Options& o) {
+  if (o.pki.empty()) return Participant(o.domain);
+  return Participant(o.domain, SecurityOptions::fromPkiDir(o.pki, o.participant));
+}
 
 bool parse(int argc, char** argv, Options& o) {
   if (argc < 2) return false;
@@ -50,6 +64,14 @@ bool parse(int argc, char** argv, Options& o) {
       o.exit = value;
     else if (key == "--reception")
       o.reception = value;
+    else if (key == "--pki")
+      o.pki = value;
+    else if (key == "--participant")
+      o.participant = value;
+    else if (key == "--acquire")
+      o.acquire = value;
+    else if (key == "--discovery-timeout")
+      o.discovery_timeout_s = std::atof(value);
     else {
       std::fprintf(stderr, "peer: unknown option %s\n", key.c_str());
       return false;
@@ -57,12 +79,13 @@ bool parse(int argc, char** argv, Options& o) {
   }
   return o.domain >= 0 && (o.mode == "echo" || o.mode == "send") &&
          (o.exit == "clean" || o.exit == "crash") &&
-         (o.reception == "waitset" || o.reception == "listener");
+         (o.reception == "waitset" || o.reception == "listener") &&
+         (o.pki.empty() || !o.participant.empty());
 }
 
 int runEcho(const Options& o) {
   SteadyClock clock;
-  Participant participant(o.domain);
+  Participant participant = makeParticipant(o);
   Topic<tether_TeleopTarget> target_topic(participant, o.robot);
   Topic<tether_WrenchFeedback> wrench_topic(participant, o.robot);
   Writer<tether_WrenchFeedback> wrenches(participant, wrench_topic);
@@ -95,16 +118,40 @@ int runEcho(const Options& o) {
 
 int runSend(const Options& o) {
   SteadyClock clock;
-  Participant participant(o.domain);
-  Topic<tether_TeleopTarget> target_topic(participant, o.robot);
-  Writer<tether_TeleopTarget> targets(participant, target_topic);
-  const TimeNs discovery_end = clock.now() + 20 * kNsPerSecond;
+  Participant participant = makeParticipant(o);
+  // Cyclone refuses the topic already when the permissions allow nothing on it.
+  std::unique_ptr<Topic<tether_TeleopTarget>> topic;
+  std::unique_ptr<Writer<tether_TeleopTarget>> writer;
+  try {
+    topic = std::make_unique<Topic<tether_TeleopTarget>>(participant, o.robot);
+    writer = std::make_unique<Writer<tether_TeleopTarget>>(participant, *topic);
+  } catch (const DdsError& e) {
+    std::fprintf(stderr, "peer send: %s\n", e.what());
+    return e.code() == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY ? kExitNotAllowed : 1;
+  }
+  Writer<tether_TeleopTarget>& targets = *writer;
+  const TimeNs discovery_end = clock.now() + secondsToNs(o.discovery_timeout_s);
   while (targets.matchedReaders() == 0 && clock.now() < discovery_end && !g_stop.load()) {
     clock.sleepUntil(clock.now() + 10'000'000);
   }
   if (targets.matchedReaders() == 0) {
-    std::fprintf(stderr, "peer send: no reader matched within 20 s\n");
+    std::fprintf(stderr, "peer send: no reader matched within %.0f s\n", o.discovery_timeout_s);
     return 1;
+  }
+  std::unique_ptr<ControlClient> control;
+  if (!o.acquire.empty()) {
+    control = std::make_unique<ControlClient>(participant, o.robot, o.acquire, clock);
+    while (control->matchedServers() == 0 && clock.now() < discovery_end && !g_stop.load()) {
+      clock.sleepUntil(clock.now() + 10'000'000);
+    }
+    control->acquire();
+    while (!control->holding() && clock.now() < discovery_end && !g_stop.load()) {
+      clock.sleepUntil(clock.now() + 10'000'000);
+    }
+    if (!control->holding()) {
+      std::fprintf(stderr, "peer send: control not granted to %s\n", o.acquire.c_str());
+      return 4;
+    }
   }
   const TimeNs period = secondsToNs(1.0 / o.rate_hz);
   const TimeNs start = clock.now();
@@ -132,7 +179,8 @@ int runPeer(int argc, char** argv) {
   if (!parse(argc, argv, o)) {
     std::fprintf(stderr,
                  "usage: echo|send --domain D [--robot R] [--rate HZ] [--seconds S] [--pause S] "
-                 "[--exit clean|crash] [--reception waitset|listener]\n");
+                 "[--exit clean|crash] [--reception waitset|listener] [--pki DIR --participant "
+                 "NAME] [--discovery-timeout S] [--acquire OPERATOR_ID]\n");
     return 2;
   }
   std::signal(SIGTERM, onSignal);

@@ -3,6 +3,9 @@
 // WrenchFeedback out right away, echoing the target) or an operator-side target sender.
 //   echo --domain D [--robot sim] [--seconds max_lifetime] [--reception waitset|listener]
 //   send --domain D [--robot sim] [--rate 1000] [--seconds 1] [--pause 2] [--exit clean|crash]
+//        [--discovery-timeout 20] [--acquire OPERATOR_ID] (acquires control authority first)
+//        exit 1: no reader matched; 3: writer refused by the permissions; 4: control not granted
+// Both: [--pki DIR --participant NAME] runs it secure with that identity of a make-pki.sh folder.
 
 #include "protocol/idl/tether.h"
 

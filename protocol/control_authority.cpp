@@ -1,0 +1,321 @@
+#include "protocol/control_authority.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace tether {
+namespace {
+
+template <std::size_t N>
+void copyString(char (&dst)[N], std::string_view src) {
+  const std::size_t n = std::min(src.size(), N - 1);
+  std::memcpy(dst, src.data(), n);
+  dst[n] = '\0';
+}
+
+tether_ControlChange toWire(ControlChange change) {
+  switch (change) {
+    case ControlChange::kNone:
+      return tether_CONTROL_CHANGE_NONE;
+    case ControlChange::kAcquired:
+      return tether_CONTROL_CHANGE_ACQUIRED;
+    case ControlChange::kReleased:
+      return tether_CONTROL_CHANGE_RELEASED;
+    case ControlChange::kLinkLost:
+      return tether_CONTROL_CHANGE_LINK_LOST;
+    case ControlChange::kGranted:
+      return tether_CONTROL_CHANGE_GRANTED;
+    case ControlChange::kRevoked:
+      return tether_CONTROL_CHANGE_REVOKED;
+  }
+  return tether_CONTROL_CHANGE_NONE;
+}
+
+Guid participantGuid(const Participant& participant) {
+  dds_guid_t g{};
+  const dds_return_t rc = dds_get_guid(participant.handle(), &g);
+  if (rc != DDS_RETCODE_OK) throw DdsError("get participant GUID", rc);
+  Guid out;
+  std::memcpy(out.v, g.v, sizeof(out.v));
+  return out;
+}
+
+}  // namespace
+
+const char* controlChangeName(ControlChange change) {
+  switch (change) {
+    case ControlChange::kNone:
+      return "none";
+    case ControlChange::kAcquired:
+      return "acquired";
+    case ControlChange::kReleased:
+      return "released";
+    case ControlChange::kLinkLost:
+      return "link lost";
+    case ControlChange::kGranted:
+      return "granted";
+    case ControlChange::kRevoked:
+      return "revoked";
+  }
+  return "unknown";
+}
+
+void ControlState::toWire(tether_ControlGrant& out, TimeNs stamp) const {
+  out = tether_ControlGrant{};
+  out.seq = version;
+  out.stamp_ns = stamp;
+  out.held = held;
+  copyString(out.holder, holder);
+  std::memcpy(out.holder_participant, holder_participant.v, sizeof(out.holder_participant));
+  out.change = tether::toWire(change);
+  out.denied_requests = denied_requests;
+  out.rejected_targets = rejected_targets;
+}
+
+ControlAuthority::ControlAuthority(ControlAuthorityConfig config) : config_(config) {
+  if (config_.max_writers == 0) config_.max_writers = 1;
+  writers_.reserve(config_.max_writers);
+}
+
+void ControlAuthority::changeLocked(bool held, const Guid& participant,
+                                    std::string_view operator_id, ControlChange change,
+                                    TimeNs now) {
+  state_.held = held;
+  state_.holder = held ? std::string(operator_id) : std::string();
+  state_.holder_participant = held ? participant : Guid{};
+  state_.change = change;
+  state_.changed_at = now;
+  ++state_.version;
+}
+
+bool ControlAuthority::holderHasAliveWriterLocked() const {
+  return std::any_of(writers_.begin(), writers_.end(), [&](const WriterEntry& w) {
+    return w.alive && w.participant == state_.holder_participant;
+  });
+}
+
+ControlOutcome ControlAuthority::request(const Guid& participant, std::string_view operator_id,
+                                         tether_ControlAction action, TimeNs now) {
+  std::lock_guard lock(mutex_);
+  const bool is_holder = state_.held && state_.holder_participant == participant;
+  if (action == tether_CONTROL_RELEASE) {
+    if (!is_holder) return ControlOutcome::kNotHolder;
+    changeLocked(false, Guid{}, "", ControlChange::kReleased, now);
+    return ControlOutcome::kReleased;
+  }
+  if (is_holder) return ControlOutcome::kAlreadyHeld;
+  if (state_.held) {
+    ++state_.denied_requests;
+    ++state_.version;  // the grant carries the count: republish
+    return ControlOutcome::kDenied;
+  }
+  changeLocked(true, participant, operator_id, ControlChange::kAcquired, now);
+  return ControlOutcome::kGranted;
+}
+
+void ControlAuthority::grant(const Guid& participant, std::string_view operator_id, TimeNs now) {
+  std::lock_guard lock(mutex_);
+  changeLocked(true, participant, operator_id, ControlChange::kGranted, now);
+}
+
+void ControlAuthority::revoke(TimeNs now) {
+  std::lock_guard lock(mutex_);
+  if (!state_.held) return;
+  changeLocked(false, Guid{}, "", ControlChange::kRevoked, now);
+}
+
+void ControlAuthority::writerAlive(dds_instance_handle_t writer, const Guid& participant,
+                                   TimeNs now) {
+  std::lock_guard lock(mutex_);
+  for (WriterEntry& w : writers_) {
+    if (w.handle == writer) {
+      w.participant = participant;
+      if (!w.alive) w.since = now;
+      w.alive = true;
+      return;
+    }
+  }
+  if (writers_.size() >= config_.max_writers) {
+    // Forget the dead writer seen longest ago; with none dead, the oldest entry.
+    auto victim = std::find_if(writers_.begin(), writers_.end(),
+                               [](const WriterEntry& w) { return !w.alive; });
+    if (victim == writers_.end()) victim = writers_.begin();
+    writers_.erase(victim);
+  }
+  writers_.push_back({writer, participant, true, now});
+}
+
+void ControlAuthority::writerLost(dds_instance_handle_t writer, TimeNs now) {
+  std::lock_guard lock(mutex_);
+  bool was_holders = false;
+  for (WriterEntry& w : writers_) {
+    if (w.handle == writer && w.alive) {
+      w.alive = false;
+      w.since = now;
+      was_holders = state_.held && w.participant == state_.holder_participant;
+    }
+  }
+  if (was_holders && !holderHasAliveWriterLocked()) {
+    changeLocked(false, Guid{}, "", ControlChange::kLinkLost, now);
+  }
+}
+
+bool ControlAuthority::knowsWriter(dds_instance_handle_t writer) const {
+  std::lock_guard lock(mutex_);
+  return std::any_of(writers_.begin(), writers_.end(),
+                     [&](const WriterEntry& w) { return w.handle == writer; });
+}
+
+bool ControlAuthority::acceptTarget(dds_instance_handle_t writer) {
+  std::lock_guard lock(mutex_);
+  bool ok = false;
+  if (state_.held) {
+    for (const WriterEntry& w : writers_) {
+      if (w.handle == writer) {
+        ok = w.alive && w.participant == state_.holder_participant;
+        break;
+      }
+    }
+  }
+  if (ok) {
+    ++state_.accepted_targets;
+  } else {
+    ++state_.rejected_targets;
+  }
+  return ok;
+}
+
+void ControlAuthority::tick(TimeNs now) {
+  std::lock_guard lock(mutex_);
+  if (state_.held && now - state_.changed_at > config_.stream_timeout &&
+      !holderHasAliveWriterLocked()) {
+    changeLocked(false, Guid{}, "", ControlChange::kLinkLost, now);
+  }
+}
+
+ControlState ControlAuthority::state() const {
+  std::lock_guard lock(mutex_);
+  return state_;
+}
+
+std::uint64_t ControlAuthority::version() const {
+  std::lock_guard lock(mutex_);
+  return state_.version;
+}
+
+ControlServer::ControlServer(const Participant& participant, std::string_view robot,
+                             ControlAuthority& authority, Clock& clock)
+    : authority_(authority),
+      clock_(clock),
+      request_topic_(participant, robot),
+      grant_topic_(participant, robot),
+      requests_(participant, request_topic_),
+      grants_(participant, grant_topic_) {
+  requesters_.reserve(16);
+  publish();
+}
+
+bool ControlServer::poll() {
+  requests_.takeEach([&](const tether_ControlRequest& r, const dds_sample_info_t& info) {
+    WriterIdentity id;
+    if (!matchedWriterIdentity(requests_.handle(), info.publication_handle, id)) return;
+    const std::string_view name(r.operator_id, strnlen(r.operator_id, sizeof(r.operator_id)));
+    authority_.request(id.participant, name, r.action, clock_.now());
+    auto known = std::find_if(requesters_.begin(), requesters_.end(),
+                              [&](const Requester& q) { return q.participant == id.participant; });
+    if (known == requesters_.end()) {
+      requesters_.push_back({std::string(name), id.participant});
+    } else {
+      known->operator_id = std::string(name);
+    }
+  });
+  authority_.tick(clock_.now());
+  if (authority_.version() == published_version_) return false;
+  publish();
+  return true;
+}
+
+void ControlServer::publish() {
+  const ControlState s = authority_.state();
+  tether_ControlGrant g;
+  s.toWire(g, clock_.now());
+  grants_.write(g);
+  published_version_ = s.version;
+}
+
+void ControlServer::onTargetEvent(Reader<tether_TeleopTarget>& targets, const StreamEvent& e) {
+  if (e.kind != StreamEvent::Kind::kLivelinessChanged && e.kind != StreamEvent::Kind::kMatched) {
+    return;
+  }
+  if (e.publication_handle == 0) return;
+  if (e.alive_change < 0) {  // lost its lease, deleted, or unmatched
+    authority_.writerLost(e.publication_handle, clock_.now());
+    return;
+  }
+  if (e.kind == StreamEvent::Kind::kLivelinessChanged && e.alive_change > 0) {
+    std::lock_guard lock(resolve_mutex_);
+    WriterIdentity id;
+    if (matchedWriterIdentity(targets.handle(), e.publication_handle, id)) {
+      authority_.writerAlive(e.publication_handle, id.participant, clock_.now());
+    }
+  }
+}
+
+bool ControlServer::acceptTarget(Reader<tether_TeleopTarget>& targets,
+                                 const dds_sample_info_t& info) {
+  if (!authority_.knowsWriter(info.publication_handle)) {
+    std::lock_guard lock(resolve_mutex_);
+    WriterIdentity id;
+    if (matchedWriterIdentity(targets.handle(), info.publication_handle, id)) {
+      authority_.writerAlive(info.publication_handle, id.participant, clock_.now());
+    }
+  }
+  return authority_.acceptTarget(info.publication_handle);
+}
+
+bool ControlServer::grantTo(std::string_view operator_id) {
+  for (const Requester& r : requesters_) {
+    if (r.operator_id == operator_id) {
+      authority_.grant(r.participant, r.operator_id, clock_.now());
+      return true;
+    }
+  }
+  return false;
+}
+
+ControlClient::ControlClient(const Participant& participant, std::string_view robot,
+                             std::string_view operator_id, Clock& clock)
+    : clock_(clock),
+      operator_id_(operator_id),
+      request_topic_(participant, robot),
+      grant_topic_(participant, robot),
+      requests_(participant, request_topic_),
+      grants_(participant, grant_topic_) {
+  own_ = participantGuid(participant);
+}
+
+bool ControlClient::send(tether_ControlAction action) {
+  tether_ControlRequest r{};
+  copyString(r.operator_id, operator_id_);
+  r.seq = ++seq_;
+  r.stamp_ns = clock_.now();
+  r.action = action;
+  return requests_.write(r);
+}
+
+bool ControlClient::latest(tether_ControlGrant& out) {
+  grants_.takeEach([&](const tether_ControlGrant& g, const dds_sample_info_t&) {
+    latest_ = g;  // newest arrival (a restarted server counts seq from 1 again)
+    have_latest_ = true;
+  });
+  if (have_latest_) out = latest_;
+  return have_latest_;
+}
+
+bool ControlClient::holding() {
+  tether_ControlGrant g;
+  if (!latest(g) || !g.held) return false;
+  return std::memcmp(g.holder_participant, own_.v, sizeof(own_.v)) == 0;
+}
+
+}  // namespace tether

@@ -1,0 +1,199 @@
+#pragma once
+// Exclusive control authority: one operator drives the robot at a time.
+//
+// ControlAuthority is the arbiter the robot server hosts. It decides; the server applies (it
+// drops the targets the arbiter rejects and shows the holder in RobotStatus). Authority belongs to
+// a DDS participant (the one that wrote the ACQUIRE request; in secure mode its GUID is bound to
+// its certificate by the handshake), and is held while a target writer of that participant is
+// alive. It is lost on RELEASE, on link loss (the holder's last target writer loses liveliness, or
+// none appears within stream_timeout of acquiring), or when the robot's operator grants it to
+// another participant or revokes it. Targets from any other writer are rejected and counted.
+//
+// ControlServer is the robot side on the wire: it reads tether/<robot>/control_request, resolves
+// each writer to its participant, feeds the target reader's liveliness events and samples to the
+// arbiter and publishes the ControlGrant on tether/<robot>/control whenever it changes.
+// ControlClient is the operator side: acquire(), release(), and the latest grant.
+//
+//   ControlAuthority authority;
+//   ControlServer control(participant, "sim", authority, clock);
+//   Reader<tether_TeleopTarget> targets(participant, target_topic, &events);
+//   targets.onData([&](const tether_TeleopTarget& t, const dds_sample_info_t& info) {
+//     if (!control.acceptTarget(targets, info)) return;  // not from the holder: counted
+//     ...
+//   });
+//   // main loop: for each StreamEvent e of the target reader: control.onTargetEvent(targets, e);
+//   //            control.poll();
+
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/clock.hpp"
+#include "protocol/dds.hpp"
+#include "protocol/idl/tether.h"
+
+namespace tether {
+
+enum class ControlChange : std::uint8_t {
+  kNone,
+  kAcquired,
+  kReleased,
+  kLinkLost,
+  kGranted,
+  kRevoked,
+};
+const char* controlChangeName(ControlChange change);
+
+/// What a request came to.
+enum class ControlOutcome : std::uint8_t {
+  kGranted,      // the requester holds control now
+  kAlreadyHeld,  // the requester held it already
+  kDenied,       // another participant holds it
+  kReleased,     // the requester released it
+  kNotHolder,    // a release from a participant that does not hold control: ignored
+};
+
+struct ControlState {
+  bool held = false;
+  std::string holder;  // operator_id
+  Guid holder_participant;
+  ControlChange change = ControlChange::kNone;
+  std::uint64_t version = 0;  // +1 per change
+  TimeNs changed_at = 0;
+  std::uint64_t denied_requests = 0;
+  std::uint64_t rejected_targets = 0;
+  std::uint64_t accepted_targets = 0;
+
+  void toWire(tether_ControlGrant& out, TimeNs stamp) const;
+};
+
+struct ControlAuthorityConfig {
+  TimeNs stream_timeout = kNsPerSecond;  // after acquiring, a target writer must be alive by then
+  std::size_t max_writers = 32;          // target writers tracked (the oldest dead one is dropped)
+};
+
+class ControlAuthority {
+ public:
+  explicit ControlAuthority(ControlAuthorityConfig config = {});
+
+  /// A request written by `participant`, operator_id as it claims.
+  ControlOutcome request(const Guid& participant, std::string_view operator_id,
+                         tether_ControlAction action, TimeNs now);
+  /// The robot's operator hands control to `participant` (whoever held it loses it).
+  void grant(const Guid& participant, std::string_view operator_id, TimeNs now);
+  /// The robot's operator takes control away; nobody holds it afterwards.
+  void revoke(TimeNs now);
+
+  /// A target writer (publication handle as the reader knows it) of `participant` is alive.
+  void writerAlive(dds_instance_handle_t writer, const Guid& participant, TimeNs now);
+  /// It lost liveliness or was deleted; the holder's last one going means link loss.
+  void writerLost(dds_instance_handle_t writer, TimeNs now);
+  /// True when the participant of this writer is known (writerAlive was called for it).
+  bool knowsWriter(dds_instance_handle_t writer) const;
+
+  /// The verdict on one target sample by its publication handle: true only for an alive writer of
+  /// the holder. Counts both outcomes. Allocates nothing; safe on Cyclone's receive thread.
+  bool acceptTarget(dds_instance_handle_t writer);
+
+  /// Applies stream_timeout; call on the server's tick.
+  void tick(TimeNs now);
+
+  /// Copy of the state (under the lock).
+  ControlState state() const;
+  /// The version of state(): compare to know whether to publish.
+  std::uint64_t version() const;
+
+ private:
+  struct WriterEntry {
+    dds_instance_handle_t handle = 0;
+    Guid participant;
+    bool alive = false;
+    TimeNs since = 0;
+  };
+  void changeLocked(bool held, const Guid& participant, std::string_view operator_id,
+                    ControlChange change, TimeNs now);
+  bool holderHasAliveWriterLocked() const;
+
+  ControlAuthorityConfig config_;
+  mutable std::mutex mutex_;
+  ControlState state_;
+  std::vector<WriterEntry> writers_;
+};
+
+/// The robot side of the control topics; see the file comment.
+class ControlServer {
+ public:
+  ControlServer(const Participant& participant, std::string_view robot, ControlAuthority& authority,
+                Clock& clock);
+
+  /// Takes pending requests, applies the stream timeout and publishes the grant when it changed.
+  /// Returns true when it published. Call on the server's tick (not the hot path).
+  bool poll();
+
+  /// Feeds one event of the target reader to the arbiter (liveliness and matches).
+  void onTargetEvent(Reader<tether_TeleopTarget>& targets, const StreamEvent& event);
+
+  /// The verdict on one received target; resolves a writer seen for the first time (allocates
+  /// once per writer), otherwise allocation-free.
+  bool acceptTarget(Reader<tether_TeleopTarget>& targets, const dds_sample_info_t& info);
+
+  /// The robot operator's explicit hand-over to a participant that has requested before, by the
+  /// operator_id it used; false when no such requester is known.
+  bool grantTo(std::string_view operator_id);
+
+  ControlAuthority& authority() { return authority_; }
+  const Topic<tether_ControlGrant>& grantTopic() const { return grant_topic_; }
+
+ private:
+  struct Requester {
+    std::string operator_id;
+    Guid participant;
+  };
+  void publish();
+
+  ControlAuthority& authority_;
+  Clock& clock_;
+  Topic<tether_ControlRequest> request_topic_;
+  Topic<tether_ControlGrant> grant_topic_;
+  Reader<tether_ControlRequest> requests_;
+  Writer<tether_ControlGrant> grants_;
+  std::vector<Requester> requesters_;
+  std::uint64_t published_version_ = ~std::uint64_t{0};
+  std::mutex resolve_mutex_;
+};
+
+/// The operator side of the control topics.
+class ControlClient {
+ public:
+  ControlClient(const Participant& participant, std::string_view robot,
+                std::string_view operator_id, Clock& clock);
+
+  bool acquire() { return send(tether_CONTROL_ACQUIRE); }
+  bool release() { return send(tether_CONTROL_RELEASE); }
+
+  /// Takes pending grants; true when `out` holds the newest grant seen so far.
+  bool latest(tether_ControlGrant& out);
+  /// True when the newest grant names this participant as the holder.
+  bool holding();
+
+  const std::string& operatorId() const { return operator_id_; }
+  std::uint32_t matchedServers() const { return requests_.matchedReaders(); }
+
+ private:
+  bool send(tether_ControlAction action);
+
+  Clock& clock_;
+  std::string operator_id_;
+  Topic<tether_ControlRequest> request_topic_;
+  Topic<tether_ControlGrant> grant_topic_;
+  Writer<tether_ControlRequest> requests_;
+  Reader<tether_ControlGrant> grants_;
+  Guid own_;
+  tether_ControlGrant latest_{};
+  bool have_latest_ = false;
+  std::uint64_t seq_ = 0;
+};
+
+}  // namespace tether

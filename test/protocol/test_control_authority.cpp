@@ -1,0 +1,161 @@
+// The control-authority arbiter on its own: who holds control after each request, liveliness
+// change, grant and timeout, and the exact counts of accepted and rejected targets.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "protocol/control_authority.hpp"
+
+namespace tether {
+namespace {
+
+Guid guid(std::uint8_t n) {
+  Guid g;
+  for (std::uint8_t i = 0; i < 12; ++i) g.v[i] = static_cast<std::uint8_t>(n + i);
+  g.v[15] = 0xc1;  // participant entity id
+  return g;
+}
+
+constexpr dds_instance_handle_t kA1 = 0x1001, kA2 = 0x1002, kB1 = 0x2001;
+constexpr TimeNs kMs = 1'000'000;
+
+TEST(ControlAuthority, SecondOperatorIsDeniedUntilTheFirstReleases) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  EXPECT_FALSE(authority.state().held);
+  EXPECT_FALSE(authority.acceptTarget(kA1));  // unknown writer, nobody holds control
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  EXPECT_FALSE(authority.acceptTarget(kA1));  // known, but nobody holds control
+
+  EXPECT_EQ(authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1 * kMs),
+            ControlOutcome::kGranted);
+  EXPECT_EQ(authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 2 * kMs),
+            ControlOutcome::kAlreadyHeld);
+  EXPECT_EQ(authority.request(b, "op_b", tether_CONTROL_ACQUIRE, 3 * kMs), ControlOutcome::kDenied);
+  EXPECT_EQ(authority.request(b, "op_b", tether_CONTROL_RELEASE, 4 * kMs),
+            ControlOutcome::kNotHolder);
+  ControlState s = authority.state();
+  EXPECT_TRUE(s.held);
+  EXPECT_EQ(s.holder, "op_a");
+  EXPECT_EQ(s.holder_participant, a);
+  EXPECT_EQ(s.change, ControlChange::kAcquired);
+  EXPECT_EQ(s.denied_requests, 1u);
+
+  for (int i = 0; i < 7; ++i) EXPECT_TRUE(authority.acceptTarget(kA1));
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(authority.acceptTarget(kB1));
+  s = authority.state();
+  EXPECT_EQ(s.accepted_targets, 7u);
+  EXPECT_EQ(s.rejected_targets, 5u + 2u);  // and the two before anyone held control
+
+  EXPECT_EQ(authority.request(a, "op_a", tether_CONTROL_RELEASE, 5 * kMs),
+            ControlOutcome::kReleased);
+  s = authority.state();
+  EXPECT_FALSE(s.held);
+  EXPECT_EQ(s.change, ControlChange::kReleased);
+  EXPECT_TRUE(s.holder.empty());
+  EXPECT_TRUE(s.holder_participant.isNil());
+  EXPECT_FALSE(authority.acceptTarget(kA1));
+
+  EXPECT_EQ(authority.request(b, "op_b", tether_CONTROL_ACQUIRE, 6 * kMs),
+            ControlOutcome::kGranted);
+  EXPECT_TRUE(authority.acceptTarget(kB1));
+  EXPECT_FALSE(authority.acceptTarget(kA1));
+  EXPECT_EQ(authority.state().holder, "op_b");
+}
+
+TEST(ControlAuthority, ControlIsLostWhenTheHoldersLastTargetWriterIsLost) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kA2, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1 * kMs);
+  const std::uint64_t v = authority.version();
+  authority.writerLost(kB1, 2 * kMs);  // someone else's writer: no change
+  EXPECT_EQ(authority.version(), v);
+  authority.writerLost(kA1, 3 * kMs);  // one of two: still held, through the other
+  EXPECT_TRUE(authority.state().held);
+  EXPECT_FALSE(authority.acceptTarget(kA1));
+  EXPECT_TRUE(authority.acceptTarget(kA2));
+  authority.writerLost(kA2, 4 * kMs);
+  const ControlState s = authority.state();
+  EXPECT_FALSE(s.held);
+  EXPECT_EQ(s.change, ControlChange::kLinkLost);
+  EXPECT_EQ(s.changed_at, 4 * kMs);
+  EXPECT_FALSE(authority.acceptTarget(kA2));
+  // The writer comes back (lease regained): control must be asked for again.
+  authority.writerAlive(kA2, a, 5 * kMs);
+  EXPECT_FALSE(authority.acceptTarget(kA2));
+  EXPECT_EQ(authority.request(b, "op_b", tether_CONTROL_ACQUIRE, 6 * kMs),
+            ControlOutcome::kGranted);
+}
+
+TEST(ControlAuthority, AcquiringWithoutATargetStreamTimesOut) {
+  ControlAuthorityConfig config;
+  config.stream_timeout = 500 * kMs;
+  ControlAuthority authority(config);
+  const Guid a = guid(1);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1000 * kMs);
+  authority.tick(1500 * kMs);  // exactly the timeout: not yet
+  EXPECT_TRUE(authority.state().held);
+  authority.tick(1501 * kMs);
+  EXPECT_FALSE(authority.state().held);
+  EXPECT_EQ(authority.state().change, ControlChange::kLinkLost);
+  // With a live stream the timeout does not apply.
+  authority.writerAlive(kA1, a, 1600 * kMs);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1700 * kMs);
+  authority.tick(9000 * kMs);
+  EXPECT_TRUE(authority.state().held);
+}
+
+TEST(ControlAuthority, RobotOperatorGrantsAndRevokes) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1 * kMs);
+  authority.grant(b, "op_b", 2 * kMs);
+  ControlState s = authority.state();
+  EXPECT_EQ(s.holder, "op_b");
+  EXPECT_EQ(s.change, ControlChange::kGranted);
+  EXPECT_FALSE(authority.acceptTarget(kA1));
+  EXPECT_TRUE(authority.acceptTarget(kB1));
+  EXPECT_EQ(authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 3 * kMs), ControlOutcome::kDenied);
+  authority.revoke(4 * kMs);
+  s = authority.state();
+  EXPECT_FALSE(s.held);
+  EXPECT_EQ(s.change, ControlChange::kRevoked);
+  EXPECT_FALSE(authority.acceptTarget(kB1));
+  // Each change counted once in the version: acquired, granted, denied, revoked.
+  EXPECT_EQ(s.version, 4u);
+
+  tether_ControlGrant g;
+  authority.grant(a, "op_a", 5 * kMs);
+  authority.state().toWire(g, 77);
+  EXPECT_EQ(g.seq, 5u);
+  EXPECT_EQ(g.stamp_ns, 77);
+  EXPECT_TRUE(g.held);
+  EXPECT_STREQ(g.holder, "op_a");
+  EXPECT_EQ(std::memcmp(g.holder_participant, a.v, 16), 0);
+  EXPECT_EQ(g.change, tether_CONTROL_CHANGE_GRANTED);
+  EXPECT_EQ(g.denied_requests, 1u);
+  EXPECT_EQ(g.rejected_targets, 2u);  // kA1 after the grant, kB1 after the revocation
+}
+
+TEST(ControlAuthority, WriterTableIsBounded) {
+  ControlAuthorityConfig config;
+  config.max_writers = 2;
+  ControlAuthority authority(config);
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  authority.writerLost(kB1, 1);
+  authority.writerAlive(kA2, a, 2);  // evicts the dead kB1, not the live kA1
+  EXPECT_TRUE(authority.knowsWriter(kA1));
+  EXPECT_TRUE(authority.knowsWriter(kA2));
+  EXPECT_FALSE(authority.knowsWriter(kB1));
+}
+
+}  // namespace
+}  // namespace tether
