@@ -177,6 +177,7 @@ OperatorSettings loadOperatorSettings(const std::string& path) {
   readMotion(root.childOr("motion"), s);
   readPush(root.childOr("push"), s);
   readLoopback(root.childOr("loopback"), s);
+  s.security = readSecurityOptions(root.childOr("security"), "operator_station");
   file.finish();
   return s;
 }

@@ -28,6 +28,7 @@
 #include "operator_station/loop/haptic_loop.hpp"
 #include "operator_station/operator_settings.hpp"
 #include "protocol/impairment_cli.hpp"
+#include "protocol/security_cli.hpp"
 
 namespace {
 
@@ -50,6 +51,7 @@ struct Options {
   std::string robot = "sim";
   int domain = 0;
   ImpairmentOptions impair;
+  SecurityCli security;
   bool gui = false;
   std::string snapshot;
   bool lockstep = false;
@@ -116,6 +118,9 @@ int run(const Options& o) {
   setLogLevel(o.log_level);
   const OperatorSettings settings = loadOperatorSettings(o.config);
   const LinkImpairment impairment = o.impair.parse();
+  if (o.link == "loopback" && (o.security.secure || settings.security.enabled)) {
+    throw std::invalid_argument("--secure (or security.enabled) applies to --link dds");
+  }
   if (o.link == "loopback" && (impairment.up.active() || impairment.down.active())) {
     throw std::invalid_argument(
         "--impair, --impair-up and --impair-down apply to --link dds "
@@ -136,8 +141,9 @@ int run(const Options& o) {
   std::unique_ptr<HapticDevice> device = makeDevice(clock, settings, std::move(request));
   std::unique_ptr<OperatorLink> link_owner;
   if (o.link == "dds") {
-    link_owner =
-        std::make_unique<DdsOperatorLink>(clock, DdsLinkOptions{o.domain, o.robot, impairment});
+    link_owner = std::make_unique<DdsOperatorLink>(
+        clock, DdsLinkOptions{o.domain, o.robot, impairment,
+                              o.security.options("operator_station", settings.security)});
   } else {
     link_owner = std::make_unique<LoopbackSpringWall>(clock, settings.loopback);
   }
@@ -240,6 +246,7 @@ int main(int argc, char** argv) {
                  "robot name in the topics tether/<robot>/<stream> (--link dds)");
   app.add_option("--domain", o.domain, "DDS domain (--link dds)")->check(CLI::Range(0, 230));
   addImpairmentOptions(app, o.impair);
+  addSecurityOptions(app, o.security);
   app.add_flag("--gui", o.gui, "show the operator view in a window");
   app.add_option("--snapshot", o.snapshot, "save the final operator view as a PNG");
   app.add_flag("--lockstep", o.lockstep,
@@ -254,6 +261,9 @@ int main(int argc, char** argv) {
     return run(o);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "operator_station: config %s\n", e.what());
+    return 2;
+  } catch (const SecurityError& e) {
+    std::fprintf(stderr, "operator_station: %s\n", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "operator_station: %s\n", e.what());

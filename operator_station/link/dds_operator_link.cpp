@@ -7,7 +7,7 @@ namespace tether {
 DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
     : clock_(clock),
       options_(std::move(options)),
-      participant_(options_.domain),
+      participant_(options_.domain, options_.security),
       target_topic_(participant_, options_.robot),
       wrench_topic_(participant_, options_.robot),
       status_topic_(participant_, options_.robot),
@@ -34,7 +34,8 @@ DdsOperatorLink::~DdsOperatorLink() {
 }
 
 std::string DdsOperatorLink::describe() const {
-  return fmt::format("dds domain {} robot '{}' (up {}, down {})", options_.domain, options_.robot,
+  return fmt::format("dds domain {} robot '{}'{} (up {}, down {})", options_.domain, options_.robot,
+                     options_.security.enabled ? " secure as " + options_.security.participant : "",
                      options_.impairment.up.describe(), options_.impairment.down.describe());
 }
 

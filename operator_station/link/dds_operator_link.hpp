@@ -12,6 +12,7 @@
 #include "protocol/dds.hpp"
 #include "protocol/impaired_writer.hpp"
 #include "protocol/impairment.hpp"
+#include "protocol/security.hpp"
 #include "protocol/validation.hpp"
 
 namespace tether {
@@ -20,6 +21,7 @@ struct DdsLinkOptions {
   int domain = 0;
   std::string robot = "sim";
   LinkImpairment impairment;  // up: targets we send; down: wrench and status we receive
+  SecurityOptions security;   // disabled by default (loopback demos)
 };
 
 class DdsOperatorLink final : public OperatorLink {

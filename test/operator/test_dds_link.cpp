@@ -133,7 +133,7 @@ PeerRun runAgainstPeer(const std::string& robot, const LinkImpairment& impairmen
   push.target_force_n = 3.0;
   auto human = std::make_shared<HumanOperatorModel>(HandParameters{}, push);
   SimDevice device(clock, SimDeviceParameters{}, human);
-  DdsOperatorLink dds(clock, {kDomain, robot, impairment});
+  DdsOperatorLink dds(clock, {kDomain, robot, impairment, SecurityOptions{}});
   RecordingLink link(dds);
   HapticLoopParameters p;
   p.coupling.scale = 3.0;
