@@ -1,6 +1,9 @@
 tether_add_test(test_model_kinematics LABEL unit SOURCES test_model_kinematics.cpp DEPS tether_model)
 tether_add_test(test_model_dynamics LABEL unit SOURCES test_model_dynamics.cpp DEPS tether_model)
-tether_add_test(test_model_allocation LABEL unit SOURCES test_model_allocation.cpp DEPS tether_model)
+# Counts heap allocations: malloc/calloc/realloc wrapped at link time (test/util/allocation_counter).
+tether_add_test(test_model_allocation LABEL unit
+  SOURCES test_model_allocation.cpp ${PROJECT_SOURCE_DIR}/test/util/allocation_counter.cpp DEPS tether_model)
+target_link_options(test_model_allocation PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 tether_add_test(test_model_loader LABEL unit SOURCES test_model_loader.cpp DEPS tether_model)
 target_compile_definitions(test_model_loader PRIVATE MODEL_INFO_EXE="$<TARGET_FILE:model_info>")
 add_dependencies(test_model_loader model_info)

@@ -1,8 +1,8 @@
-// The algorithms allocate nothing once RobotData exists: global operator new is counted.
+// The algorithms allocate nothing once RobotData exists: every heap allocation is counted
+// (test/util/allocation_counter: malloc, calloc, realloc and operator new).
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -13,31 +13,7 @@
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
 #include "test/model/model_test_util.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "test/util/allocation_counter.hpp"
 
 namespace tether {
 namespace {
@@ -51,7 +27,7 @@ TEST(ModelAllocation, AlgorithmsAllocateNothingAfterConstruction) {
   const Eigen::VectorXd a = test::randomVector(model.nv, 1.0, rng);
   const std::vector<FrameWrench> wrenches = {
       {model.frameIndex("ee"), test::randomVector(6, 1, rng)}};
-  const long before = g_allocations.load();
+  const std::size_t before = test::allocationCount();
   computeFrameJacobians(model, data, q);
   const double ee_x = data.frame_placement[model.frameIndex("ee")].translation.x();
   centerOfMass(model, data, q);
@@ -61,11 +37,11 @@ TEST(ModelAllocation, AlgorithmsAllocateNothingAfterConstruction) {
   nonLinearEffects(model, data, q, v);
   computeGeneralizedGravity(model, data, q);
   ccrba(model, data, q, v);
-  const long after = g_allocations.load();
-  EXPECT_EQ(after - before, 0);
+  const std::size_t after = test::allocationCount();
+  EXPECT_EQ(after - before, 0u);
   // The counter does count: building another workspace allocates.
   { RobotData other(model); }
-  EXPECT_GT(g_allocations.load(), after);
+  EXPECT_GT(test::allocationCount(), after);
   EXPECT_TRUE(std::isfinite(ee_x));
 }
 

@@ -5,7 +5,7 @@ tether_add_test(test_ocp LABEL unit
 
 # Tests that count heap allocations: malloc/calloc/realloc are wrapped at link time.
 tether_add_test(test_ocp_alloc LABEL unit
-  SOURCES allocation_counter.cpp test_policy.cpp test_mpc.cpp
+  SOURCES ${PROJECT_SOURCE_DIR}/test/util/allocation_counter.cpp test_policy.cpp test_mpc.cpp
   DEPS tether_robot_server)
 target_link_options(test_ocp_alloc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 

@@ -8,7 +8,7 @@
 
 #include "common/clock.hpp"
 #include "robot_server/mpc/mpc_runner.hpp"
-#include "test/ocp/allocation_counter.hpp"
+#include "test/util/allocation_counter.hpp"
 #include "test/ocp/test_systems.hpp"
 
 namespace tether {

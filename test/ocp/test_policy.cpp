@@ -7,7 +7,7 @@
 
 #include "common/triple_buffer.hpp"
 #include "robot_server/ocp/feedback_policy.hpp"
-#include "test/ocp/allocation_counter.hpp"
+#include "test/util/allocation_counter.hpp"
 #include "test/ocp/test_systems.hpp"
 
 namespace tether {

@@ -2,8 +2,8 @@
 tether_add_test(test_teleop_arm LABEL unit SOURCES test_teleop_arm.cpp DEPS tether_robot_server)
 tether_add_test(test_teleop_legged LABEL unit SOURCES test_teleop_legged.cpp DEPS tether_robot_server)
 tether_add_bench(bench_mpc SOURCES bench_mpc.cpp DEPS tether_robot_server)
-# Counts heap allocations: malloc/calloc/realloc wrapped at link time (the counter of test/ocp).
+# Counts heap allocations: malloc/calloc/realloc wrapped at link time (test/util/allocation_counter).
 tether_add_test(test_teleop_mpc LABEL unit
-  SOURCES test_teleop_mpc.cpp ${PROJECT_SOURCE_DIR}/test/ocp/allocation_counter.cpp
+  SOURCES test_teleop_mpc.cpp ${PROJECT_SOURCE_DIR}/test/util/allocation_counter.cpp
   DEPS tether_robot_server)
 target_link_options(test_teleop_mpc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

@@ -8,7 +8,7 @@
 #include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
-#include "test/ocp/allocation_counter.hpp"
+#include "test/util/allocation_counter.hpp"
 
 namespace tether {
 namespace {

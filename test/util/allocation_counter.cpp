@@ -1,4 +1,4 @@
-#include "test/ocp/allocation_counter.hpp"
+#include "test/util/allocation_counter.hpp"
 
 #include <cstdlib>
 #include <new>
