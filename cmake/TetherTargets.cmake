@@ -35,7 +35,9 @@ function(tether_add_library name)
     target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tether>)
     target_link_libraries(${name} PUBLIC ${ARG_DEPS})
-    target_compile_definitions(${name} PUBLIC TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    # Where deploy/ lives: the source tree, and once installed <prefix>/share/tether.
+    target_compile_definitions(${name} PUBLIC TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                               TETHER_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/tether")
     tether_target_options(${name})
   else()
     add_library(${name} INTERFACE)

@@ -17,9 +17,6 @@ target_sources(tether_protocol PRIVATE ${_tether_idl_sources})
 add_dependencies(tether_protocol tether_idl_generate)
 target_include_directories(tether_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tether>)
-# Where an installed executable finds deploy/cyclonedds.xml when the source tree is gone.
-target_compile_definitions(tether_protocol PRIVATE
-  TETHER_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/tether")
 foreach(_src ${_tether_idl_sources})
   if(_src MATCHES "\\.h$")
     install(FILES ${_src} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tether/protocol/idl)

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "common/config.hpp"
+#include "common/deploy_files.hpp"
 #include "common/model/robot_model.hpp"
 
 namespace tether {
@@ -55,7 +56,7 @@ struct SimSettings {
   std::string source = "defaults";  // where the settings came from, for messages
 
   // robot
-  std::string urdf_path = "deploy/robots/quadruped_manipulator.urdf";
+  std::string urdf_path = deployFile("robots/quadruped_manipulator.urdf");
   BaseType base_type = BaseType::kFloating;
   std::vector<std::string> foot_links = {"LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"};
   std::string ft_sensor_link = "ft_sensor";

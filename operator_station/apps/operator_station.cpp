@@ -19,6 +19,7 @@
 #include "common/clock.hpp"
 #include "common/config.hpp"
 #include "common/csv_recorder.hpp"
+#include "common/deploy_files.hpp"
 #include "common/log.hpp"
 #include "common/rate_loop.hpp"
 #include "operator_station/device/device_factory.hpp"
@@ -40,7 +41,7 @@ void onSignal(int) {
 }
 
 struct Options {
-  std::string config = std::string(TETHER_SOURCE_DIR) + "/deploy/operator.yaml";
+  std::string config = deployFile("operator.yaml");
   std::string device = "sim";
   std::string motion = "random";
   std::uint64_t seed = 1;

@@ -21,6 +21,7 @@
 
 #include "common/clock.hpp"
 #include "common/config.hpp"
+#include "common/deploy_files.hpp"
 #include "common/log.hpp"
 #include "common/model/robot_model.hpp"
 #include "common/rate_loop.hpp"
@@ -43,7 +44,7 @@ void onSignal(int) {
 }
 
 struct Options {
-  std::string config = std::string(TETHER_SOURCE_DIR) + "/deploy/sim.yaml";
+  std::string config = deployFile("sim.yaml");
   std::string urdf;
   std::string base;
   double rate_hz = 0.0;
