@@ -8,8 +8,8 @@
 
 #include "common/clock.hpp"
 #include "robot_server/mpc/mpc_runner.hpp"
-#include "test/util/allocation_counter.hpp"
 #include "test/ocp/test_systems.hpp"
+#include "test/util/allocation_counter.hpp"
 
 namespace tether {
 namespace {

@@ -7,8 +7,8 @@
 
 #include "common/triple_buffer.hpp"
 #include "robot_server/ocp/feedback_policy.hpp"
-#include "test/util/allocation_counter.hpp"
 #include "test/ocp/test_systems.hpp"
+#include "test/util/allocation_counter.hpp"
 
 namespace tether {
 namespace {
