@@ -35,3 +35,13 @@ foreach(_area ${_areas})
     add_subdirectory(${_area})
   endif()
 endforeach()
+
+# The code style is part of the suite: every tracked C++ file as clang-format (.clang-format) has it.
+find_program(CLANG_FORMAT clang-format)
+find_program(GIT git)
+if(CLANG_FORMAT AND GIT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME clang_format
+           COMMAND sh -c "${GIT} ls-files '*.cpp' '*.hpp' '*.h' | xargs ${CLANG_FORMAT} --dry-run --Werror"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(clang_format PROPERTIES LABELS unit)
+endif()
