@@ -54,9 +54,12 @@ void DdsOperatorLink::publishTarget(const TargetCommand& target) {
 }
 
 bool DdsOperatorLink::takeWrench(WrenchSample& out) {
-  const TimeNs now = clock_.now();
+  // The time of reception is read after the inbox has decided what is due (it reads the clock
+  // itself), so that no sample is stamped earlier than the moment it was let through.
+  TimeNs now = -1;
   bool any = false;
   wrench_inbox_.release([&](const tether_WrenchFeedback& m) {
+    if (now < 0) now = clock_.now();
     if (!wrench_validator_.accept(m, now)) return;  // counted and logged by the validator
     out.seq = m.seq;
     out.stamp_ns = m.stamp_ns;
@@ -71,9 +74,10 @@ bool DdsOperatorLink::takeWrench(WrenchSample& out) {
 }
 
 bool DdsOperatorLink::takeRobotPose(RobotPoseSample& out) {
-  const TimeNs now = clock_.now();
+  TimeNs now = -1;  // read once the inbox has released, as in takeWrench()
   bool any = false;
   status_inbox_.release([&](const tether_RobotStatus& m) {
+    if (now < 0) now = clock_.now();
     if (!status_validator_.accept(m, now)) return;
     const auto& base = m.base_pose_world;
     const Eigen::Quaterniond q(base.orientation[0], base.orientation[1], base.orientation[2],
