@@ -47,26 +47,23 @@ void FeedbackPolicy::locate(double t, int& n, double& alpha) const {
   alpha = (t - times_(n)) / (times_(n + 1) - times_(n));
 }
 
-void FeedbackPolicy::nominalInput(double t, VectorRef u_out) const {
+void FeedbackPolicy::interpolate(const Matrix& columns, double t, VectorRef out) const {
   int n = 0;
   double alpha = 0.0;
   locate(t, n, alpha);
   if (alpha == 0.0) {
-    u_out = u_bar_.col(n);
+    out = columns.col(n);
   } else {
-    u_out = (1.0 - alpha) * u_bar_.col(n) + alpha * u_bar_.col(n + 1);
+    out = (1.0 - alpha) * columns.col(n) + alpha * columns.col(n + 1);
   }
 }
 
+void FeedbackPolicy::nominalInput(double t, VectorRef u_out) const {
+  interpolate(u_bar_, t, u_out);
+}
+
 void FeedbackPolicy::nominalState(double t, VectorRef x_out) const {
-  int n = 0;
-  double alpha = 0.0;
-  locate(t, n, alpha);
-  if (alpha == 0.0) {
-    x_out = x_bar_.col(n);
-  } else {
-    x_out = (1.0 - alpha) * x_bar_.col(n) + alpha * x_bar_.col(n + 1);
-  }
+  interpolate(x_bar_, t, x_out);
 }
 
 void FeedbackPolicy::evaluate(double t, ConstVectorRef x, VectorRef u_out) const {

@@ -64,6 +64,8 @@ class FeedbackPolicy {
  private:
   /// Interval [n, n + 1] containing t and the weight of node n + 1 (0 outside the node times).
   void locate(double t, int& n, double& alpha) const;
+  /// Column-wise linear interpolation of node values at t, held outside the horizon.
+  void interpolate(const Matrix& columns, double t, VectorRef out) const;
 
   Vector times_;
   Matrix x_bar_;
