@@ -51,6 +51,17 @@ inline Matrix constraintJacobian(const StateInputConstraint& c, double t, const 
   return centralJacobian(f, z, eps);
 }
 
+/// [dg/dx, dg/du] of a constraint from its own linearApproximation (to compare with the above).
+inline Matrix analyticConstraintJacobian(const StateInputConstraint& c, double t, const Vector& x,
+                                         const Vector& u) {
+  Vector g(c.dim());
+  Matrix gx(c.dim(), x.size()), gu(c.dim(), u.size());
+  c.linearApproximation(t, x, u, g, gx, gu);
+  Matrix J(c.dim(), x.size() + u.size());
+  J << gx, gu;
+  return J;
+}
+
 /// [A, B] of a discrete system by central differences.
 inline Matrix discreteJacobian(const DiscreteSystem& s, double t, double dt, const Vector& x,
                                const Vector& u, double eps = 1e-6) {

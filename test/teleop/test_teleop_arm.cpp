@@ -112,12 +112,7 @@ TEST(ArmTeleop, CostAndConstraintLinearizationsMatchFiniteDifferences) {
           << c.name;
     }
     for (const InequalityTerm& in : problem.inequalities()) {
-      const int m = in.term->dim();
-      Vector g(m);
-      Matrix gx(m, problem.stateDim()), gu(m, problem.inputDim());
-      in.term->linearApproximation(0.0, x, u, g, gx, gu);
-      Matrix J(m, problem.stateDim() + problem.inputDim());
-      J << gx, gu;
+      const Matrix J = test::analyticConstraintJacobian(*in.term, 0.0, x, u);
       EXPECT_LT((J - test::constraintJacobian(*in.term, 0.0, x, u)).cwiseAbs().maxCoeff(), 1e-8)
           << in.name;
     }

@@ -94,23 +94,13 @@ TEST(LeggedTeleop, ConstraintAndCostLinearizationsMatchFiniteDifferences) {
     Vector x, u;
     randomStateInput(rng, x, u);
     for (const EqualityTerm& eq : problem.equalities()) {
-      const int m = eq.term->dim();
-      Vector g(m);
-      Matrix gx(m, problem.stateDim()), gu(m, problem.inputDim());
-      eq.term->linearApproximation(0.0, x, u, g, gx, gu);
-      Matrix J(m, problem.stateDim() + problem.inputDim());
-      J << gx, gu;
+      const Matrix J = test::analyticConstraintJacobian(*eq.term, 0.0, x, u);
       const Matrix fd = test::constraintJacobian(*eq.term, 0.0, x, u);
       EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()))
           << eq.name;
     }
     for (const InequalityTerm& in : problem.inequalities()) {
-      const int m = in.term->dim();
-      Vector g(m);
-      Matrix gx(m, problem.stateDim()), gu(m, problem.inputDim());
-      in.term->linearApproximation(0.0, x, u, g, gx, gu);
-      Matrix J(m, problem.stateDim() + problem.inputDim());
-      J << gx, gu;
+      const Matrix J = test::analyticConstraintJacobian(*in.term, 0.0, x, u);
       const Matrix fd = test::constraintJacobian(*in.term, 0.0, x, u);
       EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()))
           << in.name;
