@@ -1,5 +1,57 @@
-# robot_server: the teleoperation MPC (the paper's target-augmented whole-body MPC). SI units.
-# Read by robot_server/teleop/teleop_settings.cpp; an unknown key is an error.
+# robot_server: the daemon, its whole-body controller, its safety limits and the teleoperation
+# MPC (the paper's target-augmented whole-body MPC). SI units. Read by
+# robot_server/server/server_settings.cpp and robot_server/teleop/teleop_settings.cpp; an unknown
+# key is an error.
+
+server:
+  robot: quadruped_manipulator   # quadruped_manipulator | arm_fixed_base
+  robot_name: sim                # DDS topics tether/<robot_name>/...
+  domain: 0
+  sim: inprocess                 # inprocess (the simulator in this process) | dds (sim_robot or a driver)
+  sim_config: deploy/sim.yaml    # the in-process simulator's settings
+  status_rate_hz: 20
+  mpc_latency_s: 0.014           # lockstep only: emulated MPC latency (the paper's 70 Hz)
+  ft_sensor_link: ft_sensor      # its weight and the tool's are removed from the wrench
+
+# DDS Security (keys from deploy/security/make-pki.sh); --secure on the command line turns it on.
+security:
+  enabled: off
+  pki: out/pki
+  participant: robot_server
+
+wbc:                             # weighted QP over joint accelerations and contact forces
+  rate_hz: 400                   # 50 .. 1000
+  base_kp: 400                   # task gains, 1/s^2 and 1/s
+  base_kd: 40
+  joint_kp: 400
+  joint_kd: 40
+  ee_kp: 400
+  ee_kd: 40
+  swing_kp: 400
+  swing_kd: 40
+  base_weight: 100               # task weights
+  joint_weight: 1
+  ee_weight: 10
+  swing_weight: 100
+  force_weight: 1.0e-2           # on f_c - f_c,policy
+  regularization: 1.0e-6
+  min_normal_force: 2.0          # N per stance foot (the pyramid uses legged_manipulator's mu / sqrt 2)
+  torque_limit_fraction: 1.0     # of the URDF effort limits
+  drive_kp_per_effort: 0.5       # the drive's PD sent with the torques (1/rad, s/rad per N m)
+  drive_kd_per_effort: 0.03
+  drive_rate_hz: 1000            # caps those gains for joints of small inertia
+  damping_kd_per_effort: 0.1     # last-resort damping mode
+  qp_max_iterations: 200
+
+safety:
+  target_deadline_s: 0.1         # a silent target stream beyond this: hold
+  hold_decay_s: 0.0              # on hold v_d decays with this time constant (0: at once)
+  resume_blend_s: 0.5            # after a hold the operator's target blends back in
+  max_target_speed: 1.5          # m/s
+  workspace_min_robot: [-0.4, -0.8, -0.5]   # box for x_d in the robot's yaw frame (m)
+  workspace_max_robot: [1.4, 0.8, 1.2]
+  state_timeout_s: 0.1           # robot state silent beyond this: damping
+  log_interval_s: 1.0
 
 mpc:
   mode: augmented            # baseline | feedforward | augmented | full_feedback | oracle
@@ -13,7 +65,7 @@ mpc:
 arm:
   urdf: deploy/robots/arm_fixed_base.urdf
   ee_frame: ee
-  ee_position_weight: [200, 200, 200]   # Q_ee,p (1/m^2 s)
+  ee_position_weight: [1000, 1000, 1000]   # Q_ee,p (1/m^2 s); 200 leaves ~1 cm against the posture
   ee_orientation_weight: 5.0            # Q_ee,o on ||R - R_ref||_F^2
   joint_posture_weight: 0.5             # soft nominal posture
   joint_velocity_weight: 0.5            # R on v_j
@@ -22,7 +74,7 @@ arm:
 legged_manipulator:
   urdf: deploy/robots/quadruped_manipulator.urdf
   ee_frame: ee
-  ee_position_weight: [200, 200, 200]
+  ee_position_weight: [1000, 1000, 1000]
   ee_orientation_weight: 5.0
   joint_posture_weight: 0.5
   joint_velocity_weight: 0.5

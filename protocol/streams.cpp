@@ -20,6 +20,8 @@ const char* streamName(Stream stream) {
       return "control";
     case Stream::kControlRequest:
       return "control_request";
+    case Stream::kEstop:
+      return "estop";
   }
   return "unknown";
 }
@@ -80,6 +82,7 @@ StreamQos defaultQos(Stream stream) {
       return statusQos();
     case Stream::kControl:
     case Stream::kControlRequest:
+    case Stream::kEstop:
       return controlQos();
   }
   return statusQos();

@@ -11,10 +11,19 @@
 
 namespace tether {
 
-enum class Stream { kTarget, kWrench, kStatus, kState, kCommand, kControl, kControlRequest };
+enum class Stream {
+  kTarget,
+  kWrench,
+  kStatus,
+  kState,
+  kCommand,
+  kControl,
+  kControlRequest,
+  kEstop
+};
 
 /// The <stream> part of the topic name: "target", "wrench", "status", "state", "command",
-/// "control" (ControlGrant), "control_request" (ControlRequest).
+/// "control" (ControlGrant), "control_request" (ControlRequest), "estop" (EmergencyStop).
 const char* streamName(Stream stream);
 
 /// "tether/<robot>/<stream>". Throws std::invalid_argument naming the robot when it is empty or
@@ -75,6 +84,11 @@ template <>
 struct StreamTraits<tether_ControlGrant> {
   static const dds_topic_descriptor_t* descriptor() { return &tether_ControlGrant_desc; }
   static constexpr Stream kStream = Stream::kControl;
+};
+template <>
+struct StreamTraits<tether_EmergencyStop> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_EmergencyStop_desc; }
+  static constexpr Stream kStream = Stream::kEstop;
 };
 template <>
 struct StreamTraits<tether_ControlRequest> {

@@ -2,7 +2,8 @@
 
 #include <stdexcept>
 
-#include <Eigen/Geometry>
+#include "protocol/robot_interface.hpp"
+#include "sim_robot/robot_state_conversion.hpp"
 
 namespace tether {
 
@@ -24,36 +25,8 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int n
 }
 
 void DdsRobotInterface::publish(const SimState& state) {
-  tether_RobotState& m = state_msg_;
-  m.seq = ++seq_;
-  m.stamp_ns = clock_.now();
-  m.num_joints = static_cast<std::uint32_t>(num_joints_);
-  for (int j = 0; j < num_joints_; ++j) {
-    m.q[j] = state.joint_position(j);
-    m.dq[j] = state.joint_velocity(j);
-    m.tau[j] = state.joint_torque(j);
-  }
-  const Eigen::Quaterniond orientation(state.base_pose_world.rotation);
-  for (int i = 0; i < 3; ++i) {
-    m.base_pose_world.position[i] = state.base_pose_world.translation(i);
-    m.base_twist_world[i] = state.base_linear_velocity_world(i);
-    m.base_twist_world[3 + i] = state.base_angular_velocity_world(i);
-  }
-  m.base_pose_world.orientation[0] = orientation.w();
-  m.base_pose_world.orientation[1] = orientation.x();
-  m.base_pose_world.orientation[2] = orientation.y();
-  m.base_pose_world.orientation[3] = orientation.z();
-  for (std::size_t k = 0; k < tether_MAX_CONTACTS; ++k) {
-    m.contact[k] = k < state.feet.size() && state.feet[k].in_contact;
-  }
-  const Eigen::Matrix3d& R = state.ft_sensor_pose_world.rotation;
-  const Eigen::Vector3d force = R * state.ft_wrench_sensor.head<3>();
-  const Eigen::Vector3d torque = R * state.ft_wrench_sensor.tail<3>();
-  for (int i = 0; i < 3; ++i) {
-    m.ft_force_world[i] = force(i);
-    m.ft_torque_world[i] = torque(i);
-  }
-  writer_.write(m);
+  toRobotState(state, ++seq_, clock_.now(), num_joints_, state_msg_);
+  writer_.write(state_msg_);
 }
 
 bool DdsRobotInterface::poll(TimeNs max_age) {
@@ -77,10 +50,7 @@ bool DdsRobotInterface::poll(TimeNs max_age) {
 }
 
 void DdsRobotInterface::commandTorque(const SimState& state, Eigen::VectorXd& tau) const {
-  for (int j = 0; j < num_joints_; ++j) {
-    tau(j) = command_.tau_ff[j] + command_.kp[j] * (command_.q_ref[j] - state.joint_position(j)) +
-             command_.kd[j] * (command_.dq_ref[j] - state.joint_velocity(j));
-  }
+  tether::commandTorque(command_, state.joint_position, state.joint_velocity, tau);
 }
 
 }  // namespace tether

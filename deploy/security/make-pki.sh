@@ -12,8 +12,8 @@
 #   <participant>/cert.pem key.pem permissions.xml permissions.p7s
 # Participants: each operator station, robot_server, sim_robot. What each may do (topics
 # tether/<robot>/<stream>; nothing else, default DENY):
-#   operator station: publish target, control_request; subscribe wrench, status, control
-#   robot_server:     publish wrench, status, control, command; subscribe target, control_request, state
+#   operator station: publish target, control_request, estop; subscribe wrench, status, control
+#   robot_server:     publish wrench, status, control, command; subscribe target, control_request, estop, state
 #   sim_robot:        publish state; subscribe command
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -190,10 +190,10 @@ sign "$out/governance.xml" "$out/governance.p7s"
 
 for name in $operators; do
   identity "$name"
-  permissions "$name" "target control_request" "wrench status control"
+  permissions "$name" "target control_request estop" "wrench status control"
 done
 identity robot_server
-permissions robot_server "wrench status control command" "target control_request state"
+permissions robot_server "wrench status control command" "target control_request estop state"
 identity sim_robot
 permissions sim_robot "state" "command"
 chmod 644 "$out"/identity_ca.pem "$out"/permissions_ca.pem "$out"/*/cert.pem "$out"/*.p7s "$out"/*/*.p7s

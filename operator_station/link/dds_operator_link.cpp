@@ -16,7 +16,8 @@ DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
       wrench_inbox_(options_.impairment.down, clock_),
       status_inbox_(options_.impairment.down, clock_),
       wrench_validator_("wrench"),
-      status_validator_("status", StatusLimits{}, FreshnessLimits{.max_age = 2 * kNsPerSecond}) {
+      status_validator_("status", StatusLimits{}, FreshnessLimits{.max_age = 2 * kNsPerSecond}),
+      control_(participant_, options_.robot, options_.operator_id, clock_) {
   if (!clock_.isSimulated()) impaired_targets_.startThread();
   wrench_reader_ = std::make_unique<Reader<tether_WrenchFeedback>>(participant_, wrench_topic_);
   wrench_reader_->onData([this](const tether_WrenchFeedback& s, const dds_sample_info_t&) {
@@ -28,6 +29,7 @@ DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
 }
 
 DdsOperatorLink::~DdsOperatorLink() {
+  control_.release();
   wrench_reader_.reset();
   status_reader_.reset();
   impaired_targets_.stopThread();
@@ -51,6 +53,10 @@ void DdsOperatorLink::publishTarget(const TargetCommand& target) {
   }
   impaired_targets_.write(m);
   if (clock_.isSimulated()) impaired_targets_.pump();
+  if (target.stamp_ns >= next_acquire_) {
+    next_acquire_ = target.stamp_ns + kNsPerSecond;
+    if (!control_.holding()) control_.acquire();
+  }
 }
 
 bool DdsOperatorLink::takeWrench(WrenchSample& out) {

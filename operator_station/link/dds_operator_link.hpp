@@ -9,6 +9,7 @@
 #include <string>
 
 #include "operator_station/link/operator_link.hpp"
+#include "protocol/control_authority.hpp"
 #include "protocol/dds.hpp"
 #include "protocol/impaired_writer.hpp"
 #include "protocol/impairment.hpp"
@@ -22,6 +23,9 @@ struct DdsLinkOptions {
   std::string robot = "sim";
   LinkImpairment impairment;  // up: targets we send; down: wrench and status we receive
   SecurityOptions security;   // disabled by default (loopback demos)
+  /// The name shown to people for control authority (the robot binds authority to this
+  /// participant, authenticated in secure mode).
+  std::string operator_id = "operator_station";
 };
 
 class DdsOperatorLink final : public OperatorLink {
@@ -37,6 +41,8 @@ class DdsOperatorLink final : public OperatorLink {
   const RejectCounts& wrenchRejects() const { return wrench_validator_.rejects(); }
   const RejectCounts& statusRejects() const { return status_validator_.rejects(); }
   std::uint32_t matchedRobots() const { return target_writer_.matchedReaders(); }
+  /// True when the robot's newest grant names this station as the holder of control.
+  bool holdingControl() { return control_.holding(); }
 
  private:
   Clock& clock_;
@@ -52,6 +58,10 @@ class DdsOperatorLink final : public OperatorLink {
   WrenchValidator wrench_validator_;
   StatusValidator status_validator_;
   tether_TeleopTarget outgoing_{};
+  // Control authority: acquired at start, re-requested every second while not held (after a link
+  // loss), released at the end.
+  ControlClient control_;
+  TimeNs next_acquire_ = 0;
   // Declared last: destroyed first, so no callback runs into the members above.
   std::unique_ptr<Reader<tether_WrenchFeedback>> wrench_reader_;
   std::unique_ptr<Reader<tether_RobotStatus>> status_reader_;

@@ -86,7 +86,10 @@ std::ptrdiff_t MpcRunner::solveAndRecord(double t, ConstVectorRef x) {
   record.constraint_violation =
       std::max(result.max_equality_violation, result.max_inequality_violation);
   record.status = result.status;
+  num_calls_.fetch_add(1, std::memory_order_acq_rel);
+  if (!result.policy_valid) num_failures_.fetch_add(1, std::memory_order_acq_rel);
   std::lock_guard<std::mutex> lock(records_mutex_);
+  last_record_ = record;
   if (records_.size() >= mpc_.settings().max_records) return -1;
   records_.push_back(record);
   return static_cast<std::ptrdiff_t>(records_.size()) - 1;
@@ -103,6 +106,13 @@ void MpcRunner::publish(const FeedbackPolicy& policy, std::ptrdiff_t record) {
     entry.published = true;
     entry.publish_time = now;
     if (has_published_) entry.replaced_policy_age = now - published_stamp_;
+  }
+  {
+    std::lock_guard<std::mutex> lock(records_mutex_);
+    if (last_record_.observation_time == policy.stamp()) {
+      last_record_.published = true;
+      last_record_.publish_time = now;
+    }
   }
   has_published_ = true;
   published_stamp_ = policy.stamp();
@@ -131,6 +141,11 @@ bool MpcRunner::publishDue() {
   has_pending_ = false;
   publish(pending_, pending_record_);
   return true;
+}
+
+MpcCallRecord MpcRunner::lastRecord() const {
+  std::lock_guard<std::mutex> lock(records_mutex_);
+  return last_record_;
 }
 
 std::vector<MpcCallRecord> MpcRunner::records() const {

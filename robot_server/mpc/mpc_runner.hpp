@@ -66,8 +66,13 @@ class MpcRunner {
   bool publishDue();
   bool hasPending() const { return has_pending_; }
 
-  /// Copy of the call records so far.
+  /// Copy of the call records so far (the first MpcSettings::max_records calls).
   std::vector<MpcCallRecord> records() const;
+  /// The newest call's record, kept however many calls there were (no allocation).
+  MpcCallRecord lastRecord() const;
+  /// Calls so far, and those whose result was not usable (no policy from them).
+  std::uint64_t numCalls() const { return num_calls_.load(std::memory_order_acquire); }
+  std::uint64_t numFailures() const { return num_failures_.load(std::memory_order_acquire); }
   std::uint64_t numPublished() const { return num_published_.load(std::memory_order_acquire); }
   const RealTimeIterationMpc& mpc() const { return mpc_; }
 
@@ -96,6 +101,9 @@ class MpcRunner {
 
   mutable std::mutex records_mutex_;
   std::vector<MpcCallRecord> records_;
+  MpcCallRecord last_record_;
+  std::atomic<std::uint64_t> num_calls_{0};
+  std::atomic<std::uint64_t> num_failures_{0};
 
   // Real-time thread.
   std::thread thread_;

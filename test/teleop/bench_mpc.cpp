@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "robot_server/mpc/real_time_iteration.hpp"
+#include "robot_server/server/server_settings.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
 
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const TeleopSettings settings = loadTeleopSettings(config);
+  const TeleopSettings settings = loadServerSettings(config).teleop;
   const LeggedOcp legged = buildLeggedOcp(settings.legged, settings.mpc.mode);
   const TeleopOcp arm = buildArmOcp(settings.arm, settings.mpc.mode);
 

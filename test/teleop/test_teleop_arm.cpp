@@ -10,6 +10,7 @@
 
 #include "robot_server/mpc/real_time_iteration.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
+#include "robot_server/server/server_settings.hpp"
 #include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
 #include "robot_server/teleop/oracle_controller.hpp"
@@ -273,7 +274,7 @@ TEST(ArmTeleop, OracleTracksTheTrueTargetAtEveryTick) {
 }
 
 TEST(TeleopSettings, DeployedFileLoadsAndErrorsNameFileKeyAndValue) {
-  const TeleopSettings s = loadTeleopSettings(resolveProjectPath("deploy/robot.yaml"));
+  const TeleopSettings s = loadServerSettings(resolveProjectPath("deploy/robot.yaml")).teleop;
   EXPECT_EQ(s.mpc.mode, ControllerMode::kAugmented);
   EXPECT_DOUBLE_EQ(s.mpc.horizon, 1.0);
   EXPECT_EQ(s.mpc.numNodes(), 50);

@@ -1,0 +1,94 @@
+#pragma once
+// The robot server on the operators' side of the wire: takes each TeleopTarget as it arrives
+// (inline on Cyclone's receive thread: only the operator holding control gets through, then the
+// server validates it), publishes WrenchFeedback after every WBC tick and RobotStatus at the
+// status rate, hosts the control authority and listens for e-stops.
+//
+//   DdsServerLink link(clock, {domain, "sim", impairment, security});
+//   DdsRobotClient robot(link.participant(), "sim", n);   // one participant per process
+//   TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
+//   link.attach(server);
+//   // WBC thread:    server.tick(); link.publishWrench(server.wrench());
+//   // status thread: link.pollStatus();
+
+#include <array>
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "common/clock.hpp"
+#include "protocol/control_authority.hpp"
+#include "protocol/dds.hpp"
+#include "protocol/impaired_writer.hpp"
+#include "protocol/impairment.hpp"
+#include "protocol/security.hpp"
+#include "robot_server/server/teleop_server.hpp"
+
+namespace tether {
+
+struct ServerLinkOptions {
+  int domain = 0;
+  std::string robot = "sim";
+  /// up: the wrench and status this server sends. (Targets are impaired at the operator station
+  /// or by link_emulator: authority is decided on the arriving sample.)
+  LinkImpairment impairment;
+  SecurityOptions security;
+  ControlAuthorityConfig control;
+};
+
+class DdsServerLink {
+ public:
+  DdsServerLink(Clock& clock, ServerLinkOptions options);
+  ~DdsServerLink();
+  DdsServerLink(const DdsServerLink&) = delete;
+  DdsServerLink& operator=(const DdsServerLink&) = delete;
+
+  Participant& participant() { return participant_; }
+  /// Starts delivering targets and e-stops to the server (call once, before its ticks).
+  void attach(TeleopServer& server);
+
+  /// After every tick, on the WBC thread. Allocates nothing.
+  void publishWrench(const tether_WrenchFeedback& wrench);
+  /// On the status thread: liveliness events to the authority, the grant, the status.
+  void pollStatus();
+
+  ControlServer& control() { return control_; }
+  std::uint64_t targetsFromOthers() const { return rejected_by_authority_.load(); }
+  std::uint64_t estopsEngaged() const;
+  std::string describe() const;
+
+ private:
+  void onEstop(const tether_EmergencyStop& stop);
+
+  Clock& clock_;
+  ServerLinkOptions options_;
+  Participant participant_;
+  Topic<tether_TeleopTarget> target_topic_;
+  Topic<tether_WrenchFeedback> wrench_topic_;
+  Topic<tether_RobotStatus> status_topic_;
+  Topic<tether_EmergencyStop> estop_topic_;
+  Writer<tether_WrenchFeedback> wrench_writer_;
+  Writer<tether_RobotStatus> status_writer_;
+  ImpairedWriter<tether_WrenchFeedback> impaired_wrench_;
+  ImpairedWriter<tether_RobotStatus> impaired_status_;
+  ControlAuthority authority_;
+  ControlServer control_;
+  EventQueue target_events_;
+  TeleopServer* server_ = nullptr;
+  tether_RobotStatus status_{};
+  std::atomic<std::uint64_t> rejected_by_authority_{0};
+
+  mutable std::mutex estop_mutex_;
+  struct EstopSource {
+    char source[64] = {};
+    bool engaged = false;
+  };
+  std::array<EstopSource, 16> estops_{};
+
+  // Declared last: destroyed first, so no callback runs into the members above.
+  std::unique_ptr<Reader<tether_TeleopTarget>> target_reader_;
+  std::unique_ptr<Reader<tether_EmergencyStop>> estop_reader_;
+};
+
+}  // namespace tether

@@ -1,0 +1,142 @@
+#pragma once
+// The whole-body controller's QP, every tick (400 Hz default, up to 1 kHz), in the model's
+// coordinates (floating base as position + ZYX Euler angles, v = dq/dt):
+//
+//   decision z = (qdd in R^nv, f_c of the stance feet in R^{3 n_s})
+//   min  w_b |qdd_b - a_b*|^2 + w_j |qdd_j - a_j*|^2 + w_ee |J_ee qdd + Jd_ee v - a_ee*|^2
+//        + w_sw sum_swing |J_k qdd + Jd_k v - a_k*|^2 + w_f |f_c - f_ref|^2 + eps |z|^2
+//   s.t. M_b qdd + h_b = J_c,b^T f_c                (floating-base rows of the equations of motion)
+//        J_k qdd + Jd_k v = 0, k in stance          (stance feet do not accelerate)
+//        f_z >= f_min, |f_x|, |f_y| <= mu_p f_z      (friction pyramid inside the cone)
+//        -tau_max <= M_j qdd + h_j - J_c,j^T f_c <= tau_max
+//
+// with a* = kp (q_ref - q) + kd (v_ref - v) from the references the policy gives (weighted WBC as
+// legged_control's). The joint torques tau = M_j qdd + h_j - J_c,j^T f_c go to the robot with the
+// drive's PD around (q_ref, v_ref). For a fixed base there are no base rows and no feet.
+// Jd v (the Jacobians' time derivative along v) comes from a central difference of J(q + s v) v
+// in s, exact to ~1e-9 at these velocities. Allocates nothing per tick after construction.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/model/robot_data.hpp"
+#include "common/model/robot_model.hpp"
+#include "robot_server/wbc/qp_solver.hpp"
+
+namespace tether {
+
+struct WbcSettings {
+  double rate_hz = 400.0;
+  // Task gains (accelerations per unit error): natural frequency sqrt(kp), damping kd.
+  double base_kp = 400.0;  // 1/s^2 on position and Euler angles
+  double base_kd = 40.0;   // 1/s
+  double joint_kp = 400.0;
+  double joint_kd = 40.0;
+  double ee_kp = 400.0;
+  double ee_kd = 40.0;
+  double swing_kp = 400.0;
+  double swing_kd = 40.0;
+  // Task weights.
+  double base_weight = 100.0;
+  double joint_weight = 1.0;
+  double ee_weight = 10.0;
+  double swing_weight = 100.0;
+  double force_weight = 1e-2;          // on f_c - f_ref (1/N^2 against 1/(m/s^2)^2)
+  double regularization = 1e-6;        // on every variable
+  double friction_coefficient = 0.7;   // the cone's mu; the pyramid uses mu / sqrt(2)
+  double min_normal_force = 2.0;       // N on every stance foot
+  double torque_limit_fraction = 1.0;  // of the URDF effort limits
+  // The drive PD sent with the torques (the robot runs it at its own rate), per N m of effort.
+  double drive_kp_per_effort = 0.5;    // 1/rad
+  double drive_kd_per_effort = 0.03;   // s/rad
+  double drive_rate_hz = 1000.0;       // caps the drive gains for joints of small inertia
+  double damping_kd_per_effort = 0.1;  // last-resort damping mode
+  int qp_max_iterations = 200;
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+/// What the WBC is asked to do this tick (model coordinates).
+struct WbcReference {
+  Eigen::VectorXd q;  // nq: base pose and joint positions
+  Eigen::VectorXd v;  // nv
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ee_velocity = Eigen::Vector3d::Zero();
+  bool ee_task = true;
+  /// Per foot (the order given at construction): in stance, the desired contact force (F_w);
+  /// in swing, the desired foot position and velocity.
+  std::vector<bool> stance;
+  Eigen::Matrix3Xd force;
+  Eigen::Matrix3Xd foot_position;
+  Eigen::Matrix3Xd foot_velocity;
+};
+
+struct WbcOutput {
+  QpStatus status = QpStatus::kInvalidInput;
+  bool constrained = true;  // false: the inequalities were dropped to find any solution
+  Eigen::VectorXd tau;      // actuated joints, model order, saturated at the limits
+  Eigen::VectorXd qdd;      // nv
+  Eigen::Matrix3Xd force;   // per foot (zero in swing)
+  int qp_iterations = 0;
+  double qp_time_s = 0.0;  // wall clock of the QP alone
+};
+
+class WholeBodyController {
+ public:
+  /// foot_frames: model frames of the feet (empty for a fixed base); ee_frame: the end-effector.
+  WholeBodyController(const RobotModel& model, std::vector<int> foot_frames, int ee_frame,
+                      WbcSettings settings);
+
+  const WbcSettings& settings() const { return settings_; }
+  int numFeet() const { return static_cast<int>(feet_.size()); }
+  /// A reference sized for this model with q = q0, v = 0, all feet in stance, zero forces.
+  WbcReference makeReference(const Eigen::VectorXd& q0) const;
+
+  /// One tick at the measured (q, v). Allocates nothing.
+  const WbcOutput& compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                           const WbcReference& reference);
+  const WbcOutput& output() const { return output_; }
+
+  /// The drive's PD gains per actuated joint (capped so an explicit PD at drive_rate_hz stays
+  /// stable on joints of small inertia, as the bring-up controller does) and the damping mode's.
+  const Eigen::VectorXd& driveKp() const { return drive_kp_; }
+  const Eigen::VectorXd& driveKd() const { return drive_kd_; }
+  const Eigen::VectorXd& dampingKd() const { return damping_kd_; }
+  const Eigen::VectorXd& torqueLimit() const { return tau_max_; }
+
+  /// End-effector position and velocity at the last compute()'s (q, v).
+  const Eigen::Vector3d& eePosition() const { return ee_position_; }
+  const Eigen::Vector3d& eeVelocity() const { return ee_velocity_; }
+
+ private:
+  void kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v);
+
+  const RobotModel& model_;
+  WbcSettings settings_;
+  std::vector<int> feet_;
+  int ee_frame_;
+  int nv_, nj_, nb_;
+  RobotData data_, fd_data_;
+  DenseQpSolver qp_;
+  WbcOutput output_;
+
+  // Per tick.
+  Eigen::MatrixXd M_;
+  Eigen::VectorXd h_;
+  std::vector<Eigen::Matrix3Xd> foot_jacobian_;  // linear rows, 3 x nv
+  std::vector<Eigen::Vector3d> foot_bias_;       // Jd v
+  std::vector<Eigen::Vector3d> foot_position_, foot_velocity_;
+  Eigen::Matrix3Xd ee_jacobian_;
+  Eigen::Vector3d ee_bias_, ee_position_, ee_velocity_;
+  Eigen::VectorXd q_fd_;
+  Eigen::MatrixXd H_, A_, C_;
+  Eigen::VectorXd g_, b_, d_, z_;
+  Eigen::Matrix3Xd Jt_;  // scratch
+  Eigen::VectorXd drive_kp_, drive_kd_, damping_kd_, tau_max_;
+};
+
+}  // namespace tether

@@ -1,0 +1,139 @@
+// The robot interface's conventions: the drive law of a JointCommand, the joint order shared by
+// the simulator and the model (the wire's), and the simulator's state as a RobotState.
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "common/model/robot_model.hpp"
+#include "protocol/robot_interface.hpp"
+#include "sim_robot/inprocess_robot.hpp"
+#include "sim_robot/robot_state_conversion.hpp"
+#include "sim_robot/sim_world.hpp"
+#include "test/sim/sim_test_util.hpp"
+
+namespace tether {
+namespace {
+
+TEST(CommandTorque, IsFeedForwardPlusPdByHand) {
+  tether_JointCommand c{};
+  c.num_joints = 3;
+  const double tau_ff[3] = {1.0, -2.0, 0.5};
+  const double kp[3] = {100.0, 50.0, 0.0};
+  const double kd[3] = {2.0, 1.0, 3.0};
+  const double q_ref[3] = {0.1, -0.2, 0.3};
+  const double dq_ref[3] = {0.0, 0.5, -1.0};
+  for (int j = 0; j < 3; ++j) {
+    c.tau_ff[j] = tau_ff[j];
+    c.kp[j] = kp[j];
+    c.kd[j] = kd[j];
+    c.q_ref[j] = q_ref[j];
+    c.dq_ref[j] = dq_ref[j];
+  }
+  const Eigen::Vector3d q(0.05, -0.1, 0.3);
+  const Eigen::Vector3d dq(0.2, 0.5, 1.0);
+  // Into the head of a longer vector: the entries past n stay as they were.
+  Eigen::VectorXd tau = Eigen::VectorXd::Constant(5, 42.0);
+  commandTorque(c, q, dq, tau.head(3));
+  // 1 + 100 (0.1 - 0.05) + 2 (0 - 0.2); -2 + 50 (-0.2 + 0.1) + 1 (0.5 - 0.5); 0.5 + 0 + 3 (-1 - 1)
+  EXPECT_NEAR(tau(0), 5.6, 1e-12);
+  EXPECT_NEAR(tau(1), -7.0, 1e-12);
+  EXPECT_NEAR(tau(2), -5.5, 1e-12);
+  EXPECT_EQ(tau(3), 42.0);
+  EXPECT_EQ(tau(4), 42.0);
+}
+
+void expectSimulatorOrderIsTheModels(const SimSettings& settings, int expected_joints) {
+  const SimWorld world(settings);
+  const RobotModel model = RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+  ASSERT_EQ(static_cast<int>(model.joint_names.size()), expected_joints);
+  ASSERT_EQ(world.numJoints(), expected_joints);
+  for (int j = 0; j < expected_joints; ++j) {
+    EXPECT_EQ(world.jointNames()[j], model.joint_names[j]) << settings.urdf_path << " joint " << j;
+  }
+}
+
+TEST(JointOrder, SimulatorListsTheQuadrupedManipulatorsJointsAsTheModel) {
+  expectSimulatorOrderIsTheModels(sim_test::quadrupedSettings(), 18);
+}
+
+TEST(JointOrder, SimulatorListsTheFixedBaseArmsJointsAsTheModel) {
+  expectSimulatorOrderIsTheModels(sim_test::armSettings(), 6);
+}
+
+TEST(JointOrder, InProcessRobotRefusesAUrdfWhoseOrdersDiffer) {
+  SimSettings settings = sim_test::armSettings();
+  settings.urdf_path = std::string(TETHER_TEST_DATA_DIR) + "/siblings_out_of_order.urdf";
+  // The premise: the two orders really differ for this file.
+  {
+    const SimWorld world(settings);
+    const RobotModel model = RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+    ASSERT_EQ(model.joint_names, (std::vector<std::string>{"z_joint", "a_joint"}));
+    ASSERT_EQ(world.jointNames(), (std::vector<std::string>{"a_joint", "z_joint"}));
+  }
+  SimClock clock;
+  try {
+    InProcessRobot robot(settings, clock);
+    FAIL() << "no error for " << settings.urdf_path;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(settings.urdf_path), std::string::npos) << what;
+    EXPECT_NE(what.find("index 0: simulator 'a_joint', model 'z_joint'"), std::string::npos)
+        << what;
+  }
+}
+
+TEST(RobotStateConversion, CarriesEveryFieldWithTheWrenchInTheWorldFrame) {
+  SimState s;
+  s.joint_position = Eigen::Vector3d(0.1, 0.2, 0.3);
+  s.joint_velocity = Eigen::Vector3d(-1.0, -2.0, -3.0);
+  s.joint_torque = Eigen::Vector3d(5.0, 6.0, 7.0);
+  s.base_pose_world.translation = Eigen::Vector3d(1.0, 2.0, 0.5);
+  // Base yawed by 90 degrees: quaternion (cos 45, 0, 0, sin 45).
+  s.base_pose_world.rotation = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+  s.base_linear_velocity_world = Eigen::Vector3d(0.1, 0.0, 0.0);
+  s.base_angular_velocity_world = Eigen::Vector3d(0.0, 0.0, 0.4);
+  s.feet.resize(4);
+  s.feet[0].in_contact = true;
+  s.feet[2].in_contact = true;
+  // Sensor frame rolled by 90 degrees about x: sensor y is world z, sensor z is world -y.
+  s.ft_sensor_pose_world.rotation = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
+  s.ft_wrench_sensor << 1.0, 2.0, 3.0, 0.1, 0.2, 0.3;
+
+  tether_RobotState m{};
+  m.q[3] = 99.0;  // past num_joints: untouched
+  toRobotState(s, 17, 123456789, 3, m);
+  EXPECT_EQ(m.seq, 17u);
+  EXPECT_EQ(m.stamp_ns, 123456789);
+  EXPECT_EQ(m.num_joints, 3u);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(m.q[j], s.joint_position(j));
+    EXPECT_EQ(m.dq[j], s.joint_velocity(j));
+    EXPECT_EQ(m.tau[j], s.joint_torque(j));
+  }
+  EXPECT_EQ(m.q[3], 99.0);
+  EXPECT_EQ(m.base_pose_world.position[0], 1.0);
+  EXPECT_EQ(m.base_pose_world.position[2], 0.5);
+  EXPECT_NEAR(m.base_pose_world.orientation[0], std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(m.base_pose_world.orientation[1], 0.0, 1e-15);
+  EXPECT_NEAR(m.base_pose_world.orientation[2], 0.0, 1e-15);
+  EXPECT_NEAR(m.base_pose_world.orientation[3], std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(m.base_twist_world[0], 0.1);
+  EXPECT_EQ(m.base_twist_world[5], 0.4);
+  EXPECT_TRUE(m.contact[0]);
+  EXPECT_FALSE(m.contact[1]);
+  EXPECT_TRUE(m.contact[2]);
+  EXPECT_FALSE(m.contact[3]);
+  // R_x(90) (1, 2, 3) = (1, -3, 2); (0.1, 0.2, 0.3) -> (0.1, -0.3, 0.2).
+  EXPECT_NEAR(m.ft_force_world[0], 1.0, 1e-12);
+  EXPECT_NEAR(m.ft_force_world[1], -3.0, 1e-12);
+  EXPECT_NEAR(m.ft_force_world[2], 2.0, 1e-12);
+  EXPECT_NEAR(m.ft_torque_world[0], 0.1, 1e-12);
+  EXPECT_NEAR(m.ft_torque_world[1], -0.3, 1e-12);
+  EXPECT_NEAR(m.ft_torque_world[2], 0.2, 1e-12);
+}
+
+}  // namespace
+}  // namespace tether

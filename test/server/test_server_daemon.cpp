@@ -1,0 +1,129 @@
+// The robot_server executable as a daemon: SIGTERM puts the robot on hold and exits cleanly; in
+// real time over DDS against sim_robot, an operator that acquires control drives the end-effector
+// to a target. Real processes on loopback, DDS domains 176 and 177 (no other test uses them).
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "protocol/control_authority.hpp"
+#include "protocol/dds.hpp"
+#include "protocol/streams.hpp"
+#include "test/protocol/child_process.hpp"
+#include "test/protocol/dds_test_util.hpp"
+
+namespace tether {
+namespace {
+
+using test::ChildProcess;
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string outPath(const std::string& name) {
+  return std::string(TETHER_SOURCE_DIR) + "/build/test-output-" + name + ".log";
+}
+
+TEST(ServerDaemon, SigtermPutsTheRobotOnHoldAndExitsCleanly) {
+  const std::string log = outPath("robot_server_sigterm");
+  ChildProcess server({TETHER_ROBOT_SERVER_EXE, "--domain", "176", "--hold-on-exit", "0.3"}, false,
+                      log);
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_TRUE(server.running()) << readFile(log);
+  server.terminate();
+  const int code = server.wait(15.0);
+  const std::string out = readFile(log);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("stopping: the robot holds"), std::string::npos) << out;
+  EXPECT_NE(out.find("robot on hold: yes"), std::string::npos) << out;
+  EXPECT_NE(out.find("0 dampings"), std::string::npos) << out;
+}
+
+TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
+  const std::string sim_log = outPath("sim_robot_dds"), server_log = outPath("robot_server_dds");
+  ChildProcess sim({TETHER_SIM_ROBOT_EXE, "--dds", "--domain", "177", "--robot-name", "sim",
+                    "--hold", "--duration", "40"},
+                   false, sim_log);
+  ChildProcess server({TETHER_ROBOT_SERVER_EXE, "--sim", "dds", "--domain", "177", "--duration",
+                       "40", "--hold-on-exit", "0.2"},
+                      false, server_log);
+  Participant participant(177);
+  Topic<tether_TeleopTarget> target_topic(participant, "sim");
+  Topic<tether_RobotStatus> status_topic(participant, "sim");
+  Writer<tether_TeleopTarget> targets(participant, target_topic);
+  Reader<tether_RobotStatus> statuses(participant, status_topic);
+  SteadyClock clock;
+  ControlClient control(participant, "sim", "test_operator", clock);
+
+  // The robot stands and reports where its end-effector is.
+  tether_RobotStatus status{};
+  ASSERT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.seq > 0 && status.policy_age_s >= 0.0 &&
+               status.ee_pose_world.position[2] > 0.3;
+      },
+      20.0))
+      << readFile(server_log) << readFile(sim_log);
+  const double ee0[3] = {status.ee_pose_world.position[0], status.ee_pose_world.position[1],
+                         status.ee_pose_world.position[2]};
+  const double goal[3] = {ee0[0], ee0[1] + 0.08, ee0[2] - 0.06};
+  control.acquire();
+
+  // Stream the target at 500 Hz for 8 s.
+  std::atomic<bool> stop{false};
+  std::thread stream([&] {
+    tether_TeleopTarget t{};
+    t.frame = tether_FRAME_WORLD;
+    t.clutch_engaged = true;
+    t.orientation_d[0] = 1.0;
+    for (int i = 0; i < 3; ++i) t.x_d[i] = goal[i];
+    while (!stop.load()) {
+      t.seq += 1;
+      t.stamp_ns = clock.now();
+      targets.write(t);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(8));
+  statuses.takeLatest(status);
+  stop.store(true);
+  stream.join();
+  const double err = std::sqrt(std::pow(status.ee_pose_world.position[0] - goal[0], 2) +
+                               std::pow(status.ee_pose_world.position[1] - goal[1], 2) +
+                               std::pow(status.ee_pose_world.position[2] - goal[2], 2));
+  std::printf(
+      "over DDS in real time: end-effector %.4f m from a target 0.1 m away, mode %d, "
+      "holder '%s', MPC %.1f Hz\n",
+      err, static_cast<int>(status.mode), status.control_holder, status.mpc_rate_hz);
+  EXPECT_EQ(status.mode, tether_ROBOT_MODE_RUNNING);
+  EXPECT_STREQ(status.control_holder, "test_operator");
+  EXPECT_LT(err, 0.015) << readFile(server_log);
+  EXPECT_GT(status.target_link.received, 1000u);
+  EXPECT_GT(status.mpc_rate_hz, 20.0);
+
+  // The stream stops: the robot holds; SIGTERM ends both cleanly.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  statuses.takeLatest(status);
+  EXPECT_EQ(status.mode, tether_ROBOT_MODE_HOLD);
+  server.terminate();
+  EXPECT_EQ(server.wait(15.0), 0) << readFile(server_log);
+  sim.terminate();
+  EXPECT_EQ(sim.wait(10.0), 0) << readFile(sim_log);
+  const std::string out = readFile(server_log);
+  EXPECT_NE(out.find("0 dampings"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace tether
