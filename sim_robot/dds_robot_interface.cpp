@@ -8,10 +8,10 @@
 namespace tether {
 
 DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int num_joints,
-                                     const Clock& clock)
+                                     const Clock& clock, const SecurityOptions& security)
     : clock_(clock),
       num_joints_(num_joints),
-      participant_(static_cast<dds_domainid_t>(domain)),
+      participant_(static_cast<dds_domainid_t>(domain), security),
       state_topic_(participant_, robot),
       command_topic_(participant_, robot),
       writer_(participant_, state_topic_),

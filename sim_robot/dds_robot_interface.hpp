@@ -10,6 +10,7 @@
 
 #include "common/clock.hpp"
 #include "protocol/dds.hpp"
+#include "protocol/security.hpp"
 #include "protocol/validation.hpp"
 #include "sim_robot/sim_world.hpp"
 
@@ -18,7 +19,9 @@ namespace tether {
 class DdsRobotInterface {
  public:
   /// num_joints must fit tether::MAX_JOINTS; commands for another joint count are rejected.
-  DdsRobotInterface(int domain, const std::string& robot, int num_joints, const Clock& clock);
+  /// security: DDS Security for the participant (disabled by default).
+  DdsRobotInterface(int domain, const std::string& robot, int num_joints, const Clock& clock,
+                    const SecurityOptions& security = {});
 
   /// Publishes the state (allocates nothing).
   void publish(const SimState& state);

@@ -25,6 +25,8 @@
 #include "common/log.hpp"
 #include "common/model/robot_model.hpp"
 #include "common/rate_loop.hpp"
+#include "protocol/security.hpp"
+#include "protocol/security_cli.hpp"
 #include "sim_robot/dds_robot_interface.hpp"
 #include "sim_robot/hold_controller.hpp"
 #include "sim_robot/realtime_pacer.hpp"
@@ -55,6 +57,7 @@ struct Options {
   bool free_run = false;
   int realtime_priority = 0;
   bool dds = false;
+  SecurityCli security;
   int domain = 0;
   std::string robot_name;
   double command_timeout_s = 0.1;
@@ -143,7 +146,10 @@ int run(const Options& options, bool config_given) {
   std::unique_ptr<DdsRobotInterface> dds;
   if (options.dds) {
     const std::string robot = options.robot_name.empty() ? world.robot().name : options.robot_name;
-    dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.numJoints(), clock);
+    const SecurityOptions security = options.security.options("sim_robot");
+    if (security.enabled) checkSecurityFiles(security);
+    dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.numJoints(), clock,
+                                              security);
     spdlog::info("sim_robot: DDS domain {}: publishing {} every {} step(s), commands from {}",
                  options.domain, dds->stateTopic(), settings.publish_decimation,
                  dds->commandTopic());
@@ -281,6 +287,7 @@ int main(int argc, char** argv) {
   app.add_flag("--dds", options.dds,
                "publish tether/<robot>/state and apply tether/<robot>/command (DDS)");
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  addSecurityOptions(app, options.security);
   app.add_option("--robot-name", options.robot_name, "<robot> in the topic names (URDF name)");
   app.add_option("--command-timeout", options.command_timeout_s,
                  "s without a valid command before falling back to --hold or zero torques")
