@@ -167,8 +167,8 @@ int main(int argc, char** argv) {
               e = stats(eval_ns), lat = stats(latency_ms);
   if (json) {
     std::printf(
-        "{\"legged_manipulator\": {\"policy_eval_median_us\": %.4f, "
-        "\"policy_eval_loop_median_us\": "
+        "{\"legged_manipulator\": {\"policy_eval_in_tick_median_us\": %.4f, "
+        "\"policy_eval_median_us\": "
         "%.4f, \"qp_median_ms\": %.4f, \"qp_p99_ms\": %.4f, \"rest_median_ms\": %.4f, "
         "\"tick_median_ms\": %.4f, \"tick_p99_ms\": %.4f, \"command_to_torque_median_ms\": %.4f, "
         "\"command_to_torque_p99_ms\": %.4f}}\n",

@@ -117,12 +117,40 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   statuses.takeLatest(status);
   EXPECT_EQ(status.mode, tether_ROBOT_MODE_HOLD);
+
+  // An e-stop from anyone on the domain: damping (FAULT) until released.
+  Topic<tether_EmergencyStop> estop_topic(participant, "sim");
+  Writer<tether_EmergencyStop> estops(participant, estop_topic);
+  tether_EmergencyStop stop_msg{};
+  std::snprintf(stop_msg.source, sizeof(stop_msg.source), "%s", "test_safety_officer");
+  stop_msg.seq = 1;
+  stop_msg.stamp_ns = clock.now();
+  stop_msg.engaged = true;
+  ASSERT_TRUE(test::waitFor([&] { return estops.matchedReaders() > 0; }, 10.0));
+  estops.write(stop_msg);
+  EXPECT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.mode == tether_ROBOT_MODE_FAULT;
+      },
+      5.0));
+  stop_msg.seq = 2;
+  stop_msg.stamp_ns = clock.now();
+  stop_msg.engaged = false;
+  estops.write(stop_msg);
+  EXPECT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.mode == tether_ROBOT_MODE_HOLD;
+      },
+      5.0));
   server.terminate();
   EXPECT_EQ(server.wait(15.0), 0) << readFile(server_log);
   sim.terminate();
   EXPECT_EQ(sim.wait(10.0), 0) << readFile(sim_log);
   const std::string out = readFile(server_log);
-  EXPECT_NE(out.find("0 dampings"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 dampings"), std::string::npos) << out;  // the e-stop's
+  EXPECT_NE(out.find("e-stop engaged by 'test_safety_officer'"), std::string::npos) << out;
 }
 
 }  // namespace
