@@ -3,6 +3,9 @@
 // tested black-box under delay, jitter, loss, reordering, duplication and a bandwidth cap.
 //   operator domain --TeleopTarget--> [up impairments] --> robot domain
 //   operator domain <--WrenchFeedback, RobotStatus-- [down impairments] <-- robot domain
+// The reliable control streams (ControlRequest and EmergencyStop up, ControlGrant down) are relayed
+// unimpaired: DDS retransmits them on a lossy network. Every operator behind one emulator appears
+// to the robot as the emulator's participant (authority is bound to a participant).
 
 #include <atomic>
 #include <csignal>
@@ -115,6 +118,10 @@ int main(int argc, char** argv) {
     ImpairmentConfig status_down = link.down;
     status_down.seed += 1000;  // its own draws: not the same losses as the wrench stream
     Relay<tether_RobotStatus> status(rb, op, robot, status_down, clock, from_robot);
+    const ImpairmentConfig reliable;  // none
+    Relay<tether_ControlRequest> control_request(op, rb, robot, reliable, clock, from_operator);
+    Relay<tether_EmergencyStop> estop(op, rb, robot, reliable, clock, from_operator);
+    Relay<tether_ControlGrant> control_grant(rb, op, robot, reliable, clock, from_robot);
     // Stops the reception threads before the relays (and their readers) go, however we leave.
     struct StopReception {
       ReceiveThread& a;
@@ -143,6 +150,9 @@ int main(int argc, char** argv) {
     target.stop();
     wrench.stop();
     status.stop();
+    control_request.stop();
+    estop.stop();
+    control_grant.stop();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "link_emulator: %s\n", e.what());
     return 1;
