@@ -192,7 +192,7 @@ void TeleopServer::stop() {
 }
 
 void TeleopServer::requestShutdownHold() {
-  shutdown_hold_ = true;
+  shutdown_hold_.store(true, std::memory_order_release);
 }
 
 ServerCounters TeleopServer::counters() const {
@@ -292,7 +292,7 @@ void TeleopServer::updateTarget(TimeNs now) {
   }
   const SafetySettings& safety = settings_.safety;
   HoldReason reason = HoldReason::kNone;
-  if (shutdown_hold_) {
+  if (shutdown_hold_.load(std::memory_order_acquire)) {
     reason = HoldReason::kShutdown;
   } else if (!have_target_) {
     reason = HoldReason::kNoOperator;

@@ -206,7 +206,7 @@ class TeleopServer {
   bool hold_started_ = false;
   bool fault_ = false;
   std::string fault_message_;
-  bool shutdown_hold_ = false;
+  std::atomic<bool> shutdown_hold_{false};  // set by any thread
   // Target state.
   ReceivedTarget target_;
   bool have_target_ = false;
