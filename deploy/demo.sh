@@ -1,49 +1,219 @@
 #!/usr/bin/env bash
-# The main job. Installs what is missing, builds, and runs the most complete end-to-end job that
-# Tether has today, for real, and says what it is. The full teleoperation demo (operator_station +
-# robot_server + sim_robot on the simulated quadrupedal manipulator) needs robot_server, which is
-# not built yet; until it is, the operator station's haptic loop runs against its loopback peer.
-#   deploy/demo.sh [--duration SECONDS]
+# The main job: Tether's teleoperation of the simulated legged manipulator, end to end, in real
+# time. Installs what is missing and builds (deploy/build.sh), then runs three processes over DDS on
+# loopback: sim_robot (Bullet, 1 kHz), robot_server (MPC + 400 Hz whole-body controller) and
+# operator_station (1 kHz haptic loop with the simulated device and the human-operator model
+# replaying deploy/demo/session.csv: free motion, then a steady push on the wooden block). Stops them
+# with SIGTERM (robot_server puts the robot on hold first) and prints a report; logs (CSV) and plots
+# (PNG) go to out/demo/.
+#   deploy/demo.sh [--duration S] [--mode MODE] [--robot ROBOT] [--impair SPEC] [--gui] [--secure]
+#                  [--domain N] [--no-build]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-duration=10
+
+usage() {
+  cat <<'EOF'
+deploy/demo.sh: the teleoperation demo (sim_robot + robot_server + operator_station over DDS)
+  --duration S       seconds of the scripted session (default 31; the script lasts 30 s: free
+                     motion to 13 s, contact from about 18 s, a steady push to 28.5 s, lift-off)
+  --mode MODE        robot_server controller: baseline, feedforward, augmented (default),
+                     full_feedback, oracle
+  --robot ROBOT      quadruped_manipulator (default) or arm_fixed_base
+  --impair SPEC      network impairments on the operator <-> robot link, each direction impaired
+                     once at its sender, e.g. delay=25ms,jitter=5ms,loss=1%,seed=1
+  --gui              the operator station's window (needs a display)
+  --secure           DDS Security on every link (makes out/pki with deploy/security/make-pki.sh
+                     if it is missing)
+  --domain N         DDS domain (default 0)
+  --no-build         use the executables already built (skip deploy/build.sh)
+EOF
+}
+
+duration=31
+mode=augmented
+robot=quadruped_manipulator
+impair=""
+gui=0
+secure=0
+domain=0
+build=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs seconds}"; shift 2 ;;
-    *) echo "deploy/demo.sh: unknown option '$1' (use --duration SECONDS)" >&2; exit 2 ;;
+    --mode) mode="${2:?--mode needs a controller mode}"; shift 2 ;;
+    --robot) robot="${2:?--robot needs a robot}"; shift 2 ;;
+    --impair) impair="${2:?--impair needs a SPEC, e.g. delay=25ms,loss=1%}"; shift 2 ;;
+    --gui) gui=1; shift ;;
+    --secure) secure=1; shift ;;
+    --domain) domain="${2:?--domain needs a number}"; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "deploy/demo.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
+case "$mode" in
+  baseline|feedforward|augmented|full_feedback|oracle) ;;
+  *) echo "deploy/demo.sh: --mode '$mode' is not one of baseline, feedforward, augmented, full_feedback, oracle" >&2; exit 2 ;;
+esac
+case "$robot" in
+  quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml" ;;
+  arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml" ;;
+  *) echo "deploy/demo.sh: --robot '$robot' is not quadruped_manipulator or arm_fixed_base" >&2; exit 2 ;;
+esac
+[[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk "BEGIN{exit !($duration >= 5)}" ||
+  { echo "deploy/demo.sh: --duration '$duration' must be a number of seconds, at least 5" >&2; exit 2; }
+[[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 230 ] ||
+  { echo "deploy/demo.sh: --domain '$domain' must be 0 .. 230" >&2; exit 2; }
+if [ "$gui" = 1 ] && [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
+  echo "deploy/demo.sh: --gui needs a display (DISPLAY is not set); the run writes out/demo/operator.png anyway" >&2
+  exit 2
+fi
 
-bash "$root/deploy/build.sh"
+if [ "$build" = 1 ]; then bash "$root/deploy/build.sh"; fi
 bin="${TETHER_BUILD_DIR:-$root/build}/bin"
+for exe in sim_robot robot_server operator_station demo_report; do
+  [ -x "$bin/$exe" ] || { echo "deploy/demo.sh: $bin/$exe is missing (run deploy/build.sh, or set TETHER_BUILD_DIR)" >&2; exit 1; }
+done
 out="$root/out/demo"
 mkdir -p "$out"
+rm -f "$out"/*.csv "$out"/*.png "$out"/*.log "$out"/report.json "$out"/report.txt
 cd "$root"
 
-echo
-echo "demo: robot_server (MPC + WBC) does not exist yet, so this is not the teleoperation demo of the"
-echo "demo: simulated legged manipulator. What runs, for real, in real time on the wall clock:"
-echo "demo:   operator_station's 1 kHz haptic loop with the simulated omega.3-like device, driven by the"
-echo "demo:   human-operator model (approach and push with 5 N), coupled to the in-process loopback peer"
-echo "demo:   (a tracked point end effector in front of a 5 kN/m spring wall) and rendering its force back."
-echo
-"$bin/operator_station" --config "$root/deploy/operator.yaml" --device sim --motion push \
-    --duration "$duration" --record "$out/operator.csv" --snapshot "$out/operator.png"
-echo
-echo "demo: the simulated robot: sim_robot stands the quadrupedal manipulator with its bring-up PD and"
-echo "demo: gravity compensation from the model, paced to the wall clock (Bullet, 1 kHz):"
-"$bin/sim_robot" --hold --duration 5 --snapshot "$out/sim_robot.png"
-if [ -x "$bin/model_info" ] && [ -f "$root/deploy/robots/quadruped_manipulator.urdf" ]; then
-  echo
-  echo "demo: the robot model at its standing configuration (model_info, JSON to $out/model_info.json):"
-  "$bin/model_info" --urdf "$root/deploy/robots/quadruped_manipulator.urdf" --base floating > "$out/model_info.json"
-  python3 - "$out/model_info.json" <<'PY' 2>/dev/null || head -c 400 "$out/model_info.json"
-import json, sys
-m = json.load(open(sys.argv[1]))
-print(f"  {len(m['joint_names'])} actuated joints, nq {m['nq']}, nv {m['nv']}, total mass {m['total_mass']:.2f} kg, "
-      f"CoM {[round(c, 3) for c in m['com']]}, ee at {[round(c, 3) for c in m['frames']['ee']['position']]}")
-PY
+secure_args=()
+if [ "$secure" = 1 ]; then
+  if [ ! -d "$root/out/pki" ]; then
+    echo "demo: making the DDS Security PKI in out/pki (deploy/security/make-pki.sh)"
+    bash "$root/deploy/security/make-pki.sh" --quiet
+  fi
+  secure_args=(--secure --pki "$root/out/pki")
 fi
+sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain" --rt-priority 60
+          --snapshot "$out/sim_robot.png")
+server_args=(--sim dds --mode "$mode" --robot "$robot" --robot-name sim --domain "$domain"
+             --record "$out/robot.csv")
+# The session's own length plus a margin: demo.sh stops the operator station itself.
+operator_args=(--link dds --robot sim --domain "$domain" --device sim
+               --trajectory "$root/deploy/demo/session.csv" --duration "$(awk "BEGIN{print $duration + 30}")"
+               --record "$out/operator.csv" --snapshot "$out/operator.png")
+if [ -n "$impair" ]; then
+  # Each direction once, at its sender: targets at the operator station, wrench and status at the
+  # robot server (operator_station --impair would also impair what it receives).
+  operator_args+=(--impair-up "$impair")
+  server_args+=(--impair "$impair")
+fi
+[ "$gui" = 1 ] && operator_args+=(--gui)
+
+pids=()
+names=()
+cleanup() {  # on an early exit: robot_server first (it holds the robot), sim_robot last
+  for want in robot_server operator_station sim_robot; do
+    for i in "${!pids[@]}"; do
+      if [ "${names[$i]}" = "$want" ] && kill -0 "${pids[$i]}" 2>/dev/null; then
+        echo "demo: stopping $want (pid ${pids[$i]})" >&2
+        kill -TERM "${pids[$i]}" 2>/dev/null || true
+        wait "${pids[$i]}" 2>/dev/null || true
+      fi
+    done
+  done
+}
+trap cleanup EXIT
+trap 'echo "demo: interrupted" >&2; exit 130' INT TERM
+
+start() {  # start NAME ARGS...: in the background, output to out/demo/NAME.log
+  local name="$1"; shift
+  "$bin/$name" "$@" > "$out/$name.log" 2>&1 &
+  pids+=($!)
+  names+=("$name")
+}
+running() { kill -0 "$1" 2>/dev/null; }
+wait_for() {  # wait_for PID LOG PATTERN SECONDS WHAT
+  local pid="$1" log="$2" pattern="$3" seconds="$4" what="$5"
+  for _ in $(seq $((seconds * 10))); do
+    grep -q -- "$pattern" "$log" 2>/dev/null && return 0
+    running "$pid" || { echo "demo: $what exited early; its log ($log):" >&2; tail -20 "$log" >&2; exit 1; }
+    sleep 0.1
+  done
+  echo "demo: $what not ready after $seconds s; its log ($log):" >&2
+  tail -20 "$log" >&2
+  exit 1
+}
+cpu_share() {  # cpu_share PID: its CPU time over its lifetime, in % of one core
+  local hz up
+  hz=$(getconf CLK_TCK)
+  up=$(cut -d' ' -f1 /proc/uptime)
+  awk -v hz="$hz" -v up="$up" '{ sub(/^.*\) /, ""); printf "%.0f", 100 * ($12 + $13) / hz / (up - $20 / hz) }' \
+      "/proc/$1/stat" 2>/dev/null || echo "?"
+}
+stop() {  # stop PID NAME: SIGTERM and wait for it to exit
+  local pid="$1" name="$2"
+  kill -TERM "$pid" 2>/dev/null || true
+  for _ in $(seq 100); do running "$pid" || break; sleep 0.1; done
+  if running "$pid"; then
+    echo "demo: $name did not stop within 10 s of SIGTERM; killing it" >&2
+    kill -KILL "$pid" 2>/dev/null || true
+  fi
+  wait "$pid" 2>/dev/null || echo "demo: $name exited with status $?" >&2
+}
+
 echo
-echo "demo: recorded ticks in $out/operator.csv, final operator view in $out/operator.png,"
-echo "demo: the standing robot in $out/sim_robot.png"
+echo "demo: $robot, robot_server mode $mode, DDS domain $domain on loopback${impair:+, impaired link $impair}${secure_args:+, DDS Security}"
+echo "demo: starting sim_robot (Bullet, 1 kHz, scene $(realpath --relative-to="$root" "$sim_config"))"
+start sim_robot "${sim_args[@]}" "${secure_args[@]}"
+sim_pid="${pids[-1]}"
+wait_for "$sim_pid" "$out/sim_robot.log" "publishing tether/sim/state" 20 sim_robot
+echo "demo: starting robot_server (MPC + WBC 400 Hz, commanding sim_robot over DDS)"
+start robot_server "${server_args[@]}" "${secure_args[@]}"
+server_pid="${pids[-1]}"
+wait_for "$server_pid" "$out/robot_server.log" "the MPC's policy is back" 30 robot_server
+wait_for "$sim_pid" "$out/sim_robot.log" "joint commands arriving" 10 "sim_robot (joint commands)"
+echo "demo: starting operator_station (simulated device and operator, deploy/demo/session.csv, $duration s)"
+start operator_station "${operator_args[@]}" "${secure_args[@]}"
+operator_pid="${pids[-1]}"
+wait_for "$server_pid" "$out/robot_server.log" "following the operator" 15 "robot_server (operator)"
+echo "demo:   0 s free motion | 13 s over the block | ~18 s contact, steady push | 28.5 s lift-off"
+t0=$(date +%s.%N)
+while awk "BEGIN{exit !($(date +%s.%N) - $t0 < $duration)}"; do
+  running "$operator_pid" || { echo "demo: operator_station exited early:" >&2; tail -20 "$out/operator_station.log" >&2; exit 1; }
+  running "$server_pid" || { echo "demo: robot_server exited early:" >&2; tail -20 "$out/robot_server.log" >&2; exit 1; }
+  running "$sim_pid" || { echo "demo: sim_robot exited early:" >&2; tail -20 "$out/sim_robot.log" >&2; exit 1; }
+  sleep 0.5
+done
+cpu="CPU (average over each process's life, % of one core; the machine has $(nproc) cores):"
+cpu+=" sim_robot $(cpu_share "$sim_pid") %, robot_server $(cpu_share "$server_pid") %,"
+cpu+=" operator_station $(cpu_share "$operator_pid") %; load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "demo: stopping: robot_server (it holds the robot first), operator_station, sim_robot (SIGTERM)"
+stop "$server_pid" robot_server
+stop "$operator_pid" operator_station
+stop "$sim_pid" sim_robot
+trap - EXIT
+
+# While robot_server commanded it, sim_robot must never have fallen back to its hold controller:
+# count the fallbacks logged before robot_server began its shutdown (spdlog time stamps compare
+# as text).
+stop_stamp=$(grep -m1 "stopping: the robot holds" "$out/robot_server.log" | cut -c2-24 || true)
+fallbacks=$(grep "no valid joint command" "$out/sim_robot.log" | cut -c2-24 |
+            awk -v stop="${stop_stamp:-9999}" '$0 < stop { n++ } END { print n + 0 }')
+
+{
+  echo
+  echo "================================ Tether demo report ================================"
+  echo "$robot, mode $mode, ${duration} s session${impair:+, link impaired: $impair}${secure_args:+, DDS Security}"
+  echo
+  "$bin/demo_report" --robot "$out/robot.csv" --operator "$out/operator.csv" --out "$out"
+  echo
+  echo "processes (their own summaries):"
+  echo " operator_station"
+  grep -E "^  (loop|period|packets|round trip|force) " "$out/operator_station.log" || true
+  echo " robot_server"
+  grep -E "^  (wbc|mpc|targets|safety|shutdown) " "$out/robot_server.log" || true
+  grep -o "mpc [0-9.]* Hz" "$out/robot_server.log" |
+    awk '{ s = s " " $2 } END { if (s != "") print "  mpc rate      per 5 s:" s " Hz" }'
+  echo " sim_robot"
+  grep -o "simulated .* dropped" "$out/sim_robot.log" | sed 's/^/  physics       /' || true
+  echo "  fallbacks     to its hold controller while robot_server commanded it: $fallbacks"
+  echo
+  echo "$cpu"
+  echo
+  echo "logs: $out/{robot.csv,operator.csv,*.log,report.json}"
+  echo "plots: $out/{tracking.png,force.png,timing.png,tracking_error_box.png,operator.png,sim_robot.png}"
+} | tee "$out/report.txt"

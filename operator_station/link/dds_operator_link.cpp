@@ -19,6 +19,10 @@ DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
       status_validator_("status", StatusLimits{}, FreshnessLimits{.max_age = 2 * kNsPerSecond}),
       control_(participant_, options_.robot, options_.operator_id, clock_) {
   if (!clock_.isSimulated()) impaired_targets_.startThread();
+  // Ask for control right away: the request is reliable and transient-local, so the robot server
+  // sees it as soon as it matches, before the first targets.
+  control_.acquire();
+  next_acquire_ = clock_.now() + kNsPerSecond;
   wrench_reader_ = std::make_unique<Reader<tether_WrenchFeedback>>(participant_, wrench_topic_);
   wrench_reader_->onData([this](const tether_WrenchFeedback& s, const dds_sample_info_t&) {
     wrench_inbox_.submit(s);

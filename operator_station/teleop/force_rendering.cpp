@@ -57,7 +57,9 @@ const Eigen::Vector3d& ForceRenderer::update(double dt, const Eigen::Vector3d& f
   switch (state_) {
     case RenderingState::kWaitingForFeedback:
       gain_ = 0.0;
-      if (fresh) state_ = RenderingState::kWaitingForSmallForce;
+      if (fresh) {
+        state_ = engaged_once_ ? RenderingState::kRamping : RenderingState::kWaitingForSmallForce;
+      }
       break;
     case RenderingState::kWaitingForSmallForce:
       gain_ = 0.0;
@@ -74,11 +76,14 @@ const Eigen::Vector3d& ForceRenderer::update(double dt, const Eigen::Vector3d& f
         state_ = RenderingState::kActive;
       break;
     case RenderingState::kActive:
+      engaged_once_ = true;
       if (!fresh) state_ = RenderingState::kFading;
       break;
     case RenderingState::kFading:
       gain_ = std::max(0.0, gain_ - dt / p.fade_s);
-      if (gain_ <= 0.0)
+      if (fresh)
+        state_ = RenderingState::kRamping;  // back before the fade ended: ramps up from here
+      else if (gain_ <= 0.0)
         state_ = RenderingState::kWaitingForFeedback;  // re-engages through the ramp
       break;
   }

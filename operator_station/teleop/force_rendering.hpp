@@ -15,7 +15,9 @@ struct ForceRenderingParameters {
   double lowpass_cutoff_hz = 30.0;  // 0 disables the filter
   double deadband_n = 0.2;          // forces below this (after scaling) are not rendered
   double max_force_n = 12.0;        // the device's limit
-  double engage_below_n = 1.0;      // start-up: forces engage only when smaller than this
+  double engage_below_n = 1.0;      // start-up: forces engage only when smaller than this (after a
+                                    // feedback dropout the ramp alone re-engages: a steady push
+                                    // would otherwise never come back)
   double ramp_s = 0.5;              // then ramp in over this time
   double feedback_timeout_s = 0.1;  // watchdog: feedback older than this fades out
   double fade_s = 0.2;
@@ -52,6 +54,7 @@ class ForceRenderer {
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d output_ = Eigen::Vector3d::Zero();
   double gain_ = 0.0;
+  bool engaged_once_ = false;  // after the first engagement a dropout re-engages by the ramp alone
   std::uint64_t non_finite_ = 0;
 };
 

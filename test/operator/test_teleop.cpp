@@ -205,6 +205,44 @@ TEST(ForceRenderer, WatchdogFadesToZeroAndRequiresARampAgain) {
   EXPECT_LT(r.output().x(), 0.01);
 }
 
+TEST(ForceRenderer, ADropoutDuringASteadyPushReEngagesThroughTheRampAlone) {
+  ForceRenderingParameters p = renderingForTests();
+  ForceRenderer r(p);
+  for (int k = 0; k < 1000; ++k) r.update(1e-3, Eigen::Vector3d(0.8, 0, 0), 0.0);
+  ASSERT_EQ(r.state(), RenderingState::kActive);
+  // A steady push far above engage_below_n, then a dropout long enough to fade out completely.
+  const Eigen::Vector3d push(3.0 * p.engage_below_n, 0, 0);
+  for (int k = 0; k < 500; ++k) r.update(1e-3, push, 0.0);
+  double age = 0.0;
+  while (r.state() != RenderingState::kWaitingForFeedback) {
+    age += 1e-3;
+    r.update(1e-3, push, age);
+  }
+  EXPECT_EQ(r.output(), Eigen::Vector3d::Zero());
+  // Feedback back: the force ramps in over ramp_s, monotonically, without waiting for it to drop.
+  double previous = 0.0;
+  int ticks = 0;
+  while (r.gain() < 1.0 && ticks < 10000) {
+    const double x = r.update(1e-3, push, 0.0).x();
+    EXPECT_GE(x, previous);
+    EXPECT_LE(x - previous, push.x() * 1e-3 / p.ramp_s + 1e-9);  // no step
+    previous = x;
+    ++ticks;
+  }
+  EXPECT_NEAR(ticks, p.ramp_s / 1e-3, 2);
+  EXPECT_EQ(r.state(), RenderingState::kActive);
+  // A short dropout (shorter than the fade): back to full from where the fade had got to.
+  for (int k = 0; k < 150; ++k) r.update(1e-3, push, 0.2 + k * 1e-3);
+  const double faded = r.gain();
+  EXPECT_GT(faded, 0.0);
+  EXPECT_LT(faded, 1.0);
+  r.update(1e-3, push, 0.0);  // the fade's last step, then the ramp takes over
+  EXPECT_EQ(r.state(), RenderingState::kRamping);
+  EXPECT_NEAR(r.gain(), faded - 1e-3 / p.fade_s, 1e-9);
+  r.update(1e-3, push, 0.0);
+  EXPECT_NEAR(r.gain(), faded - 1e-3 / p.fade_s + 1e-3 / p.ramp_s, 1e-9);
+}
+
 TEST(ForceRenderer, NonFiniteForcesNeverReachTheOutput) {
   ForceRenderingParameters p = renderingForTests();
   ForceRenderer r(p);
