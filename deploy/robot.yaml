@@ -91,3 +91,9 @@ legged_manipulator:
   cage_radius: 0.08                     # m: the LiDAR cage cylinder around the lidar_cage frame
   cage_height: 0.12                     # m
   base_box_size: [0.6, 0.3, 0.15]       # m: the base box, centred on the base frame
+  gait: standing                        # standing (all four feet in contact) | trot
+  gait_period: 0.6                      # s: trot cycle (diagonal pairs LF+RH, RF+LH alternate)
+  gait_duty: 0.5                        # stance fraction of the cycle per foot, in [0.5, 1)
+  swing_height: 0.08                    # m: swing foot apex above its lift-off height
+  gait_start_time: 0.0                  # s: MPC time of the trot's phase 0 (standing before)
+  swing_position_gain: 0.0              # 1/s: swing v_z = v_z,ref + k (z_ref - z); keep k dt << 1

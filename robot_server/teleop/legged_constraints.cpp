@@ -34,6 +34,78 @@ void StanceFootVelocityConstraint::linearApproximation(double, ConstVectorRef x,
   dg_du = cache.footVelocityDu(foot_);
 }
 
+SwingFootForceConstraint::SwingFootForceConstraint(int num_inputs, int foot)
+    : force_offset_(3 * foot) {
+  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet || force_offset_ + 3 > num_inputs) {
+    throw std::invalid_argument(
+        "teleop: SwingFootForceConstraint: foot must be in [0, 4) with its force block in u");
+  }
+}
+
+void SwingFootForceConstraint::value(double, ConstVectorRef, ConstVectorRef u, VectorRef g) const {
+  g = u.segment<3>(force_offset_);
+}
+
+void SwingFootForceConstraint::linearApproximation(double, ConstVectorRef, ConstVectorRef u,
+                                                   VectorRef g, MatrixRef dg_dx,
+                                                   MatrixRef dg_du) const {
+  g = u.segment<3>(force_offset_);
+  dg_dx.setZero();
+  dg_du.setZero();
+  dg_du.middleCols<3>(force_offset_).setIdentity();
+}
+
+SwingFootVelocityConstraint::SwingFootVelocityConstraint(CentroidalModelInfo info, int foot,
+                                                         std::shared_ptr<const GaitSchedule> gait,
+                                                         double ground_height, double position_gain)
+    : info_(std::move(info)),
+      foot_(foot),
+      gait_(std::move(gait)),
+      ground_height_(ground_height),
+      position_gain_(position_gain) {
+  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet) {
+    throw std::invalid_argument("teleop: SwingFootVelocityConstraint: foot must be in [0, 4)");
+  }
+  if (!gait_) throw std::invalid_argument("teleop: SwingFootVelocityConstraint needs a gait");
+  if (!(position_gain >= 0.0)) {
+    throw std::invalid_argument("teleop: swing foot position gain must be >= 0");
+  }
+}
+
+double SwingFootVelocityConstraint::reference(double t, const CentroidalModelCache& cache) const {
+  const double z_ref = ground_height_ + gait_->swingHeightReference(foot_, t);
+  return gait_->swingVelocityReference(foot_, t) +
+         position_gain_ * (z_ref - cache.footPosition(foot_).z());
+}
+
+void SwingFootVelocityConstraint::value(double t, ConstVectorRef x, ConstVectorRef u,
+                                        VectorRef g) const {
+  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  cache.update(x, u, false);
+  g.head<2>() = cache.footVelocity(foot_).head<2>();
+  g(2) = cache.footVelocity(foot_).z() - reference(t, cache);
+}
+
+void SwingFootVelocityConstraint::linearApproximation(double t, ConstVectorRef x, ConstVectorRef u,
+                                                      VectorRef g, MatrixRef dg_dx,
+                                                      MatrixRef dg_du) const {
+  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  cache.update(x, u, true);
+  g.head<2>() = cache.footVelocity(foot_).head<2>();
+  g(2) = cache.footVelocity(foot_).z() - reference(t, cache);
+  const int nx = info_.stateDim();
+  dg_dx.leftCols(nx) = cache.footVelocityDx(foot_);
+  dg_dx.rightCols(dg_dx.cols() - nx).setZero();
+  dg_du = cache.footVelocityDu(foot_);
+  if (position_gain_ > 0.0) {
+    // + k dz_foot/dq: the base is a joint chain (nq = nv), so the frame Jacobian's z row.
+    const int nq = info_.model->model().nq;
+    KinematicsCache& kin = KinematicsCache::forThread(*info_.model);
+    kin.update(x.segment(6, nq));
+    dg_dx.row(2).segment(6, nq) += position_gain_ * kin.jacobian(info_.foot_frames[foot_]).row(2);
+  }
+}
+
 FrictionConeConstraint::FrictionConeConstraint(int force_offset, double mu, double eps)
     : force_offset_(force_offset), mu_(mu), eps_(eps) {
   if (!(mu > 0.0)) throw std::invalid_argument("teleop: friction coefficient must be > 0");

@@ -1,7 +1,8 @@
 #pragma once
-// Constraints of the legged manipulator: stance feet at zero velocity (projected equality),
-// friction cones on the stance forces, and self-collision signed distances of arm points against
-// the LiDAR cage cylinder and the base box (relaxed barriers).
+// Constraints of the legged manipulator: stance feet at zero velocity (projected equality), swing
+// feet at zero force and normal velocity tracking the gait's swing height profile (projected
+// equalities), friction cones on the stance forces, and self-collision signed distances of arm
+// points against the LiDAR cage cylinder and the base box (relaxed barriers).
 
 #include <memory>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/teleop/centroidal_model.hpp"
+#include "robot_server/teleop/gait.hpp"
 
 namespace tether {
 
@@ -26,6 +28,47 @@ class StanceFootVelocityConstraint final : public StateInputConstraint {
  private:
   CentroidalModelInfo info_;
   int foot_;
+};
+
+/// g = f_foot (3): a swing foot carries no force. Linear in u.
+class SwingFootForceConstraint final : public StateInputConstraint {
+ public:
+  SwingFootForceConstraint(int num_inputs, int foot);
+  int dim() const override { return 3; }
+  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
+                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+
+ private:
+  int force_offset_;
+};
+
+/// g = (v_x,foot, v_y,foot, v_z,foot(x, u) - v_z,ref(t) - k (z_ground + z_ref(t) - z_foot(q))) (3):
+/// the swing foot steps in place (no horizontal velocity: a manipulating quadruped trots on the
+/// spot, and free horizontal swings of ~17 cm spoiled the touch-downs) and its normal (world z)
+/// velocity tracks the time derivative of the gait's swing height profile, with
+/// an optional position feedback k >= 0 (1/s) towards the profile above a flat ground at
+/// z_ground (k = 0: pure velocity tracking). Only meaningful while the foot swings. With explicit
+/// Euler nodes the feedback weights the reference's per-node truncation (dt^2/2 z_ref'') instead
+/// of letting it telescope: at 0.02 s nodes and k = 20 1/s the plan's apex overshoots by ~1 cm
+/// (k = 0: ~6 mm, from the leg's kinematic curvature), hence k = 0 by default.
+class SwingFootVelocityConstraint final : public StateInputConstraint {
+ public:
+  SwingFootVelocityConstraint(CentroidalModelInfo info, int foot,
+                              std::shared_ptr<const GaitSchedule> gait, double ground_height,
+                              double position_gain);
+  int dim() const override { return 3; }
+  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
+                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+
+ private:
+  double reference(double t, const CentroidalModelCache& cache) const;
+
+  CentroidalModelInfo info_;
+  int foot_;
+  std::shared_ptr<const GaitSchedule> gait_;
+  double ground_height_, position_gain_;
 };
 
 /// h = mu f_z - sqrt(f_x^2 + f_y^2 + eps^2) >= 0 on a flat ground (normal z): inside the cone and

@@ -77,16 +77,43 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
   problem.addTerminalCost("posture_final", std::make_shared<QuadraticTerminalCost>(
                                                q_diag.asDiagonal().toDenseMatrix(), x_ref));
 
+  // Contact-dependent terms: standing keeps them always active (and adds no swing terms); a trot
+  // switches each foot's terms by its contact state at the node's absolute time. The ground is
+  // flat (as the friction cones assume) at the feet's height in the nominal pose.
+  out.gait_schedule = std::make_shared<const GaitSchedule>(settings.gait);
+  const std::shared_ptr<const GaitSchedule> gait = out.gait_schedule;
+  const bool walking = settings.gait.type != GaitType::kStanding;
+  auto stance = [&](int foot) {
+    if (!walking) return Activity::always();
+    return Activity{[gait, foot](double t) {
+      return gait->inContact(foot, t);
+    }};
+  };
+  auto swing = [&](int foot) {
+    return Activity{[gait, foot](double t) {
+      return !gait->inContact(foot, t);
+    }};
+  };
   static const char* kFootNames[] = {"LF", "LH", "RF", "RH"};
   for (int i = 0; i < CentroidalModelInfo::kNumFeet; ++i) {
     problem.addProjectedEquality(std::string(kFootNames[i]) + "_stance_velocity",
-                                 std::make_shared<StanceFootVelocityConstraint>(info, i));
+                                 std::make_shared<StanceFootVelocityConstraint>(info, i),
+                                 stance(i));
+    if (!walking) continue;
+    problem.addProjectedEquality(std::string(kFootNames[i]) + "_swing_force",
+                                 std::make_shared<SwingFootForceConstraint>(nu, i), swing(i));
+    problem.addProjectedEquality(
+        std::string(kFootNames[i]) + "_swing_normal_velocity",
+        std::make_shared<SwingFootVelocityConstraint>(
+            info, i, gait, nominal.placement(info.foot_frames[i]).translation.z(),
+            settings.gait.swing_position_gain),
+        swing(i));
   }
   for (int i = 0; i < CentroidalModelInfo::kNumFeet; ++i) {
     problem.addInequality(
         std::string(kFootNames[i]) + "_friction_cone",
         std::make_shared<FrictionConeConstraint>(3 * i, settings.friction_coefficient),
-        settings.friction_barrier);
+        settings.friction_barrier, stance(i));
   }
   addJointLimits(problem, model, 6, 12, task.limit_barrier);
 

@@ -10,6 +10,7 @@
 #include "robot_server/mpc/real_time_iteration.hpp"
 #include "robot_server/ocp/relaxed_barrier.hpp"
 #include "robot_server/teleop/controller_mode.hpp"
+#include "robot_server/teleop/gait.hpp"
 
 namespace tether {
 
@@ -55,6 +56,7 @@ struct LeggedTaskSettings {
   double cage_radius = 0.08;          // m, the LiDAR cage cylinder (centre: the lidar_cage frame)
   double cage_height = 0.12;          // m
   Eigen::Vector3d base_box_size = Eigen::Vector3d(0.6, 0.3, 0.15);  // m, centred on the base
+  GaitSettings gait;                                                // standing unless gait: trot
 };
 
 struct TeleopSettings {

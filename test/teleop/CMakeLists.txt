@@ -1,6 +1,7 @@
 # The paper's teleoperation MPC (robot_server/teleop, robot_server/ocp/target_augmentation).
 tether_add_test(test_teleop_arm LABEL unit SOURCES test_teleop_arm.cpp DEPS tether_robot_server)
 tether_add_test(test_teleop_legged LABEL unit SOURCES test_teleop_legged.cpp DEPS tether_robot_server)
+tether_add_test(test_teleop_gait LABEL unit SOURCES test_teleop_gait.cpp DEPS tether_robot_server)
 tether_add_bench(bench_mpc SOURCES bench_mpc.cpp DEPS tether_robot_server)
 # Counts heap allocations: malloc/calloc/realloc wrapped at link time (test/util/allocation_counter).
 tether_add_test(test_teleop_mpc LABEL unit

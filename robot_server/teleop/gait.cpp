@@ -1,0 +1,97 @@
+#include "robot_server/teleop/gait.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace tether {
+namespace {
+
+// Phases within this fraction of a cycle of a boundary snap to it, so node times that are exact
+// multiples of the half period in decimal (0.3 s of 0.6 s) land on the intended side.
+constexpr double kPhaseTolerance = 1e-9;
+
+/// Position in the cycle, in [0, 1), of a pair whose swing starts at offset (fraction of a cycle).
+double cyclePhase(double t, double start_time, double period, double offset) {
+  const double cycles = (t - start_time) / period - offset;
+  const double phase = cycles - std::floor(cycles + kPhaseTolerance);
+  return phase < 0.0 ? 0.0 : phase;
+}
+
+}  // namespace
+
+GaitType parseGaitType(const std::string& name) {
+  if (name == "standing") return GaitType::kStanding;
+  if (name == "trot") return GaitType::kTrot;
+  throw std::invalid_argument("unknown gait '" + name + "' (expected standing or trot)");
+}
+
+const char* gaitTypeName(GaitType type) {
+  return type == GaitType::kTrot ? "trot" : "standing";
+}
+
+void GaitSettings::validate() const {
+  if (!(period > 0.0)) throw std::invalid_argument("gait: period must be > 0");
+  if (!(duty >= 0.5 && duty < 1.0)) {
+    throw std::invalid_argument("gait: duty must be in [0.5, 1) (no flight phase)");
+  }
+  if (!(swing_height > 0.0)) throw std::invalid_argument("gait: swing_height must be > 0");
+  if (!std::isfinite(start_time)) throw std::invalid_argument("gait: start_time must be finite");
+  if (!(swing_position_gain >= 0.0)) {
+    throw std::invalid_argument("gait: swing_position_gain must be >= 0");
+  }
+}
+
+double swingHeight(double height, double s) {
+  const double a = s * (1.0 - s);
+  return 64.0 * height * a * a * a;
+}
+
+double swingHeightRate(double height, double s) {
+  const double a = s * (1.0 - s);
+  return 192.0 * height * a * a * (1.0 - 2.0 * s);
+}
+
+GaitSchedule::GaitSchedule(const GaitSettings& settings) : settings_(settings) {
+  settings_.validate();
+}
+
+double GaitSchedule::swingDuration() const {
+  return settings_.type == GaitType::kTrot ? (1.0 - settings_.duty) * settings_.period : 0.0;
+}
+
+FootPhase GaitSchedule::footPhase(int foot, double t) const {
+  if (foot < 0 || foot >= kNumFeet) {
+    throw std::invalid_argument("gait: foot must be in [0, 4)");
+  }
+  FootPhase out;
+  if (settings_.type == GaitType::kStanding) return out;
+  const double T = settings_.period;
+  if (t < settings_.start_time - kPhaseTolerance * T) return out;  // standing until the start
+  // LF + RH swing first, in [0, 1 - duty) of the cycle; RF + LH half a cycle later.
+  const double offset = (foot == kLF || foot == kRH) ? 0.0 : 0.5;
+  const double phase = cyclePhase(t, settings_.start_time, T, offset);
+  const double swing = 1.0 - settings_.duty;
+  if (phase < swing - kPhaseTolerance) {
+    out.contact = false;
+    out.swing_phase = phase / swing;
+  }
+  return out;
+}
+
+std::array<bool, GaitSchedule::kNumFeet> GaitSchedule::contactFlags(double t) const {
+  std::array<bool, kNumFeet> out{};
+  for (int i = 0; i < kNumFeet; ++i) out[i] = footPhase(i, t).contact;
+  return out;
+}
+
+double GaitSchedule::swingHeightReference(int foot, double t) const {
+  const FootPhase p = footPhase(foot, t);
+  return p.contact ? 0.0 : swingHeight(settings_.swing_height, p.swing_phase);
+}
+
+double GaitSchedule::swingVelocityReference(int foot, double t) const {
+  const FootPhase p = footPhase(foot, t);
+  return p.contact ? 0.0 : swingHeightRate(settings_.swing_height, p.swing_phase) / swingDuration();
+}
+
+}  // namespace tether

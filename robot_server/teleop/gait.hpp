@@ -1,0 +1,64 @@
+#pragma once
+// The legged manipulator's gait schedule as a pure function of absolute time: standing (all four
+// feet in contact) or a trot (diagonal pairs LF+RH and RF+LH alternate), with a smooth swing
+// height profile for the swing feet. Foot order as the force blocks of u: LF, LH, RF, RH.
+
+#include <array>
+#include <string>
+
+namespace tether {
+
+enum class GaitType { kStanding, kTrot };
+
+/// "standing" | "trot"; throws std::invalid_argument naming the accepted values otherwise.
+GaitType parseGaitType(const std::string& name);
+const char* gaitTypeName(GaitType type);
+
+struct GaitSettings {
+  GaitType type = GaitType::kStanding;
+  double period = 0.6;         // s, one full trot cycle (both pairs swing once)
+  double duty = 0.5;           // stance fraction of the period per foot, in [0.5, 1)
+  double swing_height = 0.08;  // m, apex of the swing height profile above lift-off
+  double start_time = 0.0;     // s, absolute time at which the trot's phase is 0 (standing before)
+  double swing_position_gain = 0.0;  // 1/s, swing height feedback (0: pure velocity tracking)
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
+/// Contact state of one foot at one time.
+struct FootPhase {
+  bool contact = true;
+  double swing_phase = 0.0;  // s in [0, 1) while in swing, 0 in stance
+};
+
+/// z_ref(s) = 64 h s^3 (1 - s)^3: 0 at s = 0 and 1, h at s = 1/2, zero velocity and acceleration
+/// at lift-off and touch-down.
+double swingHeight(double height, double s);
+/// dz_ref/ds.
+double swingHeightRate(double height, double s);
+
+class GaitSchedule {
+ public:
+  static constexpr int kNumFeet = 4;
+  enum Foot { kLF = 0, kLH = 1, kRF = 2, kRH = 3 };
+
+  GaitSchedule() = default;  // standing
+  explicit GaitSchedule(const GaitSettings& settings);
+
+  const GaitSettings& settings() const { return settings_; }
+  /// Swing duration of one foot, (1 - duty) period (0 when standing).
+  double swingDuration() const;
+
+  FootPhase footPhase(int foot, double t) const;
+  bool inContact(int foot, double t) const { return footPhase(foot, t).contact; }
+  std::array<bool, kNumFeet> contactFlags(double t) const;
+  /// Swing foot height above its lift-off height, z_ref(s(t)) (0 in stance).
+  double swingHeightReference(int foot, double t) const;
+  /// d/dt of swingHeightReference: dz_ref/ds / swingDuration() (0 in stance).
+  double swingVelocityReference(int foot, double t) const;
+
+ private:
+  GaitSettings settings_;
+};
+
+}  // namespace tether
