@@ -35,6 +35,7 @@ add_subdirectory(protocol)
 add_subdirectory(robot_server)
 add_subdirectory(operator_station)
 add_subdirectory(sim_robot)
+add_subdirectory(experiments)
 
 if(TETHER_BUILD_TESTS)
   enable_testing()

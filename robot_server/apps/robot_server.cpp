@@ -2,11 +2,16 @@
 // each received operator target through the policy's K_aug at the WBC rate, drives the robot (the
 // simulator in this process, or over DDS sim_robot or a hardware driver speaking the same
 // topics), streams the wrench back and publishes its status. SIGINT/SIGTERM: the robot is put on
-// hold first, then everything stops.
+// hold first, then everything stops. Lines on standard input are the robot-side operator's
+// console: `grant <operator_id>` hands control to an operator that has asked for it, `revoke`
+// takes it away, `status` prints one line.
 //
 //   robot_server                                   # deploy/robot.yaml, in-process simulator
 //   robot_server --sim dds --mode augmented        # against `sim_robot --dds`
 //   robot_server --robot arm_fixed_base --duration 20 --record out/robot.csv
+
+#include <poll.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
@@ -57,6 +62,42 @@ struct Options {
   ImpairmentOptions impair;
   SecurityCli security;
 };
+
+/// One console line; false once standard input is closed.
+bool pollConsole(DdsServerLink& link, TeleopServer& server, SteadyClock& clock) {
+  pollfd fd{STDIN_FILENO, POLLIN, 0};
+  if (poll(&fd, 1, 0) <= 0) return true;
+  if ((fd.revents & (POLLIN | POLLHUP)) == 0) return true;
+  char buffer[256];
+  const ssize_t n = read(STDIN_FILENO, buffer, sizeof(buffer) - 1);
+  if (n <= 0) return false;
+  buffer[n] = '\0';
+  std::string line(buffer);
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r' || line.back() == ' ')) {
+    line.pop_back();
+  }
+  if (line.rfind("grant ", 0) == 0) {
+    const std::string who = line.substr(6);
+    if (link.control().grantTo(who)) {
+      spdlog::info("robot_server: control granted to '{}' by the robot's operator", who);
+    } else {
+      spdlog::warn("robot_server: cannot grant control to '{}': it has not asked for it", who);
+    }
+  } else if (line == "revoke") {
+    link.control().authority().revoke(clock.now());
+    spdlog::info("robot_server: control revoked by the robot's operator");
+  } else if (line == "status") {
+    const TickRecord& t = server.statusTick();
+    const ControlState c = link.control().authority().state();
+    spdlog::info("robot_server: {} | control {} | ee [{:.3f} {:.3f} {:.3f}]",
+                 serverModeName(server.mode()), c.held ? "held by '" + c.holder + "'" : "free",
+                 t.ee_position.x(), t.ee_position.y(), t.ee_position.z());
+  } else if (!line.empty()) {
+    spdlog::warn(
+        "robot_server: console: unknown command '{}' (grant <operator_id>, revoke, status)", line);
+  }
+  return true;
+}
 
 std::string existingPath(const std::string& path) {
   return std::filesystem::exists(path) ? path : resolveProjectPath(path);
@@ -181,11 +222,13 @@ int run(const Options& o) {
   const TimeNs status_period = secondsToNs(1.0 / settings.status_rate_hz);
   TimeNs next_status = start, next_report = start + kNsPerSecond * 5;
   std::uint64_t published_at_report = 0;
+  bool console = true;
   while (!g_stop.load() &&
          (o.duration_s <= 0.0 || clock.now() - start < secondsToNs(o.duration_s))) {
     clock.sleepUntil(next_status);
     next_status += status_period;
     link.pollStatus();
+    if (console) console = pollConsole(link, server, clock);
     if (clock.now() >= next_report) {
       next_report += kNsPerSecond * 5;
       const TickRecord& t = server.statusTick();

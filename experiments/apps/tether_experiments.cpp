@@ -1,0 +1,150 @@
+// tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
+//   tether_experiments --out DIR [--only free_motion|contact|constraint]
+//                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
+//                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
+//                      [--duration S] [--trials N] [--passivity]
+//   tether_experiments --sweep full|short --out DIR [--modes augmented] [--duration S]
+// Writes DIR/results.json, DIR/details.json and CSV traces, and prints the table; --sweep runs
+// the network-impairment sweep instead and writes DIR/table.md.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/config.hpp"
+#include "common/log.hpp"
+#include "experiments/results_io.hpp"
+#include "experiments/stress_sweep.hpp"
+#include "protocol/impairment_cli.hpp"
+
+namespace {
+
+using namespace tether;
+
+std::vector<ControllerMode> parseModes(const std::string& list) {
+  std::vector<ControllerMode> modes;
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    if (name.empty()) continue;
+    try {
+      modes.push_back(parseControllerMode(name));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--modes: ") + e.what());
+    }
+  }
+  if (modes.empty()) throw std::invalid_argument("--modes: no mode given");
+  return modes;
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out, only, modes = "baseline,feedforward,augmented,full_feedback,oracle";
+  std::string latency = "14ms", log_level = "warn", sweep;
+  ExperimentOptions o;
+  ImpairmentOptions impair;
+  CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
+  app.add_option("--out", out, "output directory")->required();
+  app.add_option("--only", only, "run one experiment")
+      ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
+  CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
+  app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
+      ->check(CLI::IsMember({"full", "short"}));
+  app.add_option("--trajectory", o.trajectory_csv,
+                 "free motion: the operator's intended motion, CSV t,x,y,z[,clutch] in F_h");
+  addImpairmentOptions(app, impair);
+  app.add_option("--mpc-latency", latency, "emulated MPC latency (e.g. 14ms: the paper's 70 Hz)");
+  app.add_option("--seed", o.seed, "seed of the free motion and of the first contact trial");
+  app.add_option("--duration", o.free_motion_s, "free-motion seconds (scored, after 1 s warm-up)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--trials", o.contact_trials, "contact trials per mode")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--passivity", o.passivity, "the operator station's passivity layer on");
+  app.add_option("--robot-config", o.robot_config, "robot server settings (deploy/robot.yaml)");
+  app.add_option("--sim-config", o.sim_config, "simulator settings (deploy/sim.yaml)");
+  app.add_option("--operator-config", o.operator_config,
+                 "operator settings (deploy/operator.yaml)");
+  app.add_option("--log-level", log_level, logLevelNames());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    setLogLevel(log_level);
+    o.modes = parseModes(modes);
+    o.impairment = impair.parse();
+    o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
+    if (!sweep.empty()) {
+      if (modes_option->count() == 0) o.modes = {ControllerMode::kAugmented};
+      if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
+        throw std::invalid_argument("--sweep sets the impairments itself; drop --impair");
+      std::vector<SweepRow> rows;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const SweepCell& cell : sweepCells(sweep == "full")) {
+        for (ControllerMode mode : o.modes) {
+          rows.push_back(runSweepCell(o, cell, mode));
+          const SweepRow& r = rows.back();
+          std::fprintf(stderr, "[%6.1f s] %-32s %-13s median %.4f m, force std %.3f N, %s\n",
+                       since(t0), cell.name.c_str(), controllerModeName(mode), r.median_error_m,
+                       r.force_std_n, r.stable ? "stable" : r.why.c_str());
+        }
+      }
+      std::filesystem::create_directories(out);
+      const std::string table = sweepTableMarkdown(rows);
+      const std::string path = (std::filesystem::path(out) / "table.md").string();
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      if (!f) throw std::runtime_error("cannot write " + path);
+      std::fprintf(f, "# Impairment sweep (lockstep, free motion %.0f s + one contact trial)\n\n%s",
+                   o.free_motion_s, table.c_str());
+      std::fclose(f);
+      std::printf("%swrote %s\n", table.c_str(), path.c_str());
+      return 0;
+    }
+    ExperimentResults results;
+    results.options = o;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (ControllerMode mode : o.modes) {
+      const char* name = controllerModeName(mode);
+      if (only.empty() || only == "free_motion") {
+        results.free_motion.push_back(runFreeMotion(o, mode));
+        std::fprintf(stderr, "[%6.1f s] free motion %-13s median %.4f m\n", since(t0), name,
+                     results.free_motion.back().median_error_m);
+      }
+      if (only.empty() || only == "contact") {
+        results.contact.push_back(runContact(o, mode));
+        std::fprintf(stderr, "[%6.1f s] contact     %-13s mean std %.3f N, %d unstable\n",
+                     since(t0), name, results.contact.back().mean_force_std_n,
+                     results.contact.back().unstable_trials);
+      }
+      if (only.empty() || only == "constraint") {
+        results.constraint.push_back(runConstraint(o, mode));
+        std::fprintf(stderr, "[%6.1f s] constraint  %-13s min distance %.4f m\n", since(t0), name,
+                     results.constraint.back().min_distance_m);
+      }
+    }
+    const std::vector<std::string> files = writeResults(results, out);
+    std::printf("%s", resultsTable(results).c_str());
+    std::printf("wrote %zu files to %s (results.json, details.json, CSV traces) in %.1f s\n",
+                files.size(), out.c_str(), since(t0));
+    return 0;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "tether_experiments: config %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "tether_experiments: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tether_experiments: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,312 @@
+#include "experiments/experiments.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "common/deploy_files.hpp"
+#include "operator_station/human/intended_trajectory.hpp"
+#include "protocol/random.hpp"
+
+namespace tether {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Detrended (least-squares line removed) standard deviation of y over x.
+double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, std::size_t begin,
+                    std::size_t end) {
+  const std::size_t n = end - begin;
+  if (n < 3) return 0.0;
+  double mx = 0, my = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    mx += x[i];
+    my += y[i];
+  }
+  mx /= n;
+  my /= n;
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    sxy += (x[i] - mx) * (y[i] - my);
+  }
+  const double slope = sxx > 0 ? sxy / sxx : 0.0;
+  double ss = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double r = y[i] - my - slope * (x[i] - mx);
+    ss += r * r;
+  }
+  return std::sqrt(ss / n);
+}
+
+WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
+  const BaseSettings base = loadBaseSettings(options);
+  WorldConfig config;
+  config.server = base.server;
+  config.server.teleop.mpc.mode = mode;
+  config.sim = base.sim;
+  config.op = base.op;
+  config.op.loop.passivity = options.passivity;
+  config.impairment = options.impairment;
+  return config;
+}
+
+/// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
+Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
+  SimClock clock;
+  SimSettings s = sim;
+  s.block_enabled = false;
+  InProcessRobot robot(s, clock);
+  return robot.world().linkPose("ee").translation;
+}
+
+}  // namespace
+
+BaseSettings loadBaseSettings(const ExperimentOptions& options) {
+  BaseSettings b;
+  b.server = loadServerSettings(options.robot_config.empty() ? deployFile("robot.yaml")
+                                                             : options.robot_config);
+  b.server.robot = RobotKind::kQuadrupedManipulator;
+  b.server.teleop.mpc.threads = 1;  // deterministic and light on a shared machine
+  b.server.mpc_latency_s = options.mpc_latency_s;
+  b.sim = loadSimSettings(options.sim_config.empty() ? deployFile("sim.yaml") : options.sim_config);
+  b.op = loadOperatorSettings(options.operator_config.empty() ? deployFile("operator.yaml")
+                                                              : options.operator_config);
+  return b;
+}
+
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return kNaN;
+  std::sort(values.begin(), values.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
+  const double frac = pos - static_cast<double>(lo);
+  return values[lo] + frac * (values[hi] - values[lo]);
+}
+
+double standardDeviation(const std::vector<double>& values) {
+  if (values.size() < 2) return 0.0;
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= static_cast<double>(values.size());
+  double ss = 0.0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss / static_cast<double>(values.size()));
+}
+
+// ---------------------------------------------------------------------------------------------
+FreeMotionResult runFreeMotion(const ExperimentOptions& options, ControllerMode mode) {
+  WorldConfig config = baseWorld(options, mode);
+  std::unique_ptr<IntendedTrajectory> motion;
+  if (!options.trajectory_csv.empty()) {
+    motion = std::make_unique<SampledTrajectory>(loadTrajectoryCsv(options.trajectory_csv));
+  } else {
+    motion = makeSmoothRandom(options.seed, options.free_motion_amplitude_m,
+                              options.free_motion_bandwidth_hz);
+  }
+  config.human = std::make_shared<HumanOperatorModel>(config.op.hand, std::move(motion));
+  config.expected_s = options.warmup_s + options.free_motion_s;
+  ExperimentWorld world(std::move(config));
+  world.run(options.warmup_s + options.free_motion_s);
+
+  FreeMotionResult r;
+  r.mode = mode;
+  for (const WorldSample& s : world.samples()) {
+    if (s.mode != ServerMode::kRunning) r.left_running = r.left_running || s.t >= options.warmup_s;
+    if (s.t < options.warmup_s || !s.operator_known) continue;
+    r.t.push_back(s.t);
+    r.x_cmd.push_back(s.x_cmd);
+    r.ee.push_back(s.ee_true);
+    r.errors.push_back((s.ee_true - s.x_cmd).norm());
+  }
+  if (r.errors.empty()) throw std::runtime_error("free motion: no sample was scored");
+  r.median_error_m = quantile(r.errors, 0.5);
+  r.p90_error_m = quantile(r.errors, 0.9);
+  r.max_error_m = *std::max_element(r.errors.begin(), r.errors.end());
+  r.holds = world.holdsSinceStart();
+  r.fade_ticks = world.feedbackFadeTicks();
+  std::vector<double> rtt;
+  for (TimeNs v : world.haptic().roundTrips()) rtt.push_back(nsToSeconds(v));
+  r.rtt_median_s = quantile(rtt, 0.5);
+  const ImpairmentModel& up = world.link().upModel();
+  r.up_loss_ratio =
+      up.submitted() ? static_cast<double>(up.lost()) / static_cast<double>(up.submitted()) : 0.0;
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+void judgeContact(ContactTrial& trial) {
+  trial.unstable = false;
+  trial.why.clear();
+  if (!trial.contact) {
+    trial.unstable = true;
+    trial.why = "no contact";
+    return;
+  }
+  const double w0 = trial.t_contact + 0.1, w1 = trial.t_contact + 1.6;
+  std::vector<double> window;
+  std::size_t first_begin = trial.t.size(), first_end = 0, last_begin = trial.t.size(),
+              last_end = 0;
+  for (std::size_t i = 0; i < trial.t.size(); ++i) {
+    const double t = trial.t[i];
+    if (t < w0 || t > w1) continue;
+    window.push_back(trial.force_n[i]);
+    if (t < w0 + 0.5) {
+      first_begin = std::min(first_begin, i);
+      first_end = i + 1;
+    }
+    if (t >= w1 - 0.5) {
+      last_begin = std::min(last_begin, i);
+      last_end = i + 1;
+    }
+  }
+  trial.force_std_n = standardDeviation(window);
+  double mean = 0.0;
+  for (double f : window) mean += f;
+  trial.mean_force_n = window.empty() ? 0.0 : mean / static_cast<double>(window.size());
+  const double first =
+      first_end > first_begin ? detrendedStd(trial.t, trial.force_n, first_begin, first_end) : 0.0;
+  const double last =
+      last_end > last_begin ? detrendedStd(trial.t, trial.force_n, last_begin, last_end) : 0.0;
+  trial.growth_ratio = first > 0 ? last / first : (last > 0 ? kNaN : 1.0);
+  if (trial.contact_losses >= 2) {
+    trial.unstable = true;
+    trial.why = "contact lost " + std::to_string(trial.contact_losses) + " times";
+  } else if (last > 1.5 * first && last > 0.5) {
+    trial.unstable = true;
+    trial.why = "oscillation grows";
+  }
+}
+
+ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mode,
+                             std::uint64_t seed, const ContactScene& scene) {
+  WorldConfig config = baseWorld(options, mode);
+  Random rng(seed, 7);
+  const double gap = scene.gap_m + 0.02 * (rng.uniform() - 0.5);
+  const Eigen::Vector3d ee0 = nominalEndEffector(config.sim);
+  config.sim.block_enabled = true;
+  config.sim.block.size = scene.size;
+  config.sim.block.position_world =
+      Eigen::Vector3d(ee0.x() + gap + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
+  config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
+  PushParameters push = config.op.push;
+  push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
+  push.target_force_n *= 0.8 + 0.4 * rng.uniform();
+  HandParameters hand = config.op.hand;
+  hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
+  config.human = std::make_shared<HumanOperatorModel>(hand, push);
+  config.expected_s = 8.0;
+  ExperimentWorld world(std::move(config));
+
+  ContactTrial trial;
+  trial.seed = seed;
+  double t_contact = -1.0;
+  const bool done = world.runUntil(10.0, [&](const WorldSample& s) {
+    if (t_contact < 0 && s.tool_contact) t_contact = s.t;
+    return t_contact >= 0 && s.t >= t_contact + 1.6;
+  });
+  trial.contact = done;
+  trial.t_contact = t_contact;
+  trial.holds = world.holdsSinceStart();
+  if (!done) {
+    judgeContact(trial);
+    return trial;
+  }
+  int losses = 0;
+  int apart = 0;
+  bool left_running = false;
+  for (const WorldSample& s : world.samples()) {
+    if (s.t < t_contact - 0.2) continue;
+    trial.t.push_back(s.t);
+    const double f = s.force.norm();
+    trial.force_n.push_back(f);
+    if (s.t >= t_contact) trial.peak_force_n = std::max(trial.peak_force_n, f);
+    if (s.t >= t_contact && s.mode != ServerMode::kRunning) left_running = true;
+    if (s.t < t_contact + 0.1) continue;
+    // A separation counts once it lasts 10 ms (4 ticks at 400 Hz).
+    apart = s.tool_contact ? 0 : apart + 1;
+    if (apart == 4) ++losses;
+  }
+  trial.contact_losses = losses;
+  judgeContact(trial);
+  if (left_running && !trial.unstable) {
+    trial.unstable = true;
+    trial.why = "server left running";
+  }
+  return trial;
+}
+
+ContactResult runContact(const ExperimentOptions& options, ControllerMode mode) {
+  ContactResult r;
+  r.mode = mode;
+  double sum = 0.0;
+  for (int k = 0; k < options.contact_trials; ++k) {
+    r.trials.push_back(
+        runContactTrial(options, mode, options.seed + static_cast<std::uint64_t>(k)));
+    const ContactTrial& t = r.trials.back();
+    sum += t.force_std_n;
+    r.unstable_trials += t.unstable ? 1 : 0;
+    r.peak_force_n = std::max(r.peak_force_n, t.peak_force_n);
+  }
+  r.mean_force_std_n = r.trials.empty() ? 0.0 : sum / static_cast<double>(r.trials.size());
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+ConstraintResult runConstraint(const ExperimentOptions& options, ControllerMode mode) {
+  WorldConfig config = baseWorld(options, mode);
+  // The zig-zag goes behind the arm over the base: a bigger device workspace (the paper's
+  // operator would re-index with the clutch) and the coupling's limits opened to the server's.
+  config.op.sim_device.specs.workspace_radius_m = 0.5;
+  config.op.loop.coupling.target_min_robot = config.server.safety.workspace_min_robot;
+  config.op.loop.coupling.target_max_robot = config.server.safety.workspace_max_robot;
+  config.record_cage = true;
+  const double scale = config.op.loop.coupling.scale;
+  const Eigen::Matrix3d R_rh = config.op.loop.coupling.device_to_robot;
+  config.human_factory = [scale, R_rh, hand = config.op.hand](const ExperimentWorld& w) {
+    // Waypoints of the target in F_r around the cage centre c: approach its front, then four
+    // strokes side to side (+-0.15 m) while moving back 0.4 m; the middle stroke crosses c.
+    const Eigen::Vector3d ee = w.worldToRobotFrame(w.simWorld().linkPose("ee").translation);
+    const Eigen::Vector3d c = w.worldToRobotFrame(w.simWorld().linkPose("lidar_cage").translation);
+    std::vector<SampledTrajectory::Point> points;
+    auto add = [&](double t, const Eigen::Vector3d& target_r) {
+      const Eigen::Vector3d device = R_rh.transpose() * (target_r - ee) / scale;
+      points.push_back({t, device, true});
+    };
+    add(0.0, ee);
+    add(0.5, ee);
+    for (int k = 0; k <= 4; ++k) {
+      add(3.0 + 1.5 * k, c + Eigen::Vector3d(0.25 - 0.1 * k, k % 2 == 0 ? -0.15 : 0.15, 0.0));
+    }
+    add(12.0, ee);
+    add(13.0, ee);
+    return std::make_shared<HumanOperatorModel>(
+        hand, std::make_unique<SampledTrajectory>(std::move(points), "zig-zag through the cage"));
+  };
+  config.expected_s = 13.5;
+  ExperimentWorld world(std::move(config));
+  double min_target = std::numeric_limits<double>::infinity();
+  world.runUntil(13.5, [&](const WorldSample& s) {
+    if (s.operator_known) min_target = std::min(min_target, world.cageDistanceOf(s.x_cmd));
+    return false;
+  });
+
+  ConstraintResult r;
+  r.mode = mode;
+  r.min_distance_m = std::numeric_limits<double>::infinity();
+  r.min_target_distance_m = min_target;
+  for (const WorldSample& s : world.samples()) {
+    r.t.push_back(s.t);
+    r.distance.push_back(s.cage_distance);
+    r.x_cmd.push_back(s.x_cmd);
+    r.ee.push_back(s.ee_true);
+    r.min_distance_m = std::min(r.min_distance_m, s.cage_distance);
+    if (s.cage_distance < 0) ++r.samples_inside;
+  }
+  r.samples = world.samples().size();
+  return r;
+}
+
+}  // namespace tether

@@ -1,0 +1,122 @@
+#pragma once
+// The paper's three experiments in lockstep simulation, every controller mode side by side:
+//   1. free-motion tracking: |end-effector - the operator's commanded target| over a smooth random
+//      motion (or a CSV trajectory); median, p90, max per mode;
+//   2. haptic feedback stability: approach a block and push steadily, several seeded trials per
+//      mode; the feedback force's standard deviation over 1.5 s from 0.1 s after first contact,
+//      the peak impact force, and whether the trial was unstable (contactUnstable());
+//   3. constraint satisfaction: a zig-zag command through the LiDAR cage; the arm's minimum signed
+//      distance to the cage and the samples inside it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "experiments/experiment_world.hpp"
+#include "robot_server/teleop/controller_mode.hpp"
+
+namespace tether {
+
+struct ExperimentOptions {
+  std::vector<ControllerMode> modes = {ControllerMode::kBaseline, ControllerMode::kFeedforward,
+                                       ControllerMode::kAugmented, ControllerMode::kFullFeedback,
+                                       ControllerMode::kOracle};
+  std::string robot_config;     // "" : deploy/robot.yaml
+  std::string sim_config;       // "" : deploy/sim.yaml
+  std::string operator_config;  // "" : deploy/operator.yaml
+  std::string trajectory_csv;   // free motion: t,x,y,z[,clutch] in F_h; "": smooth random
+  LinkImpairment impairment;
+  double mpc_latency_s = 0.014;  // the emulated MPC latency (the paper's 70 Hz)
+  std::uint64_t seed = 1;
+  double free_motion_s = 20.0;  // operator time of the free-motion run (after the warm-up)
+  // The built-in free motion: the smooth random motion of the operator station, faster and wider
+  // than operator.yaml's (0.04 m, 0.4 Hz), like the paper's quick random motions.
+  double free_motion_amplitude_m = 0.05;  // device, per axis (x 3 coupling: 0.15 m at the robot)
+  double free_motion_bandwidth_hz = 1.0;
+  double warmup_s = 1.0;  // not scored: the resume blend from the start-up hold
+  int contact_trials = 6;
+  bool passivity = false;  // the operator station's passivity layer
+};
+
+/// The settings each run starts from (files of the options, quadruped, one MPC thread).
+struct BaseSettings {
+  ServerSettings server;
+  SimSettings sim;
+  OperatorSettings op;
+};
+BaseSettings loadBaseSettings(const ExperimentOptions& options);
+
+/// Quantile q in [0, 1] of values (linear interpolation between order statistics); NaN if empty.
+double quantile(std::vector<double> values, double q);
+/// Standard deviation (population) of values; 0 for fewer than two.
+double standardDeviation(const std::vector<double>& values);
+
+// ---- 1. free motion ----
+struct FreeMotionResult {
+  ControllerMode mode = ControllerMode::kAugmented;
+  double median_error_m = 0.0, p90_error_m = 0.0, max_error_m = 0.0;
+  std::vector<double> t, errors;           // the scored samples
+  std::vector<Eigen::Vector3d> x_cmd, ee;  // F_w, at the same samples
+  std::uint64_t holds = 0;                 // server holds during the run
+  std::uint64_t fade_ticks = 0;            // operator feedback watchdog ticks
+  bool left_running = false;               // the server left running at some point
+  double rtt_median_s = 0.0;               // operator round trip (target -> echo)
+  double up_loss_ratio = 0.0;              // targets the up link lost
+};
+FreeMotionResult runFreeMotion(const ExperimentOptions& options, ControllerMode mode);
+
+// ---- 2. contact ----
+/// The block of the contact experiment (the experiment's own SimSettings): a tall block whose
+/// face stands `gap_m` ahead of the settled end effector, so the operator's horizontal push (F_h
+/// +x, the operator.yaml push) reaches it within the device's travel.
+struct ContactScene {
+  double gap_m = 0.08;
+  Eigen::Vector3d size = Eigen::Vector3d(0.2, 0.8, 1.2);
+};
+
+struct ContactTrial {
+  std::uint64_t seed = 0;
+  bool contact = false;  // the tool touched the block
+  double t_contact = 0.0;
+  double force_std_n = 0.0;   // |f| over [t_contact + 0.1, t_contact + 1.6]
+  double peak_force_n = 0.0;  // max |f| from t_contact to the window's end
+  double mean_force_n = 0.0;  // over the window
+  int contact_losses = 0;     // separations of >= 10 ms inside the window
+  double growth_ratio = 0.0;  // oscillation (detrended std) last 0.5 s / first 0.5 s
+  bool unstable = false;
+  std::string why;                 // the criterion that fired
+  std::vector<double> t, force_n;  // from 0.2 s before contact to the window's end
+  std::uint64_t holds = 0;
+};
+/// Unstable: contact lost repeatedly (>= 2 separations of >= 10 ms in the window), or a growing
+/// oscillation (detrended std of |f| over the window's last 0.5 s > 1.5 x the first 0.5 s and
+/// > 0.5 N), or the server left running (posture hold, damping), or no contact at all.
+ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mode,
+                             std::uint64_t seed, const ContactScene& scene = {});
+/// Applies the instability criterion to a trial's window (exposed for tests).
+void judgeContact(ContactTrial& trial);
+
+struct ContactResult {
+  ControllerMode mode = ControllerMode::kAugmented;
+  std::vector<ContactTrial> trials;
+  double mean_force_std_n = 0.0;
+  int unstable_trials = 0;
+  double peak_force_n = 0.0;  // over the trials
+};
+ContactResult runContact(const ExperimentOptions& options, ControllerMode mode);
+
+// ---- 3. constraint ----
+struct ConstraintResult {
+  ControllerMode mode = ControllerMode::kAugmented;
+  double min_distance_m = 0.0;
+  int samples_inside = 0;  // samples with a collision sphere inside the cage (distance < 0)
+  std::size_t samples = 0;
+  double min_target_distance_m = 0.0;  // the commanded target's own clearance (it goes through)
+  std::vector<double> t, distance;
+  std::vector<Eigen::Vector3d> x_cmd, ee;  // F_w
+};
+ConstraintResult runConstraint(const ExperimentOptions& options, ControllerMode mode);
+
+}  // namespace tether

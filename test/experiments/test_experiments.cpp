@@ -1,0 +1,152 @@
+// The experiments in lockstep: the same seed gives the same numbers (with and without network
+// impairment), the link's delays are what the impairment says, the paper's main result holds on a
+// short run (augmented beats baseline on free-motion tracking), and the contact criterion fires on
+// the traces it describes.
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "experiments/experiments.hpp"
+#include "experiments/results_io.hpp"
+
+namespace tether {
+namespace {
+
+ExperimentOptions shortRun(double seconds) {
+  ExperimentOptions o;
+  o.free_motion_s = seconds;
+  o.seed = 5;
+  return o;
+}
+
+TEST(Experiments, SameSeedTwiceGivesIdenticalNumbersUnderImpairment) {
+  ExperimentOptions o = shortRun(1.5);
+  o.impairment.up = parseImpairment("delay=20ms,jitter=5ms,loss=5%,seed=3");
+  o.impairment.down = o.impairment.up;
+  const FreeMotionResult a = runFreeMotion(o, ControllerMode::kAugmented);
+  const FreeMotionResult b = runFreeMotion(o, ControllerMode::kAugmented);
+  ASSERT_EQ(a.errors.size(), b.errors.size());
+  ASSERT_GT(a.errors.size(), 550u);  // 1.5 s at 400 Hz
+  for (std::size_t i = 0; i < a.errors.size(); ++i) ASSERT_EQ(a.errors[i], b.errors[i]) << i;
+  EXPECT_EQ(a.median_error_m, b.median_error_m);
+  EXPECT_EQ(a.max_error_m, b.max_error_m);
+  // Another impairment seed loses other packets: the run differs.
+  o.impairment.up.seed = o.impairment.down.seed = 4;
+  const FreeMotionResult c = runFreeMotion(o, ControllerMode::kAugmented);
+  bool differs = c.errors.size() != a.errors.size();
+  for (std::size_t i = 0; !differs && i < a.errors.size(); ++i)
+    differs = a.errors[i] != c.errors[i];
+  EXPECT_TRUE(differs);
+}
+
+TEST(Experiments, RoundTripIsTwiceTheOneWayDelay) {
+  // Operator send -> delivered after 40 ms -> applied at the next 2.5 ms WBC tick -> the wrench's
+  // echo back after 40 ms -> taken at the next 1 ms haptic tick: 80 ms plus at most 3.5 ms.
+  ExperimentOptions o = shortRun(1.0);
+  o.warmup_s = 0.5;
+  o.impairment.up = parseImpairment("delay=40ms");
+  o.impairment.down = o.impairment.up;
+  BaseSettings base = loadBaseSettings(o);
+  WorldConfig config;
+  config.server = base.server;
+  config.sim = base.sim;
+  config.op = base.op;
+  config.impairment = o.impairment;
+  config.human = std::make_shared<HumanOperatorModel>(base.op.hand, makeSmoothRandom(1, 0.02, 0.3));
+  ExperimentWorld world(std::move(config));
+  world.run(1.5);
+  const std::vector<TimeNs>& rtt = world.haptic().roundTrips();
+  ASSERT_GT(rtt.size(), 100u);
+  TimeNs lo = rtt[0], hi = rtt[0];
+  for (TimeNs r : rtt) {
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  EXPECT_GE(lo, 80'000'000);
+  EXPECT_LE(hi, 83'500'000);
+  // Nothing lost, everything delivered that was due.
+  const InProcessLinkCounters& c = world.link().counters();
+  EXPECT_EQ(c.targets_rejected, 0u);
+  EXPECT_GE(c.targets_delivered + 41, c.targets_sent);
+  EXPECT_LE(c.targets_delivered, c.targets_sent);
+}
+
+TEST(Experiments, AugmentedTracksBetterThanBaselineOnAShortRun) {
+  const ExperimentOptions o = shortRun(3.0);
+  const FreeMotionResult base = runFreeMotion(o, ControllerMode::kBaseline);
+  const FreeMotionResult aug = runFreeMotion(o, ControllerMode::kAugmented);
+  std::printf("short free motion: baseline median %.4f m, augmented %.4f m (ratio %.2f)\n",
+              base.median_error_m, aug.median_error_m, aug.median_error_m / base.median_error_m);
+  EXPECT_LT(aug.median_error_m, 0.5 * base.median_error_m);
+  EXPECT_LT(aug.p90_error_m, base.p90_error_m);
+  EXPECT_FALSE(aug.left_running);
+  EXPECT_EQ(aug.holds, 0u);
+}
+
+// ---- the statistics and the contact criterion on synthetic traces ----
+
+TEST(ExperimentStatistics, QuantilesInterpolateBetweenOrderStatistics) {
+  const std::vector<double> v = {4.0, 1.0, 3.0, 2.0, 5.0};
+  EXPECT_DOUBLE_EQ(quantile(v, 0.5), 3.0);
+  EXPECT_DOUBLE_EQ(quantile(v, 0.9), 4.6);  // 0.9 * 4 = 3.6 -> 4 + 0.6 * (5 - 4)
+  EXPECT_DOUBLE_EQ(quantile(v, 1.0), 5.0);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+  EXPECT_NEAR(standardDeviation({1.0, 3.0}), 1.0, 1e-15);
+}
+
+ContactTrial syntheticTrial(const std::function<double(double)>& force) {
+  ContactTrial t;
+  t.contact = true;
+  t.t_contact = 2.0;
+  for (int i = 0; i < 800; ++i) {
+    const double time = 1.8 + i * 0.0025;
+    t.t.push_back(time);
+    t.force_n.push_back(force(time - 2.0));
+  }
+  return t;
+}
+
+TEST(ExperimentStatistics, ContactCriterionSeparatesGrowingFromDecayingOscillations) {
+  // A steady push with a decaying ring: stable; std is that of the window [0.1, 1.6] s.
+  ContactTrial decaying =
+      syntheticTrial([](double s) { return 30.0 + 4.0 * std::exp(-3.0 * s) * std::sin(60 * s); });
+  judgeContact(decaying);
+  EXPECT_FALSE(decaying.unstable) << decaying.why;
+  EXPECT_LT(decaying.growth_ratio, 0.2);
+  // A constant force has no spread at all.
+  ContactTrial steady = syntheticTrial([](double) { return 25.0; });
+  judgeContact(steady);
+  EXPECT_FALSE(steady.unstable);
+  EXPECT_NEAR(steady.force_std_n, 0.0, 1e-12);
+  EXPECT_NEAR(steady.mean_force_n, 25.0, 1e-12);
+  // A ring of amplitude a has std a / sqrt(2).
+  ContactTrial ring =
+      syntheticTrial([](double s) { return 30.0 + 2.0 * std::sin(2 * M_PI * 10 * s); });
+  judgeContact(ring);
+  EXPECT_NEAR(ring.force_std_n, 2.0 / std::sqrt(2.0), 0.01);
+  EXPECT_FALSE(ring.unstable);
+  // Growing: unstable.
+  ContactTrial growing =
+      syntheticTrial([](double s) { return 30.0 + 0.5 * std::exp(2.0 * s) * std::sin(60 * s); });
+  judgeContact(growing);
+  EXPECT_TRUE(growing.unstable);
+  EXPECT_EQ(growing.why, "oscillation grows");
+  // Two separations: unstable.
+  ContactTrial bouncing = syntheticTrial([](double) { return 10.0; });
+  bouncing.contact_losses = 2;
+  judgeContact(bouncing);
+  EXPECT_TRUE(bouncing.unstable);
+}
+
+TEST(ExperimentStatistics, DurationsParseWithUnits) {
+  EXPECT_DOUBLE_EQ(parseDurationSeconds("14ms", "--mpc-latency"), 0.014);
+  EXPECT_DOUBLE_EQ(parseDurationSeconds("0.02", "--mpc-latency"), 0.02);
+  EXPECT_DOUBLE_EQ(parseDurationSeconds("500us", "--mpc-latency"), 0.0005);
+  EXPECT_THROW(parseDurationSeconds("14 parsecs", "--mpc-latency"), std::invalid_argument);
+  EXPECT_THROW(parseDurationSeconds("abc", "--mpc-latency"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tether
