@@ -258,6 +258,11 @@ bool TeleopServer::readState(TimeNs now) {
   }
   updateFramePlacements(m, data_);
   last_.ee_position = data_.frame_placement[ocp_.ee_frame].translation;
+  if (floating_) {
+    for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
+      foot_measured_[k] = data_.frame_placement[legged_.info.foot_frames[k]].translation;
+    }
+  }
   last_.base_position = floating_ ? Eigen::Vector3d(q_.head<3>()) : Eigen::Vector3d::Zero();
   last_.base_yaw = floating_ ? q_(3) : 0.0;
   // Contact wrench at the sensor, F_w, without the tool's weight.
@@ -455,8 +460,22 @@ bool TeleopServer::computeReference(double t) {
     reference_.q.tail(nj_) = x_bar_.segment(q_offset + nb, nj_) + joint_offset_;
     centroidal_->update(x_bar_, u_, false);
     reference_.v.head(nb) = centroidal_->baseVelocity();
+    // The gait: stance feet carry the policy's forces; a swing foot steps in place along the
+    // schedule's height profile above where it lifted off.
+    const GaitSchedule& gait = legged_.gait();
     for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
-      reference_.force.col(k) = u_.segment<3>(3 * k);
+      const bool stance = gait.inContact(k, t);
+      if (!stance && was_stance_[k]) liftoff_[k] = foot_measured_[k];
+      was_stance_[k] = stance;
+      reference_.stance[k] = stance;
+      reference_.force.col(k) =
+          stance ? Eigen::Vector3d(u_.segment<3>(3 * k)) : Eigen::Vector3d::Zero();
+      if (!stance) {
+        reference_.foot_position.col(k) =
+            liftoff_[k] + Eigen::Vector3d(0.0, 0.0, gait.swingHeightReference(k, t));
+        reference_.foot_velocity.col(k) =
+            Eigen::Vector3d(0.0, 0.0, gait.swingVelocityReference(k, t));
+      }
     }
   } else {
     reference_.q = x_bar_.head(nj_) + joint_offset_;
@@ -485,6 +504,8 @@ void TeleopServer::postureReference() {
     reference_.v.setZero();
     reference_.ee_task = false;
     if (floating_) {
+      reference_.stance.assign(CentroidalModelInfo::kNumFeet, true);  // every foot down
+      was_stance_.fill(true);
       const Vector forces = gravityCompensatingForces(legged_.info, q_posture_);
       for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
         reference_.force.col(k) = forces.segment<3>(3 * k);

@@ -201,6 +201,10 @@ class TeleopServer {
   WbcReference reference_;
   Eigen::VectorXd q_posture_;
   bool have_posture_ = false;
+  // Gait: measured foot positions (F_w) and where each swing foot lifted off.
+  std::array<Eigen::Vector3d, 4> foot_measured_{};
+  std::array<Eigen::Vector3d, 4> liftoff_{};
+  std::array<bool, 4> was_stance_{true, true, true, true};
   std::atomic<ServerMode> mode_{ServerMode::kHold};
   HoldReason hold_reason_ = HoldReason::kNoOperator;
   bool hold_started_ = false;

@@ -334,3 +334,47 @@ TEST(ServerLockstep, ANonFiniteStateNeverReachesTheTorquesAndEstopDamps) {
 
 }  // namespace
 }  // namespace tether
+
+namespace tether {
+namespace {
+
+TEST(ServerLockstep, QuadrupedTrotsInPlaceHoldingTheEndEffector) {
+  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  settings.teleop.legged.gait.type = GaitType::kTrot;
+  settings.teleop.legged.gait.start_time = 2.0;  // on the server clock (the rig starts at 1 s)
+  LockstepRig rig(settings);
+  rig.run(0.5);
+  const Eigen::Vector3d x = rig.eePosition();
+  const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
+  const std::vector<Eigen::Vector3d> feet0 = footPositions(rig.world());
+  double max_ee = 0.0, max_base = 0.0, max_lift = 0.0;
+  rig.run(6.0, staticTarget(rig, x), [&] {
+    if (rig.now() < 2.0) return;
+    max_ee = std::max(max_ee, (rig.eePosition() - x).norm());
+    max_base = std::max(max_base, (rig.world().state().base_pose_world.translation - base0).norm());
+    const auto feet = footPositions(rig.world());
+    for (std::size_t k = 0; k < feet.size(); ++k)
+      max_lift = std::max(max_lift, feet[k].z() - feet0[k].z());
+  });
+  const auto feet = footPositions(rig.world());
+  double max_foot = 0.0;
+  for (std::size_t k = 0; k < feet.size(); ++k)
+    max_foot = std::max(max_foot, (feet[k] - feet0[k]).norm());
+  std::printf(
+      "trot in place 5 s: end-effector within %.4f m, base within %.4f m, feet lifted up to "
+      "%.4f m, end foot offsets up to %.4f m\n",
+      max_ee, max_base, max_lift, max_foot);
+  const ServerCounters c = rig.server().counters();
+  EXPECT_EQ(c.dampings, 0u);
+  // It trots without falling or faulting and the feet swing; it is not tuned yet (issue 8 stays
+  // open): measured 0.105 m end-effector excursion, the base 6 cm lower after 5 s, the feet 0.068 m
+  // from where they started.
+  EXPECT_GT(max_lift, 0.04);
+  EXPECT_LT(max_ee, 0.15);
+  EXPECT_LT(max_base, 0.1);
+  EXPECT_LT(max_foot, 0.1);
+  EXPECT_GT(rig.world().state().base_pose_world.translation.z(), base0.z() - 0.1);  // upright
+}
+
+}  // namespace
+}  // namespace tether
