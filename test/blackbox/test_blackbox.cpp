@@ -17,18 +17,12 @@
 #include <gtest/gtest.h>
 
 #include "test/protocol/child_process.hpp"
+#include "test/server/operator_stub.hpp"
 
 namespace tether {
 namespace {
 
 using test::ChildProcess;
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::size_t countLines(const std::string& path) {
   std::ifstream in(path);
@@ -75,16 +69,16 @@ TEST(BlackBox, ThreeProcessesThroughALossyDelayedLinkForSixtySeconds) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ASSERT_EQ(kill(emulator.pid(), SIGCONT), 0);
   const int op_code = op.wait(60.0);
-  EXPECT_EQ(op_code, 0) << readFile(op_log);
+  EXPECT_EQ(op_code, 0) << test::logText(op_log);
   // The server first (it holds the robot before it exits), then the simulator.
   emulator.terminate();
-  EXPECT_EQ(emulator.wait(15.0), 0) << readFile(emu_log);
+  EXPECT_EQ(emulator.wait(15.0), 0) << test::logText(emu_log);
   server.terminate();
-  EXPECT_EQ(server.wait(15.0), 0) << readFile(server_log);
+  EXPECT_EQ(server.wait(15.0), 0) << test::logText(server_log);
   sim.terminate();
-  EXPECT_EQ(sim.wait(15.0), 0) << readFile(sim_log);
+  EXPECT_EQ(sim.wait(15.0), 0) << test::logText(sim_log);
 
-  const std::string out = readFile(server_log);
+  const std::string out = test::logText(server_log);
   std::printf("%s\n", out.substr(out.rfind("robot_server:")).c_str());
   EXPECT_NE(out.find("hold (target stream silent)"), std::string::npos) << out;
   EXPECT_NE(out.find("following the operator again"), std::string::npos) << out;

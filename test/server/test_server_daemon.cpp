@@ -18,18 +18,12 @@
 #include "protocol/streams.hpp"
 #include "test/protocol/child_process.hpp"
 #include "test/protocol/dds_test_util.hpp"
+#include "test/server/operator_stub.hpp"
 
 namespace tether {
 namespace {
 
 using test::ChildProcess;
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string outPath(const std::string& name) {
   return std::string(TETHER_SOURCE_DIR) + "/build/test-output-" + name + ".log";
@@ -40,10 +34,10 @@ TEST(ServerDaemon, SigtermPutsTheRobotOnHoldAndExitsCleanly) {
   ChildProcess server({TETHER_ROBOT_SERVER_EXE, "--domain", "176", "--hold-on-exit", "0.3"}, false,
                       log);
   std::this_thread::sleep_for(std::chrono::seconds(4));
-  ASSERT_TRUE(server.running()) << readFile(log);
+  ASSERT_TRUE(server.running()) << test::logText(log);
   server.terminate();
   const int code = server.wait(15.0);
-  const std::string out = readFile(log);
+  const std::string out = test::logText(log);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("stopping: the robot holds"), std::string::npos) << out;
   EXPECT_NE(out.find("robot on hold: yes"), std::string::npos) << out;
@@ -75,31 +69,18 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
                status.ee_pose_world.position[2] > 0.3;
       },
       20.0))
-      << readFile(server_log) << readFile(sim_log);
+      << test::logText(server_log) << test::logText(sim_log);
   const double ee0[3] = {status.ee_pose_world.position[0], status.ee_pose_world.position[1],
                          status.ee_pose_world.position[2]};
   const double goal[3] = {ee0[0], ee0[1] + 0.08, ee0[2] - 0.06};
   control.acquire();
 
   // Stream the target at 500 Hz for 8 s.
-  std::atomic<bool> stop{false};
-  std::thread stream([&] {
-    tether_TeleopTarget t{};
-    t.frame = tether_FRAME_WORLD;
-    t.clutch_engaged = true;
-    t.orientation_d[0] = 1.0;
-    for (int i = 0; i < 3; ++i) t.x_d[i] = goal[i];
-    while (!stop.load()) {
-      t.seq += 1;
-      t.stamp_ns = clock.now();
-      targets.write(t);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  });
-  std::this_thread::sleep_for(std::chrono::seconds(8));
-  statuses.takeLatest(status);
-  stop.store(true);
-  stream.join();
+  {
+    const test::TargetStreamer stream(targets, goal);
+    std::this_thread::sleep_for(std::chrono::seconds(8));
+    statuses.takeLatest(status);
+  }
   const double err = std::sqrt(std::pow(status.ee_pose_world.position[0] - goal[0], 2) +
                                std::pow(status.ee_pose_world.position[1] - goal[1], 2) +
                                std::pow(status.ee_pose_world.position[2] - goal[2], 2));
@@ -109,7 +90,7 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
       err, static_cast<int>(status.mode), status.control_holder, status.mpc_rate_hz);
   EXPECT_EQ(status.mode, tether_ROBOT_MODE_RUNNING);
   EXPECT_STREQ(status.control_holder, "test_operator");
-  EXPECT_LT(err, 0.015) << readFile(server_log);
+  EXPECT_LT(err, 0.015) << test::logText(server_log);
   EXPECT_GT(status.target_link.received, 1000u);
   EXPECT_GT(status.mpc_rate_hz, 20.0);
 
@@ -145,10 +126,10 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
       },
       5.0));
   server.terminate();
-  EXPECT_EQ(server.wait(15.0), 0) << readFile(server_log);
+  EXPECT_EQ(server.wait(15.0), 0) << test::logText(server_log);
   sim.terminate();
-  EXPECT_EQ(sim.wait(10.0), 0) << readFile(sim_log);
-  const std::string out = readFile(server_log);
+  EXPECT_EQ(sim.wait(10.0), 0) << test::logText(sim_log);
+  const std::string out = test::logText(server_log);
   EXPECT_NE(out.find("1 dampings"), std::string::npos) << out;  // the e-stop's
   EXPECT_NE(out.find("e-stop engaged by 'test_safety_officer'"), std::string::npos) << out;
 }

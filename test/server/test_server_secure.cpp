@@ -19,6 +19,7 @@
 #include "test/protocol/child_process.hpp"
 #include "test/protocol/dds_test_util.hpp"
 #include "test/protocol/pki_util.hpp"
+#include "test/server/operator_stub.hpp"
 
 namespace tether {
 namespace {
@@ -62,24 +63,11 @@ TEST(ServerSecure, PlainIntruderIsNotMatchedAndACredentialedOperatorDrives) {
   const double goal[3] = {status.ee_pose_world.position[0], status.ee_pose_world.position[1] - 0.06,
                           status.ee_pose_world.position[2] - 0.05};
   control.acquire();
-  std::atomic<bool> stop{false};
-  std::thread stream([&] {
-    tether_TeleopTarget t{};
-    t.frame = tether_FRAME_WORLD;
-    t.clutch_engaged = true;
-    t.orientation_d[0] = 1.0;
-    for (int i = 0; i < 3; ++i) t.x_d[i] = goal[i];
-    while (!stop.load()) {
-      t.seq += 1;
-      t.stamp_ns = clock.now();
-      targets.write(t);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  });
-  std::this_thread::sleep_for(std::chrono::seconds(8));
-  statuses.takeLatest(status);
-  stop.store(true);
-  stream.join();
+  {
+    const test::TargetStreamer stream(targets, goal);
+    std::this_thread::sleep_for(std::chrono::seconds(8));
+    statuses.takeLatest(status);
+  }
   const double err = std::hypot(status.ee_pose_world.position[0] - goal[0],
                                 status.ee_pose_world.position[1] - goal[1],
                                 status.ee_pose_world.position[2] - goal[2]);
