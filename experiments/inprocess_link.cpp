@@ -1,5 +1,7 @@
 #include "experiments/inprocess_link.hpp"
 
+#include "operator_station/link/wire_samples.hpp"
+
 #include <fmt/format.h>
 
 #include <stdexcept>
@@ -38,18 +40,8 @@ std::string InProcessLink::describe() const {
 }
 
 void InProcessLink::publishTarget(const TargetCommand& target) {
-  tether_TeleopTarget& m = outgoing_;
-  m = tether_TeleopTarget{};
-  m.seq = target.seq;
-  m.stamp_ns = target.stamp_ns;
-  m.frame = tether_FRAME_WORLD;
-  m.clutch_engaged = target.clutch_engaged;
-  for (int i = 0; i < 3; ++i) {
-    m.x_d[i] = target.x_d_world(i);
-    m.v_d[i] = target.v_d_world(i);
-  }
-  m.orientation_d[0] = 1.0;
-  up_.submit(m, clock_.now());
+  toWire(target, outgoing_);
+  up_.submit(outgoing_, clock_.now());
   ++counters_.targets_sent;
 }
 
@@ -77,13 +69,7 @@ bool InProcessLink::takeWrench(WrenchSample& out) {
   const TimeNs now = clock_.now();
   bool any = false;
   wrench_down_.release(now, [&](const tether_WrenchFeedback& m) {
-    out.seq = m.seq;
-    out.stamp_ns = m.stamp_ns;
-    out.received_ns = now;
-    out.force_world = Eigen::Vector3d(m.force_world[0], m.force_world[1], m.force_world[2]);
-    out.torque_world = Eigen::Vector3d(m.torque_world[0], m.torque_world[1], m.torque_world[2]);
-    out.applied_target_seq = m.applied_target_seq;
-    out.applied_target_stamp_ns = m.applied_target_stamp_ns;
+    out = wrenchSampleFromWire(m, now);
     ++counters_.wrenches_delivered;
     any = true;
   });
@@ -94,17 +80,7 @@ bool InProcessLink::takeRobotPose(RobotPoseSample& out) {
   const TimeNs now = clock_.now();
   bool any = false;
   status_down_.release(now, [&](const tether_RobotStatus& m) {
-    const auto& base = m.base_pose_world;
-    const Eigen::Quaterniond q(base.orientation[0], base.orientation[1], base.orientation[2],
-                               base.orientation[3]);
-    out.seq = m.seq;
-    out.received_ns = now;
-    out.base_world.rotation = q.normalized().toRotationMatrix();
-    out.base_world.translation =
-        Eigen::Vector3d(base.position[0], base.position[1], base.position[2]);
-    out.ee_world = Eigen::Vector3d(m.ee_pose_world.position[0], m.ee_pose_world.position[1],
-                                   m.ee_pose_world.position[2]);
-    out.running = m.mode == tether_ROBOT_MODE_RUNNING;
+    out = robotPoseFromWire(m, now);
     ++counters_.statuses_delivered;
     any = true;
   });

@@ -178,6 +178,14 @@ SimSettings simSettingsFromString(const std::string& text, const std::string& so
   return readSettings(file, YAML::Load(text));
 }
 
+void useFixedBaseRobot(SimSettings& settings, const std::string& urdf_path) {
+  settings.urdf_path = urdf_path;
+  settings.base_type = BaseType::kFixed;
+  settings.foot_links.clear();
+  settings.self_collision_exclude.clear();
+  settings.block_enabled = false;
+}
+
 SimSettings loadSimSettings(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the configuration file");

@@ -101,6 +101,9 @@ struct SimSettings {
 
 /// Reads deploy/sim.yaml-style settings; throws ConfigError naming the file and the key.
 SimSettings loadSimSettings(const std::string& path);
+/// The same scene for a fixed-base robot (e.g. arm_fixed_base.urdf): no feet, no block to reach
+/// over, and no self-collision exclusions (they name the quadruped's links).
+void useFixedBaseRobot(SimSettings& settings, const std::string& urdf_path);
 /// The same from YAML text (source_name stands for the file in messages).
 SimSettings simSettingsFromString(const std::string& text, const std::string& source_name);
 /// Checks ranges that span several keys; throws ConfigError naming settings.source.

@@ -1,5 +1,7 @@
 #include "operator_station/link/dds_operator_link.hpp"
 
+#include "operator_station/link/wire_samples.hpp"
+
 #include <fmt/format.h>
 
 namespace tether {
@@ -46,16 +48,8 @@ std::string DdsOperatorLink::describe() const {
 }
 
 void DdsOperatorLink::publishTarget(const TargetCommand& target) {
-  tether_TeleopTarget& m = outgoing_;
-  m.seq = target.seq;
-  m.stamp_ns = target.stamp_ns;
-  m.frame = tether_FRAME_WORLD;
-  m.clutch_engaged = target.clutch_engaged;
-  for (int i = 0; i < 3; ++i) {
-    m.x_d[i] = target.x_d_world(i);
-    m.v_d[i] = target.v_d_world(i);
-  }
-  impaired_targets_.write(m);
+  toWire(target, outgoing_);
+  impaired_targets_.write(outgoing_);
   if (clock_.isSimulated()) impaired_targets_.pump();
   if (target.stamp_ns >= next_acquire_) {
     next_acquire_ = target.stamp_ns + kNsPerSecond;
@@ -71,13 +65,7 @@ bool DdsOperatorLink::takeWrench(WrenchSample& out) {
   wrench_inbox_.release([&](const tether_WrenchFeedback& m) {
     if (now < 0) now = clock_.now();
     if (!wrench_validator_.accept(m, now)) return;  // counted and logged by the validator
-    out.seq = m.seq;
-    out.stamp_ns = m.stamp_ns;
-    out.received_ns = now;
-    out.force_world = Eigen::Vector3d(m.force_world[0], m.force_world[1], m.force_world[2]);
-    out.torque_world = Eigen::Vector3d(m.torque_world[0], m.torque_world[1], m.torque_world[2]);
-    out.applied_target_seq = m.applied_target_seq;
-    out.applied_target_stamp_ns = m.applied_target_stamp_ns;
+    out = wrenchSampleFromWire(m, now);
     any = true;
   });
   return any;
@@ -89,17 +77,7 @@ bool DdsOperatorLink::takeRobotPose(RobotPoseSample& out) {
   status_inbox_.release([&](const tether_RobotStatus& m) {
     if (now < 0) now = clock_.now();
     if (!status_validator_.accept(m, now)) return;
-    const auto& base = m.base_pose_world;
-    const Eigen::Quaterniond q(base.orientation[0], base.orientation[1], base.orientation[2],
-                               base.orientation[3]);
-    out.seq = m.seq;
-    out.received_ns = now;
-    out.base_world.rotation = q.normalized().toRotationMatrix();
-    out.base_world.translation =
-        Eigen::Vector3d(base.position[0], base.position[1], base.position[2]);
-    out.ee_world = Eigen::Vector3d(m.ee_pose_world.position[0], m.ee_pose_world.position[1],
-                                   m.ee_pose_world.position[2]);
-    out.running = m.mode == tether_ROBOT_MODE_RUNNING;
+    out = robotPoseFromWire(m, now);
     any = true;
   });
   return any;

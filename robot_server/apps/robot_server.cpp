@@ -105,13 +105,7 @@ std::string existingPath(const std::string& path) {
 
 SimSettings inProcessSimSettings(const ServerSettings& s) {
   SimSettings sim = loadSimSettings(existingPath(s.sim_config));
-  if (s.robot == RobotKind::kArmFixedBase) {
-    sim.urdf_path = resolveProjectPath(s.teleop.arm.task.urdf);
-    sim.base_type = BaseType::kFixed;
-    sim.foot_links.clear();
-    sim.self_collision_exclude.clear();
-    sim.block_enabled = false;
-  }
+  if (s.baseType() == BaseType::kFixed) useFixedBaseRobot(sim, resolveProjectPath(s.urdf()));
   return sim;
 }
 
@@ -175,21 +169,17 @@ int run(const Options& o) {
   std::unique_ptr<InProcessRobot> sim;
   std::unique_ptr<DdsRobotClient> dds_robot;
   RobotInterface* robot = nullptr;
-  const int num_joints = settings.robot == RobotKind::kArmFixedBase ? 6 : 18;
   if (settings.sim == RobotLink::kInProcess) {
     sim = std::make_unique<InProcessRobot>(inProcessSimSettings(settings), clock);
     robot = sim.get();
   } else {
+    const RobotModel model =
+        RobotModel::fromUrdf(resolveProjectPath(settings.urdf()), settings.baseType());
     dds_robot = std::make_unique<DdsRobotClient>(link.participant(), settings.robot_name,
-                                                 num_joints, clock);
+                                                 static_cast<int>(model.joint_names.size()), clock);
     robot = dds_robot.get();
   }
   TeleopServer server(settings, *robot, clock, MpcMode::kRealTime);
-  if (static_cast<int>(server.model().joint_names.size()) != num_joints) {
-    throw std::runtime_error("robot_server: the model has " +
-                             std::to_string(server.model().joint_names.size()) + " joints, not " +
-                             std::to_string(num_joints));
-  }
   link.attach(server);
 
   std::unique_ptr<CsvRecorder> recorder;

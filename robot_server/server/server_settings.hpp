@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "common/config.hpp"
+#include "common/model/robot_model.hpp"
 #include "protocol/security.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 #include "robot_server/wbc/whole_body_controller.hpp"
@@ -51,6 +52,14 @@ struct ServerSettings {
   WbcSettings wbc;
   SafetySettings safety;
   TeleopSettings teleop;
+
+  /// The URDF of the robot chosen by `robot`, as configured (project-relative or absolute).
+  const std::string& urdf() const {
+    return robot == RobotKind::kArmFixedBase ? teleop.arm.task.urdf : teleop.legged.task.urdf;
+  }
+  BaseType baseType() const {
+    return robot == RobotKind::kArmFixedBase ? BaseType::kFixed : BaseType::kFloating;
+  }
 };
 
 /// Reads every section (the keys it reads are marked read).

@@ -63,10 +63,6 @@ std::vector<int> feetOf(const LeggedOcp& legged, bool floating) {
   return {legged.info.foot_frames.begin(), legged.info.foot_frames.end()};
 }
 
-const std::string& urdfOf(const ServerSettings& s) {
-  return s.robot == RobotKind::kArmFixedBase ? s.teleop.arm.task.urdf : s.teleop.legged.task.urdf;
-}
-
 WbcSettings wbcFor(const ServerSettings& s) {
   WbcSettings w = s.wbc;
   w.friction_coefficient = s.teleop.legged.friction_coefficient;
@@ -120,7 +116,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
       nj_(ocp_.model->model().nv - ocp_.model->model().num_base_dofs),
       evaluator_(settings_.teleop.mpc.mode, ocp_.layout),
       wbc_(ocp_.model->model(), feetOf(legged_, floating_), ocp_.ee_frame, wbcFor(settings_)),
-      tool_(toolLoadFromUrdf(resolveProjectPath(urdfOf(settings_)), settings_.ft_sensor_link)),
+      tool_(toolLoadFromUrdf(resolveProjectPath(settings_.urdf()), settings_.ft_sensor_link)),
       ft_frame_(ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
       data_(ocp_.model->model()),
       validator_(topicName(settings_.robot_name, Stream::kTarget)),
@@ -170,8 +166,7 @@ bool TeleopServer::receiveTarget(const tether_TeleopTarget& target, TimeNs recei
   slot.msg = target;
   slot.received = received;
   targets_.publish();
-  std::lock_guard<std::mutex> counters(counters_mutex_);
-  ++counters_.targets_accepted;
+  counters_.targets_accepted.fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 
@@ -196,8 +191,22 @@ void TeleopServer::requestShutdownHold() {
 }
 
 ServerCounters TeleopServer::counters() const {
-  std::lock_guard<std::mutex> lock(counters_mutex_);
-  return counters_;
+  auto load = [](const std::atomic<std::uint64_t>& c) {
+    return c.load(std::memory_order_relaxed);
+  };
+  ServerCounters out;
+  out.ticks = load(counters_.ticks);
+  out.commands = load(counters_.commands);
+  out.targets_accepted = load(counters_.targets_accepted);
+  out.targets_clamped = load(counters_.targets_clamped);
+  out.holds = load(counters_.holds);
+  out.posture_holds = load(counters_.posture_holds);
+  out.dampings = load(counters_.dampings);
+  out.non_finite = load(counters_.non_finite);
+  out.qp_failures = load(counters_.qp_failures);
+  out.stale_states = load(counters_.stale_states);
+  out.injected_faults = load(counters_.injected_faults);
+  return out;
 }
 
 RejectCounts TeleopServer::targetRejects() const {
@@ -282,10 +291,7 @@ void TeleopServer::enterHold(HoldReason reason, TimeNs now) {
   hold_v_ = v_d_;
   hold_since_ = now;
   blending_ = false;
-  {
-    std::lock_guard<std::mutex> lock(counters_mutex_);
-    ++counters_.holds;
-  }
+  counters_.holds.fetch_add(1, std::memory_order_relaxed);
   spdlog::info("robot_server: hold ({}), x_d frozen at [{:.3f}, {:.3f}, {:.3f}]",
                holdReasonName(reason), hold_x_.x(), hold_x_.y(), hold_x_.z());
 }
@@ -354,10 +360,7 @@ void TeleopServer::updateTarget(TimeNs now) {
   x = base + R_yaw * x_r;
   v = R_yaw * v_r;
   if (clamped) {
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex_);
-      ++counters_.targets_clamped;
-    }
+    counters_.targets_clamped.fetch_add(1, std::memory_order_relaxed);
     if (warn_throttle_.allow(now)) {
       spdlog::warn("robot_server: target #{} clamped to the workspace / speed limit",
                    target_.msg.seq);
@@ -392,13 +395,15 @@ void TeleopServer::runMpc(double t) {
   evaluator_.observation(x_, x_d_, v_d_, x_aug_);
   if (!mpc_) return;  // oracle: solved in computeReference()
   const TimeNs now = clock_.now();
+  // An injected fault corrupts this observation only: x_aug_ is restored after handing it over.
+  const double first = x_aug_(0);
   auto corrupt = [&] {
     int remaining = inject_faults_.load(std::memory_order_acquire);
+    while (remaining > 0 && !inject_faults_.compare_exchange_weak(remaining, remaining - 1)) {
+    }
     if (remaining <= 0) return;
-    inject_faults_.store(remaining - 1, std::memory_order_release);
     x_aug_(0) = std::numeric_limits<double>::quiet_NaN();
-    std::lock_guard<std::mutex> lock(counters_mutex_);
-    ++counters_.injected_faults;
+    counters_.injected_faults.fetch_add(1, std::memory_order_relaxed);
   };
   if (mpc_mode_ == MpcMode::kLockstep) {
     mpc_->publishDue();
@@ -407,13 +412,12 @@ void TeleopServer::runMpc(double t) {
       mpc_->trigger(t, x_aug_);
       // A failed solve also took its time: the next one starts after the emulated latency.
       next_trigger_ = now + secondsToNs(settings_.mpc_latency_s);
-      evaluator_.observation(x_, x_d_, v_d_, x_aug_);
     }
   } else {
     corrupt();
     mpc_->setObservation(t, x_aug_);
-    evaluator_.observation(x_, x_d_, v_d_, x_aug_);
   }
+  x_aug_(0) = first;
   if (mpc_->policyBuffer().update()) {
     have_policy_ = true;
     const FeedbackPolicy& policy = mpc_->policyBuffer().read();
@@ -443,8 +447,7 @@ bool TeleopServer::computeReference(double t) {
   policy->nominalState(t, x_bar_);
   policy->nominalInput(t, u_bar_);
   if (!u_.allFinite() || !x_bar_.allFinite()) {
-    std::lock_guard<std::mutex> lock(counters_mutex_);
-    ++counters_.non_finite;
+    counters_.non_finite.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
   last_.policy_age = t - policy->stamp();
@@ -511,10 +514,7 @@ void TeleopServer::postureReference() {
         reference_.force.col(k) = forces.segment<3>(3 * k);
       }
     }
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex_);
-      ++counters_.posture_holds;
-    }
+    counters_.posture_holds.fetch_add(1, std::memory_order_relaxed);
     spdlog::warn("robot_server: no usable MPC policy: holding the posture");
   }
   last_.policy_age = std::numeric_limits<double>::quiet_NaN();
@@ -534,16 +534,12 @@ void TeleopServer::sendTorques() {
   command_.seq += 1;
   command_.stamp_ns = clock_.now();
   robot_.sendCommand(command_);
-  std::lock_guard<std::mutex> lock(counters_mutex_);
-  ++counters_.commands;
+  counters_.commands.fetch_add(1, std::memory_order_relaxed);
 }
 
 void TeleopServer::sendDamping(const char* why) {
   if (mode_.load(std::memory_order_acquire) != ServerMode::kDamping) {
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex_);
-      ++counters_.dampings;
-    }
+    counters_.dampings.fetch_add(1, std::memory_order_relaxed);
     spdlog::error("robot_server: damping mode: {}", why);
   }
   mode_.store(ServerMode::kDamping, std::memory_order_release);
@@ -560,8 +556,7 @@ void TeleopServer::sendDamping(const char* why) {
   robot_.sendCommand(command_);
   have_posture_ = false;
   have_policy_ = false;  // the plan was made for a robot that has moved since
-  std::lock_guard<std::mutex> lock(counters_mutex_);
-  ++counters_.commands;
+  counters_.commands.fetch_add(1, std::memory_order_relaxed);
 }
 
 void TeleopServer::fillWrench(TimeNs now) {
@@ -577,16 +572,10 @@ void TeleopServer::tick() {
   const TimeNs now = clock_.now();
   const double t = nsToSeconds(now);
   last_.t = t;
-  {
-    std::lock_guard<std::mutex> lock(counters_mutex_);
-    ++counters_.ticks;
-  }
+  counters_.ticks.fetch_add(1, std::memory_order_relaxed);
   const bool fresh = readState(now);
   if (!fresh) {
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex_);
-      ++counters_.stale_states;
-    }
+    counters_.stale_states.fetch_add(1, std::memory_order_relaxed);
     if (have_state_) sendDamping("the robot state is silent");
     publishSnapshot(now);
     return;
@@ -616,19 +605,14 @@ void TeleopServer::tick() {
   }
   const WbcOutput& out = wbc_.compute(q_, v_, reference_);
   last_.qp_time = out.qp_time_s;
-  if (!out.constrained || out.status != QpStatus::kSolved) {
-    std::lock_guard<std::mutex> lock(counters_mutex_);
-    ++counters_.qp_failures;
-  }
+  if (!out.constrained || out.status != QpStatus::kSolved)
+    counters_.qp_failures.fetch_add(1, std::memory_order_relaxed);
   if (out.status != QpStatus::kSolved || !out.tau.allFinite()) {
     fault_ = true;
     fault_message_ = out.status != QpStatus::kSolved
                          ? std::string("WBC QP failed: ") + qpStatusName(out.status)
                          : std::string("non-finite torque");
-    if (!out.tau.allFinite()) {
-      std::lock_guard<std::mutex> lock(counters_mutex_);
-      ++counters_.non_finite;
-    }
+    if (!out.tau.allFinite()) counters_.non_finite.fetch_add(1, std::memory_order_relaxed);
     sendDamping(fault_message_.c_str());
   } else {
     sendTorques();

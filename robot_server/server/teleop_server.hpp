@@ -229,9 +229,13 @@ class TeleopServer {
   LogThrottle warn_throttle_;
   std::atomic<int> inject_faults_{0};
 
-  // Counters (written by the WBC thread, read anywhere).
-  mutable std::mutex counters_mutex_;
-  ServerCounters counters_;
+  // Counters: written by the WBC and reception threads without a lock, read anywhere.
+  struct AtomicCounters {
+    std::atomic<std::uint64_t> ticks{0}, commands{0}, targets_accepted{0}, targets_clamped{0},
+        holds{0}, posture_holds{0}, dampings{0}, non_finite{0}, qp_failures{0}, stale_states{0},
+        injected_faults{0};
+  };
+  AtomicCounters counters_;
   TripleBuffer<StatusSnapshot> snapshots_;
   TimeNs rate_window_start_ = 0;
   std::uint64_t rate_window_ticks_ = 0;

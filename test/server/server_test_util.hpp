@@ -19,11 +19,7 @@ namespace tether::test {
 inline SimSettings simSettingsFor(RobotKind kind) {
   SimSettings s = loadSimSettings(resolveProjectPath("deploy/sim.yaml"));
   if (kind == RobotKind::kArmFixedBase) {
-    s.urdf_path = resolveProjectPath("deploy/robots/arm_fixed_base.urdf");
-    s.base_type = BaseType::kFixed;
-    s.foot_links.clear();
-    s.self_collision_exclude.clear();
-    s.block_enabled = false;
+    useFixedBaseRobot(s, resolveProjectPath("deploy/robots/arm_fixed_base.urdf"));
   }
   return s;
 }

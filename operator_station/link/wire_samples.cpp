@@ -1,0 +1,48 @@
+#include "operator_station/link/wire_samples.hpp"
+
+#include <Eigen/Geometry>
+
+namespace tether {
+
+void toWire(const TargetCommand& target, tether_TeleopTarget& out) {
+  out = tether_TeleopTarget{};
+  out.seq = target.seq;
+  out.stamp_ns = target.stamp_ns;
+  out.frame = tether_FRAME_WORLD;
+  out.clutch_engaged = target.clutch_engaged;
+  for (int i = 0; i < 3; ++i) {
+    out.x_d[i] = target.x_d_world(i);
+    out.v_d[i] = target.v_d_world(i);
+  }
+  out.orientation_d[0] = 1.0;
+}
+
+WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs received) {
+  WrenchSample out;
+  out.seq = m.seq;
+  out.stamp_ns = m.stamp_ns;
+  out.received_ns = received;
+  out.force_world = Eigen::Vector3d(m.force_world[0], m.force_world[1], m.force_world[2]);
+  out.torque_world = Eigen::Vector3d(m.torque_world[0], m.torque_world[1], m.torque_world[2]);
+  out.applied_target_seq = m.applied_target_seq;
+  out.applied_target_stamp_ns = m.applied_target_stamp_ns;
+  return out;
+}
+
+RobotPoseSample robotPoseFromWire(const tether_RobotStatus& m, TimeNs received) {
+  RobotPoseSample out;
+  const auto& base = m.base_pose_world;
+  const Eigen::Quaterniond q(base.orientation[0], base.orientation[1], base.orientation[2],
+                             base.orientation[3]);
+  out.seq = m.seq;
+  out.received_ns = received;
+  out.base_world.rotation = q.normalized().toRotationMatrix();
+  out.base_world.translation =
+      Eigen::Vector3d(base.position[0], base.position[1], base.position[2]);
+  out.ee_world = Eigen::Vector3d(m.ee_pose_world.position[0], m.ee_pose_world.position[1],
+                                 m.ee_pose_world.position[2]);
+  out.running = m.mode == tether_ROBOT_MODE_RUNNING;
+  return out;
+}
+
+}  // namespace tether

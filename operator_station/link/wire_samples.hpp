@@ -1,0 +1,18 @@
+#pragma once
+// The operator link's samples to and from Tether's wire types, shared by every OperatorLink that
+// carries them (DDS, the experiments' in-process link).
+
+#include "common/clock.hpp"
+#include "operator_station/link/operator_link.hpp"
+#include "protocol/idl/tether.h"
+
+namespace tether {
+
+/// The target as a TeleopTarget in F_w (no orientation or acceleration extension).
+void toWire(const TargetCommand& target, tether_TeleopTarget& out);
+/// A received wrench, stamped with the operator clock's time of reception.
+WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs received);
+/// The robot's base pose and end effector from a received status.
+RobotPoseSample robotPoseFromWire(const tether_RobotStatus& m, TimeNs received);
+
+}  // namespace tether
