@@ -25,9 +25,13 @@ rendering:                   # robot F/T force -> device force
   feedback_timeout_s: 0.1    # watchdog: feedback older than this fades out
   fade_s: 0.2
 
-passivity:                   # time-domain passivity observer/controller at the device port
+passivity:                   # time-domain passivity observer/controller at the device port:
+                             # energy bounding, the force along the handle's velocity is limited
+                             # so the port never releases more energy than it absorbed (the
+                             # force's magnitude never grows; no damping cap needed)
   enabled: false             # off, as in the paper's experiments
-  max_damping_ns_per_m: 20
+  method: energy_bounding    # energy_bounding | capped_damper (the classic PC) | observe_only
+  max_damping_ns_per_m: 20   # the cap of the classic damper method only (PassivityMethod)
 
 device:
   sim:                       # omega.3-like desktop device

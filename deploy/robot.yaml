@@ -42,6 +42,12 @@ wbc:                             # weighted QP over joint accelerations and cont
   drive_rate_hz: 1000            # caps those gains for joints of small inertia
   damping_kd_per_effort: 0.1     # last-resort damping mode
   qp_max_iterations: 200
+  stance_foot_kd: 0.0            # 1/s: a stance foot's acceleration -k v_foot (brakes a touch-down)
+  external_wrench: off           # on: the F/T wrench as a known force in the dynamics (stiffens
+                                 # the arm against contact: unstable haptic contact, see docs)
+  external_wrench_cutoff_hz: 20  # its first-order low-pass
+  external_force_limit: 60       # N: |F| clamped before filtering
+  external_torque_limit: 15      # N m: |tau| likewise
 
 safety:
   target_deadline_s: 0.1         # a silent target stream beyond this: hold
@@ -61,6 +67,8 @@ mpc:
   cold_start_iterations: 30  # the first call, from the nominal pose
   threads: 2                 # workers of the LQ approximation
   oracle_iterations: 30      # oracle (benchmark only): iterations per WBC tick
+  augment_acceleration: false  # a_d as a further augmented state (the target's acceleration)
+  augment_orientation: false   # (theta_d, omega_d): the end-effector orientation target, 6-DoF
 
 arm:
   urdf: deploy/robots/arm_fixed_base.urdf
@@ -85,15 +93,15 @@ legged_manipulator:
   base_orientation_weight: 50.0
   momentum_weight: 5.0                  # on h_com (keeps the base still)
   friction_barrier: {mu: 0.1, delta: 5.0}     # on mu f_z - |f_t| (N)
-  collision_barrier: {mu: 0.02, delta: 0.01}  # on signed distances (m)
+  collision_barrier: {mu: 0.01, delta: 0.001} # on signed distances (m); OCS2 self-collision-like
   collision_margin: 0.03                # m: soft buffer around the LiDAR cage and the base box
   ee_collision_radius: 0.04             # m: sphere around the end-effector and the wrist
   cage_radius: 0.08                     # m: the LiDAR cage cylinder around the lidar_cage frame
   cage_height: 0.12                     # m
   base_box_size: [0.6, 0.3, 0.15]       # m: the base box, centred on the base frame
   gait: standing                        # standing (all four feet in contact) | trot
-  gait_period: 0.6                      # s: trot cycle (diagonal pairs LF+RH, RF+LH alternate)
-  gait_duty: 0.5                        # stance fraction of the cycle per foot, in [0.5, 1)
-  swing_height: 0.08                    # m: swing foot apex above its lift-off height
+  gait_period: 0.7                      # s: trot cycle (diagonal pairs LF+RH, RF+LH alternate)
+  gait_duty: 0.65                       # stance fraction per foot, in [0.5, 1): 0.15 of the cycle on 4 feet
+  swing_height: 0.05                    # m: swing foot apex above its lift-off height
   gait_start_time: 0.0                  # s: MPC time of the trot's phase 0 (standing before)
   swing_position_gain: 0.0              # 1/s: swing v_z = v_z,ref + k (z_ref - z); keep k dt << 1

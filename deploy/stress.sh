@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole network-impairment sweep of issue 10 in lockstep: one-way delay 0/10/25/50/100 ms each
-# way x jitter 0/20 ms x loss 0/1/5 %, two Gilbert-Elliott burst profiles, and 100 ms with the
-# passivity layer; per cell the free-motion tracking error, a contact trial's force std, the
-# watchdog holds and whether it stayed stable. Writes out/stress/table.md.
+# way x jitter 0/20 ms x loss 0/1/5 %, two Gilbert-Elliott burst profiles, and every delay with the
+# passivity layer on; per cell the free-motion tracking error, a contact trial's force std, the
+# watchdog holds and whether it stayed stable. Writes out/stress/table.md and out/stress/sweep.png
+# (tracking error and force std against the delay, one line per profile, passivity on/off).
 #   deploy/stress.sh [--modes augmented,baseline] [--duration 5] [--out DIR]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -63,6 +63,24 @@ Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
 
 }  // namespace
 
+const char* toString(ContactPush push) {
+  switch (push) {
+    case ContactPush::kIntoSurface:
+      return "into_surface";
+    case ContactPush::kFeltContactRamp:
+      return "felt_contact_ramp";
+  }
+  return "unknown";
+}
+
+ContactPush parseContactPush(const std::string& name) {
+  for (ContactPush p : {ContactPush::kIntoSurface, ContactPush::kFeltContactRamp}) {
+    if (name == toString(p)) return p;
+  }
+  throw std::invalid_argument("unknown contact push '" + name +
+                              "' (use into_surface or felt_contact_ramp)");
+}
+
 BaseSettings loadBaseSettings(const ExperimentOptions& options) {
   BaseSettings b;
   b.server = loadServerSettings(options.robot_config.empty() ? deployFile("robot.yaml")
@@ -171,6 +189,14 @@ void judgeContact(ContactTrial& trial) {
   const double last =
       last_end > last_begin ? detrendedStd(trial.t, trial.force_n, last_begin, last_end) : 0.0;
   trial.growth_ratio = first > 0 ? last / first : (last > 0 ? kNaN : 1.0);
+  std::size_t hold_begin = trial.t.size(), hold_end = 0;
+  for (std::size_t i = 0; i < trial.t.size(); ++i) {
+    if (trial.t[i] < w1 - 1.0 || trial.t[i] > w1) continue;
+    hold_begin = std::min(hold_begin, i);
+    hold_end = i + 1;
+  }
+  trial.hold_std_n =
+      hold_end > hold_begin ? detrendedStd(trial.t, trial.force_n, hold_begin, hold_end) : 0.0;
   if (trial.contact_losses >= 2) {
     trial.unstable = true;
     trial.why = "contact lost " + std::to_string(trial.contact_losses) + " times";
@@ -192,11 +218,36 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
       Eigen::Vector3d(ee0.x() + gap + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
   config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
   PushParameters push = config.op.push;
+  if (options.contact_approach_speed_m_s > 0)
+    push.approach_speed_m_s = options.contact_approach_speed_m_s;
   push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
   push.target_force_n *= 0.8 + 0.4 * rng.uniform();
   HandParameters hand = config.op.hand;
   hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
-  config.human = std::make_shared<HumanOperatorModel>(hand, push);
+  if (options.contact_push == ContactPush::kFeltContactRamp) {
+    config.human = std::make_shared<HumanOperatorModel>(hand, push);
+  } else {
+    // The goal: the block's face (seen from the settled end effector, along the push direction
+    // mapped to F_r) plus the depth at which the hand's spring pushes with the target force.
+    const double scale = config.op.loop.coupling.scale;
+    const Eigen::Matrix3d R_rh = config.op.loop.coupling.device_to_robot;
+    const double face_x = config.sim.block.position_world.x() - 0.5 * scene.size.x();
+    config.human_factory = [=](const ExperimentWorld& w) {
+      const Eigen::Vector3d ee = w.simWorld().linkPose("ee").translation;
+      const Eigen::Vector3d n_r = R_rh * push.direction.normalized();
+      const Eigen::Vector3d face =
+          w.worldToRobotFrame(Eigen::Vector3d(face_x, ee.y(), ee.z())) - w.worldToRobotFrame(ee);
+      const double surface_m = face.dot(n_r) / scale;  // device travel to the face
+      const double goal_m = surface_m + push.target_force_n / hand.stiffness_n_per_m;
+      const Eigen::Vector3d n = push.direction.normalized();
+      std::vector<SampledTrajectory::Point> points = {
+          {0.0, Eigen::Vector3d::Zero(), true},
+          {goal_m / push.approach_speed_m_s, goal_m * n, true},
+          {60.0, goal_m * n, true}};
+      return std::make_shared<HumanOperatorModel>(
+          hand, std::make_unique<SampledTrajectory>(std::move(points), "push into the surface"));
+    };
+  }
   config.expected_s = 8.0;
   ExperimentWorld world(std::move(config));
 
@@ -204,12 +255,19 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
   trial.seed = seed;
   double t_contact = -1.0;
   const bool done = world.runUntil(10.0, [&](const WorldSample& s) {
+    if (const PassivityController* pc = world.haptic().passivity()) {
+      trial.min_passivity_energy_j = std::min(trial.min_passivity_energy_j, pc->energy());
+    }
     if (t_contact < 0 && s.tool_contact) t_contact = s.t;
     return t_contact >= 0 && s.t >= t_contact + 1.6;
   });
   trial.contact = done;
   trial.t_contact = t_contact;
   trial.holds = world.holdsSinceStart();
+  if (const PassivityController* pc = world.haptic().passivity()) {
+    trial.passivity_dissipated_j = pc->dissipated();
+    trial.passivity_active_ticks = pc->activeTicks();
+  }
   if (!done) {
     judgeContact(trial);
     return trial;
@@ -241,16 +299,18 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
 ContactResult runContact(const ExperimentOptions& options, ControllerMode mode) {
   ContactResult r;
   r.mode = mode;
-  double sum = 0.0;
+  double sum = 0.0, hold_sum = 0.0;
   for (int k = 0; k < options.contact_trials; ++k) {
     r.trials.push_back(
         runContactTrial(options, mode, options.seed + static_cast<std::uint64_t>(k)));
     const ContactTrial& t = r.trials.back();
     sum += t.force_std_n;
+    hold_sum += t.hold_std_n;
     r.unstable_trials += t.unstable ? 1 : 0;
     r.peak_force_n = std::max(r.peak_force_n, t.peak_force_n);
   }
   r.mean_force_std_n = r.trials.empty() ? 0.0 : sum / static_cast<double>(r.trials.size());
+  r.mean_hold_std_n = r.trials.empty() ? 0.0 : hold_sum / static_cast<double>(r.trials.size());
   return r;
 }
 

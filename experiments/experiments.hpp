@@ -19,6 +19,21 @@
 
 namespace tether {
 
+/// How the simulated operator makes contact in the contact trials.
+enum class ContactPush {
+  /// The paper's trial: the hand moves the handle at the approach speed toward a goal beyond the
+  /// block's surface (by push.target_force_n / hand stiffness: the push it means to hold) and
+  /// stays there. The hand's goal is past the surface when the tool strikes it, so the force
+  /// builds with the loop's own dynamics (impact, then the hold), with no scripted force profile.
+  kIntoSurface,
+  /// operator.yaml's approach-and-push (the operator station's demo): the hand stops where it
+  /// feels contact and ramps a scripted push over push.ramp_s from there.
+  kFeltContactRamp
+};
+const char* toString(ContactPush push);
+/// "into_surface" or "felt_contact_ramp"; throws std::invalid_argument naming the choices.
+ContactPush parseContactPush(const std::string& name);
+
 struct ExperimentOptions {
   std::vector<ControllerMode> modes = {ControllerMode::kBaseline, ControllerMode::kFeedforward,
                                        ControllerMode::kAugmented, ControllerMode::kFullFeedback,
@@ -37,6 +52,10 @@ struct ExperimentOptions {
   double free_motion_bandwidth_hz = 1.0;
   double warmup_s = 1.0;  // not scored: the resume blend from the start-up hold
   int contact_trials = 6;
+  ContactPush contact_push = ContactPush::kIntoSurface;
+  // The device's approach speed of the contact trials (x 3 coupling at the robot); the seeds
+  // vary it +-20 %. 0: operator.yaml's push.approach_speed_m_s.
+  double contact_approach_speed_m_s = 0.1;
   bool passivity = false;  // the operator station's passivity layer
 };
 
@@ -85,10 +104,18 @@ struct ContactTrial {
   double mean_force_n = 0.0;  // over the window
   int contact_losses = 0;     // separations of >= 10 ms inside the window
   double growth_ratio = 0.0;  // oscillation (detrended std) last 0.5 s / first 0.5 s
+  // Beside the headline std: the detrended std of |f| over the hold, [t_contact + 0.6,
+  // t_contact + 1.6] (the oscillation left once the impact is over).
+  double hold_std_n = 0.0;
   bool unstable = false;
   std::string why;                 // the criterion that fired
   std::vector<double> t, force_n;  // from 0.2 s before contact to the window's end
   std::uint64_t holds = 0;
+  // The passivity layer (when on): its observed port energy's minimum (sampled at the server
+  // ticks), the energy it kept the port from releasing and the haptic ticks it acted on.
+  double min_passivity_energy_j = 0.0;
+  double passivity_dissipated_j = 0.0;
+  std::uint64_t passivity_active_ticks = 0;
 };
 /// Unstable: contact lost repeatedly (>= 2 separations of >= 10 ms in the window), or a growing
 /// oscillation (detrended std of |f| over the window's last 0.5 s > 1.5 x the first 0.5 s and
@@ -102,6 +129,7 @@ struct ContactResult {
   ControllerMode mode = ControllerMode::kAugmented;
   std::vector<ContactTrial> trials;
   double mean_force_std_n = 0.0;
+  double mean_hold_std_n = 0.0;
   int unstable_trials = 0;
   double peak_force_n = 0.0;  // over the trials
 };

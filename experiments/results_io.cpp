@@ -37,11 +37,13 @@ std::string settingsJson(const ExperimentOptions& o) {
       "\"physics_rate_hz\": 1000, \"seed\": {}, \"free_motion_s\": {}, \"warmup_s\": {}, "
       "\"free_motion_trajectory\": {}, \"free_motion_amplitude_m\": {}, "
       "\"free_motion_bandwidth_hz\": {}, \"contact_trials\": {}, \"contact_window_s\": [0.1, 1.6], "
-      "\"passivity\": {}, \"impair_up\": {}, \"impair_down\": {}, "
+      "\"contact_push\": {}, \"contact_approach_speed_m_s\": {}, \"passivity\": {}, \"impair_up\": "
+      "{}, \"impair_down\": {}, "
       "\"robot_config\": {}, \"sim_config\": {}, \"operator_config\": {}}}",
       modes, num(o.mpc_latency_s), o.seed, num(o.free_motion_s), num(o.warmup_s),
       quoted(o.trajectory_csv.empty() ? "smooth_random" : o.trajectory_csv),
       num(o.free_motion_amplitude_m), num(o.free_motion_bandwidth_hz), o.contact_trials,
+      quoted(toString(o.contact_push)), num(o.contact_approach_speed_m_s),
       o.passivity ? "true" : "false", quoted(o.impairment.up.describe()),
       quoted(o.impairment.down.describe()),
       quoted(o.robot_config.empty() ? "deploy/robot.yaml" : o.robot_config),
@@ -84,8 +86,9 @@ std::string resultsJson(const ExperimentResults& r) {
                stds += (stds.empty() ? "" : ", ") + num(t.force_std_n);
              return fmt::format(
                  "{{\"force_std_n\": [{}], \"mean_force_std_n\": {}, \"unstable_trials\": {}, "
-                 "\"peak_force_n\": {}}}",
-                 stds, num(c.mean_force_std_n), c.unstable_trials, num(c.peak_force_n));
+                 "\"peak_force_n\": {}, \"mean_hold_std_n\": {}}}",
+                 stds, num(c.mean_force_std_n), c.unstable_trials, num(c.peak_force_n),
+                 num(c.mean_hold_std_n));
            });
   }
   if (!r.constraint.empty()) {
@@ -112,10 +115,12 @@ std::string detailsJson(const ExperimentResults& r) {
                  "{}\n      {{\"seed\": {}, \"contact\": {}, \"t_contact_s\": {}, \"force_std_n\": "
                  "{}, "
                  "\"mean_force_n\": {}, \"peak_force_n\": {}, \"contact_losses\": {}, "
-                 "\"growth_ratio\": {}, \"holds\": {}, \"unstable\": {}, \"why\": {}}}",
+                 "\"growth_ratio\": {}, \"hold_std_n\": {}, \"holds\": {}, \"unstable\": {}, "
+                 "\"why\": {}}}",
                  trials.empty() ? "" : ",", t.seed, t.contact ? "true" : "false", num(t.t_contact),
                  num(t.force_std_n), num(t.mean_force_n), num(t.peak_force_n), t.contact_losses,
-                 num(t.growth_ratio), t.holds, t.unstable ? "true" : "false", quoted(t.why));
+                 num(t.growth_ratio), num(t.hold_std_n), t.holds, t.unstable ? "true" : "false",
+                 quoted(t.why));
            }
            return "[" + trials + "]";
          });
@@ -138,15 +143,18 @@ std::string resultsTable(const ExperimentResults& r) {
     }
   }
   if (!r.contact.empty()) {
-    out += "contact: feedback force over [0.1, 1.6] s after first contact\n";
-    out += fmt::format("  {:<14} {:>12} {:>10} {:>9}  {}\n", "mode", "mean std (N)", "peak (N)",
-                       "unstable", "std per trial (N)");
+    out += fmt::format(
+        "contact ({}): std of |f| over [0.1, 1.6] s after first contact; hold: detrended std over "
+        "[0.6, 1.6] s\n",
+        toString(r.options.contact_push));
+    out += fmt::format("  {:<14} {:>12} {:>13} {:>10} {:>9}  {}\n", "mode", "mean std (N)",
+                       "hold std (N)", "peak (N)", "unstable", "std per trial (N)");
     for (const ContactResult& c : r.contact) {
       std::string stds;
       for (const ContactTrial& t : c.trials) stds += fmt::format("{:.3f} ", t.force_std_n);
-      out +=
-          fmt::format("  {:<14} {:>12.3f} {:>10.2f} {:>6}/{:<2}  {}\n", controllerModeName(c.mode),
-                      c.mean_force_std_n, c.peak_force_n, c.unstable_trials, c.trials.size(), stds);
+      out += fmt::format("  {:<14} {:>12.3f} {:>13.3f} {:>10.2f} {:>6}/{:<2}  {}\n",
+                         controllerModeName(c.mode), c.mean_force_std_n, c.mean_hold_std_n,
+                         c.peak_force_n, c.unstable_trials, c.trials.size(), stds);
     }
   }
   if (!r.constraint.empty()) {

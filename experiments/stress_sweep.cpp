@@ -2,45 +2,59 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+
+#include "common/plot/plot.hpp"
 
 namespace tether {
 
+namespace {
+
+SweepCell makeCell(int delay_ms, int jitter_ms, int loss_pct, const std::string& burst,
+                   bool passivity) {
+  SweepCell c;
+  c.name = fmt::format("delay={}ms", delay_ms);
+  if (jitter_ms) c.name += fmt::format(",jitter={}ms", jitter_ms);
+  if (loss_pct) c.name += fmt::format(",loss={}%", loss_pct);
+  if (!burst.empty()) c.name += ",ge=" + burst;
+  c.impairment.up = parseImpairment(c.name);
+  c.impairment.down = c.impairment.up;
+  c.delay_s = 1e-3 * delay_ms;
+  c.passivity = passivity;
+  if (!burst.empty()) {
+    c.profile = "Gilbert-Elliott bursts";
+  } else {
+    c.profile = jitter_ms ? fmt::format("jitter {} ms", jitter_ms) : std::string("no jitter");
+    c.profile += loss_pct ? fmt::format(", loss {} %", loss_pct) : std::string(", no loss");
+  }
+  if (passivity) {
+    c.name += " + passivity";
+    c.profile += ", passivity on";
+  }
+  return c;
+}
+
+}  // namespace
+
 std::vector<SweepCell> sweepCells(bool full) {
-  std::vector<std::string> specs;
+  // Bursts: mean bad run 1 / 0.05 = 20 packets (20 ms of targets at 1 kHz), 2 % of the time.
+  const std::string burst = "0.001:0.05:0:1";
+  std::vector<SweepCell> cells;
   if (full) {
     for (int delay : {0, 10, 25, 50, 100}) {
       for (int jitter : {0, 20}) {
-        for (int loss : {0, 1, 5}) {
-          std::string s = fmt::format("delay={}ms", delay);
-          if (jitter) s += fmt::format(",jitter={}ms", jitter);
-          if (loss) s += fmt::format(",loss={}%", loss);
-          specs.push_back(s);
-        }
+        for (int loss : {0, 1, 5}) cells.push_back(makeCell(delay, jitter, loss, "", false));
       }
     }
-    // Bursts: mean bad run 1 / 0.05 = 20 packets (20 ms of targets at 1 kHz), 2 % of the time.
-    specs.push_back("delay=25ms,ge=0.001:0.05:0:1");
-    specs.push_back("delay=50ms,ge=0.001:0.05:0:1");
+    cells.push_back(makeCell(25, 0, 0, burst, false));
+    cells.push_back(makeCell(50, 0, 0, burst, false));
+    // The passivity layer on every delay (issue 10: the contact stays stable at 100 ms with it).
+    for (int delay : {0, 10, 25, 50, 100}) cells.push_back(makeCell(delay, 0, 0, "", true));
   } else {
-    specs = {"delay=50ms", "delay=25ms,jitter=20ms,loss=5%", "delay=10ms,ge=0.001:0.05:0:1"};
-  }
-  std::vector<SweepCell> cells;
-  for (const std::string& s : specs) {
-    SweepCell c;
-    c.name = s;
-    c.impairment.up = parseImpairment(s);
-    c.impairment.down = c.impairment.up;
-    cells.push_back(c);
-  }
-  if (full) {
-    // The passivity layer at the longest delay (issue 10: stays stable with it on).
-    SweepCell c;
-    c.name = "delay=100ms + passivity";
-    c.impairment.up = parseImpairment("delay=100ms");
-    c.impairment.down = c.impairment.up;
-    c.passivity = true;
-    cells.push_back(c);
+    cells = {makeCell(50, 0, 0, "", false), makeCell(25, 20, 5, "", false),
+             makeCell(10, 0, 0, burst, false), makeCell(100, 0, 0, "", true)};
   }
   return cells;
 }
@@ -62,6 +76,8 @@ SweepRow runSweepCell(const ExperimentOptions& options, const SweepCell& cell,
   const ContactTrial c = runContactTrial(o, mode, o.seed);
   row.force_std_n = c.force_std_n;
   row.peak_force_n = c.peak_force_n;
+  row.contact_losses = c.contact_losses;
+  row.min_passivity_energy_j = c.min_passivity_energy_j;
   row.holds = f.holds + c.holds;
   if (f.left_running && f.holds == 0) {
     row.tracking_stable = false;
@@ -81,16 +97,51 @@ SweepRow runSweepCell(const ExperimentOptions& options, const SweepCell& cell,
 std::string sweepTableMarkdown(const std::vector<SweepRow>& rows) {
   std::string out =
       "| impairment (each way) | mode | median err (m) | p90 err (m) | RTT (ms) | up loss | force "
-      "std (N) | peak (N) | holds | fade ticks | stable |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "std (N) | peak (N) | separations | holds | fade ticks | stable |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SweepRow& r : rows) {
     out += fmt::format(
-        "| {} | {} | {:.4f} | {:.4f} | {:.1f} | {:.1f} % | {:.3f} | {:.1f} | {} | {} | {} |\n",
+        "| {} | {} | {:.4f} | {:.4f} | {:.1f} | {:.1f} % | {:.3f} | {:.1f} | {} | {} | {} | {} "
+        "|\n",
         r.cell.name, controllerModeName(r.mode), r.median_error_m, r.p90_error_m,
-        r.rtt_median_s * 1e3, 100.0 * r.up_loss_ratio, r.force_std_n, r.peak_force_n, r.holds,
-        r.fade_ticks, r.stable ? "yes" : "no: " + r.why);
+        r.rtt_median_s * 1e3, 100.0 * r.up_loss_ratio, r.force_std_n, r.peak_force_n,
+        r.contact_losses, r.holds, r.fade_ticks, r.stable ? "yes" : "no: " + r.why);
   }
   return out;
+}
+
+void saveSweepPlot(const std::vector<SweepRow>& rows, const std::string& path) {
+  // One line per (profile, mode), in the order the cells come; x: one-way delay (ms).
+  std::vector<std::string> order;
+  std::map<std::string, std::pair<PlotSeries, PlotSeries>> lines;
+  const bool one_mode = std::all_of(rows.begin(), rows.end(),
+                                    [&](const SweepRow& r) { return r.mode == rows.front().mode; });
+  for (const SweepRow& r : rows) {
+    const std::string label =
+        one_mode ? r.cell.profile : r.cell.profile + " (" + controllerModeName(r.mode) + ")";
+    auto [it, inserted] = lines.try_emplace(label);
+    if (inserted) {
+      order.push_back(label);
+      it->second.first.label = it->second.second.label = label;
+    }
+    it->second.first.x.push_back(1e3 * r.cell.delay_s);
+    it->second.first.y.push_back(1e3 * r.median_error_m);
+    it->second.second.x.push_back(1e3 * r.cell.delay_s);
+    it->second.second.y.push_back(r.force_std_n);
+  }
+  PlotAxes tracking{"free motion: median tracking error vs one-way delay",
+                    "one-way delay (ms)",
+                    "median error (mm)",
+                    {}};
+  PlotAxes force{"contact: force std over [0.1, 1.6] s after contact vs one-way delay",
+                 "one-way delay (ms)",
+                 "force std (N)",
+                 {}};
+  for (const std::string& label : order) {
+    tracking.series.push_back(lines[label].first);
+    force.series.push_back(lines[label].second);
+  }
+  savePlotPng(path, {tracking, force}, 1200, 420);
 }
 
 }  // namespace tether

@@ -80,6 +80,15 @@ void readRendering(const ConfigNode& node, OperatorSettings& s) {
 
 void readPassivity(const ConfigNode& node, OperatorSettings& s) {
   s.loop.passivity = node.getOr<bool>("enabled", false);
+  const std::string method = node.getOr<std::string>(
+      "method", "energy_bounding",
+      [](const std::string& m) {
+        return m == "energy_bounding" || m == "capped_damper" || m == "observe_only";
+      },
+      "must be energy_bounding, capped_damper or observe_only");
+  s.loop.passivity_method = method == "energy_bounding" ? PassivityMethod::kEnergyBounding
+                            : method == "capped_damper" ? PassivityMethod::kCappedDamper
+                                                        : PassivityMethod::kObserveOnly;
   s.loop.passivity_max_damping_ns_per_m =
       node.getOr<double>("max_damping_ns_per_m", s.sim_device.specs.max_damping_ns_per_m,
                          kNonNegative, "must be >= 0");

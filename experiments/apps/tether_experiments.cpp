@@ -3,9 +3,10 @@
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity]
+//                      [--contact-push into_surface|felt_contact_ramp] [--contact-speed M/S]
 //   tether_experiments --sweep full|short --out DIR [--modes augmented] [--duration S]
 // Writes DIR/results.json, DIR/details.json and CSV traces, and prints the table; --sweep runs
-// the network-impairment sweep instead and writes DIR/table.md.
+// the network-impairment sweep instead and writes DIR/table.md and DIR/sweep.png.
 
 #include <chrono>
 #include <cstdio>
@@ -69,6 +70,14 @@ int main(int argc, char** argv) {
   app.add_option("--trials", o.contact_trials, "contact trials per mode")
       ->check(CLI::PositiveNumber);
   app.add_flag("--passivity", o.passivity, "the operator station's passivity layer on");
+  std::string contact_push = toString(o.contact_push);
+  app.add_option("--contact-push", contact_push,
+                 "contact trials: into_surface (goal beyond the surface, the paper's trial) or "
+                 "felt_contact_ramp (operator.yaml's scripted push)")
+      ->check(CLI::IsMember({"into_surface", "felt_contact_ramp"}));
+  app.add_option("--contact-speed", o.contact_approach_speed_m_s,
+                 "contact trials: device approach speed in m/s (0: operator.yaml's push)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--robot-config", o.robot_config, "robot server settings (deploy/robot.yaml)");
   app.add_option("--sim-config", o.sim_config, "simulator settings (deploy/sim.yaml)");
   app.add_option("--operator-config", o.operator_config,
@@ -82,6 +91,7 @@ int main(int argc, char** argv) {
   try {
     setLogLevel(log_level);
     o.modes = parseModes(modes);
+    o.contact_push = parseContactPush(contact_push);
     o.impairment = impair.parse();
     o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
     if (!sweep.empty()) {
@@ -107,7 +117,9 @@ int main(int argc, char** argv) {
       std::fprintf(f, "# Impairment sweep (lockstep, free motion %.0f s + one contact trial)\n\n%s",
                    o.free_motion_s, table.c_str());
       std::fclose(f);
-      std::printf("%swrote %s\n", table.c_str(), path.c_str());
+      const std::string png = (std::filesystem::path(out) / "sweep.png").string();
+      saveSweepPlot(rows, png);
+      std::printf("%swrote %s and %s\n", table.c_str(), path.c_str(), png.c_str());
       return 0;
     }
     ExperimentResults results;

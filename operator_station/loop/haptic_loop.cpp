@@ -20,7 +20,10 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
       coupling_(parameters.coupling),
       renderer_(parameters.rendering) {
   if (!(parameters_.rate_hz > 0)) throw std::invalid_argument("haptic loop: rate must be > 0");
-  if (parameters_.passivity) passivity_.emplace(dt_, parameters_.passivity_max_damping_ns_per_m);
+  if (parameters_.passivity) {
+    passivity_.emplace(dt_, parameters_.passivity_max_damping_ns_per_m,
+                       parameters_.passivity_method);
+  }
   round_trips_.reserve(kMaxRoundTrips);
   row_.resize(recorderColumns().size());
 }

@@ -28,7 +28,8 @@ struct HapticLoopParameters {
   CouplingParameters coupling;
   ForceRenderingParameters rendering;
   bool passivity = false;
-  double passivity_max_damping_ns_per_m = 20.0;
+  PassivityMethod passivity_method = PassivityMethod::kEnergyBounding;
+  double passivity_max_damping_ns_per_m = 20.0;  // the cap of kCappedDamper
 };
 
 /// What one tick saw and did (for the GUI, the recorder and tests).

@@ -92,8 +92,21 @@ const Eigen::Vector3d& ForceRenderer::update(double dt, const Eigen::Vector3d& f
   return output_;
 }
 
-PassivityController::PassivityController(double dt, double max_damping_ns_per_m)
-    : dt_(dt), max_damping_(max_damping_ns_per_m) {
+const char* toString(PassivityMethod method) {
+  switch (method) {
+    case PassivityMethod::kEnergyBounding:
+      return "energy bounding";
+    case PassivityMethod::kCappedDamper:
+      return "capped damper";
+    case PassivityMethod::kObserveOnly:
+      return "observe only";
+  }
+  return "unknown";
+}
+
+PassivityController::PassivityController(double dt, double max_damping_ns_per_m,
+                                         PassivityMethod method)
+    : dt_(dt), max_damping_(max_damping_ns_per_m), method_(method) {
   if (!(dt > 0) || !(max_damping_ns_per_m >= 0)) {
     throw std::invalid_argument("passivity controller: dt must be > 0 and max damping >= 0");
   }
@@ -101,17 +114,32 @@ PassivityController::PassivityController(double dt, double max_damping_ns_per_m)
 
 Eigen::Vector3d PassivityController::update(const Eigen::Vector3d& force_device,
                                             const Eigen::Vector3d& velocity) {
-  energy_ += dt_ * (-force_device).dot(velocity);
   alpha_ = 0.0;
   const double v2 = velocity.squaredNorm();
-  if (energy_ < 0.0 && v2 > 1e-12) {
-    alpha_ = std::min(max_damping_, -energy_ / (dt_ * v2));
-    const double removed = dt_ * alpha_ * v2;
-    energy_ += removed;
-    dissipated_ += removed;
+  // The energy the port would hold after this tick with the wanted force.
+  const double wanted = energy_ - dt_ * force_device.dot(velocity);
+  if (wanted < 0.0 && v2 > 0.0 && method_ != PassivityMethod::kObserveOnly) {
+    if (method_ == PassivityMethod::kEnergyBounding) {
+      // f = f_d - alpha v with f . v = E / dT exactly: E(k) = 0. f_d . v > E / dT >= 0, so alpha
+      // only shrinks the component along v, down to E / (dT |v|) >= 0.
+      alpha_ = -wanted / (dt_ * v2);
+    } else {
+      // The classic controller: dissipates the deficit observed with the wanted force, within
+      // the cap.
+      alpha_ = std::min(max_damping_, -wanted / (dt_ * v2));
+    }
+  }
+  const Eigen::Vector3d force = force_device - alpha_ * velocity;
+  if (alpha_ > 0.0) {
+    dissipated_ += dt_ * alpha_ * v2;
     ++active_ticks_;
   }
-  return force_device - alpha_ * velocity;
+  if (method_ == PassivityMethod::kEnergyBounding && alpha_ > 0.0) {
+    energy_ = 0.0;  // exactly what the bound leaves (no rounding residue below zero)
+  } else {
+    energy_ -= dt_ * force.dot(velocity);
+  }
+  return force;
 }
 
 }  // namespace tether

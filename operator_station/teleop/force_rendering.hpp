@@ -58,25 +58,49 @@ class ForceRenderer {
   std::uint64_t non_finite_ = 0;
 };
 
-/// Time-domain passivity observer and controller at the device port (Hannaford and Ryu). The
-/// observer integrates E(k) = dT sum f_port . v with f_port = -f_device, the force the hand puts
-/// into the rendering port; while E < 0 the port has produced energy, and a variable damper
-/// (capped at max_damping) subtracts alpha v from the device force to dissipate the deficit.
+/// How the passivity controller acts on the device force.
+enum class PassivityMethod {
+  /// Energy bounding (the default): the observed port energy E never goes below zero. Each tick
+  /// the component of the force along the velocity is limited so that the port releases at most
+  /// the energy it has absorbed: f . v <= E / dT. Only that component shrinks (towards, never past,
+  /// zero), so the force's magnitude never grows and no damping cap is needed.
+  kEnergyBounding,
+  /// The classic passivity controller (Hannaford and Ryu): while E < 0 a variable damper
+  /// alpha <= max_damping subtracts alpha v; against a strongly active port the cap is reached and
+  /// E stays negative.
+  kCappedDamper,
+  /// Observes only: the force passes unchanged.
+  kObserveOnly
+};
+const char* toString(PassivityMethod method);
+
+/// Time-domain passivity observer and controller at the device port. The observer integrates
+/// E(k) = dT sum f_port . v with f_port = -f_device, the force the hand puts into the rendering
+/// port (E < 0: the port, i.e. link, robot and environment seen through the rendering, has
+/// produced energy). The controller (PassivityMethod) changes the commanded force so that E stays
+/// >= 0; E is observed with the force actually commanded.
 class PassivityController {
  public:
-  PassivityController(double dt, double max_damping_ns_per_m);
+  /// max_damping_ns_per_m is the damper's cap of kCappedDamper; the energy bounding needs none.
+  PassivityController(double dt, double max_damping_ns_per_m,
+                      PassivityMethod method = PassivityMethod::kEnergyBounding);
 
   /// Returns the device force to command, given the force the renderer wants and the velocity.
   Eigen::Vector3d update(const Eigen::Vector3d& force_device, const Eigen::Vector3d& velocity);
 
   double energy() const { return energy_; }
+  /// The equivalent damping of this tick's correction: the commanded force is the wanted force
+  /// minus damping() x velocity (0 when the controller did not act).
   double damping() const { return alpha_; }
+  /// Energy the controller kept the port from releasing (sum of dT alpha |v|^2).
   double dissipated() const { return dissipated_; }
   std::uint64_t activeTicks() const { return active_ticks_; }
+  PassivityMethod method() const { return method_; }
 
  private:
   double dt_;
   double max_damping_;
+  PassivityMethod method_;
   double energy_ = 0.0;
   double alpha_ = 0.0;
   double dissipated_ = 0.0;

@@ -1,10 +1,86 @@
 #include "robot_server/ocp/target_augmentation.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include <Eigen/Geometry>
+
 namespace tether {
+namespace {
+
+Eigen::Matrix3d skewOf(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return S;
+}
+
+// Below this angle the SO(3) coefficients come from their Taylor series (truncation < 1e-17).
+constexpr double kSeriesAngle = 1e-2;
+
+}  // namespace
+
+Eigen::Matrix3d so3Exp(const Eigen::Vector3d& phi) {
+  const double th = phi.norm();
+  const double th2 = th * th;
+  double a, b;  // sin(th) / th, (1 - cos th) / th^2
+  if (th < kSeriesAngle) {
+    a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
+    b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  } else {
+    const double s = std::sin(0.5 * th);
+    a = std::sin(th) / th;
+    b = 2.0 * s * s / th2;
+  }
+  const Eigen::Matrix3d K = skewOf(phi);
+  return Eigen::Matrix3d::Identity() + a * K + b * (K * K);
+}
+
+Eigen::Vector3d so3Log(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d v = q.vec();
+  const double s = v.norm(), w = q.w();
+  // phi = 2 atan2(s, w) v / s; for small s, atan2(s, w) / s = (1 - (s/w)^2 / 3) / w.
+  double k;
+  if (s < 1e-6) {
+    const double r = s / w;
+    k = 2.0 * (1.0 - r * r / 3.0) / w;
+  } else {
+    k = 2.0 * std::atan2(s, w) / s;
+  }
+  return k * v;
+}
+
+Eigen::Matrix3d so3LeftJacobian(const Eigen::Vector3d& phi) {
+  const double th = phi.norm();
+  const double th2 = th * th;
+  double b, c;  // (1 - cos th) / th^2, (th - sin th) / th^3
+  if (th < kSeriesAngle) {
+    b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+    c = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0;
+  } else {
+    const double s = std::sin(0.5 * th);
+    b = 2.0 * s * s / th2;
+    c = (th - std::sin(th)) / (th2 * th);
+  }
+  const Eigen::Matrix3d K = skewOf(phi);
+  return Eigen::Matrix3d::Identity() + b * K + c * (K * K);
+}
+
+Eigen::Matrix3d so3LeftJacobianInverse(const Eigen::Vector3d& phi) {
+  const double th = phi.norm();
+  const double th2 = th * th;
+  double d;  // 1/th^2 - cot(th/2) / (2 th)
+  if (th < kSeriesAngle) {
+    d = 1.0 / 12.0 + th2 / 720.0 + th2 * th2 / 30240.0;
+  } else {
+    d = 1.0 / th2 - 0.5 / (th * std::tan(0.5 * th));
+  }
+  const Eigen::Matrix3d K = skewOf(phi);
+  return Eigen::Matrix3d::Identity() - 0.5 * K + d * (K * K);
+}
 
 std::vector<int> TargetAugmentation::indices() const {
   std::vector<int> out(static_cast<std::size_t>(augmentedDim()));
@@ -13,7 +89,8 @@ std::vector<int> TargetAugmentation::indices() const {
 }
 
 TargetAugmentedSystem::TargetAugmentedSystem(std::shared_ptr<const DiscreteSystem> system,
-                                             int target_dim, TargetPrediction prediction)
+                                             int target_dim, TargetPrediction prediction,
+                                             TargetExtensions extensions)
     : system_(std::move(system)), prediction_(prediction) {
   if (!system_) throw std::invalid_argument("ocp: TargetAugmentedSystem needs a system");
   if (target_dim <= 0) {
@@ -22,16 +99,42 @@ TargetAugmentedSystem::TargetAugmentedSystem(std::shared_ptr<const DiscreteSyste
   }
   layout_.base_dim = system_->stateDim();
   layout_.target_dim = target_dim;
+  layout_.extensions = extensions;
+}
+
+void TargetAugmentedSystem::stepTarget(double dt, ConstVectorRef x, VectorRef x_next) const {
+  const int n = layout_.base_dim;
+  const int m = layout_.target_dim;
+  const int vo = layout_.vdOffset();
+  const bool moving = prediction_ == TargetPrediction::kConstantVelocity;
+  x_next.segment(n, m) = x.segment(n, m);
+  if (moving) x_next.segment(n, m) += dt * x.segment(vo, m);
+  x_next.segment(vo, m) = x.segment(vo, m);
+  if (layout_.extensions.acceleration) {
+    const int ao = layout_.adOffset();
+    if (moving) {
+      x_next.segment(n, m) += (0.5 * dt * dt) * x.segment(ao, m);
+      x_next.segment(vo, m) += dt * x.segment(ao, m);
+    }
+    x_next.segment(ao, m) = x.segment(ao, m);
+  }
+  if (layout_.extensions.orientation) {
+    const int to = layout_.thetaOffset(), wo = layout_.omegaOffset();
+    const Eigen::Vector3d theta = x.segment<3>(to), omega = x.segment<3>(wo);
+    if (moving) {
+      x_next.segment<3>(to) = so3Log(so3Exp(dt * omega) * so3Exp(theta));
+    } else {
+      x_next.segment<3>(to) = theta;
+    }
+    x_next.segment<3>(wo) = omega;
+  }
 }
 
 void TargetAugmentedSystem::step(double t, double dt, ConstVectorRef x, ConstVectorRef u,
                                  SystemData* data, VectorRef x_next) const {
   const int n = layout_.base_dim;
-  const int m = layout_.target_dim;
   system_->step(t, dt, x.head(n), u, data, x_next.head(n));
-  x_next.segment(n, m) = x.segment(n, m);
-  if (prediction_ == TargetPrediction::kConstantVelocity) x_next.segment(n, m) += dt * x.tail(m);
-  x_next.tail(m) = x.tail(m);
+  stepTarget(dt, x, x_next);
 }
 
 void TargetAugmentedSystem::linearize(double t, double dt, ConstVectorRef x, ConstVectorRef u,
@@ -39,20 +142,35 @@ void TargetAugmentedSystem::linearize(double t, double dt, ConstVectorRef x, Con
                                       MatrixRef B) const {
   const int n = layout_.base_dim;
   const int m = layout_.target_dim;
-  const int a = 2 * m;
+  const int a = layout_.augmentedDim();
   system_->linearize(t, dt, x.head(n), u, data, x_next.head(n), A.topLeftCorner(n, n),
                      B.topRows(n));
-  x_next.segment(n, m) = x.segment(n, m);
-  if (prediction_ == TargetPrediction::kConstantVelocity) x_next.segment(n, m) += dt * x.tail(m);
-  x_next.tail(m) = x.tail(m);
+  stepTarget(dt, x, x_next);
   A.topRightCorner(n, a).setZero();
   A.bottomLeftCorner(a, n).setZero();
   auto A_aug = A.bottomRightCorner(a, a);
   A_aug.setIdentity();
-  if (prediction_ == TargetPrediction::kConstantVelocity) {
-    A_aug.topRightCorner(m, m).diagonal().setConstant(dt);
-  }
   B.bottomRows(a).setZero();
+  if (prediction_ != TargetPrediction::kConstantVelocity) return;
+  // Rows and columns relative to the augmented block.
+  A_aug.block(0, m, m, m).diagonal().setConstant(dt);
+  if (layout_.extensions.acceleration) {
+    A_aug.block(0, 2 * m, m, m).diagonal().setConstant(0.5 * dt * dt);
+    A_aug.block(m, 2 * m, m, m).diagonal().setConstant(dt);
+  }
+  if (layout_.extensions.orientation) {
+    // theta' = Log(Exp(omega dt) Exp(theta)), with Exp(phi + d) = Exp(J_l(phi) d) Exp(phi) and
+    // Log(Exp(e) Exp(phi)) = phi + J_l(phi)^-1 e:
+    // dtheta'/dtheta = J_l(theta')^-1 Exp(omega dt) J_l(theta),
+    // dtheta'/domega = J_l(theta')^-1 J_l(omega dt) dt.
+    const int r = layout_.translationalDim();
+    const Eigen::Vector3d theta = x.segment<3>(layout_.thetaOffset());
+    const Eigen::Vector3d rot = dt * x.segment<3>(layout_.omegaOffset());
+    const Eigen::Vector3d theta_next = x_next.segment<3>(layout_.thetaOffset());
+    const Eigen::Matrix3d J_inv = so3LeftJacobianInverse(theta_next);
+    A_aug.block<3, 3>(r, r).noalias() = J_inv * so3Exp(rot) * so3LeftJacobian(theta);
+    A_aug.block<3, 3>(r, r + 3).noalias() = dt * (J_inv * so3LeftJacobian(rot));
+  }
 }
 
 }  // namespace tether

@@ -2,40 +2,72 @@
 // The paper's target augmentation, generic over any discrete system: x' = (x, x_d, v_d) with
 // dx_d/dt = v_d and dv_d/dt = 0 (or x_d held: the baseline's constant reference). The layout says
 // where the augmented block lives, so the policy evaluator can apply K_aug on it alone.
+//
+// The paper's discussion proposes two extensions, each behind a flag (off: the layout, the
+// dynamics and everything downstream are exactly the paper's):
+// - acceleration: x' = (x, x_d, v_d, a_d), dv_d/dt = a_d, da_d/dt = 0;
+// - orientation: (theta_d, omega_d) appended, the orientation target R_d = Exp(theta_d) R_ref as a
+//   rotation vector relative to a fixed orientation R_ref (the task's nominal one) and omega_d its
+//   angular velocity in the world frame, dR_d/dt = [omega_d]x R_d, domega_d/dt = 0.
+// Why a rotation vector about R_ref and not ZYX Euler angles: a gripper pointing down is at the
+// Euler chart's pitch singularity, where T(theta) is singular; the rotation vector is singular
+// only at |theta_d| = 2 pi (its chart jumps at pi, far from any operator's wrist motion), is
+// exactly linear in omega_d to first order around R_ref (J_l(0) = I), and integrates a constant
+// omega_d exactly: theta_d' = Log(Exp(omega_d dt) Exp(theta_d)).
 
 #include <memory>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "robot_server/ocp/system.hpp"
 
 namespace tether {
 
-/// Where (x_d, v_d) sit in the augmented state: x_d at [x_d_offset, x_d_offset + target_dim),
-/// v_d right after it.
+/// The optional blocks after (x_d, v_d).
+struct TargetExtensions {
+  bool acceleration = false;  // a_d (target_dim) after v_d
+  bool orientation = false;   // (theta_d, omega_d) in R^6 after the translational blocks
+
+  bool any() const { return acceleration || orientation; }
+};
+
+/// Where (x_d, v_d[, a_d][, theta_d, omega_d]) sit in the augmented state: x_d at
+/// [xdOffset, xdOffset + target_dim), then v_d, then a_d, theta_d, omega_d when enabled.
 struct TargetAugmentation {
   int base_dim = 0;    // dimension of the unaugmented state x
-  int target_dim = 3;  // 3: position targets (6: position and orientation, the 6-DoF stretch)
+  int target_dim = 3;  // 3: end-effector position targets
+  TargetExtensions extensions{};
 
   int xdOffset() const { return base_dim; }
   int vdOffset() const { return base_dim + target_dim; }
-  int augmentedDim() const { return 2 * target_dim; }
-  int stateDim() const { return base_dim + 2 * target_dim; }
-  /// The indices of (x_d, v_d) in x', in order: what FeedbackPolicy::evaluateSubset takes.
+  /// Valid when extensions.acceleration.
+  int adOffset() const { return base_dim + 2 * target_dim; }
+  /// Valid when extensions.orientation.
+  int thetaOffset() const { return base_dim + translationalDim(); }
+  int omegaOffset() const { return thetaOffset() + 3; }
+  /// (x_d, v_d[, a_d]).
+  int translationalDim() const { return (extensions.acceleration ? 3 : 2) * target_dim; }
+  int augmentedDim() const { return translationalDim() + (extensions.orientation ? 6 : 0); }
+  int stateDim() const { return base_dim + augmentedDim(); }
+  /// The indices of the augmented block in x', in order: what FeedbackPolicy::evaluateSubset
+  /// takes.
   std::vector<int> indices() const;
 };
 
 /// How the target evolves over the horizon.
 enum class TargetPrediction {
-  kConstantVelocity,  // dx_d/dt = v_d, dv_d/dt = 0 (augmented, full_feedback, feedforward)
-  kHold,              // dx_d/dt = 0 (baseline: y_d = (x_d, ..., x_d))
+  kConstantVelocity,  // dx_d/dt = v_d, dv_d/dt = 0 (or a_d), dR_d/dt = [omega_d]x R_d
+  kHold,              // every target block held (baseline: y_d = (x_d, ..., x_d))
 };
 
-/// x'_next = (F(x, u), x_d + dt v_d, v_d) around any discrete system F. The target block is
-/// integrated exactly; the wrapped system's data is passed through unchanged.
+/// x'_next = (F(x, u), x_d + dt v_d [+ dt^2/2 a_d], v_d [+ dt a_d], [a_d],
+/// [Log(Exp(omega_d dt) Exp(theta_d)), omega_d]) around any discrete system F. The target blocks
+/// are integrated exactly; the wrapped system's data is passed through unchanged.
 class TargetAugmentedSystem final : public DiscreteSystem {
  public:
   TargetAugmentedSystem(std::shared_ptr<const DiscreteSystem> system, int target_dim,
-                        TargetPrediction prediction);
+                        TargetPrediction prediction, TargetExtensions extensions = {});
 
   int stateDim() const override { return layout_.stateDim(); }
   int inputDim() const override { return system_->inputDim(); }
@@ -50,9 +82,23 @@ class TargetAugmentedSystem final : public DiscreteSystem {
   const DiscreteSystem& unaugmented() const { return *system_; }
 
  private:
+  void stepTarget(double dt, ConstVectorRef x, VectorRef x_next) const;
+
   std::shared_ptr<const DiscreteSystem> system_;
   TargetAugmentation layout_;
   TargetPrediction prediction_;
 };
+
+// SO(3) in rotation-vector coordinates (world-frame, i.e. left, perturbations), exact to round-off
+// at every angle below pi (series near zero).
+
+/// Exp(phi) = the rotation by |phi| about phi / |phi|.
+Eigen::Matrix3d so3Exp(const Eigen::Vector3d& phi);
+/// The rotation vector of R, |phi| in [0, pi].
+Eigen::Vector3d so3Log(const Eigen::Matrix3d& R);
+/// The left Jacobian: Exp(phi + d) = Exp(J_l(phi) d) Exp(phi) to first order in d.
+Eigen::Matrix3d so3LeftJacobian(const Eigen::Vector3d& phi);
+/// Its inverse: Log(Exp(e) Exp(phi)) = phi + J_l(phi)^-1 e to first order in e.
+Eigen::Matrix3d so3LeftJacobianInverse(const Eigen::Vector3d& phi);
 
 }  // namespace tether

@@ -64,6 +64,12 @@ WbcSettings readWbc(const ConfigNode& node) {
   s.damping_kd_per_effort = readNonNegative(node, "damping_kd_per_effort", s.damping_kd_per_effort);
   s.qp_max_iterations = node.getOr<int>(
       "qp_max_iterations", s.qp_max_iterations, [](int v) { return v >= 1; }, "must be >= 1");
+  s.stance_foot_kd = readNonNegative(node, "stance_foot_kd", s.stance_foot_kd);
+  s.external_wrench = node.getOr<bool>("external_wrench", s.external_wrench);
+  s.external_wrench_cutoff_hz =
+      readPositive(node, "external_wrench_cutoff_hz", s.external_wrench_cutoff_hz);
+  s.external_force_limit = readNonNegative(node, "external_force_limit", s.external_force_limit);
+  s.external_torque_limit = readNonNegative(node, "external_torque_limit", s.external_torque_limit);
   return s;
 }
 

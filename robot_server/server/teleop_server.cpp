@@ -115,7 +115,8 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
       floating_(settings_.robot == RobotKind::kQuadrupedManipulator),
       nj_(ocp_.model->model().nv - ocp_.model->model().num_base_dofs),
       evaluator_(settings_.teleop.mpc.mode, ocp_.layout),
-      wbc_(ocp_.model->model(), feetOf(legged_, floating_), ocp_.ee_frame, wbcFor(settings_)),
+      wbc_(ocp_.model->model(), feetOf(legged_, floating_), ocp_.ee_frame, wbcFor(settings_),
+           ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
       tool_(toolLoadFromUrdf(resolveProjectPath(settings_.urdf()), settings_.ft_sensor_link)),
       ft_frame_(ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
       data_(ocp_.model->model()),
@@ -392,6 +393,33 @@ void TeleopServer::updateTarget(TimeNs now) {
 }
 
 void TeleopServer::runMpc(double t) {
+  if (ocp_.layout.extensions.any()) {
+    // mpc.augment_*: the operator's acceleration and orientation target (F_w) while the server
+    // follows the sample as sent; a_d is dropped when the target was clamped or is blending, and
+    // in a hold the orientation target stays where it was, without angular velocity.
+    TargetExtras extras = evaluator_.extras();
+    extras.a_d.setZero();
+    extras.omega_d.setZero();
+    if (hold_reason_ == HoldReason::kNone) {
+      const tether_TeleopTarget& msg = target_.msg;
+      const bool yaw_frame = msg.frame == tether_FRAME_ROBOT_YAW && floating_;
+      const Eigen::Matrix3d R_f =
+          yaw_frame ? Eigen::AngleAxisd(q_(3), Eigen::Vector3d::UnitZ()).toRotationMatrix()
+                    : Eigen::Matrix3d::Identity();
+      const Eigen::Vector3d x_sent =
+          (yaw_frame ? Eigen::Vector3d(q_.head<3>()) : Eigen::Vector3d::Zero()) +
+          R_f * Eigen::Map<const Eigen::Vector3d>(msg.x_d);
+      const Eigen::Vector3d v_sent = R_f * Eigen::Map<const Eigen::Vector3d>(msg.v_d);
+      const bool as_sent = (x_d_ - x_sent).norm() < 1e-9 && (v_d_ - v_sent).norm() < 1e-9;
+      const Eigen::Quaterniond q_d(msg.orientation_d[0], msg.orientation_d[1], msg.orientation_d[2],
+                                   msg.orientation_d[3]);
+      extras = targetExtras(ocp_.ee_rotation_ref, msg.has_acceleration && as_sent,
+                            R_f * Eigen::Map<const Eigen::Vector3d>(msg.a_d), msg.has_orientation,
+                            Eigen::Quaterniond(R_f) * q_d,
+                            R_f * Eigen::Map<const Eigen::Vector3d>(msg.omega_d));
+    }
+    evaluator_.setExtras(extras);
+  }
   evaluator_.observation(x_, x_d_, v_d_, x_aug_);
   if (!mpc_) return;  // oracle: solved in computeReference()
   const TimeNs now = clock_.now();
@@ -434,7 +462,9 @@ bool TeleopServer::computeReference(double t) {
   const auto start = WallClock::now();
   const FeedbackPolicy* policy = nullptr;
   if (oracle_) {
-    const SolverResult& result = oracle_->input(t, x_aug_, u_);
+    // Along its own trajectory (oracle_controller.hpp): the WBC gets a plan to track, not the
+    // measured posture back.
+    const SolverResult& result = oracle_->input(t, x_aug_, u_, OracleStart::kOwnTrajectory);
     if (!result.policy_valid && oracle_->plan().empty()) return false;
     policy = &oracle_->plan();
   } else {
@@ -464,20 +494,24 @@ bool TeleopServer::computeReference(double t) {
     centroidal_->update(x_bar_, u_, false);
     reference_.v.head(nb) = centroidal_->baseVelocity();
     // The gait: stance feet carry the policy's forces; a swing foot steps in place along the
-    // schedule's height profile above where it lifted off.
+    // schedule's height profile, from where it lifted off back to its foothold.
     const GaitSchedule& gait = legged_.gait();
     for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
       const bool stance = gait.inContact(k, t);
-      if (!stance && was_stance_[k]) liftoff_[k] = foot_measured_[k];
+      if (!stance && was_stance_[k]) {
+        liftoff_[k] = foot_measured_[k];
+        if (!have_foothold_[k]) foothold_[k] = liftoff_[k];
+        have_foothold_[k] = true;
+      }
       was_stance_[k] = stance;
       reference_.stance[k] = stance;
       reference_.force.col(k) =
           stance ? Eigen::Vector3d(u_.segment<3>(3 * k)) : Eigen::Vector3d::Zero();
       if (!stance) {
-        reference_.foot_position.col(k) =
-            liftoff_[k] + Eigen::Vector3d(0.0, 0.0, gait.swingHeightReference(k, t));
-        reference_.foot_velocity.col(k) =
-            Eigen::Vector3d(0.0, 0.0, gait.swingVelocityReference(k, t));
+        const SwingFootReference swing = gait.swingFootReference(k, t, liftoff_[k], foothold_[k]);
+        reference_.foot_position.col(k) = swing.position;
+        reference_.foot_velocity.col(k) = swing.velocity;
+        reference_.foot_acceleration.col(k) = swing.acceleration;
       }
     }
   } else {
@@ -509,6 +543,7 @@ void TeleopServer::postureReference() {
     if (floating_) {
       reference_.stance.assign(CentroidalModelInfo::kNumFeet, true);  // every foot down
       was_stance_.fill(true);
+      have_foothold_.fill(false);  // the feet may have moved: new footholds when walking resumes
       const Vector forces = gravityCompensatingForces(legged_.info, q_posture_);
       for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
         reference_.force.col(k) = forces.segment<3>(3 * k);
@@ -603,6 +638,10 @@ void TeleopServer::tick() {
   } else {
     postureReference();
   }
+  // The F/T sensor's contact wrench (readState) is a known external force on the robot for the
+  // WBC (filtered and clamped there; ignored when wbc.external_wrench is off).
+  wbc_.setExternalWrench(Eigen::Map<const Eigen::Vector3d>(wrench_.force_world),
+                         Eigen::Map<const Eigen::Vector3d>(wrench_.torque_world));
   const WbcOutput& out = wbc_.compute(q_, v_, reference_);
   last_.qp_time = out.qp_time_s;
   if (!out.constrained || out.status != QpStatus::kSolved)

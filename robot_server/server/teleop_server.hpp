@@ -120,6 +120,9 @@ class TeleopServer {
   /// The WrenchFeedback of the last tick (contact wrench at the F/T sensor in F_w plus the echo).
   const tether_WrenchFeedback& wrench() const { return wrench_; }
   const TickRecord& lastTick() const { return last_; }
+  /// What the last tick asked of the WBC (model coordinates), and the WBC itself.
+  const WbcReference& wbcReference() const { return reference_; }
+  const WholeBodyController& wbc() const { return wbc_; }
   /// Puts the robot on hold (x_d frozen at the end-effector) for every following tick.
   void requestShutdownHold();
 
@@ -201,9 +204,13 @@ class TeleopServer {
   WbcReference reference_;
   Eigen::VectorXd q_posture_;
   bool have_posture_ = false;
-  // Gait: measured foot positions (F_w) and where each swing foot lifted off.
+  // Gait: measured foot positions (F_w), where each swing foot lifted off, and its foothold (where
+  // it first lifted off: every swing of a trot in place touches down there again, so slips and
+  // tracking errors do not add up from step to step).
   std::array<Eigen::Vector3d, 4> foot_measured_{};
   std::array<Eigen::Vector3d, 4> liftoff_{};
+  std::array<Eigen::Vector3d, 4> foothold_{};
+  std::array<bool, 4> have_foothold_{false, false, false, false};
   std::array<bool, 4> was_stance_{true, true, true, true};
   std::atomic<ServerMode> mode_{ServerMode::kHold};
   HoldReason hold_reason_ = HoldReason::kNoOperator;

@@ -34,6 +34,28 @@ Eigen::Vector3d TeleopOcp::eePosition(ConstVectorRef x) const {
   return cache.placement(ee_frame).translation;
 }
 
+Eigen::Matrix3d TeleopOcp::eeRotation(ConstVectorRef x) const {
+  KinematicsCache& cache = KinematicsCache::forThread(*model);
+  cache.update(x.segment(q_offset, model->model().nq));
+  return cache.placement(ee_frame).rotation;
+}
+
+Eigen::Vector3d TeleopOcp::orientationTarget(const Eigen::Matrix3d& rotation_d) const {
+  return so3Log(rotation_d * ee_rotation_ref.transpose());
+}
+
+void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
+                                   const FrameInState& ee, double weight) {
+  if (ocp.layout.extensions.orientation) {
+    problem.addStageCost("ee_orientation",
+                         std::make_shared<EndEffectorOrientationTargetCost>(
+                             ee, ocp.ee_rotation_ref, ocp.layout.thetaOffset(), weight));
+  } else {
+    problem.addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
+                                               ee, ocp.ee_rotation_ref, weight));
+  }
+}
+
 std::string resolveProjectPath(const std::string& path) {
   namespace fs = std::filesystem;
   if (fs::exists(path) || fs::path(path).is_absolute()) return path;
@@ -125,7 +147,8 @@ TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
 
   auto base = std::make_shared<DiscretizedSystem>(std::make_shared<ArmKinematicSystem>(n),
                                                   Integrator::kExplicitEuler);
-  auto system = std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode));
+  auto system =
+      std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode), task.augment);
   ocp.layout = system->layout();
   const int nx = ocp.layout.stateDim();
   ocp.problem = std::make_shared<OptimalControlProblem>(system);
@@ -135,9 +158,8 @@ TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
                                                ee, ocp.layout.xdOffset(), task.ee_position_weight));
   KinematicsCache nominal(model);
   nominal.update(ocp.x_nominal);
-  ocp.problem->addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
-                                                  ee, nominal.placement(ocp.ee_frame).rotation,
-                                                  task.ee_orientation_weight));
+  ocp.ee_rotation_ref = nominal.placement(ocp.ee_frame).rotation;
+  addEndEffectorOrientationCost(*ocp.problem, ocp, ee, task.ee_orientation_weight);
   Matrix Q = Matrix::Zero(nx, nx);
   Q.topLeftCorner(n, n).diagonal().setConstant(task.joint_posture_weight);
   Vector x_ref = Vector::Zero(nx);

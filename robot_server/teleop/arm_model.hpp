@@ -1,7 +1,8 @@
 #pragma once
 // The fixed-base arm, kinematic as in OCS2's manipulator examples (x = q_j, u = v_j), and its
 // target-augmented teleoperation problem: end-effector position against x_d from the state, fixed
-// orientation, soft nominal posture, joint position and velocity limits by relaxed barrier.
+// orientation (or the augmented orientation target, task.augment.orientation), soft nominal
+// posture, joint position and velocity limits by relaxed barrier.
 
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "robot_server/ocp/problem.hpp"
 #include "robot_server/ocp/target_augmentation.hpp"
+#include "robot_server/teleop/end_effector_costs.hpp"
 #include "robot_server/teleop/kinematics_cache.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 
@@ -38,10 +40,18 @@ struct TeleopOcp {
   int q_offset = 0;  // where q = (q_b, q_j) or q_j starts in the state
   Vector x_nominal;  // the unaugmented nominal state (standing / ready pose)
   Vector u_nominal;  // gravity-compensating forces, zero joint velocities
+  /// The fixed end-effector orientation (at the nominal state, F_w): the orientation cost's R_ref
+  /// and, with layout.extensions.orientation, the origin of the orientation target's coordinates.
+  Eigen::Matrix3d ee_rotation_ref = Eigen::Matrix3d::Identity();
   /// The cold-start input guess (nu x N): u_nominal at every node.
   Matrix coldStartInputs(int num_nodes) const;
   /// End-effector position at the unaugmented state x.
   Eigen::Vector3d eePosition(ConstVectorRef x) const;
+  /// End-effector orientation (F_w) at the unaugmented state x.
+  Eigen::Matrix3d eeRotation(ConstVectorRef x) const;
+  /// The augmented orientation target theta_d of an orientation R_d (F_w): Log(R_d R_ref'), the
+  /// rotation vector with |theta_d| <= pi.
+  Eigen::Vector3d orientationTarget(const Eigen::Matrix3d& rotation_d) const;
 };
 
 /// Loads settings.task.urdf (relative paths from the project root) as a fixed-base model.
@@ -75,6 +85,12 @@ class BoxBarrierCost final : public StageCost {
 /// BoxBarrierCost named "joint_limits"; continuous joints get no position limit.
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
                     int v_offset, const RelaxedBarrier& barrier);
+
+/// Adds "ee_orientation" to problem: EndEffectorOrientationTargetCost on the augmented target when
+/// ocp.layout.extensions.orientation, EndEffectorOrientationCost (fixed R_ref) otherwise; R_ref is
+/// ocp.ee_rotation_ref.
+void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
+                                   const FrameInState& ee, double weight);
 
 /// Resolves a project-relative path against TETHER_SOURCE_DIR when it does not exist as given.
 std::string resolveProjectPath(const std::string& path);

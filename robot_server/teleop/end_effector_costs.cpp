@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/rotations.hpp"
+#include "robot_server/ocp/target_augmentation.hpp"
 
 namespace tether {
 namespace {
@@ -99,6 +100,68 @@ void EndEffectorOrientationCost::addQuadraticApproximation(double, ConstVectorRe
   model.value += 0.5 * w * e.squaredNorm();
   model.dx.segment(qo, nq).noalias() += w * (G.transpose() * e);
   model.dxx.block(qo, qo, nq, nq).noalias() += w * (G.transpose() * G);
+}
+
+EndEffectorOrientationTargetCost::EndEffectorOrientationTargetCost(FrameInState ee,
+                                                                   Eigen::Matrix3d rotation_ref,
+                                                                   int theta_offset, double weight)
+    : ee_(std::move(ee)),
+      rotation_ref_(rotation_ref),
+      theta_offset_(theta_offset),
+      weight_(weight) {
+  requireFrame(ee_, "EndEffectorOrientationTargetCost");
+  if (theta_offset_ < 0) {
+    throw std::invalid_argument(
+        "teleop: EndEffectorOrientationTargetCost: theta_offset must be >= 0 (got " +
+        std::to_string(theta_offset_) + ")");
+  }
+}
+
+Eigen::Matrix3d EndEffectorOrientationTargetCost::targetRotation(ConstVectorRef x) const {
+  return so3Exp(x.segment<3>(theta_offset_)) * rotation_ref_;
+}
+
+double EndEffectorOrientationTargetCost::value(double, ConstVectorRef x, ConstVectorRef) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  return 0.5 * weight_ * (cache.placement(ee_.frame).rotation - targetRotation(x)).squaredNorm();
+}
+
+void EndEffectorOrientationTargetCost::addQuadraticApproximation(double, ConstVectorRef x,
+                                                                 ConstVectorRef, double scale,
+                                                                 QuadraticModel& model) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x);
+  const Eigen::Matrix3d& R = cache.placement(ee_.frame).rotation;
+  const Eigen::Vector3d theta = x.segment<3>(theta_offset_);
+  const Eigen::Matrix3d R_d = so3Exp(theta) * rotation_ref_;
+  const Eigen::Matrix3d E = R - R_d;
+  const int nq = ee_.model->model().nq;
+  const int qo = ee_.q_offset;
+  const int to = theta_offset_;
+  const auto& J = cache.jacobian(ee_.frame);
+  Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim> G(9, nq);
+  for (int k = 0; k < nq; ++k) {
+    const Eigen::Vector3d omega = J.block<3, 1>(3, k);
+    const Eigen::Matrix3d dR = skew(omega) * R;
+    G.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
+  }
+  // d(-R_d)/dtheta_k = -[J_l(theta) e_k]x R_d.
+  const Eigen::Matrix3d J_l = so3LeftJacobian(theta);
+  Eigen::Matrix<double, 9, 3> G_theta;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d dR = -skew(Eigen::Vector3d(J_l.col(k))) * R_d;
+    G_theta.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
+  }
+  const Eigen::Map<const Eigen::Matrix<double, 9, 1>> e(E.data());
+  const double w = scale * weight_;
+  model.value += 0.5 * w * e.squaredNorm();
+  model.dx.segment(qo, nq).noalias() += w * (G.transpose() * e);
+  model.dx.segment<3>(to).noalias() += w * (G_theta.transpose() * e);
+  model.dxx.block(qo, qo, nq, nq).noalias() += w * (G.transpose() * G);
+  const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxConfigurationDim, 3> cross =
+      w * (G.transpose() * G_theta);
+  model.dxx.block(qo, to, nq, 3) += cross;
+  model.dxx.block(to, qo, 3, nq) += cross.transpose();
+  model.dxx.block<3, 3>(to, to).noalias() += w * (G_theta.transpose() * G_theta);
 }
 
 }  // namespace tether

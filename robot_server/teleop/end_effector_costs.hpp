@@ -1,6 +1,7 @@
 #pragma once
 // The paper's end-effector tracking cost: position error against the target x_d read from the
-// (augmented) state, and a fixed end-effector orientation. The robot's configuration q sits at
+// (augmented) state, and a fixed end-effector orientation, or (the 6-DoF stretch) an orientation
+// target read from the augmented state. The robot's configuration q sits at
 // [q_offset, q_offset + nq) of the state (0 for the arm, 6 for the legged manipulator).
 
 #include <memory>
@@ -51,6 +52,27 @@ class EndEffectorOrientationCost final : public StageCost {
  private:
   FrameInState ee_;
   Eigen::Matrix3d rotation_ref_;
+  double weight_;
+};
+
+/// l = w/2 ||R_ee(q) - R_d(theta_d)||_F^2, R_d = Exp(theta_d) R_ref, theta_d =
+/// x[theta_offset, theta_offset + 3) (the augmented orientation target of target_augmentation.hpp).
+/// At theta_d = 0 it is EndEffectorOrientationCost. Gauss-Newton on the nine entries of R_ee - R_d
+/// (dR_ee/dq_k = [omega_k]x R_ee, dR_d/dtheta_k = [J_l(theta_d) e_k]x R_d), exact gradient.
+class EndEffectorOrientationTargetCost final : public StageCost {
+ public:
+  EndEffectorOrientationTargetCost(FrameInState ee, Eigen::Matrix3d rotation_ref, int theta_offset,
+                                   double weight);
+  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
+                                 QuadraticModel& model) const override;
+  /// The target orientation R_d at state x.
+  Eigen::Matrix3d targetRotation(ConstVectorRef x) const;
+
+ private:
+  FrameInState ee_;
+  Eigen::Matrix3d rotation_ref_;
+  int theta_offset_;
   double weight_;
 };
 

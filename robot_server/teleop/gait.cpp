@@ -51,6 +51,12 @@ double swingHeightRate(double height, double s) {
   return 192.0 * height * a * a * (1.0 - 2.0 * s);
 }
 
+double swingHeightCurvature(double height, double s) {
+  const double a = s * (1.0 - s);
+  const double b = 1.0 - 2.0 * s;
+  return 384.0 * height * a * (b * b - a);
+}
+
 GaitSchedule::GaitSchedule(const GaitSettings& settings) : settings_(settings) {
   settings_.validate();
 }
@@ -92,6 +98,37 @@ double GaitSchedule::swingHeightReference(int foot, double t) const {
 double GaitSchedule::swingVelocityReference(int foot, double t) const {
   const FootPhase p = footPhase(foot, t);
   return p.contact ? 0.0 : swingHeightRate(settings_.swing_height, p.swing_phase) / swingDuration();
+}
+
+double GaitSchedule::swingAccelerationReference(int foot, double t) const {
+  const FootPhase p = footPhase(foot, t);
+  if (p.contact) return 0.0;
+  const double T = swingDuration();
+  return swingHeightCurvature(settings_.swing_height, p.swing_phase) / (T * T);
+}
+
+SwingFootReference GaitSchedule::swingFootReference(int foot, double t,
+                                                    const Eigen::Vector3d& liftoff,
+                                                    const Eigen::Vector3d& touchdown) const {
+  SwingFootReference out;
+  const FootPhase p = footPhase(foot, t);
+  if (p.contact) {
+    out.position = touchdown;
+    return out;
+  }
+  const double s = p.swing_phase, T = swingDuration();
+  const double blend = s * s * (3.0 - 2.0 * s);
+  const double blend_rate = 6.0 * s * (1.0 - s) / T;
+  const double blend_curvature = (6.0 - 12.0 * s) / (T * T);
+  const Eigen::Vector3d step = touchdown - liftoff;
+  const double h = settings_.swing_height;
+  out.position = liftoff + blend * step;
+  out.position.z() += swingHeight(h, s);
+  out.velocity = blend_rate * step;
+  out.velocity.z() += swingHeightRate(h, s) / T;
+  out.acceleration = blend_curvature * step;
+  out.acceleration.z() += swingHeightCurvature(h, s) / (T * T);
+  return out;
 }
 
 }  // namespace tether

@@ -6,6 +6,8 @@
 #include <array>
 #include <string>
 
+#include <Eigen/Core>
+
 namespace tether {
 
 enum class GaitType { kStanding, kTrot };
@@ -25,6 +27,13 @@ struct GaitSettings {
   void validate() const;
 };
 
+/// A swing foot's Cartesian reference (F_w) at one time.
+struct SwingFootReference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+};
+
 /// Contact state of one foot at one time.
 struct FootPhase {
   bool contact = true;
@@ -36,6 +45,8 @@ struct FootPhase {
 double swingHeight(double height, double s);
 /// dz_ref/ds.
 double swingHeightRate(double height, double s);
+/// d^2 z_ref/ds^2 = 384 h a ((1 - 2 s)^2 - a) with a = s (1 - s).
+double swingHeightCurvature(double height, double s);
 
 class GaitSchedule {
  public:
@@ -56,6 +67,14 @@ class GaitSchedule {
   double swingHeightReference(int foot, double t) const;
   /// d/dt of swingHeightReference: dz_ref/ds / swingDuration() (0 in stance).
   double swingVelocityReference(int foot, double t) const;
+  /// d^2/dt^2 of swingHeightReference: d^2 z_ref/ds^2 / swingDuration()^2 (0 in stance).
+  double swingAccelerationReference(int foot, double t) const;
+  /// The swing foot from where it lifted off to where it touches down: p = p_lo + b(s) (p_td -
+  /// p_lo)
+  /// + z_ref(s) e_z with the blend b(s) = 3 s^2 - 2 s^3 (at rest at both ends), and its first two
+  /// time derivatives. In stance: p_td at rest.
+  SwingFootReference swingFootReference(int foot, double t, const Eigen::Vector3d& liftoff,
+                                        const Eigen::Vector3d& touchdown) const;
 
  private:
   GaitSettings settings_;

@@ -44,7 +44,8 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
 
   auto base = std::make_shared<DiscretizedSystem>(std::make_shared<CentroidalSystem>(info),
                                                   Integrator::kExplicitEuler);
-  auto system = std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode));
+  auto system =
+      std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode), task.augment);
   ocp.layout = system->layout();
   const int nx = ocp.layout.stateDim();
   const int nu = info.inputDim();
@@ -56,9 +57,8 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
                                           ee, ocp.layout.xdOffset(), task.ee_position_weight));
   KinematicsCache nominal(model);
   nominal.update(model.nominal_configuration);
-  problem.addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
-                                             ee, nominal.placement(ocp.ee_frame).rotation,
-                                             task.ee_orientation_weight));
+  ocp.ee_rotation_ref = nominal.placement(ocp.ee_frame).rotation;
+  addEndEffectorOrientationCost(problem, ocp, ee, task.ee_orientation_weight);
   Vector q_diag = Vector::Zero(nx);
   q_diag.head<6>().setConstant(settings.momentum_weight);
   q_diag.segment<3>(6).setConstant(settings.base_position_weight);

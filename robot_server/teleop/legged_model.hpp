@@ -2,9 +2,10 @@
 // The legged manipulator's target-augmented teleoperation problem on the kinematic-centroidal
 // model: the gait schedule of the settings (standing by default: all four feet in contact; or a
 // trot), stance feet at zero velocity inside friction cones, swing feet at zero force with their
-// normal velocity tracking the swing height profile, end-effector
-// position against x_d, fixed orientation, input regularization around the gravity-compensating
-// forces, soft nominal posture, joint limits, and arm self-collision against the cage and the base.
+// normal velocity tracking the swing height profile, end-effector position against x_d, fixed
+// orientation (or the augmented orientation target, task.augment.orientation), input
+// regularization around the gravity-compensating forces, soft nominal posture, joint limits, and
+// arm self-collision against the cage and the base.
 
 #include <memory>
 

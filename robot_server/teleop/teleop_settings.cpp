@@ -78,10 +78,16 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   s.mpc.oracle_iterations =
       mpc.getOr<int>("oracle_iterations", s.mpc.oracle_iterations, positiveInt, "must be > 0");
 
+  TargetExtensions augment;
+  augment.acceleration = mpc.getOr<bool>("augment_acceleration", false);
+  augment.orientation = mpc.getOr<bool>("augment_orientation", false);
+
   readTask(root.childOr("arm"), s.arm.task);
+  s.arm.task.augment = augment;
 
   const ConfigNode legged = root.childOr("legged_manipulator");
   readTask(legged, s.legged.task);
+  s.legged.task.augment = augment;
   s.legged.friction_coefficient = legged.getOr<double>(
       "friction_coefficient", s.legged.friction_coefficient, positive, "must be > 0");
   s.legged.contact_force_weight = legged.getOr<double>(

@@ -36,6 +36,10 @@ struct EndEffectorTaskSettings {
   double joint_posture_weight = 0.5;
   double joint_velocity_weight = 0.5;  // R on v_j
   RelaxedBarrier limit_barrier{0.1, 0.02};
+  /// The paper's proposed extensions of the augmented state, both off by default (deploy/robot.yaml
+  /// mpc.augment_acceleration, mpc.augment_orientation set them for both robots): a_d after v_d;
+  /// (theta_d, omega_d), the end-effector orientation target the orientation cost then tracks.
+  TargetExtensions augment{};
 };
 
 struct ArmTaskSettings {
@@ -49,8 +53,8 @@ struct LeggedTaskSettings {
   double base_position_weight = 50.0;  // soft nominal posture of the base
   double base_orientation_weight = 50.0;
   double momentum_weight = 5.0;
-  RelaxedBarrier friction_barrier{0.1, 5.0};     // on mu f_z - |f_t| (N)
-  RelaxedBarrier collision_barrier{0.02, 0.01};  // on signed distances (m)
+  RelaxedBarrier friction_barrier{0.1, 5.0};      // on mu f_z - |f_t| (N)
+  RelaxedBarrier collision_barrier{0.01, 0.001};  // on signed distances (m), OCS2-like
   double collision_margin = 0.03;     // m, the soft buffer around the cage and the base box
   double ee_collision_radius = 0.04;  // m, sphere around the end-effector and the wrist
   double cage_radius = 0.08;          // m, the LiDAR cage cylinder (centre: the lidar_cage frame)

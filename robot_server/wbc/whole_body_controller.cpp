@@ -62,6 +62,10 @@ void WbcSettings::validate() const {
   requireNonNegative(drive_kd_per_effort, "drive_kd_per_effort");
   requirePositive(drive_rate_hz, "drive_rate_hz");
   requireNonNegative(damping_kd_per_effort, "damping_kd_per_effort");
+  requireNonNegative(stance_foot_kd, "stance_foot_kd");
+  requirePositive(external_wrench_cutoff_hz, "external_wrench_cutoff_hz");
+  requireNonNegative(external_force_limit, "external_force_limit");
+  requireNonNegative(external_torque_limit, "external_torque_limit");
   if (qp_max_iterations < 1) {
     throw std::invalid_argument("wbc.qp_max_iterations must be at least 1, got " +
                                 std::to_string(qp_max_iterations));
@@ -69,11 +73,12 @@ void WbcSettings::validate() const {
 }
 
 WholeBodyController::WholeBodyController(const RobotModel& model, std::vector<int> foot_frames,
-                                         int ee_frame, WbcSettings settings)
+                                         int ee_frame, WbcSettings settings, int wrench_frame)
     : model_(model),
       settings_(settings),
       feet_(std::move(foot_frames)),
       ee_frame_(ee_frame),
+      wrench_frame_(wrench_frame < 0 ? ee_frame : wrench_frame),
       nv_(model.nv),
       nj_(model.nv - model.num_base_dofs),
       nb_(model.num_base_dofs),
@@ -94,6 +99,10 @@ WholeBodyController::WholeBodyController(const RobotModel& model, std::vector<in
     throw std::invalid_argument("WholeBodyController: no end-effector frame " +
                                 std::to_string(ee_frame_));
   }
+  if (wrench_frame_ < 0 || wrench_frame_ >= model.numFrames()) {
+    throw std::invalid_argument("WholeBodyController: no external wrench frame " +
+                                std::to_string(wrench_frame_));
+  }
   const int nf = numFeet();
   const int nz = nv_ + 3 * nf;
   M_.setZero(nv_, nv_);
@@ -106,6 +115,7 @@ WholeBodyController::WholeBodyController(const RobotModel& model, std::vector<in
   ee_bias_.setZero();
   ee_position_.setZero();
   ee_velocity_.setZero();
+  wrench_jacobian_.setZero(6, nv_);
   q_fd_.setZero(model.nq);
   H_.setZero(nz, nz);
   g_.setZero(nz);
@@ -148,7 +158,34 @@ WbcReference WholeBodyController::makeReference(const Eigen::VectorXd& q0) const
   r.force.setZero(3, numFeet());
   r.foot_position.setZero(3, numFeet());
   r.foot_velocity.setZero(3, numFeet());
+  r.foot_acceleration.setZero(3, numFeet());
   return r;
+}
+
+void WholeBodyController::setExternalWrench(const Eigen::Vector3d& force_world,
+                                            const Eigen::Vector3d& torque_world) {
+  if (!settings_.external_wrench) return;
+  if (!force_world.allFinite() || !torque_world.allFinite()) return;
+  Eigen::Matrix<double, 6, 1> sample;
+  sample.head<3>() = force_world;
+  sample.tail<3>() = torque_world;
+  const double f = sample.head<3>().norm(), t = sample.tail<3>().norm();
+  if (f > settings_.external_force_limit) sample.head<3>() *= settings_.external_force_limit / f;
+  if (t > settings_.external_torque_limit) sample.tail<3>() *= settings_.external_torque_limit / t;
+  if (!have_external_wrench_) {
+    external_wrench_ = sample;
+    have_external_wrench_ = true;
+    return;
+  }
+  // First order at the tick period: y += (1 - exp(-2 pi f_c dt)) (x - y).
+  const double alpha =
+      1.0 - std::exp(-2.0 * M_PI * settings_.external_wrench_cutoff_hz / settings_.rate_hz);
+  external_wrench_ += alpha * (sample - external_wrench_);
+}
+
+void WholeBodyController::resetExternalWrench() {
+  external_wrench_.setZero();
+  have_external_wrench_ = false;
 }
 
 void WholeBodyController::kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
@@ -164,6 +201,11 @@ void WholeBodyController::kinematics(const Eigen::VectorXd& q, const Eigen::Vect
   ee_jacobian_ = frameJacobian(model_, data_, ee_frame_).topRows<3>();
   ee_position_ = data_.frame_placement[ee_frame_].translation;
   ee_velocity_.noalias() = ee_jacobian_ * v;
+  if (settings_.external_wrench) {
+    // The known external generalized force J_s^T W_ext joins the bias: h <- h - J_s^T W_ext.
+    wrench_jacobian_ = frameJacobian(model_, data_, wrench_frame_);
+    h_.noalias() -= wrench_jacobian_.transpose() * external_wrench_;
+  }
 
   // Jd v = d/ds [J(q + s v) v] at s = 0, central difference.
   for (int k = 0; k < numFeet(); ++k) foot_bias_[k].setZero();
@@ -222,9 +264,9 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
   // Swing feet: track the reference, no force.
   for (int k = 0; k < nf; ++k) {
     if (r.stance[k] || s.swing_weight <= 0.0) continue;
-    const Eigen::Vector3d a_star = s.swing_kp * (r.foot_position.col(k) - foot_position_[k]) +
-                                   s.swing_kd * (r.foot_velocity.col(k) - foot_velocity_[k]) -
-                                   foot_bias_[k];
+    const Eigen::Vector3d a_star =
+        r.foot_acceleration.col(k) + s.swing_kp * (r.foot_position.col(k) - foot_position_[k]) +
+        s.swing_kd * (r.foot_velocity.col(k) - foot_velocity_[k]) - foot_bias_[k];
     H.topLeftCorner(nv_, nv_).noalias() +=
         (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * foot_jacobian_[k];
     g.head(nv_).noalias() -= (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * a_star;
@@ -236,7 +278,7 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
   auto d = d_.head(mi);
   A.setZero();
   C.setZero();
-  // Floating-base rows: M_b qdd - J_c,b^T f = -h_b.
+  // Floating-base rows: M_b qdd - J_c,b^T f = -h_b (h holds -J_s^T W_ext).
   if (nb_ > 0) {
     A.topLeftCorner(nb_, nv_) = M_.topRows(nb_);
     b.head(nb_) = -h_.head(nb_);
@@ -257,9 +299,9 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
     if (nb_ > 0) A.block(0, column, nb_, 3) = -J.leftCols(nb_).transpose();
     C.block(0, column, nj_, 3) = J.rightCols(nj_).transpose();
     C.block(nj_, column, nj_, 3) = -J.rightCols(nj_).transpose();
-    // Stance foot: J qdd = -Jd v.
+    // Stance foot: J qdd = -Jd v - k_st v_foot.
     A.block(eq_row, 0, 3, nv_) = J;
-    b.segment<3>(eq_row) = -foot_bias_[k];
+    b.segment<3>(eq_row) = -foot_bias_[k] - s.stance_foot_kd * foot_velocity_[k];
     eq_row += 3;
     // Friction pyramid and minimum normal force.
     C(in_row, column + 2) = 1.0;

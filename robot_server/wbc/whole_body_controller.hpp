@@ -5,14 +5,24 @@
 //   decision z = (qdd in R^nv, f_c of the stance feet in R^{3 n_s})
 //   min  w_b |qdd_b - a_b*|^2 + w_j |qdd_j - a_j*|^2 + w_ee |J_ee qdd + Jd_ee v - a_ee*|^2
 //        + w_sw sum_swing |J_k qdd + Jd_k v - a_k*|^2 + w_f |f_c - f_ref|^2 + eps |z|^2
-//   s.t. M_b qdd + h_b = J_c,b^T f_c                (floating-base rows of the equations of motion)
-//        J_k qdd + Jd_k v = 0, k in stance          (stance feet do not accelerate)
+//   s.t. M_b qdd + h_b = J_c,b^T f_c + J_s,b^T W_ext  (floating-base rows of the equations of
+//   motion)
+//        J_k qdd + Jd_k v = -k_st v_k, k in stance  (stance feet stop: no acceleration, a foot that
+//                                                    touched down moving is braked)
 //        f_z >= f_min, |f_x|, |f_y| <= mu_p f_z      (friction pyramid inside the cone)
-//        -tau_max <= M_j qdd + h_j - J_c,j^T f_c <= tau_max
+//        -tau_max <= M_j qdd + h_j - J_c,j^T f_c - J_s,j^T W_ext <= tau_max
 //
 // with a* = kp (q_ref - q) + kd (v_ref - v) from the references the policy gives (weighted WBC as
-// legged_control's). The joint torques tau = M_j qdd + h_j - J_c,j^T f_c go to the robot with the
-// drive's PD around (q_ref, v_ref). For a fixed base there are no base rows and no feet.
+// legged_control's); a swing foot's a* = a_ref + kp (p_ref - p) + kd (v_ref - v), the feedforward
+// acceleration of its height profile included. The joint torques
+// tau = M_j qdd + h_j - J_c,j^T f_c - J_s,j^T W_ext go to the robot with the drive's PD around
+// (q_ref, v_ref). For a fixed base there are no base rows and no feet.
+//
+// W_ext = (F; tau) is the measured external wrench at the F/T sensor frame s (F_w, torque about
+// the sensor origin, the tool's weight removed: what the surroundings push on the robot), a known
+// generalized force J_s^T W_ext in the equations of motion (J_s world-aligned at the sensor
+// origin), clamped in magnitude and low-pass filtered (setExternalWrench, once per tick). Without
+// it a steady push on the end-effector is a disturbance only the feedback of the tasks sees.
 // Jd v (the Jacobians' time derivative along v) comes from a central difference of J(q + s v) v
 // in s, exact to ~1e-9 at these velocities. Allocates nothing per tick after construction.
 
@@ -55,6 +65,13 @@ struct WbcSettings {
   double drive_rate_hz = 1000.0;       // caps the drive gains for joints of small inertia
   double damping_kd_per_effort = 0.1;  // last-resort damping mode
   int qp_max_iterations = 200;
+  // A stance foot's acceleration -k v_foot (1/s): brakes a foot that touched down moving.
+  double stance_foot_kd = 0.0;
+  // The measured external wrench at the F/T sensor in the equations of motion.
+  bool external_wrench = false;             // on: stiff against contact (see deploy/robot.yaml)
+  double external_wrench_cutoff_hz = 20.0;  // first-order low-pass
+  double external_force_limit = 60.0;       // N: |F| clamped to this before filtering
+  double external_torque_limit = 15.0;      // N m: |tau| likewise
 
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
@@ -73,6 +90,7 @@ struct WbcReference {
   Eigen::Matrix3Xd force;
   Eigen::Matrix3Xd foot_position;
   Eigen::Matrix3Xd foot_velocity;
+  Eigen::Matrix3Xd foot_acceleration;  // feedforward of the swing trajectory
 };
 
 struct WbcOutput {
@@ -87,9 +105,10 @@ struct WbcOutput {
 
 class WholeBodyController {
  public:
-  /// foot_frames: model frames of the feet (empty for a fixed base); ee_frame: the end-effector.
+  /// foot_frames: model frames of the feet (empty for a fixed base); ee_frame: the end-effector;
+  /// wrench_frame: where the external wrench acts (the F/T sensor; -1: the end-effector).
   WholeBodyController(const RobotModel& model, std::vector<int> foot_frames, int ee_frame,
-                      WbcSettings settings);
+                      WbcSettings settings, int wrench_frame = -1);
 
   const WbcSettings& settings() const { return settings_; }
   int numFeet() const { return static_cast<int>(feet_.size()); }
@@ -100,6 +119,16 @@ class WholeBodyController {
   const WbcOutput& compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                            const WbcReference& reference);
   const WbcOutput& output() const { return output_; }
+
+  /// The measured external wrench on the robot at the wrench frame (F_w; torque about the frame's
+  /// origin) for the following compute()s: clamped to the limits, then low-pass filtered at
+  /// external_wrench_cutoff_hz with the tick period 1 / rate_hz. A non-finite sample is ignored.
+  /// No effect while settings().external_wrench is off.
+  void setExternalWrench(const Eigen::Vector3d& force_world, const Eigen::Vector3d& torque_world);
+  /// Forgets the filter's state (the next sample is taken as it is).
+  void resetExternalWrench();
+  /// The filtered wrench (force; torque) that compute() applies (zero while off).
+  const Eigen::Matrix<double, 6, 1>& externalWrench() const { return external_wrench_; }
 
   /// The drive's PD gains per actuated joint (capped so an explicit PD at drive_rate_hz stays
   /// stable on joints of small inertia, as the bring-up controller does) and the damping mode's.
@@ -119,6 +148,7 @@ class WholeBodyController {
   WbcSettings settings_;
   std::vector<int> feet_;
   int ee_frame_;
+  int wrench_frame_;
   int nv_, nj_, nb_;
   RobotData data_, fd_data_;
   DenseQpSolver qp_;
@@ -132,6 +162,9 @@ class WholeBodyController {
   std::vector<Eigen::Vector3d> foot_position_, foot_velocity_;
   Eigen::Matrix3Xd ee_jacobian_;
   Eigen::Vector3d ee_bias_, ee_position_, ee_velocity_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> wrench_jacobian_;
+  Eigen::Matrix<double, 6, 1> external_wrench_ = Eigen::Matrix<double, 6, 1>::Zero();
+  bool have_external_wrench_ = false;
   Eigen::VectorXd q_fd_;
   Eigen::MatrixXd H_, A_, C_;
   Eigen::VectorXd g_, b_, d_, z_;

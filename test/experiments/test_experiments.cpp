@@ -3,13 +3,21 @@
 // short run (augmented beats baseline on free-motion tracking), and the contact criterion fires on
 // the traces it describes.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "experiments/experiments.hpp"
 #include "experiments/results_io.hpp"
+#include "experiments/stress_sweep.hpp"
 
 namespace tether {
 namespace {
@@ -138,6 +146,93 @@ TEST(ExperimentStatistics, ContactCriterionSeparatesGrowingFromDecayingOscillati
   bouncing.contact_losses = 2;
   judgeContact(bouncing);
   EXPECT_TRUE(bouncing.unstable);
+}
+
+TEST(ExperimentStatistics, HoldStdLeavesTheBuildUpOutAndKeepsTheRing) {
+  // A force build-up (0 -> 30 N over 0.3 s) then a steady push: the headline std of the window
+  // [0.1, 1.6] holds the build-up's last 0.2 s, the hold std over [0.6, 1.6] nothing.
+  ContactTrial build_up =
+      syntheticTrial([](double s) { return 30.0 * std::clamp(s / 0.3, 0.0, 1.0); });
+  judgeContact(build_up);
+  EXPECT_GT(build_up.force_std_n, 3.0);
+  EXPECT_NEAR(build_up.hold_std_n, 0.0, 1e-9);
+  // A ring of amplitude 2 N at 10 Hz in the hold: std 2 / sqrt(2) there (10 whole periods).
+  ContactTrial ring = syntheticTrial([](double s) {
+    return 30.0 * std::clamp(s / 0.3, 0.0, 1.0) + 2.0 * std::sin(2 * M_PI * 10 * s);
+  });
+  judgeContact(ring);
+  EXPECT_NEAR(ring.hold_std_n, 2.0 / std::sqrt(2.0), 0.01);
+  // A slow drift (a line) in the hold is not oscillation.
+  ContactTrial drift = syntheticTrial([](double s) { return 20.0 + 3.0 * s; });
+  judgeContact(drift);
+  EXPECT_NEAR(drift.hold_std_n, 0.0, 1e-9);
+  EXPECT_GT(drift.force_std_n, 1.0);
+}
+
+TEST(ExperimentContact, IntoSurfaceStrikesTheFaceWhereTheGeometrySays) {
+  // The hand's goal runs at the approach speed (seed 1: 0.1 m/s x (0.8 + 0.4 u)) through the
+  // block's face 8 +- 1 cm ahead of the end effector (2.67 cm of device travel at x 3). The tool
+  // touches the face about when the intended point crosses it, then holds a push of a few N at the
+  // device (tens of N at the robot), stable.
+  ExperimentOptions o = shortRun(1.0);
+  const ContactTrial t = runContactTrial(o, ControllerMode::kAugmented, 1);
+  ASSERT_TRUE(t.contact);
+  EXPECT_FALSE(t.unstable) << t.why;
+  const double fastest = 0.07 / 3.0 / 0.12, slowest = 0.09 / 3.0 / 0.08;
+  EXPECT_GT(t.t_contact, fastest);
+  EXPECT_LT(t.t_contact, slowest + 0.3);  // + the robot's tracking lag
+  EXPECT_GT(t.mean_force_n, 10.0);
+  EXPECT_LT(t.mean_force_n, 60.0);
+  EXPECT_LE(t.contact_losses, 1);  // the impact may bounce once (the criterion: twice)
+  // The scripted felt-contact ramp of operator.yaml also touches and stays.
+  o.contact_push = ContactPush::kFeltContactRamp;
+  o.contact_approach_speed_m_s =
+      0.0;  // operator.yaml's own approach (0.03 m/s), as it was made for
+  const ContactTrial r = runContactTrial(o, ControllerMode::kAugmented, 1);
+  ASSERT_TRUE(r.contact);
+  EXPECT_FALSE(r.unstable) << r.why;
+  EXPECT_EQ(parseContactPush("felt_contact_ramp"), ContactPush::kFeltContactRamp);
+  EXPECT_THROW(parseContactPush("ramp"), std::invalid_argument);
+}
+
+TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
+  const std::vector<SweepCell> cells = sweepCells(true);
+  // 5 delays x 2 jitters x 3 losses, 2 burst cells, 5 passivity cells.
+  ASSERT_EQ(cells.size(), 37u);
+  std::map<std::string, std::vector<double>> delays_of;
+  int passivity = 0;
+  for (const SweepCell& c : cells) {
+    EXPECT_EQ(c.impairment.up.delay, static_cast<TimeNs>(std::llround(c.delay_s * 1e9))) << c.name;
+    EXPECT_EQ(c.impairment.down.delay, c.impairment.up.delay);
+    delays_of[c.profile].push_back(c.delay_s);
+    passivity += c.passivity ? 1 : 0;
+    EXPECT_EQ(c.passivity, c.profile.find("passivity on") != std::string::npos);
+  }
+  EXPECT_EQ(passivity, 5);
+  ASSERT_EQ(delays_of.size(), 8u);  // 6 jitter/loss profiles, bursts, passivity on
+  EXPECT_EQ(delays_of["no jitter, no loss, passivity on"],
+            (std::vector<double>{0.0, 0.01, 0.025, 0.05, 0.1}));
+  EXPECT_EQ(delays_of["jitter 20 ms, loss 5 %"],
+            (std::vector<double>{0.0, 0.01, 0.025, 0.05, 0.1}));
+  EXPECT_EQ(delays_of["Gilbert-Elliott bursts"], (std::vector<double>{0.025, 0.05}));
+  // The figure: a PNG next to the table.
+  std::vector<SweepRow> rows;
+  for (const SweepCell& c : cells) {
+    SweepRow r;
+    r.cell = c;
+    r.median_error_m = 0.001 + 0.1 * c.delay_s;
+    r.force_std_n = c.passivity ? 5.0 : 40.0 * c.delay_s;
+    rows.push_back(r);
+  }
+  const std::string path = ::testing::TempDir() + "tether_sweep_test.png";
+  std::remove(path.c_str());
+  saveSweepPlot(rows, path);
+  std::ifstream png(path, std::ios::binary);
+  ASSERT_TRUE(png.good());
+  char signature[8] = {};
+  png.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+  EXPECT_THROW(saveSweepPlot(rows, "/nonexistent-dir/sweep.png"), std::runtime_error);
 }
 
 TEST(ExperimentStatistics, DurationsParseWithUnits) {

@@ -287,6 +287,18 @@ TEST(OperatorSettings, TheShippedFileLoadsAndBadKeysAreNamed) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), typo + ": unknown key rendering.scal (line 2)");
   }
+  EXPECT_EQ(s.loop.passivity_method, PassivityMethod::kEnergyBounding);
+  const std::string damper = writeFile("op3.yaml", "passivity:\n  method: capped_damper\n");
+  EXPECT_EQ(loadOperatorSettings(damper).loop.passivity_method, PassivityMethod::kCappedDamper);
+  const std::string bad = writeFile("op4.yaml", "passivity:\n  method: wave\n");
+  try {
+    loadOperatorSettings(bad);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad + ": passivity.method must be energy_bounding"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -259,48 +262,153 @@ TEST(PassivityController, KeepsTheObservedEnergyNonNegativeAgainstAnActiveSignal
   // An active rendering: the device force pushes along the handle velocity (negative damping),
   // so the port produces energy.
   auto active_force = [](const Eigen::Vector3d& v) {
-    Eigen::Vector3d f = 5.0 * v;
+    Eigen::Vector3d f = 5.0 * v + Eigen::Vector3d(0.0, 0.0, 1.0);  // + a constant z force
     return f;
   };
-  PassivityController observer_only(dt, 0.0);  // a cap of zero: observes, never acts
-  PassivityController controller(dt, 1000.0);
-  double min_energy_controlled = 0.0;
-  for (int k = 0; k < 3000; ++k) {
+  auto velocity = [dt](int k) {
     const double t = k * dt;
-    const Eigen::Vector3d v(0.1 * std::sin(2 * M_PI * t), 0.05 * std::cos(3 * t), 0.0);
-    observer_only.update(active_force(v), v);
-    const Eigen::Vector3d f = controller.update(active_force(v), v);
-    min_energy_controlled = std::min(min_energy_controlled, controller.energy());
-    if (controller.damping() > 0) {
-      EXPECT_LT((f - (active_force(v) - controller.damping() * v)).norm(), 1e-12);
-    }
+    return Eigen::Vector3d(0.1 * std::sin(2 * M_PI * t), 0.05 * std::cos(3 * t), 0.0);
+  };
+  PassivityController observer_only(dt, 0.0, PassivityMethod::kObserveOnly);
+  PassivityController bounding(dt, 0.0);  // energy bounding: no damping cap needed
+  PassivityController damper(dt, 1000.0, PassivityMethod::kCappedDamper);
+  double min_bounding = 0.0, min_damper = 0.0, independent = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::Vector3d v = velocity(k);
+    const Eigen::Vector3d wanted = active_force(v);
+    EXPECT_EQ(observer_only.update(wanted, v), wanted);
+    const Eigen::Vector3d f = bounding.update(wanted, v);
+    independent -= dt * f.dot(v);
+    min_bounding = std::min(min_bounding, bounding.energy());
+    EXPECT_LT((f - (wanted - bounding.damping() * v)).norm(), 1e-12);
+    EXPECT_LE(f.norm(), wanted.norm() + 1e-12);  // the magnitude never grows
+    EXPECT_NEAR(f.z(), 1.0, 1e-12);              // the component across v is left alone
+    damper.update(wanted, v);
+    min_damper = std::min(min_damper, damper.energy());
   }
-  // Without control the port would have produced 5 * integral |v|^2 dt of energy.
+  // Without control the port would have produced 5 * integral |v|^2 dt of energy (the z force
+  // does no work: v_z = 0).
   double expected = 0.0;
-  for (int k = 0; k < 3000; ++k) {
-    const double t = k * dt;
-    const Eigen::Vector3d v(0.1 * std::sin(2 * M_PI * t), 0.05 * std::cos(3 * t), 0.0);
-    expected -= 5.0 * v.squaredNorm() * dt;
-  }
+  for (int k = 0; k < 3000; ++k) expected -= 5.0 * velocity(k).squaredNorm() * dt;
   EXPECT_NEAR(observer_only.energy(), expected, 1e-12);
   EXPECT_LT(observer_only.energy(), -0.01);
-  EXPECT_GE(min_energy_controlled, -1e-12);
-  EXPECT_GT(controller.activeTicks(), 2000u);
-  EXPECT_NEAR(controller.dissipated(), -expected, 1e-3);
+  // Energy bounding: the port never releases anything (E starts at 0), and the energy it kept
+  // from the hand is exactly what the active force would have released.
+  EXPECT_GE(min_bounding, -1e-12);
+  EXPECT_NEAR(bounding.energy(), independent, 1e-12);
+  EXPECT_NEAR(bounding.dissipated(), -expected, 1e-9);
+  EXPECT_GT(bounding.activeTicks(), 2900u);
+  // A generous damper cap also keeps up with this mild source.
+  EXPECT_GE(min_damper, -1e-12);
+}
+
+/// A device (handle and hand, mass m) pushed by the hand's spring toward a goal 2 cm inside a
+/// virtual wall at x = 0 that the device renders from the position delay_ticks ago (the delayed
+/// feedback of teleoperation), through a passivity controller. Semi-implicit Euler.
+struct WallRun {
+  double min_energy = 0.0;   // the controller's observed energy
+  double independent = 0.0;  // -sum dT f . v of the commanded force, recomputed here
+  double max_change = 0.0;   // max |f_commanded - f_wanted|
+  double max_growth = 0.0;   // max |f_commanded| - |f_wanted|
+  int separations = 0;       // leaving the wall after the first contact
+  double final_x = 0.0, final_v = 0.0, late_max_x = 0.0;
+  std::uint64_t active_ticks = 0;
+};
+WallRun runDelayedWall(PassivityController& pc, int delay_ticks, double seconds) {
+  const double dt = 1e-3, m = 0.65, b_device = 2.0, k_hand = 250.0, b_hand = 12.0, goal = 0.02,
+               k_wall = 2000.0;
+  std::vector<double> history(static_cast<std::size_t>(delay_ticks) + 1, -0.02);
+  double x = -0.02, v = 0.0;
+  WallRun r;
+  bool touched = false, inside = false;
+  const int n = static_cast<int>(seconds / dt);
+  for (int k = 0; k < n; ++k) {
+    history[static_cast<std::size_t>(k) % history.size()] = x;  // x(k)
+    const double x_delayed = history[static_cast<std::size_t>(k + 1) % history.size()];
+    const Eigen::Vector3d wanted(-k_wall * std::max(0.0, k >= delay_ticks ? x_delayed : -1.0), 0,
+                                 0);
+    const Eigen::Vector3d vel(v, 0, 0);
+    const Eigen::Vector3d f = pc.update(wanted, vel);
+    r.independent -= dt * f.dot(vel);
+    r.min_energy = std::min(r.min_energy, pc.energy());
+    r.max_change = std::max(r.max_change, (f - wanted).norm());
+    r.max_growth = std::max(r.max_growth, f.norm() - wanted.norm());
+    const double hand = k_hand * (goal - x) - b_hand * v;
+    v += dt * (f.x() + hand - b_device * v) / m;
+    x += dt * v;
+    if (x > 0 && !inside) touched = true;
+    if (x <= 0 && inside && touched) ++r.separations;
+    inside = x > 0;
+    if (k > n - 1000) r.late_max_x = std::max(r.late_max_x, std::abs(x));
+  }
+  r.final_x = x;
+  r.final_v = v;
+  r.active_ticks = pc.activeTicks();
+  return r;
+}
+
+TEST(PassivityController, EnergyBoundingKeepsADelayedWallPassive) {
+  // 50 ms of delay on a 2 kN/m wall: the port is strongly active without control.
+  PassivityController observer(1e-3, 0.0, PassivityMethod::kObserveOnly);
+  const WallRun off = runDelayedWall(observer, 50, 5.0);
+  EXPECT_LT(off.min_energy, -0.05);                        // released clearly more than it absorbed
+  EXPECT_GT(off.separations, 10);                          // bounces off the wall again and again
+  EXPECT_GT(off.late_max_x, 0.02);                         // and keeps oscillating
+  EXPECT_NEAR(observer.energy(), off.independent, 1e-12);  // the observer: -sum dT f . v
+
+  // The classic damper capped at the device's 20 N s/m cannot dissipate the deficit.
+  PassivityController damper(1e-3, 20.0, PassivityMethod::kCappedDamper);
+  const WallRun capped = runDelayedWall(damper, 50, 5.0);
+  EXPECT_LT(capped.min_energy, -0.01);
+
+  PassivityController bounding(1e-3, 20.0);
+  const WallRun on = runDelayedWall(bounding, 50, 5.0);
+  EXPECT_GE(on.min_energy, -1e-9);  // at every tick
+  EXPECT_NEAR(bounding.energy(), on.independent, 1e-9);
+  EXPECT_LE(on.max_growth, 1e-12);  // the rendered force's magnitude never grows
+  EXPECT_GT(on.active_ticks, 0u);
+  EXPECT_LE(on.separations, 1);
+  // It settles at the static equilibrium k_hand (goal - x) = k_wall x = 2.22 mm (a residual
+  // chatter of about 0.1 mm is left: the bound acts on the delayed wall's small oscillation).
+  EXPECT_NEAR(on.final_x, 250.0 * 0.02 / (250.0 + 2000.0), 2e-4);
+  EXPECT_LT(on.late_max_x, 0.003);  // without the layer: 0.17 m
+  EXPECT_LT(std::abs(on.final_v), 0.01);
+}
+
+TEST(PassivityController, LeavesAPassiveWallUnchanged) {
+  // The same wall without delay: exactly passive in discrete time (the force of a monotonic
+  // spring at x(k) = x(k-1) + dT v(k) stores at least the spring's energy), so the controller
+  // must never act.
+  PassivityController bounding(1e-3, 20.0);
+  const WallRun r = runDelayedWall(bounding, 0, 5.0);
+  EXPECT_EQ(r.active_ticks, 0u);
+  EXPECT_LE(r.max_change, 1e-12);
+  EXPECT_GE(r.min_energy, 0.0);
+  EXPECT_NEAR(r.final_x, 250.0 * 0.02 / (250.0 + 2000.0), 1e-4);
 }
 
 TEST(PassivityController, StaysInactiveOnAPassiveSpring) {
   const double dt = 1e-3;
   PassivityController controller(dt, 1000.0);
-  // A virtual spring at the origin: passive, energy only ever stored and returned.
+  PassivityController damper(dt, 1000.0, PassivityMethod::kCappedDamper);
+  // A virtual spring at the origin sampled along an analytic motion: passive, energy only ever
+  // stored and returned.
   for (int k = 0; k < 5000; ++k) {
     const double t = k * dt;
     const Eigen::Vector3d x(0.02 * std::sin(2 * M_PI * t), 0, 0),
         v(0.02 * 2 * M_PI * std::cos(2 * M_PI * t), 0, 0);
     controller.update(-200.0 * x, v);
+    damper.update(-200.0 * x, v);
   }
   EXPECT_LT(controller.activeTicks(), 50u);  // only discretization residue
   EXPECT_LT(controller.dissipated(), 1e-4);
+  EXPECT_LT(damper.dissipated(), 1e-4);
+}
+
+TEST(PassivityController, RejectsBadParameters) {
+  EXPECT_THROW(PassivityController(0.0, 20.0), std::invalid_argument);
+  EXPECT_THROW(PassivityController(1e-3, -1.0), std::invalid_argument);
+  EXPECT_STREQ(toString(PassivityMethod::kEnergyBounding), "energy bounding");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "common/model/kinematics.hpp"
 #include "test/server/server_test_util.hpp"
 
 namespace tether {
@@ -347,33 +348,143 @@ TEST(ServerLockstep, QuadrupedTrotsInPlaceHoldingTheEndEffector) {
   const Eigen::Vector3d x = rig.eePosition();
   const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
   const std::vector<Eigen::Vector3d> feet0 = footPositions(rig.world());
-  double max_ee = 0.0, max_base = 0.0, max_lift = 0.0;
+  double max_ee = 0.0, max_height = 0.0, max_base_xy = 0.0, max_lift = 0.0, max_slip = 0.0;
+  double max_tilt = 0.0, max_tracking = 0.0;
+  int touchdowns = 0;
+  std::vector<bool> was_contact(feet0.size(), true);
   rig.run(6.0, staticTarget(rig, x), [&] {
     if (rig.now() < 2.0) return;
+    const SimState& state = rig.world().state();
+    const Eigen::Vector3d base = state.base_pose_world.translation;
     max_ee = std::max(max_ee, (rig.eePosition() - x).norm());
-    max_base = std::max(max_base, (rig.world().state().base_pose_world.translation - base0).norm());
+    max_height = std::max(max_height, std::abs(base.z() - base0.z()));
+    // The WBC against the base height the MPC's plan asks of it this tick.
+    max_tracking = std::max(max_tracking, std::abs(base.z() - rig.server().wbcReference().q(2)));
+    max_base_xy = std::max(max_base_xy, (base - base0).head<2>().norm());
+    const Eigen::Vector3d z_base = state.base_pose_world.rotation.col(2);
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(z_base.z(), -1.0, 1.0)));
     const auto feet = footPositions(rig.world());
-    for (std::size_t k = 0; k < feet.size(); ++k)
+    for (std::size_t k = 0; k < feet.size(); ++k) {
       max_lift = std::max(max_lift, feet[k].z() - feet0[k].z());
+      const bool contact = state.feet[k].in_contact;
+      // Where a foot stands (in contact) against where it stood before the trot.
+      if (contact) max_slip = std::max(max_slip, (feet[k] - feet0[k]).head<2>().norm());
+      if (contact && !was_contact[k]) ++touchdowns;
+      was_contact[k] = contact;
+    }
   });
-  const auto feet = footPositions(rig.world());
-  double max_foot = 0.0;
-  for (std::size_t k = 0; k < feet.size(); ++k)
-    max_foot = std::max(max_foot, (feet[k] - feet0[k]).norm());
   std::printf(
-      "trot in place 5 s: end-effector within %.4f m, base within %.4f m, feet lifted up to "
-      "%.4f m, end foot offsets up to %.4f m\n",
-      max_ee, max_base, max_lift, max_foot);
+      "trot in place 5 s (period %.2f s, duty %.2f, swing %.3f m): end-effector within %.4f m of "
+      "its static target, base height within %.4f m, base horizontally within %.4f m, tilt up to "
+      "%.3f rad, feet lifted up to %.4f m, standing feet within %.4f m of where they stood, %d "
+      "touch-downs; the base within %.4f m of the height the WBC is asked for\n",
+      settings.teleop.legged.gait.period, settings.teleop.legged.gait.duty,
+      settings.teleop.legged.gait.swing_height, max_ee, max_height, max_base_xy, max_tilt, max_lift,
+      max_slip, touchdowns, max_tracking);
   const ServerCounters c = rig.server().counters();
   EXPECT_EQ(c.dampings, 0u);
-  // It trots without falling or faulting and the feet swing; it is not tuned yet (issue 8 stays
-  // open): measured 0.105 m end-effector excursion, the base 6 cm lower after 5 s, the feet 0.068 m
-  // from where they started.
-  EXPECT_GT(max_lift, 0.04);
-  EXPECT_LT(max_ee, 0.15);
-  EXPECT_LT(max_base, 0.1);
-  EXPECT_LT(max_foot, 0.1);
-  EXPECT_GT(rig.world().state().base_pose_world.translation.z(), base0.z() - 0.1);  // upright
+  EXPECT_EQ(c.qp_failures, 0u);
+  // Measured: end-effector 1.7 cm, base height 1.7 cm (the MPC's plan sinks; the WBC tracks it to
+  // 0.9 mm), base 4 mm horizontally, standing feet 3.5 mm, lift 5.1 cm, tilt 0.088 rad (the
+  // MPC plans the roll of the diagonal support).
+  EXPECT_LT(max_ee, 0.025);
+  EXPECT_LT(max_height, 0.025);
+  EXPECT_LT(max_base_xy, 0.015);
+  EXPECT_LT(max_slip, 0.01);
+  EXPECT_GT(max_lift, 0.8 * settings.teleop.legged.gait.swing_height);
+  EXPECT_LT(max_lift, 1.3 * settings.teleop.legged.gait.swing_height);
+  EXPECT_LT(max_tilt, 0.15);
+  EXPECT_LT(max_tracking, 0.003);
+  // Every foot stepped: 5 s of trot is about 7 cycles, each foot lands once per cycle.
+  EXPECT_GE(touchdowns, 4 * 6);
+}
+
+/// A steady push on the end-effector: a soft wall 3 cm ahead of it and a target 5 cm beyond the
+/// wall's face (the contact experiment's geometry), with the WBC's external wrench on or off.
+struct PushResult {
+  double force = 0.0;            // N, mean |F| at the sensor over the last second
+  double ee_error = 0.0;         // m, mean distance of the end-effector to its target, same window
+  double base_height = 0.0;      // m, base height change at the end
+  double base_moved = 0.0;       // m, base displacement at the end
+  double max_base_height = 0.0;  // m, over the whole push
+  double wrench_gap = 0.0;       // N, max |F_wbc - F_measured| over the last second
+};
+PushResult pushOnTheEndEffector(bool external_wrench) {
+  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  settings.wbc.external_wrench = external_wrench;
+  SimSettings sim = test::simSettingsFor(RobotKind::kQuadrupedManipulator);
+  // The end-effector of the nominal pose (where the rig starts and settles, within 1 mm).
+  const RobotModel model = RobotModel::fromUrdf(sim.urdf_path, BaseType::kFloating);
+  RobotData data(model);
+  forwardKinematics(model, data, model.nominal_configuration);
+  updateFramePlacements(model, data);
+  const Eigen::Vector3d ee0 = data.frame_placement[model.frameIndex("ee")].translation;
+  const double gap = 0.03, depth = 0.05;
+  sim.block_enabled = true;
+  sim.block.size = Eigen::Vector3d(0.3, 0.3, 0.3);
+  sim.block.position_world = ee0 + Eigen::Vector3d(gap + 0.15, 0.0, 0.0);
+  sim.block.contact_stiffness = 250.0;  // N/m: soft, a push of ~20 N over the 5 cm
+  sim.block.contact_damping = 40.0;
+  sim.block.friction = 0.2;
+  LockstepRig rig(settings, sim, true);
+  rig.run(0.5);
+  const Eigen::Vector3d x0 = rig.eePosition();
+  const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
+  const Eigen::Vector3d target = x0 + Eigen::Vector3d(gap + depth, 0.0, 0.0);
+  const double t0 = rig.now(), ramp = 1.0, seconds = 6.0;
+  PushResult r;
+  int samples = 0;
+  rig.run(
+      seconds,
+      [&](double t) {
+        const double s = std::min(1.0, (t - t0) / ramp);
+        rig.send(x0 + s * s * (3.0 - 2.0 * s) * (target - x0), Eigen::Vector3d::Zero());
+      },
+      [&] {
+        const Eigen::Vector3d base = rig.world().state().base_pose_world.translation;
+        r.max_base_height = std::max(r.max_base_height, std::abs(base.z() - base0.z()));
+        if (rig.now() < t0 + seconds - 1.0) return;
+        const Eigen::Vector3d measured = rig.server().lastTick().contact_force;
+        r.force += measured.norm();
+        // What the WBC applies: the filtered measurement (on) or nothing (off).
+        const Eigen::Vector3d applied = rig.server().wbc().externalWrench().head<3>();
+        r.wrench_gap =
+            std::max(r.wrench_gap,
+                     ((external_wrench ? measured : Eigen::Vector3d::Zero()) - applied).norm());
+        r.ee_error += (rig.eePosition() - target).norm();
+        ++samples;
+      });
+  r.force /= samples;
+  r.ee_error /= samples;
+  const Eigen::Vector3d base = rig.world().state().base_pose_world.translation;
+  r.base_height = base.z() - base0.z();
+  r.base_moved = (base - base0).norm();
+  EXPECT_EQ(rig.server().counters().dampings, 0u);
+  EXPECT_EQ(rig.server().counters().qp_failures, 0u);
+  return r;
+}
+
+TEST(ServerLockstep, TheMeasuredPushOnTheEndEffectorIsAKnownForceInTheWbc) {
+  const PushResult on = pushOnTheEndEffector(true);
+  const PushResult off = pushOnTheEndEffector(false);
+  for (const auto& [name, r] : {std::pair<const char*, PushResult>{"on ", on}, {"off", off}}) {
+    std::printf(
+        "push 6 s, external wrench %s: force %.1f N, end-effector %.4f m from its target, base "
+        "height %+.4f m (max %.4f m), base moved %.4f m; the WBC's wrench within %.2f N of the "
+        "expected\n",
+        name, r.force, r.ee_error, r.base_height, r.max_base_height, r.base_moved, r.wrench_gap);
+  }
+  // Both push (the compensated arm reaches deeper into the soft wall, so it pushes harder).
+  EXPECT_GT(on.force, 15.0);
+  EXPECT_GT(off.force, 10.0);
+  // Measured: 4.5 mm against 2.75 cm, the base 2.85 cm against 6.9 cm (the rest is the MPC's: its
+  // model has no external force, and it replans from where the push left the base).
+  EXPECT_LT(on.ee_error, 0.3 * off.ee_error);
+  EXPECT_LT(on.ee_error, 0.01);
+  EXPECT_LT(on.base_moved, 0.6 * off.base_moved);
+  EXPECT_LT(on.max_base_height, 0.01);
+  EXPECT_LT(on.wrench_gap, 1.0);
+  EXPECT_EQ(off.wrench_gap, 0.0);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // Per cell: the round trip is the configured delay both ways, the up link loses what it should,
 // the robot keeps following (no hold while packets keep coming). Whether the contact stays stable
 // is a finding, printed and written to the sweep's table, not asserted: without the passivity
-// layer the augmented mode's contact is not stable at these delays (docs/RESULTS.md).
+// layer the augmented mode's contact is not stable at these delays (docs/RESULTS.md). With the
+// layer on (energy bounding) it is, at 100 ms each way: that is asserted.
 
 #include <cmath>
 #include <cstdio>
@@ -62,6 +63,17 @@ TEST(StressShort, GilbertElliottBursts) {
   // beyond the 100 ms target deadline is a legitimate hold.
   expectCell(runSweepCell(cellOptions(), cells[2], ControllerMode::kAugmented), 0.010, 0.0, 0.002,
              0.08, false);
+}
+
+TEST(StressShort, PassivityKeepsTheContactAtHundredMilliseconds) {
+  const std::vector<SweepCell> cells = sweepCells(false);
+  ASSERT_TRUE(cells[3].passivity);
+  const SweepRow on = runSweepCell(cellOptions(), cells[3], ControllerMode::kAugmented);
+  expectCell(on, 0.100, 0.0, 0.0, 0.0, true);
+  // Energy bounding: the observed port energy never below zero, and the contact holds.
+  EXPECT_GE(on.min_passivity_energy_j, -1e-9);
+  EXPECT_TRUE(on.contact_stable) << on.why;
+  EXPECT_LE(on.contact_losses, 1);
 }
 
 }  // namespace

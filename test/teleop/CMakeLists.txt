@@ -8,3 +8,10 @@ tether_add_test(test_teleop_mpc LABEL unit
   SOURCES test_teleop_mpc.cpp ${PROJECT_SOURCE_DIR}/test/util/allocation_counter.cpp
   DEPS tether_robot_server)
 target_link_options(test_teleop_mpc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+# The paper's proposed extensions: target acceleration and orientation as augmented states; the
+# orientation target end to end through the robot server in lockstep on the in-process simulator.
+tether_add_test(test_teleop_extensions LABEL unit SOURCES test_teleop_extensions.cpp DEPS tether_robot_server)
+tether_add_test(test_teleop_lockstep_extensions LABEL integration TIMEOUT 300
+  SOURCES test_teleop_lockstep_extensions.cpp DEPS tether_robot_server tether_sim_robot)
+# The cage constraint with deploy/robot.yaml's barrier (open loop and real-time iteration), the oracle.
+tether_add_test(test_teleop_constraints LABEL unit SOURCES test_teleop_constraints.cpp DEPS tether_robot_server)

@@ -1,0 +1,68 @@
+// The 6-DoF stretch end to end: the robot server (lockstep, in-process simulator, the deployed
+// settings) turns the operator's orientation target on the wire into the augmented orientation
+// state, and the simulated arm's end-effector turns to it; with the flag off the same samples leave
+// the orientation where it was. Every figure is the simulator's ground truth.
+
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "test/server/server_test_util.hpp"
+
+namespace tether {
+namespace {
+
+double rotationAngle(const Eigen::Matrix3d& R) {
+  return Eigen::AngleAxisd(R).angle();
+}
+
+struct Turned {
+  double orientation_error = 0.0;  // rad, end-effector against the target orientation
+  double position_error = 0.0;     // m
+};
+
+Turned turnTheEndEffector(bool augment_orientation, double angle) {
+  ServerSettings settings = test::serverSettingsFor(RobotKind::kArmFixedBase);
+  settings.teleop.arm.task.augment.orientation = augment_orientation;
+  test::LockstepRig rig(settings);
+  rig.run(0.5);
+  const Eigen::Vector3d x = rig.eePosition();
+  const Eigen::Matrix3d R0 = rig.world().linkPose("ee").rotation;
+  const Eigen::Matrix3d R_d =
+      Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, 1.0, -0.4).normalized()).toRotationMatrix() *
+      R0;
+  const Eigen::Quaterniond q_d(R_d);
+  rig.run(3.0, [&](double) {
+    tether_TeleopTarget t = rig.target(x, Eigen::Vector3d::Zero());
+    t.has_orientation = true;
+    t.orientation_d[0] = q_d.w();
+    t.orientation_d[1] = q_d.x();
+    t.orientation_d[2] = q_d.y();
+    t.orientation_d[3] = q_d.z();
+    rig.server().receiveTarget(t, rig.clock().now());
+  });
+  EXPECT_EQ(rig.server().mode(), ServerMode::kRunning);
+  EXPECT_EQ(rig.server().counters().qp_failures, 0u);
+  Turned out;
+  out.orientation_error = rotationAngle(rig.world().linkPose("ee").rotation * R_d.transpose());
+  out.position_error = (rig.eePosition() - x).norm();
+  return out;
+}
+
+TEST(TeleopLockstepExtensions, AnOrientationTargetTurnsTheArmsEndEffector) {
+  const double angle = 0.3;
+  const Turned off = turnTheEndEffector(false, angle);
+  const Turned on = turnTheEndEffector(true, angle);
+  std::printf(
+      "arm, target turned by %.2f rad: orientation error after 3 s %.4f rad with "
+      "mpc.augment_orientation, %.4f rad without; position error %.4f m, %.4f m\n",
+      angle, on.orientation_error, off.orientation_error, on.position_error, off.position_error);
+  EXPECT_GT(off.orientation_error, 0.8 * angle);  // the paper's fixed orientation ignores it
+  EXPECT_LT(on.orientation_error, 0.5 * angle);
+  EXPECT_LT(on.position_error, 0.02);  // and the position still holds
+}
+
+}  // namespace
+}  // namespace tether
