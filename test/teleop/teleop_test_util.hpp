@@ -1,13 +1,51 @@
 #pragma once
 // Central finite differences of systems, costs and constraints, shared by the teleop tests.
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/ocp/cost.hpp"
+#include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/ocp/system.hpp"
+#include "robot_server/teleop/legged_constraints.hpp"
 
 namespace tether::test {
+
+/// A nonlinear 2-state system to wrap: x0' = sin(x1) u1, x1' = x0 x1 + u0.
+class Nonlinear final : public ContinuousSystem {
+ public:
+  int stateDim() const override { return 2; }
+  int inputDim() const override { return 2; }
+  void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
+            VectorRef dxdt) const override {
+    dxdt(0) = std::sin(x(1)) * u(1);
+    dxdt(1) = x(0) * x(1) + u(0);
+  }
+  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
+                 MatrixRef A, MatrixRef B) const override {
+    flow(t, x, u, data, dxdt);
+    A << 0.0, std::cos(x(1)) * u(1), x(1), x(0);
+    B << 0.0, std::sin(x(1)), 1.0, 0.0;
+  }
+};
+
+/// Rolls the solver's optimized inputs open loop through the dynamics from x (which ends as the
+/// last state) and returns the smallest cage clearance along the way, x included.
+inline double rolloutMinCageDistance(const DiscreteSystem& dynamics, const DdpSolver& solver,
+                                     const SelfCollisionConstraint& self_collision, Vector& x) {
+  auto data = dynamics.createData();
+  Vector x_next(x.size());
+  double min_clearance = self_collision.minCageDistance(x);
+  for (int n = 0; n < solver.numNodes(); ++n) {
+    dynamics.step(solver.times()(n), solver.timeStep(), x, solver.inputs().col(n), data.get(),
+                  x_next);
+    x = x_next;
+    min_clearance = std::min(min_clearance, self_collision.minCageDistance(x));
+  }
+  return min_clearance;
+}
 
 /// Jacobian of f: R^n -> R^m at z by central differences.
 inline Matrix centralJacobian(const std::function<Vector(const Vector&)>& f, const Vector& z,

@@ -20,24 +20,6 @@
 namespace tether {
 namespace {
 
-/// A nonlinear 2-state system to wrap: x1' = x0 x1 + u0, x0' = sin(x1) u1.
-class Nonlinear final : public ContinuousSystem {
- public:
-  int stateDim() const override { return 2; }
-  int inputDim() const override { return 2; }
-  void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
-            VectorRef dxdt) const override {
-    dxdt(0) = std::sin(x(1)) * u(1);
-    dxdt(1) = x(0) * x(1) + u(0);
-  }
-  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
-                 MatrixRef A, MatrixRef B) const override {
-    flow(t, x, u, data, dxdt);
-    A << 0.0, std::cos(x(1)) * u(1), x(1), x(0);
-    B << 0.0, std::sin(x(1)), 1.0, 0.0;
-  }
-};
-
 TEST(TargetAugmentation, LayoutIndicesFollowTheUnaugmentedState) {
   const TargetAugmentation layout{30, 3};
   EXPECT_EQ(layout.stateDim(), 36);
@@ -47,7 +29,8 @@ TEST(TargetAugmentation, LayoutIndicesFollowTheUnaugmentedState) {
 }
 
 TEST(TargetAugmentation, StepIntegratesTheTargetAndLinearizationMatchesFiniteDifferences) {
-  auto inner = std::make_shared<DiscretizedSystem>(std::make_shared<Nonlinear>(), Integrator::kRk4);
+  auto inner =
+      std::make_shared<DiscretizedSystem>(std::make_shared<test::Nonlinear>(), Integrator::kRk4);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   for (TargetPrediction prediction :

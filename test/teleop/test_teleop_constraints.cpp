@@ -17,6 +17,7 @@
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/oracle_controller.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
+#include "test/teleop/teleop_test_util.hpp"
 
 namespace tether {
 namespace {
@@ -80,15 +81,8 @@ TEST(CageBarrier, OpenLoopPlanForATargetAtTheCageCentreKeepsClear) {
   ASSERT_TRUE(result.policy_valid) << result.message;
   ASSERT_TRUE(result.ok()) << solverStatusName(result.status) << ": " << result.message;
   const DiscreteSystem& dynamics = ocp.problem->dynamics();
-  auto data = dynamics.createData();
-  Vector x = x0, x_next(x0.size());
-  double min_clearance = l.self_collision->minCageDistance(x);
-  for (int n = 0; n < solver.numNodes(); ++n) {
-    dynamics.step(solver.times()(n), solver.timeStep(), x, solver.inputs().col(n), data.get(),
-                  x_next);
-    x = x_next;
-    min_clearance = std::min(min_clearance, l.self_collision->minCageDistance(x));
-  }
+  Vector x = x0;
+  const double min_clearance = test::rolloutMinCageDistance(dynamics, solver, *l.self_collision, x);
   EXPECT_GE(min_clearance, 0.0);
   const double start = (ocp.eePosition(ocp.x_nominal) - c).norm();
   const double end = (ocp.eePosition(x.head(30)) - c).norm();

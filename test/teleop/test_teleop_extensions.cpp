@@ -27,24 +27,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// A nonlinear 2-state system to wrap: x0' = sin(x1) u1, x1' = x0 x1 + u0.
-class Nonlinear final : public ContinuousSystem {
- public:
-  int stateDim() const override { return 2; }
-  int inputDim() const override { return 2; }
-  void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
-            VectorRef dxdt) const override {
-    dxdt(0) = std::sin(x(1)) * u(1);
-    dxdt(1) = x(0) * x(1) + u(0);
-  }
-  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
-                 MatrixRef A, MatrixRef B) const override {
-    flow(t, x, u, data, dxdt);
-    A << 0.0, std::cos(x(1)) * u(1), x(1), x(0);
-    B << 0.0, std::sin(x(1)), 1.0, 0.0;
-  }
-};
-
 Eigen::Vector3d randomVector(std::mt19937& rng, double magnitude) {
   std::normal_distribution<double> normal;
   Eigen::Vector3d v(normal(rng), normal(rng), normal(rng));
@@ -127,7 +109,8 @@ TEST(TargetAugmentationExtensions, LayoutPlacesTheBlocksAfterTheirPredecessors) 
 }
 
 TEST(TargetAugmentationExtensions, StepIntegratesEveryBlockExactly) {
-  auto inner = std::make_shared<DiscretizedSystem>(std::make_shared<Nonlinear>(), Integrator::kRk4);
+  auto inner =
+      std::make_shared<DiscretizedSystem>(std::make_shared<test::Nonlinear>(), Integrator::kRk4);
   const TargetAugmentedSystem system(inner, 3, TargetPrediction::kConstantVelocity, {true, true});
   const TargetAugmentation& l = system.layout();
   ASSERT_EQ(system.stateDim(), 17);
@@ -164,7 +147,8 @@ TEST(TargetAugmentationExtensions, StepIntegratesEveryBlockExactly) {
 }
 
 TEST(TargetAugmentationExtensions, LinearizationMatchesFiniteDifferencesAtRandomStates) {
-  auto inner = std::make_shared<DiscretizedSystem>(std::make_shared<Nonlinear>(), Integrator::kRk4);
+  auto inner =
+      std::make_shared<DiscretizedSystem>(std::make_shared<test::Nonlinear>(), Integrator::kRk4);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   for (TargetPrediction prediction :

@@ -193,15 +193,8 @@ TEST(LeggedTeleop, OpenLoopPlanKeepsClearOfTheCageForATargetInsideIt) {
   ASSERT_TRUE(result.policy_valid) << result.message;
   // Open-loop rollout of the optimized inputs through the dynamics.
   const DiscreteSystem& dynamics = ocp.problem->dynamics();
-  auto data = dynamics.createData();
-  Vector x = x0, x_next(x0.size());
-  double min_clearance = l.self_collision->minCageDistance(x);
-  for (int n = 0; n < solver.numNodes(); ++n) {
-    dynamics.step(solver.times()(n), solver.timeStep(), x, solver.inputs().col(n), data.get(),
-                  x_next);
-    x = x_next;
-    min_clearance = std::min(min_clearance, l.self_collision->minCageDistance(x));
-  }
+  Vector x = x0;
+  const double min_clearance = test::rolloutMinCageDistance(dynamics, solver, *l.self_collision, x);
   EXPECT_GE(min_clearance, 0.0);
   // The end-effector did move towards the target: it is pulled to the cage, not left in place.
   const double start = (ocp.eePosition(ocp.x_nominal) - cage_center).norm();
