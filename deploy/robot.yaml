@@ -101,7 +101,7 @@ legged_manipulator:
   base_box_size: [0.6, 0.3, 0.15]       # m: the base box, centred on the base frame
   gait: standing                        # standing (all four feet in contact) | trot
   gait_period: 0.7                      # s: trot cycle (diagonal pairs LF+RH, RF+LH alternate)
-  gait_duty: 0.65                       # stance fraction per foot, in [0.5, 1): 0.15 of the cycle on 4 feet
+  gait_duty: 0.65                       # stance per foot, in [0.5, 1): 0.3 of the cycle on 4 feet
   swing_height: 0.05                    # m: swing foot apex above its lift-off height
   gait_start_time: 0.0                  # s: MPC time of the trot's phase 0 (standing before)
   swing_position_gain: 0.0              # 1/s: swing v_z = v_z,ref + k (z_ref - z); keep k dt << 1

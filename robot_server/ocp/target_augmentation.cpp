@@ -16,7 +16,8 @@ Eigen::Matrix3d skewOf(const Eigen::Vector3d& a) {
   return S;
 }
 
-// Below this angle the SO(3) coefficients come from their Taylor series (truncation < 1e-17).
+// Below this angle the SO(3) coefficients come from their Taylor series (truncation ~2e-16 at the
+// switch: machine epsilon).
 constexpr double kSeriesAngle = 1e-2;
 
 }  // namespace

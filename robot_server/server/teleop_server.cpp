@@ -578,6 +578,7 @@ void TeleopServer::sendDamping(const char* why) {
     spdlog::error("robot_server: damping mode: {}", why);
   }
   mode_.store(ServerMode::kDamping, std::memory_order_release);
+  wbc_.resetExternalWrench();  // when the WBC runs again, its filter starts from a fresh sample
   const int nb = model().num_base_dofs;
   for (int j = 0; j < nj_; ++j) {
     command_.tau_ff[j] = 0.0;

@@ -120,7 +120,8 @@ class TeleopServer {
   /// The WrenchFeedback of the last tick (contact wrench at the F/T sensor in F_w plus the echo).
   const tether_WrenchFeedback& wrench() const { return wrench_; }
   const TickRecord& lastTick() const { return last_; }
-  /// What the last tick asked of the WBC (model coordinates), and the WBC itself.
+  /// What the last tick asked of the WBC (model coordinates), and the WBC itself. Lockstep or the
+  /// tick thread only: the tick changes both (lastTick() is the copy for other threads).
   const WbcReference& wbcReference() const { return reference_; }
   const WholeBodyController& wbc() const { return wbc_; }
   /// Puts the robot on hold (x_d frozen at the end-effector) for every following tick.

@@ -54,7 +54,10 @@ OracleController::OracleController(std::shared_ptr<const OptimalControlProblem> 
       tolerance_(tolerance),
       x_obs_(Vector::Zero(mpc_.solver().problem().stateDim())) {
   if (!(tolerance_.configuration > 0.0) || !(tolerance_.momentum > 0.0)) {
-    throw std::invalid_argument("teleop: OracleController: anchor tolerances must be > 0");
+    throw std::invalid_argument(
+        "teleop: OracleController: anchor tolerances must be > 0 (got configuration " +
+        std::to_string(tolerance_.configuration) + ", momentum " +
+        std::to_string(tolerance_.momentum) + ")");
   }
 }
 

@@ -63,6 +63,11 @@ void WbcSettings::validate() const {
   requirePositive(drive_rate_hz, "drive_rate_hz");
   requireNonNegative(damping_kd_per_effort, "damping_kd_per_effort");
   requireNonNegative(stance_foot_kd, "stance_foot_kd");
+  if (stance_foot_kd / rate_hz > 1.0) {
+    // A stance foot's velocity goes (1 - k dt) v per tick: beyond k dt = 1 it overshoots.
+    throw std::invalid_argument("wbc.stance_foot_kd must be at most rate_hz (1/s), got " +
+                                std::to_string(stance_foot_kd));
+  }
   requirePositive(external_wrench_cutoff_hz, "external_wrench_cutoff_hz");
   requireNonNegative(external_force_limit, "external_force_limit");
   requireNonNegative(external_torque_limit, "external_torque_limit");
