@@ -12,6 +12,7 @@
 #include "common/model/kinematics.hpp"
 #include "common/rotations.hpp"
 #include "protocol/streams.hpp"
+#include "robot_server/ocp/target_augmentation.hpp"
 
 namespace tether {
 
@@ -372,9 +373,11 @@ void TeleopServer::updateTarget(TimeNs now) {
     blending_ = safety.resume_blend_s > 0.0;
     blend_since_ = now;
     blend_from_ = x_d_;
+    theta_blend_from_ = evaluator_.extras().theta_d;
     hold_reason_ = HoldReason::kNone;
     spdlog::info("robot_server: following the operator again (target #{})", target_.msg.seq);
   }
+  blend_s_ = 1.0;
   if (blending_) {
     const double alpha = nsToSeconds(now - blend_since_) / safety.resume_blend_s;
     if (alpha >= 1.0) {
@@ -383,6 +386,7 @@ void TeleopServer::updateTarget(TimeNs now) {
       const double s = alpha * alpha * (3.0 - 2.0 * alpha);
       x = blend_from_ + s * (x - blend_from_);
       v *= s;
+      blend_s_ = s;
     }
   }
   x_d_ = x;
@@ -395,8 +399,10 @@ void TeleopServer::updateTarget(TimeNs now) {
 void TeleopServer::runMpc(double t) {
   if (ocp_.layout.extensions.any()) {
     // mpc.augment_*: the operator's acceleration and orientation target (F_w) while the server
-    // follows the sample as sent; a_d is dropped when the target was clamped or is blending, and
-    // in a hold the orientation target stays where it was, without angular velocity.
+    // follows the sample as sent; a_d is dropped when the target was clamped or is blending, the
+    // orientation blends in on resume as the position does (along the geodesic from the held
+    // orientation, omega_d scaled alike), and in a hold the orientation target stays where it
+    // was, without angular velocity.
     TargetExtras extras = evaluator_.extras();
     extras.a_d.setZero();
     extras.omega_d.setZero();
@@ -417,6 +423,12 @@ void TeleopServer::runMpc(double t) {
                             R_f * Eigen::Map<const Eigen::Vector3d>(msg.a_d), msg.has_orientation,
                             Eigen::Quaterniond(R_f) * q_d,
                             R_f * Eigen::Map<const Eigen::Vector3d>(msg.omega_d));
+      if (blend_s_ < 1.0) {
+        const Eigen::Matrix3d R_from = so3Exp(theta_blend_from_);
+        const Eigen::Matrix3d R_op = so3Exp(extras.theta_d);
+        extras.theta_d = so3Log(so3Exp(blend_s_ * so3Log(R_op * R_from.transpose())) * R_from);
+        extras.omega_d *= blend_s_;
+      }
     }
     evaluator_.setExtras(extras);
   }

@@ -120,6 +120,9 @@ class TeleopServer {
   /// The WrenchFeedback of the last tick (contact wrench at the F/T sensor in F_w plus the echo).
   const tether_WrenchFeedback& wrench() const { return wrench_; }
   const TickRecord& lastTick() const { return last_; }
+  /// The extra augmented targets (mpc.augment_*) of the last tick. Lockstep or the tick thread
+  /// only.
+  const TargetExtras& augmentedExtras() const { return evaluator_.extras(); }
   /// What the last tick asked of the WBC (model coordinates), and the WBC itself. Lockstep or the
   /// tick thread only: the tick changes both (lastTick() is the copy for other threads).
   const WbcReference& wbcReference() const { return reference_; }
@@ -228,6 +231,8 @@ class TeleopServer {
   bool blending_ = false;
   TimeNs blend_since_ = 0;
   Eigen::Vector3d blend_from_ = Eigen::Vector3d::Zero();
+  double blend_s_ = 1.0;  // this tick's resume blend (1: the operator's target as it is)
+  Eigen::Vector3d theta_blend_from_ = Eigen::Vector3d::Zero();  // mpc.augment_orientation
   std::uint64_t applied_seq_ = 0;
   TimeNs applied_stamp_ = 0, applied_received_ = 0;
   tether_JointCommand command_{};

@@ -3,6 +3,7 @@
 // state, and the simulated arm's end-effector turns to it; with the flag off the same samples leave
 // the orientation where it was. Every figure is the simulator's ground truth.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -62,6 +63,51 @@ TEST(TeleopLockstepExtensions, AnOrientationTargetTurnsTheArmsEndEffector) {
   EXPECT_GT(off.orientation_error, 0.8 * angle);  // the paper's fixed orientation ignores it
   EXPECT_LT(on.orientation_error, 0.5 * angle);
   EXPECT_LT(on.position_error, 0.02);  // and the position still holds
+}
+
+TEST(TeleopLockstepExtensions, TheOrientationTargetBlendsInOnResumeAsThePositionDoes) {
+  // The server starts on hold (no operator yet) with the fixed orientation (theta_d = 0); the
+  // first target resumes it, and over resume_blend_s the orientation target turns along the
+  // geodesic with the position's smoothstep s(alpha) = alpha^2 (3 - 2 alpha), not in one step.
+  ServerSettings settings = test::serverSettingsFor(RobotKind::kArmFixedBase);
+  settings.teleop.arm.task.augment.orientation = true;
+  const double blend_s = settings.safety.resume_blend_s;
+  ASSERT_GT(blend_s, 0.2);
+  test::LockstepRig rig(settings);
+  rig.run(0.5);
+  EXPECT_LT(rig.server().augmentedExtras().theta_d.norm(), 1e-12);
+  const Eigen::Vector3d x = rig.eePosition();
+  const double angle = 0.3;
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1.0, -0.4).normalized();
+  const Eigen::Quaterniond q_d(Eigen::AngleAxisd(angle, axis).toRotationMatrix() *
+                               rig.world().linkPose("ee").rotation);
+  double t_first = -1.0, theta_early = -1.0, t_early = -1.0;
+  rig.run(blend_s + 0.2, [&](double t) {
+    tether_TeleopTarget target = rig.target(x, Eigen::Vector3d::Zero());
+    target.has_orientation = true;
+    target.orientation_d[0] = q_d.w();
+    target.orientation_d[1] = q_d.x();
+    target.orientation_d[2] = q_d.y();
+    target.orientation_d[3] = q_d.z();
+    rig.server().receiveTarget(target, rig.clock().now());
+    if (t_first < 0) t_first = t;
+    if (t_early < 0 && t - t_first >= 0.25 * blend_s) {
+      t_early = t;
+      theta_early = rig.server().augmentedExtras().theta_d.norm();
+    }
+  });
+  const double theta_operator = rig.server().augmentedExtras().theta_d.norm();
+  ASSERT_GT(t_early, 0.0);
+  // theta_d = Log(R_d R_ref^T) of the operator's orientation: the turn relative to the fixed one.
+  EXPECT_GT(theta_operator, 0.5 * angle);
+  // A quarter of the way through, the smoothstep is at most s(0.25 + one tick) ~ 0.17 of the turn.
+  const double alpha = std::min(1.0, (t_early - t_first + 0.01) / blend_s);
+  EXPECT_LT(theta_early, alpha * alpha * (3.0 - 2.0 * alpha) * theta_operator + 1e-3);
+  EXPECT_GT(theta_early, 0.0);
+  std::printf(
+      "orientation target on resume: |theta_d| %.4f rad at %.3f s into the %.2f s blend, "
+      "%.4f rad after it\n",
+      theta_early, t_early - t_first, blend_s, theta_operator);
 }
 
 }  // namespace
