@@ -30,6 +30,19 @@ KinematicsCache& kinematicsAt(const FrameInState& ee, ConstVectorRef x) {
   return cache;
 }
 
+using RotationJacobian = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim>;
+
+/// G with column k = vec(dR/dq_k) = vec([omega_k]x R), omega_k the angular Jacobian column k.
+template <typename Jacobian>
+void rotationJacobian(const Jacobian& J, const Eigen::Matrix3d& R, int nq, RotationJacobian& G) {
+  G.resize(9, nq);
+  for (int k = 0; k < nq; ++k) {
+    const Eigen::Vector3d omega = J.template block<3, 1>(3, k);
+    const Eigen::Matrix3d dR = skew(omega) * R;
+    G.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
+  }
+}
+
 }  // namespace
 
 EndEffectorPositionCost::EndEffectorPositionCost(FrameInState ee, int x_d_offset,
@@ -88,13 +101,8 @@ void EndEffectorOrientationCost::addQuadraticApproximation(double, ConstVectorRe
   const int nq = ee_.model->model().nq;
   const int qo = ee_.q_offset;
   const auto& J = cache.jacobian(ee_.frame);
-  // Column k of G: vec(dR/dq_k) = vec([omega_k]x R), omega_k the angular Jacobian column.
-  Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim> G(9, nq);
-  for (int k = 0; k < nq; ++k) {
-    const Eigen::Vector3d omega = J.block<3, 1>(3, k);
-    const Eigen::Matrix3d dR = skew(omega) * R;
-    G.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
-  }
+  RotationJacobian G;
+  rotationJacobian(J, R, nq, G);
   const Eigen::Map<const Eigen::Matrix<double, 9, 1>> e(E.data());
   const double w = scale * weight_;
   model.value += 0.5 * w * e.squaredNorm();
@@ -138,12 +146,8 @@ void EndEffectorOrientationTargetCost::addQuadraticApproximation(double, ConstVe
   const int qo = ee_.q_offset;
   const int to = theta_offset_;
   const auto& J = cache.jacobian(ee_.frame);
-  Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim> G(9, nq);
-  for (int k = 0; k < nq; ++k) {
-    const Eigen::Vector3d omega = J.block<3, 1>(3, k);
-    const Eigen::Matrix3d dR = skew(omega) * R;
-    G.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
-  }
+  RotationJacobian G;
+  rotationJacobian(J, R, nq, G);
   // d(-R_d)/dtheta_k = -[J_l(theta) e_k]x R_d.
   const Eigen::Matrix3d J_l = so3LeftJacobian(theta);
   Eigen::Matrix<double, 9, 3> G_theta;

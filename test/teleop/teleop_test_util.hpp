@@ -5,9 +5,14 @@
 #include <cmath>
 #include <functional>
 
+#include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/ocp/cost.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
+#include "robot_server/ocp/problem.hpp"
+#include "robot_server/ocp/quadratic_model.hpp"
 #include "robot_server/ocp/system.hpp"
 #include "robot_server/teleop/legged_constraints.hpp"
 
@@ -128,6 +133,25 @@ inline Matrix continuousJacobian(const ContinuousSystem& s, double t, const Vect
     return dxdt;
   };
   return centralJacobian(f, z, eps);
+}
+
+/// Every stage cost of the problem at (x, u): its quadratic model's value equals value(), its
+/// gradient matches central differences, and its Gauss-Newton Hessian is symmetric and positive
+/// semi-definite.
+inline void expectStageCostModelsMatchFiniteDifferences(const OptimalControlProblem& problem,
+                                                        const Vector& x, const Vector& u) {
+  for (const StageCostTerm& c : problem.stageCosts()) {
+    QuadraticModel model(problem.stateDim(), problem.inputDim());
+    c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+    EXPECT_NEAR(model.value, c.term->value(0.0, x, u), 1e-12) << c.name;
+    Vector grad(problem.stateDim() + problem.inputDim());
+    grad << model.dx, model.du;
+    const Vector fd = costGradient(*c.term, 0.0, x, u);
+    EXPECT_LT((grad - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.norm())) << c.name;
+    EXPECT_LT((model.dxx - model.dxx.transpose()).cwiseAbs().maxCoeff(), 1e-12) << c.name;
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix>(model.dxx).eigenvalues().minCoeff(), -1e-9)
+        << c.name;
+  }
 }
 
 }  // namespace tether::test

@@ -82,19 +82,7 @@ TEST(ArmTeleop, CostAndConstraintLinearizationsMatchFiniteDifferences) {
     for (int i = 0; i < x.size(); ++i) x(i) += uni(rng);
     Vector u(problem.inputDim());
     for (int i = 0; i < u.size(); ++i) u(i) = uni(rng);
-    for (const StageCostTerm& c : problem.stageCosts()) {
-      QuadraticModel model(problem.stateDim(), problem.inputDim());
-      c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
-      EXPECT_NEAR(model.value, c.term->value(0.0, x, u), 1e-12) << c.name;
-      Vector grad(problem.stateDim() + problem.inputDim());
-      grad << model.dx, model.du;
-      const Vector fd = test::costGradient(*c.term, 0.0, x, u);
-      EXPECT_LT((grad - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.norm())) << c.name;
-      // The Gauss-Newton Hessian is positive semi-definite and symmetric.
-      EXPECT_LT((model.dxx - model.dxx.transpose()).cwiseAbs().maxCoeff(), 1e-12) << c.name;
-      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix>(model.dxx).eigenvalues().minCoeff(), -1e-9)
-          << c.name;
-    }
+    test::expectStageCostModelsMatchFiniteDifferences(problem, x, u);
     for (const InequalityTerm& in : problem.inequalities()) {
       const Matrix J = test::analyticConstraintJacobian(*in.term, 0.0, x, u);
       EXPECT_LT((J - test::constraintJacobian(*in.term, 0.0, x, u)).cwiseAbs().maxCoeff(), 1e-8)

@@ -237,18 +237,11 @@ TEST(ArmTeleopExtensions, CostLinearizationsMatchFiniteDifferences) {
     for (int i = 0; i < 6; ++i) x(i) += uni(rng);
     Vector u(problem.inputDim());
     for (int i = 0; i < u.size(); ++i) u(i) = uni(rng);
+    test::expectStageCostModelsMatchFiniteDifferences(problem, x, u);
     for (const StageCostTerm& c : problem.stageCosts()) {
-      QuadraticModel model(problem.stateDim(), problem.inputDim());
-      c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
-      EXPECT_NEAR(model.value, c.term->value(0.0, x, u), 1e-12) << c.name;
-      Vector grad(problem.stateDim() + problem.inputDim());
-      grad << model.dx, model.du;
-      const Vector fd = test::costGradient(*c.term, 0.0, x, u);
-      EXPECT_LT((grad - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.norm())) << c.name;
-      EXPECT_LT((model.dxx - model.dxx.transpose()).cwiseAbs().maxCoeff(), 1e-12) << c.name;
-      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix>(model.dxx).eigenvalues().minCoeff(), -1e-9)
-          << c.name;
       if (c.name == "ee_orientation") {
+        QuadraticModel model(problem.stateDim(), problem.inputDim());
+        c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
         saw_target_cost = true;
         EXPECT_NE(dynamic_cast<const EndEffectorOrientationTargetCost*>(c.term.get()), nullptr);
         // The target's own gradient is there (a wrong cost would track the fixed orientation).
