@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     const auto a = std::chrono::steady_clock::now();
     for (int i = 0; i < 1000; ++i) {
       x_d.y() += 1e-9;
-      evaluator.evaluate(policy, t_mid, x, x_d, v_d, u);
+      evaluator.evaluate(policy, t_mid, x, {x_d, v_d}, u);
     }
     const auto b = std::chrono::steady_clock::now();
     eval_ns.push_back(std::chrono::duration<double, std::nano>(b - a).count() / 1000.0);

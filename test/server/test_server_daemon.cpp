@@ -1,6 +1,7 @@
-// The robot_server executable as a daemon: SIGTERM puts the robot on hold and exits cleanly; in
-// real time over DDS against sim_robot, an operator that acquires control drives the end-effector
-// to a target. Real processes on loopback, DDS domains 176 and 177 (no other test uses them).
+// The robot_server executables as daemons: robot_server_sim on SIGTERM puts the robot on hold and
+// exits cleanly; robot_server refuses the in-process simulator it does not have; in real time over
+// DDS against sim_robot, an operator that acquires control drives the end-effector to a target.
+// Real processes on loopback, DDS domains 176 and 177 (no other test uses them).
 
 #include <atomic>
 #include <chrono>
@@ -44,13 +45,27 @@ TEST(ServerDaemon, SigtermPutsTheRobotOnHoldAndExitsCleanly) {
   EXPECT_NE(out.find("0 dampings"), std::string::npos) << out;
 }
 
+TEST(ServerDaemon, TheRealRobotDaemonRefusesTheInProcessSimulatorNamingTheWayOut) {
+  // deploy/robot.yaml's server.sim is inprocess: robot_server has no simulator to run it with.
+  const std::string log = outPath("robot_server_inprocess");
+  ChildProcess server(
+      {"/bin/sh", "-c", std::string("exec ") + TETHER_REAL_ROBOT_SERVER_EXE + " --domain 176 2>&1"},
+      false, log);
+  EXPECT_EQ(server.wait(20.0), 1);
+  const std::string out = test::logText(log);
+  EXPECT_NE(out.find("server.sim is 'inprocess'"), std::string::npos) << out;
+  EXPECT_NE(out.find("--sim dds"), std::string::npos) << out;
+  EXPECT_NE(out.find("robot_server_sim"), std::string::npos) << out;
+  EXPECT_EQ(out.find("joints"), std::string::npos) << "no server was built: " << out;
+}
+
 TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
   const std::string sim_log = outPath("sim_robot_dds"), server_log = outPath("robot_server_dds");
   ChildProcess sim({TETHER_SIM_ROBOT_EXE, "--dds", "--domain", "177", "--robot-name", "sim",
                     "--hold", "--duration", "40"},
                    false, sim_log);
-  ChildProcess server({TETHER_ROBOT_SERVER_EXE, "--sim", "dds", "--domain", "177", "--duration",
-                       "40", "--hold-on-exit", "0.2"},
+  ChildProcess server({TETHER_REAL_ROBOT_SERVER_EXE, "--sim", "dds", "--domain", "177",
+                       "--duration", "40", "--hold-on-exit", "0.2"},
                       false, server_log);
   Participant participant(177);
   Topic<tether_TeleopTarget> target_topic(participant, "sim");

@@ -15,6 +15,7 @@
 #include "robot_server/server/server_settings.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
+#include "robot_server/wbc/policy_evaluation.hpp"
 
 namespace tether {
 namespace {
@@ -53,7 +54,7 @@ Figures run(const TeleopOcp& ocp, const TeleopMpcSettings& settings, int calls) 
   for (int k = 0; k <= calls; ++k) {
     const double t = k * call_period;
     scriptedTarget(center, t, x_d, v_d);
-    evaluator.observation(x, x_d, v_d, x_aug);
+    evaluator.observation(x, {x_d, v_d}, x_aug);
     const auto start = std::chrono::steady_clock::now();
     const SolverResult& result = mpc.update(t, x_aug);
     const auto stop = std::chrono::steady_clock::now();

@@ -15,6 +15,7 @@
 #include "robot_server/teleop/end_effector_costs.hpp"
 #include "robot_server/teleop/oracle_controller.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
+#include "robot_server/wbc/policy_evaluation.hpp"
 #include "test/teleop/teleop_test_util.hpp"
 
 namespace tether {
@@ -134,7 +135,7 @@ TEST(ArmTeleop, FeedforwardPredictsTheIntegratedReferenceAndBaselineHoldsIt) {
     const Eigen::Vector3d x_d = ocp.eePosition(ocp.x_nominal) + Eigen::Vector3d(0.05, 0.0, 0.0);
     TeleopPolicyEvaluator evaluator(mode, ocp.layout);
     Vector x0(ocp.layout.stateDim());
-    evaluator.observation(ocp.x_nominal, x_d, v_d, x0);
+    evaluator.observation(ocp.x_nominal, {x_d, v_d}, x0);
     DdpSolver solver(ocp.problem, convergedSettings());
     const double t0 = 2.0;
     const SolverResult& result = solver.solve(t0, x0, ocp.coldStartInputs(50));
@@ -173,7 +174,7 @@ TEST(ArmTeleop, KaugPredictsTheReSolvedFirstInputToFirstOrder) {
   for (double eps : {4e-3, 1e-3}) {
     const Eigen::Vector3d x_d_new = x_d + eps * step_xd, v_d_new = v_d + eps * step_vd;
     Vector u_pred(6);
-    evaluator.evaluate(policy, 0.0, ocp.x_nominal, x_d_new, v_d_new, u_pred);
+    evaluator.evaluate(policy, 0.0, ocp.x_nominal, {x_d_new, v_d_new}, u_pred);
     DdpSolver resolve(ocp.problem, convergedSettings());
     ASSERT_TRUE(resolve.solve(0.0, augmentedArmState(ocp, x_d_new, v_d_new), policy).ok());
     const Vector u_true = resolve.inputs().col(0);
@@ -215,7 +216,7 @@ TEST(ArmTeleop, PolicyEvaluatorAppliesFeedbackPerMode) {
   for (ControllerMode mode : {ControllerMode::kBaseline, ControllerMode::kFeedforward,
                               ControllerMode::kAugmented, ControllerMode::kFullFeedback}) {
     TeleopPolicyEvaluator evaluator(mode, ocp.layout);
-    evaluator.evaluate(policy, t, x_meas, x_d_new, v_d_new, u);
+    evaluator.evaluate(policy, t, x_meas, {x_d_new, v_d_new}, u);
     const Vector& expected = mode == ControllerMode::kAugmented      ? expected_aug
                              : mode == ControllerMode::kFullFeedback ? expected_full
                                                                      : u_bar;

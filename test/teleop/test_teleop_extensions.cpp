@@ -20,6 +20,7 @@
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
+#include "robot_server/wbc/policy_evaluation.hpp"
 #include "test/teleop/teleop_test_util.hpp"
 
 namespace tether {
@@ -197,16 +198,12 @@ TeleopOcp armOcp(ControllerMode mode, TargetExtensions ext) {
   return buildArmOcp(s, mode);
 }
 
-struct Target {
-  Eigen::Vector3d x_d, v_d;
-  TargetExtras extras;
-};
+using Target = TargetState;
 
 Vector augmentedState(const TeleopOcp& ocp, ControllerMode mode, const Target& target) {
   TeleopPolicyEvaluator evaluator(mode, ocp.layout);
-  evaluator.setExtras(target.extras);
   Vector x(ocp.layout.stateDim());
-  evaluator.observation(ocp.x_nominal, target.x_d, target.v_d, x);
+  evaluator.observation(ocp.x_nominal, target, x);
   return x;
 }
 
@@ -470,9 +467,8 @@ void expectKaugPredictsResolve(const TeleopOcp& ocp, const Target& nominal,
   for (double eps : {4e-3, 1e-3}) {
     Target moved = nominal;
     step(moved, eps);
-    evaluator.setExtras(moved.extras);
     Vector u_pred(nu);
-    evaluator.evaluate(policy, 0.0, ocp.x_nominal, moved.x_d, moved.v_d, u_pred);
+    evaluator.evaluate(policy, 0.0, ocp.x_nominal, moved, u_pred);
     DdpSolver resolve(ocp.problem, settings);
     ASSERT_TRUE(
         resolve.solve(0.0, augmentedState(ocp, ControllerMode::kAugmented, moved), policy).ok());
@@ -581,9 +577,7 @@ TEST(ArmTeleopExtensions, BaselineHoldsEveryExtensionAndTheEvaluatorFillsTheBloc
   policy.evaluate(t_eval, x_expected, expected);
   policy.nominalInput(t_eval, u_bar);
   TeleopPolicyEvaluator evaluator(ControllerMode::kAugmented, aug.layout);
-  evaluator.setExtras(moved.extras);
-  evaluator.evaluate(policy, t_eval, aug.x_nominal + Vector::Constant(6, 0.01), moved.x_d,
-                     moved.v_d, u);
+  evaluator.evaluate(policy, t_eval, aug.x_nominal + Vector::Constant(6, 0.01), moved, u);
   EXPECT_LT((u - expected).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_GT((u - u_bar).norm(), 1e-3);
 }

@@ -8,6 +8,7 @@
 #include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
+#include "robot_server/wbc/policy_evaluation.hpp"
 #include "test/util/allocation_counter.hpp"
 
 namespace tether {
@@ -49,7 +50,7 @@ TEST(LeggedTeleopMpc, KaugPredictsTheReSolvedFirstInputToFirstOrder) {
   const double eps = 2e-3;
   const Eigen::Vector3d x_d_new = x_d + eps * step_xd, v_d_new = v_d + eps * step_vd;
   Vector u_pred(ocp.problem->inputDim());
-  evaluator.evaluate(policy, 0.0, ocp.x_nominal, x_d_new, v_d_new, u_pred);
+  evaluator.evaluate(policy, 0.0, ocp.x_nominal, {x_d_new, v_d_new}, u_pred);
   DdpSolver resolve(ocp.problem, convergedSettings(2));
   ASSERT_TRUE(resolve.solve(0.0, augmentedState(ocp, x_d_new, v_d_new), policy).ok());
   const Vector u_true = resolve.inputs().col(0);
@@ -85,8 +86,8 @@ TEST(LeggedTeleopMpc, RealTimeIterationAndPolicyEvaluationAllocateNothing) {
     mpc.update(0.015 * i, x);
     for (int tick = 0; tick < 4; ++tick) {
       const double t = 0.015 * i + 0.0025 * tick;
-      augmented.evaluate(mpc.plan(), t, x_robot, x.segment<3>(ocp.layout.xdOffset()), v_d, u);
-      full.evaluate(mpc.plan(), t, x_robot, x.segment<3>(ocp.layout.xdOffset()), v_d, u);
+      augmented.evaluate(mpc.plan(), t, x_robot, {x.segment<3>(ocp.layout.xdOffset()), v_d}, u);
+      full.evaluate(mpc.plan(), t, x_robot, {x.segment<3>(ocp.layout.xdOffset()), v_d}, u);
     }
   }
   EXPECT_EQ(test::allocationCount() - before, 0u);

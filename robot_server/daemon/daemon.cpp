@@ -1,0 +1,206 @@
+#include "robot_server/daemon/daemon.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include "common/config.hpp"
+#include "common/log.hpp"
+#include "common/rate_loop.hpp"
+#include "protocol/security.hpp"
+#include "robot_server/daemon/console.hpp"
+#include "robot_server/daemon/tick_recorder.hpp"
+#include "robot_server/server/dds_robot_client.hpp"
+#include "robot_server/server/dds_server_link.hpp"
+#include "robot_server/server/teleop_server.hpp"
+
+namespace tether {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) {
+  g_stop.store(true);
+}
+
+ServerSettings settingsOf(const DaemonOptions& o, const InProcessRobotFactory& in_process) {
+  ServerSettings settings = loadServerSettings(o.config);
+  if (!o.mode.empty()) settings.teleop.mpc.mode = parseControllerMode(o.mode);
+  if (!o.robot.empty()) settings.robot = parseRobotKind(o.robot);
+  if (!o.sim.empty()) settings.sim = parseRobotLink(o.sim);
+  if (!o.robot_name.empty()) settings.robot_name = o.robot_name;
+  if (o.domain >= 0) settings.domain = o.domain;
+  if (settings.sim == RobotLink::kInProcess && !in_process) {
+    throw std::invalid_argument(
+        "server.sim is 'inprocess' (" + o.config +
+        ") but robot_server drives a robot over DDS only: pass --sim dds (sim_robot --dds or a "
+        "hardware driver), or run robot_server_sim for the simulator in this process");
+  }
+  return settings;
+}
+
+/// The robot the server drives: the in-process one, or a DdsRobotClient on the link's participant.
+InProcessRobotHandle connectRobot(const ServerSettings& settings,
+                                  const InProcessRobotFactory& in_process, DdsServerLink& link,
+                                  Clock& clock) {
+  if (settings.sim == RobotLink::kInProcess) return in_process(settings, clock);
+  const RobotModel model =
+      RobotModel::fromUrdf(resolveProjectPath(settings.urdf()), settings.baseType());
+  InProcessRobotHandle handle;
+  handle.robot = std::make_unique<DdsRobotClient>(
+      link.participant(), settings.robot_name, static_cast<int>(model.joint_names.size()), clock);
+  return handle;
+}
+
+void periodicReport(TeleopServer& server, DdsServerLink& link, std::uint64_t& published_before,
+                    double window_s) {
+  const TickRecord& t = server.statusTick();
+  const ServerCounters c = server.counters();
+  const std::uint64_t published = server.mpc() ? server.mpc()->numPublished() : 0;
+  const double mpc_rate = static_cast<double>(published - published_before) / window_s;
+  published_before = published;
+  spdlog::info(
+      "robot_server: {} | ee [{:.3f} {:.3f} {:.3f}] x_d [{:.3f} {:.3f} {:.3f}] | policy age "
+      "{:.1f} ms | mpc {:.1f} Hz, {} failures | targets {} accepted, {} rejected, {} from others",
+      serverModeName(server.mode()), t.ee_position.x(), t.ee_position.y(), t.ee_position.z(),
+      t.x_d.x(), t.x_d.y(), t.x_d.z(), t.policy_age * 1e3, mpc_rate,
+      server.mpc() ? server.mpc()->numFailures() : 0, c.targets_accepted,
+      server.targetRejects().total(), link.targetsFromOthers());
+}
+
+unsigned long long ull(std::uint64_t v) {
+  return static_cast<unsigned long long>(v);
+}
+
+/// The report on standard output after the run.
+void finalReport(const TeleopServer& server, const DdsServerLink& link, const RateLoop& wbc,
+                 double run_s) {
+  const ServerCounters c = server.counters();
+  const DurationStats period = wbc.periodStats();
+  std::printf("robot_server: %s, %.1f s\n", serverModeName(server.mode()), run_s);
+  std::printf("  wbc           %llu ticks, period median %.1f us, p99 %.1f us, %llu overruns\n",
+              ull(c.ticks), period.median_s * 1e6, period.p99_s * 1e6, ull(wbc.overruns()));
+  if (server.mpc()) {
+    std::printf("  mpc           %llu calls, %llu published, %llu failures\n",
+                ull(server.mpc()->numCalls()), ull(server.mpc()->numPublished()),
+                ull(server.mpc()->numFailures()));
+  }
+  std::printf("  targets       %llu accepted, %llu rejected, %llu from others, %llu clamped\n",
+              ull(c.targets_accepted), ull(server.targetRejects().total()),
+              ull(link.targetsFromOthers()), ull(c.targets_clamped));
+  std::printf("  safety        %llu holds, %llu posture holds, %llu dampings, %llu qp fallbacks\n",
+              ull(c.holds), ull(c.posture_holds), ull(c.dampings), ull(c.qp_failures));
+  std::printf("  shutdown      robot on hold: %s\n",
+              server.lastTick().hold_reason == HoldReason::kShutdown ? "yes" : "no");  // joined
+}
+
+}  // namespace
+
+int runDaemon(const DaemonOptions& o, const InProcessRobotFactory& in_process) {
+  setLogLevel(o.log_level);
+  const ServerSettings settings = settingsOf(o, in_process);
+  const SecurityOptions security = o.security.options("robot_server", settings.security);
+  if (security.enabled) checkSecurityFiles(security);
+
+  SteadyClock clock;
+  ServerLinkOptions link_options;
+  link_options.domain = settings.domain;
+  link_options.robot = settings.robot_name;
+  link_options.impairment = o.impair.parse();
+  link_options.security = security;
+  DdsServerLink link(clock, link_options);
+  InProcessRobotHandle robot = connectRobot(settings, in_process, link, clock);
+  TeleopServer server(settings, *robot.robot, clock, MpcMode::kRealTime);
+  link.attach(server);
+  std::unique_ptr<TickRecorder> recorder;
+  if (!o.record.empty()) recorder = std::make_unique<TickRecorder>(o.record);
+
+  spdlog::info("robot_server: robot via {}, operators via {}", robot.robot->describe(),
+               link.describe());
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  if (robot.start) robot.start();
+  server.start();
+
+  // The WBC on its own thread at its rate; the status, control and reports on this one.
+  std::atomic<bool> wbc_stop{false};
+  RateLoop* wbc_ptr = nullptr;
+  RateLoop wbc(clock, {.name = "wbc", .period = server.tickPeriod(), .realtime_priority = 80},
+               [&](TimeNs) {
+                 server.tick();
+                 link.publishWrench(server.wrench());
+                 if (recorder) recorder->record(server.lastTick());
+                 if (wbc_stop.load(std::memory_order_relaxed)) wbc_ptr->stop();
+               });
+  wbc_ptr = &wbc;
+  std::thread wbc_thread([&] { wbc.run(); });
+
+  const TimeNs start = clock.now();
+  const TimeNs status_period = secondsToNs(1.0 / settings.status_rate_hz);
+  constexpr double kReportWindowS = 5.0;
+  TimeNs next_status = start, next_report = start + secondsToNs(kReportWindowS);
+  std::uint64_t published_at_report = 0;
+  bool console = true;
+  while (!g_stop.load() &&
+         (o.duration_s <= 0.0 || clock.now() - start < secondsToNs(o.duration_s))) {
+    clock.sleepUntil(next_status);
+    next_status += status_period;
+    link.pollStatus();
+    if (console) console = pollConsole(link, server, clock);
+    if (clock.now() >= next_report) {
+      next_report += secondsToNs(kReportWindowS);
+      periodicReport(server, link, published_at_report, kReportWindowS);
+    }
+  }
+
+  // Shut down: the robot on hold first, for a moment, then the threads stop.
+  spdlog::info("robot_server: stopping: the robot holds for {:.1f} s first", o.hold_on_exit_s);
+  server.requestShutdownHold();
+  const TimeNs hold_until = clock.now() + secondsToNs(o.hold_on_exit_s);
+  while (clock.now() < hold_until) {
+    clock.sleepUntil(std::min(hold_until, clock.now() + status_period));
+    link.pollStatus();
+  }
+  wbc_stop.store(true);
+  wbc_thread.join();
+  server.stop();
+  if (robot.stop) robot.stop();
+  if (recorder) recorder->close();
+  finalReport(server, link, wbc, nsToSeconds(clock.now() - start));
+  return 0;
+}
+
+int daemonMain(int argc, char** argv, const char* description,
+               const InProcessRobotFactory& in_process) {
+  DaemonOptions o;
+  CLI::App app{description};
+  app.add_option("--config", o.config, "robot_server settings (YAML)")->capture_default_str();
+  app.add_option("--mode", o.mode,
+                 "controller mode: baseline, feedforward, augmented, full_feedback, oracle");
+  app.add_option("--robot", o.robot, "quadruped_manipulator or arm_fixed_base");
+  app.add_option("--sim", o.sim, "robot interface: inprocess or dds");
+  app.add_option("--robot-name", o.robot_name, "DDS topics tether/<name>/...");
+  app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 230));
+  app.add_option("--duration", o.duration_s, "seconds to run (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--hold-on-exit", o.hold_on_exit_s, "seconds on hold before stopping")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--record", o.record, "CSV of every WBC tick");
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  addImpairmentOptions(app, o.impair, false);
+  addSecurityOptions(app, o.security);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return runDaemon(o, in_process);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "robot_server: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace tether

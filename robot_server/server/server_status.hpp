@@ -1,0 +1,100 @@
+#pragma once
+// The server's status: its mode, counters, the tick's record, rates, and the RobotStatus sample
+// built from them for the status thread.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "common/clock.hpp"
+#include "common/triple_buffer.hpp"
+#include "protocol/idl/tether.h"
+#include "robot_server/mpc/mpc_runner.hpp"
+#include "robot_server/server/target_governor.hpp"
+#include "robot_server/teleop/controller_mode.hpp"
+
+namespace tether {
+
+enum class ServerMode : std::uint8_t { kRunning, kHold, kPostureHold, kDamping };
+const char* serverModeName(ServerMode mode);
+
+/// Counters since start (read on any thread).
+struct ServerCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t commands = 0;
+  std::uint64_t targets_accepted = 0;
+  std::uint64_t targets_clamped = 0;  // outside the workspace or too fast
+  std::uint64_t holds = 0;            // entries into hold
+  std::uint64_t posture_holds = 0;    // entries into posture hold
+  std::uint64_t dampings = 0;         // entries into damping
+  std::uint64_t non_finite = 0;       // ticks whose state, input or torque was not finite
+  std::uint64_t qp_failures = 0;      // ticks whose QP needed the unconstrained fallback or failed
+  std::uint64_t stale_states = 0;     // ticks without a fresh robot state
+  std::uint64_t injected_faults = 0;  // MPC observations corrupted on purpose (tests)
+};
+
+/// The same, written by the WBC and reception threads without a lock.
+struct AtomicServerCounters {
+  std::atomic<std::uint64_t> ticks{0}, commands{0}, targets_accepted{0}, targets_clamped{0},
+      holds{0}, posture_holds{0}, dampings{0}, non_finite{0}, qp_failures{0}, stale_states{0};
+  static void add(std::atomic<std::uint64_t>& counter) {
+    counter.fetch_add(1, std::memory_order_relaxed);
+  }
+  /// A copy; injected_faults is the policy source's.
+  ServerCounters load(std::uint64_t injected_faults) const;
+};
+
+/// The tick's view, for tests, recording and status.
+struct TickRecord {
+  double t = 0.0;           // s on the server clock
+  bool have_state = false;  // false until the robot's first state: the poses below mean nothing
+  ServerMode mode = ServerMode::kHold;
+  HoldReason hold_reason = HoldReason::kNoOperator;
+  Eigen::Vector3d x_d = Eigen::Vector3d::Zero();  // applied target (F_w)
+  Eigen::Vector3d v_d = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();   // measured (F_w)
+  Eigen::Vector3d ee_reference = Eigen::Vector3d::Zero();  // where the WBC's reference puts it
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();
+  double base_yaw = 0.0;                                    // rad
+  Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();  // F/T, tool weight removed (F_w)
+  double policy_age = 0.0;  // s since the policy's observation (NaN: none)
+  std::uint64_t policy_id = 0;
+  std::uint64_t applied_target_seq = 0;
+  double tick_time = 0.0;    // s of wall clock for the whole tick
+  double policy_time = 0.0;  // s for evaluating the policy (u = u_bar + K_aug ...)
+  double qp_time = 0.0;
+  double mpc_time = 0.0;  // s spent in the MPC this tick (lockstep: a triggered solve runs here)
+};
+
+/// The tick's record handed to the status thread, and what that thread publishes from it.
+class ServerStatus {
+ public:
+  /// After each tick (WBC thread): the record, the base orientation (ZYX Euler angles; zero for a
+  /// fixed base) and the fault message ("" when none).
+  void publish(const TickRecord& tick, const Eigen::Vector3d& base_euler_zyx,
+               const std::string& fault);
+  /// The newest tick as the status thread sees it.
+  const TickRecord& latest() { return snapshots_.latest().tick; }
+  /// Fills the status sample's mode, poses, MPC figures and message (status thread); the target
+  /// link and reject counters are the caller's.
+  void fill(tether_RobotStatus& status, ControllerMode mode, const MpcRunner* mpc, TimeNs now);
+
+ private:
+  struct Snapshot {
+    TickRecord tick;
+    Eigen::Vector4d base_orientation = Eigen::Vector4d(1, 0, 0, 0);  // w, x, y, z
+    char message[64] = {};                                           // the fault, if any
+  };
+  void updateMpcRate(const MpcRunner& mpc, TimeNs now);
+
+  TripleBuffer<Snapshot> snapshots_;
+  // Status side.
+  std::uint64_t status_seq_ = 0;
+  std::uint64_t status_calls_seen_ = 0;
+  TimeNs status_window_start_ = 0;
+  double mpc_rate_hz_ = 0.0;
+};
+
+}  // namespace tether

@@ -1,0 +1,76 @@
+#pragma once
+// The state estimate: the robot's wire state -> the WBC's measured state (q, v), the MPC's state
+// x, the end-effector, the feet and the contact wrench at the F/T sensor.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/clock.hpp"
+#include "common/model/robot_data.hpp"
+#include "common/model/robot_model.hpp"
+#include "protocol/idl/tether.h"
+#include "protocol/robot_interface.hpp"
+#include "robot_server/server/target_governor.hpp"
+#include "robot_server/server/tool_load.hpp"
+
+namespace tether {
+
+/// The robot as measured this tick (model coordinates; F_w).
+struct MeasuredState {
+  Eigen::VectorXd q, v;  // floating base as position + ZYX Euler angles (yaw unwrapped), v = dq/dt
+  Eigen::VectorXd x;     // the MPC's state: (h_com, q) for a floating base, q for a fixed one
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();
+  YawFrame base;          // the base position and yaw (zero for a fixed base)
+  Eigen::Matrix3Xd feet;  // per foot, its position
+  Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();   // at the F/T sensor, tool removed
+  Eigen::Vector3d contact_torque = Eigen::Vector3d::Zero();  // about the sensor origin
+};
+
+enum class StateStatus : std::uint8_t {
+  kFresh,   // a state, new or within the timeout
+  kSilent,  // none yet, or the same one beyond the timeout
+  kFault,   // the robot's state cannot be used (fault() says why)
+};
+
+class StateEstimator {
+ public:
+  /// foot_frames: empty for a fixed base; ft_frame: the F/T sensor's frame, whose tool load is
+  /// removed from the measured wrench; timeout: a state unchanged for longer is silent.
+  StateEstimator(const RobotModel& model, int ee_frame, std::vector<int> foot_frames, int ft_frame,
+                 ToolLoad tool, TimeNs timeout);
+
+  /// Reads the robot's newest state and decodes it.
+  StateStatus update(RobotInterface& robot, TimeNs now);
+  const MeasuredState& state() const { return state_; }
+  /// A state has been decoded (the poses of state() mean something).
+  bool haveState() const { return have_state_; }
+  const std::string& fault() const { return fault_; }
+  const ToolLoad& tool() const { return tool_; }
+
+ private:
+  StateStatus decode();
+  void decodeBase(const tether_RobotState& msg);
+  void updateKinematics();
+
+  const RobotModel& model_;
+  bool floating_;
+  int nj_;
+  int ee_frame_;
+  std::vector<int> foot_frames_;
+  int ft_frame_;
+  ToolLoad tool_;
+  TimeNs timeout_;
+  RobotData data_;
+
+  tether_RobotState msg_{};
+  std::uint64_t last_seq_ = 0;
+  TimeNs last_time_ = 0;
+  bool have_state_ = false;
+  double last_yaw_ = 0.0;
+  MeasuredState state_;
+  std::string fault_;
+};
+
+}  // namespace tether

@@ -1,0 +1,186 @@
+#include "robot_server/server/target_governor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "common/rotations.hpp"
+
+namespace tether {
+
+const char* holdReasonName(HoldReason reason) {
+  switch (reason) {
+    case HoldReason::kNone:
+      return "";
+    case HoldReason::kNoOperator:
+      return "no operator target yet";
+    case HoldReason::kTargetSilent:
+      return "target stream silent";
+    case HoldReason::kClutchReleased:
+      return "clutch released";
+    case HoldReason::kShutdown:
+      return "shutting down";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Eigen::Matrix3d yawRotation(const YawFrame& frame) {
+  return Eigen::AngleAxisd(frame.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+}  // namespace
+
+TargetGovernor::TargetGovernor(const SafetySettings& safety, bool shape_extras,
+                               const Eigen::Matrix3d& rotation_ref)
+    : safety_(safety),
+      shape_extras_(shape_extras),
+      rotation_ref_(rotation_ref),
+      warn_throttle_(secondsToNs(safety.log_interval_s)) {}
+
+const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
+                                            const Eigen::Vector3d& ee_position,
+                                            const YawFrame& frame) {
+  applied_.entered_hold = false;
+  applied_.clamped = false;
+  if (newest != nullptr) {
+    target_ = *newest;
+    have_target_ = true;
+  }
+  const HoldReason reason = holdReason(shutdown, now);
+  if (reason != HoldReason::kNone) {
+    hold(reason, now, ee_position);
+    return applied_;
+  }
+  Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(target_.msg.x_d);
+  Eigen::Vector3d v = Eigen::Map<const Eigen::Vector3d>(target_.msg.v_d);
+  clampToWorkspace(frame, now, x, v);
+  resume(now);
+  const double s = blend(now, x, v);
+  TargetState& state = applied_.state;
+  state.x_d = x;
+  state.v_d = v;
+  if (shape_extras_) state.extras = operatorExtras(frame, !applied_.clamped && s == 1.0, s);
+  applied_.seq = target_.msg.seq;
+  applied_.stamp = target_.msg.stamp_ns;
+  applied_.received = target_.received;
+  return applied_;
+}
+
+HoldReason TargetGovernor::holdReason(bool shutdown, TimeNs now) const {
+  if (shutdown) return HoldReason::kShutdown;
+  if (!have_target_) return HoldReason::kNoOperator;
+  if (now - target_.received > secondsToNs(safety_.target_deadline_s)) {
+    return HoldReason::kTargetSilent;
+  }
+  if (!target_.msg.clutch_engaged) return HoldReason::kClutchReleased;
+  return HoldReason::kNone;
+}
+
+void TargetGovernor::hold(HoldReason reason, TimeNs now, const Eigen::Vector3d& ee_position) {
+  TargetState& state = applied_.state;
+  if (applied_.hold_reason == HoldReason::kNone || !hold_started_) {
+    hold_x_ = ee_position;
+    hold_v_ = state.v_d;
+    hold_since_ = now;
+    blending_ = false;
+    hold_started_ = true;
+    applied_.entered_hold = true;
+    spdlog::info("robot_server: hold ({}), x_d frozen at [{:.3f}, {:.3f}, {:.3f}]",
+                 holdReasonName(reason), hold_x_.x(), hold_x_.y(), hold_x_.z());
+  }
+  applied_.hold_reason = reason;
+  const double tau = safety_.hold_decay_s;
+  if (tau <= 0.0) {
+    state.v_d.setZero();
+    state.x_d = hold_x_;
+  } else {
+    const double decay = std::exp(-nsToSeconds(now - hold_since_) / tau);
+    state.v_d = hold_v_ * decay;
+    state.x_d = hold_x_ + hold_v_ * (tau * (1.0 - decay));
+  }
+  // The orientation target stays where it was, without angular velocity or acceleration.
+  state.extras.a_d.setZero();
+  state.extras.omega_d.setZero();
+}
+
+void TargetGovernor::clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::Vector3d& x,
+                                      Eigen::Vector3d& v) {
+  const Eigen::Matrix3d R_yaw = yawRotation(frame);
+  Eigen::Vector3d x_r, v_r;
+  if (target_.msg.frame == tether_FRAME_ROBOT_YAW) {
+    x_r = x;
+    v_r = v;
+  } else {
+    x_r = R_yaw.transpose() * (x - frame.origin);
+    v_r = R_yaw.transpose() * v;
+  }
+  bool clamped = false;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = safety_.workspace_min_robot(i), hi = safety_.workspace_max_robot(i);
+    if (x_r(i) < lo || x_r(i) > hi) {
+      x_r(i) = std::clamp(x_r(i), lo, hi);
+      v_r(i) = 0.0;
+      clamped = true;
+    }
+  }
+  if (v_r.norm() > safety_.max_target_speed) {
+    v_r *= safety_.max_target_speed / v_r.norm();
+    clamped = true;
+  }
+  x = frame.origin + R_yaw * x_r;
+  v = R_yaw * v_r;
+  applied_.clamped = clamped;
+  if (clamped && warn_throttle_.allow(now)) {
+    spdlog::warn("robot_server: target #{} clamped to the workspace / speed limit",
+                 target_.msg.seq);
+  }
+}
+
+void TargetGovernor::resume(TimeNs now) {
+  if (applied_.hold_reason == HoldReason::kNone) return;
+  blending_ = safety_.resume_blend_s > 0.0;
+  blend_since_ = now;
+  blend_from_ = applied_.state.x_d;
+  theta_blend_from_ = applied_.state.extras.theta_d;
+  applied_.hold_reason = HoldReason::kNone;
+  spdlog::info("robot_server: following the operator again (target #{})", target_.msg.seq);
+}
+
+double TargetGovernor::blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v) {
+  if (!blending_) return 1.0;
+  const double alpha = nsToSeconds(now - blend_since_) / safety_.resume_blend_s;
+  if (alpha >= 1.0) {
+    blending_ = false;
+    return 1.0;
+  }
+  const double s = alpha * alpha * (3.0 - 2.0 * alpha);
+  x = blend_from_ + s * (x - blend_from_);
+  v *= s;
+  return s;
+}
+
+TargetExtras TargetGovernor::operatorExtras(const YawFrame& frame, bool as_sent, double s) const {
+  // mpc.augment_*: a_d only while the sample is followed as sent (dropped when clamped or
+  // blending); the orientation blends in along the geodesic from the held one, omega_d alike.
+  const tether_TeleopTarget& msg = target_.msg;
+  const Eigen::Matrix3d R_f =
+      msg.frame == tether_FRAME_ROBOT_YAW ? yawRotation(frame) : Eigen::Matrix3d::Identity();
+  const Eigen::Quaterniond q_d(msg.orientation_d[0], msg.orientation_d[1], msg.orientation_d[2],
+                               msg.orientation_d[3]);
+  TargetExtras extras = targetExtras(rotation_ref_, msg.has_acceleration && as_sent,
+                                     R_f * Eigen::Map<const Eigen::Vector3d>(msg.a_d),
+                                     msg.has_orientation, Eigen::Quaterniond(R_f) * q_d,
+                                     R_f * Eigen::Map<const Eigen::Vector3d>(msg.omega_d));
+  if (s < 1.0) {
+    const Eigen::Matrix3d R_from = so3Exp(theta_blend_from_);
+    const Eigen::Matrix3d R_op = so3Exp(extras.theta_d);
+    extras.theta_d = so3Log(so3Exp(s * so3Log(R_op * R_from.transpose())) * R_from);
+    extras.omega_d *= s;
+  }
+  return extras;
+}
+
+}  // namespace tether

@@ -1,0 +1,93 @@
+#pragma once
+// The target governor: the operator's newest sample -> the target the robot follows this tick
+// (hold, workspace and speed clamp, resume blend), position and orientation alike.
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "common/clock.hpp"
+#include "common/log.hpp"
+#include "protocol/idl/tether.h"
+#include "robot_server/server/server_settings.hpp"
+#include "robot_server/wbc/policy_evaluation.hpp"
+
+namespace tether {
+
+/// Why the robot does not follow the operator right now.
+enum class HoldReason : std::uint8_t {
+  kNone,
+  kNoOperator,      // no valid target yet
+  kTargetSilent,    // beyond the deadline
+  kClutchReleased,  // the operator let go
+  kShutdown,        // the server is stopping
+};
+const char* holdReasonName(HoldReason reason);
+
+/// A validated operator sample and when it arrived (server clock).
+struct ReceivedTarget {
+  tether_TeleopTarget msg{};
+  TimeNs received = 0;
+};
+
+/// Where the robot's yaw frame F_r is this tick (F_w; zero for a fixed base).
+struct YawFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+};
+
+/// The target the robot follows this tick, and the operator's sample it came from.
+struct AppliedTarget {
+  TargetState state;  // F_w
+  HoldReason hold_reason = HoldReason::kNoOperator;
+  std::uint64_t seq = 0;  // the sample applied last (0: none yet)
+  TimeNs stamp = 0;       // its stamp (operator clock) and reception time (server clock)
+  TimeNs received = 0;
+  // What happened this tick (for the counters).
+  bool entered_hold = false;
+  bool clamped = false;  // outside the workspace or too fast
+};
+
+class TargetGovernor {
+ public:
+  /// shape_extras: the MPC has the mpc.augment_* blocks (a_d, theta_d, omega_d) to fill;
+  /// rotation_ref: the end-effector orientation theta_d = 0 stands for.
+  TargetGovernor(const SafetySettings& safety, bool shape_extras,
+                 const Eigen::Matrix3d& rotation_ref);
+
+  /// This tick's target. newest: the sample received since the last call (nullptr: none new);
+  /// shutdown: the server is stopping; ee_position: the measured end-effector (F_w), where a hold
+  /// freezes x_d; frame: the robot's yaw frame, for the workspace and targets sent in it.
+  const AppliedTarget& update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
+                              const Eigen::Vector3d& ee_position, const YawFrame& frame);
+  const AppliedTarget& applied() const { return applied_; }
+
+ private:
+  HoldReason holdReason(bool shutdown, TimeNs now) const;
+  void hold(HoldReason reason, TimeNs now, const Eigen::Vector3d& ee_position);
+  /// The operator's position target inside the workspace and the speed limit (F_w).
+  void clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);
+  /// After a hold: the blend from the held target starts.
+  void resume(TimeNs now);
+  /// Into s of the resume blend (1: the operator's target as it is).
+  double blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);
+  TargetExtras operatorExtras(const YawFrame& frame, bool as_sent, double s) const;
+
+  SafetySettings safety_;
+  bool shape_extras_;
+  Eigen::Matrix3d rotation_ref_;
+  LogThrottle warn_throttle_;
+
+  ReceivedTarget target_;
+  bool have_target_ = false;
+  AppliedTarget applied_;
+  bool hold_started_ = false;
+  Eigen::Vector3d hold_x_ = Eigen::Vector3d::Zero(), hold_v_ = Eigen::Vector3d::Zero();
+  TimeNs hold_since_ = 0;
+  bool blending_ = false;
+  TimeNs blend_since_ = 0;
+  Eigen::Vector3d blend_from_ = Eigen::Vector3d::Zero();        // x_d when the blend started
+  Eigen::Vector3d theta_blend_from_ = Eigen::Vector3d::Zero();  // theta_d likewise
+};
+
+}  // namespace tether
