@@ -30,16 +30,6 @@ struct DiscretizationData final : SystemData {
 
 }  // namespace
 
-const char* integratorName(Integrator integrator) {
-  switch (integrator) {
-    case Integrator::kExplicitEuler:
-      return "explicit_euler";
-    case Integrator::kRk4:
-      return "rk4";
-  }
-  return "unknown";
-}
-
 DiscretizedSystem::DiscretizedSystem(std::shared_ptr<const ContinuousSystem> continuous,
                                      Integrator integrator)
     : continuous_(std::move(continuous)), integrator_(integrator) {

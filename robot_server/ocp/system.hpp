@@ -48,8 +48,6 @@ class DiscreteSystem {
 
 enum class Integrator { kExplicitEuler, kRk4 };
 
-const char* integratorName(Integrator integrator);
-
 /// A continuous system integrated over one step of length dt with a zero-order hold on u.
 class DiscretizedSystem final : public DiscreteSystem {
  public:

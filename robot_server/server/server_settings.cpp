@@ -4,19 +4,11 @@
 
 namespace tether {
 
-const char* robotKindName(RobotKind kind) {
-  return kind == RobotKind::kArmFixedBase ? "arm_fixed_base" : "quadruped_manipulator";
-}
-
 RobotKind parseRobotKind(const std::string& name) {
   if (name == "quadruped_manipulator") return RobotKind::kQuadrupedManipulator;
   if (name == "arm_fixed_base") return RobotKind::kArmFixedBase;
   throw std::invalid_argument("must be one of quadruped_manipulator, arm_fixed_base (got '" + name +
                               "')");
-}
-
-const char* robotLinkName(RobotLink link) {
-  return link == RobotLink::kDds ? "dds" : "inprocess";
 }
 
 RobotLink parseRobotLink(const std::string& name) {

@@ -16,12 +16,10 @@
 namespace tether {
 
 enum class RobotKind { kQuadrupedManipulator, kArmFixedBase };
-const char* robotKindName(RobotKind kind);
 /// "quadruped_manipulator" or "arm_fixed_base"; throws std::invalid_argument listing them.
 RobotKind parseRobotKind(const std::string& name);
 
 enum class RobotLink { kInProcess, kDds };
-const char* robotLinkName(RobotLink link);
 /// "inprocess" or "dds"; throws std::invalid_argument listing them.
 RobotLink parseRobotLink(const std::string& name);
 

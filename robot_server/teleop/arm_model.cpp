@@ -1,9 +1,7 @@
 #include "robot_server/teleop/arm_model.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -102,15 +100,6 @@ void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVe
       model.dxx(b.index, b.index) += d2;
     }
   }
-}
-
-double BoxBarrierCost::minMargin(ConstVectorRef x, ConstVectorRef u) const {
-  double out = std::numeric_limits<double>::infinity();
-  for (const Bound& b : bounds_) {
-    const double z = b.on_input ? u(b.index) : x(b.index);
-    out = std::min({out, z - b.lower, b.upper - z});
-  }
-  return out;
 }
 
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,

@@ -72,8 +72,6 @@ class BoxBarrierCost final : public StageCost {
   double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
                                  QuadraticModel& model) const override;
-  /// Smallest distance to a bound over the entries (negative: violated).
-  double minMargin(ConstVectorRef x, ConstVectorRef u) const;
 
  private:
   std::vector<Bound> bounds_;
