@@ -10,8 +10,9 @@
 #include "common/config.hpp"
 #include "common/model/robot_model.hpp"
 #include "protocol/security.hpp"
+#include "robot_server/server/safety_settings.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
-#include "robot_server/wbc/whole_body_controller.hpp"
+#include "robot_server/wbc/wbc_settings.hpp"
 
 namespace tether {
 
@@ -22,19 +23,6 @@ RobotKind parseRobotKind(const std::string& name);
 enum class RobotLink { kInProcess, kDds };
 /// "inprocess" or "dds"; throws std::invalid_argument listing them.
 RobotLink parseRobotLink(const std::string& name);
-
-/// What keeps the robot safe when the operator, the link or the MPC fails.
-struct SafetySettings {
-  double target_deadline_s = 0.1;  // a silent target stream beyond this puts the robot on hold
-  double hold_decay_s = 0.0;    // on hold, v_d decays to zero with this time constant (0: at once)
-  double resume_blend_s = 0.5;  // after a hold, the target blends back in over this time
-  double max_target_speed = 1.5;  // m/s: v_d is clamped to it
-  /// Workspace of x_d in the robot's yaw frame F_r (origin at the base): clamped to the box.
-  Eigen::Vector3d workspace_min_robot = Eigen::Vector3d(-0.4, -0.8, -0.5);
-  Eigen::Vector3d workspace_max_robot = Eigen::Vector3d(1.4, 0.8, 1.2);
-  double state_timeout_s = 0.05;  // robot state silent beyond this: damping mode
-  double log_interval_s = 1.0;    // rate limit of repeated warnings
-};
 
 struct ServerSettings {
   RobotKind robot = RobotKind::kQuadrupedManipulator;

@@ -17,6 +17,17 @@ double cyclePhase(double t, double start_time, double period, double offset) {
   return phase < 0.0 ? 0.0 : phase;
 }
 
+constexpr SettingsField<GaitSettings> kGaitFields[] = {
+    {"gait_period", &GaitSettings::period, Bound::positive()},
+    {"gait_duty", &GaitSettings::duty,
+     Bound{0.5, false, 1.0, true, "must be in [0.5, 1) (a trot without flight phase)"}},
+    {"swing_height", &GaitSettings::swing_height, Bound::positive()},
+    {"swing_position_gain", &GaitSettings::swing_position_gain, Bound::nonNegative()},
+    {"gait_start_time", &GaitSettings::start_time},  // any finite time
+};
+
+constexpr SettingsTable<GaitSettings> kGaitTable{"legged_manipulator.", kGaitFields};
+
 }  // namespace
 
 GaitType parseGaitType(const std::string& name) {
@@ -29,16 +40,12 @@ const char* gaitTypeName(GaitType type) {
   return type == GaitType::kTrot ? "trot" : "standing";
 }
 
+const SettingsTable<GaitSettings>& GaitSettings::table() {
+  return kGaitTable;
+}
+
 void GaitSettings::validate() const {
-  if (!(period > 0.0)) throw std::invalid_argument("gait: period must be > 0");
-  if (!(duty >= 0.5 && duty < 1.0)) {
-    throw std::invalid_argument("gait: duty must be in [0.5, 1) (no flight phase)");
-  }
-  if (!(swing_height > 0.0)) throw std::invalid_argument("gait: swing_height must be > 0");
-  if (!std::isfinite(start_time)) throw std::invalid_argument("gait: start_time must be finite");
-  if (!(swing_position_gain >= 0.0)) {
-    throw std::invalid_argument("gait: swing_position_gain must be >= 0");
-  }
+  checkFields(kGaitTable, *this);
 }
 
 double swingHeight(double height, double s) {

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "common/settings_table.hpp"
+
 namespace tether {
 
 enum class GaitType { kStanding, kTrot };
@@ -23,6 +25,9 @@ struct GaitSettings {
   double swing_height = 0.08;  // m, apex of the swing height profile above lift-off
   double start_time = 0.0;     // s, absolute time at which the trot's phase is 0 (standing before)
   double swing_position_gain = 0.0;  // 1/s, swing height feedback (0: pure velocity tracking)
+
+  /// The numeric fields' YAML keys (in the legged_manipulator map) and bounds; type is read apart.
+  static const SettingsTable<GaitSettings>& table();
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };

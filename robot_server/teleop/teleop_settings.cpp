@@ -123,17 +123,7 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
       legged.fail("gait", e.what());
     }
   }
-  gait.period = legged.getOr<double>("gait_period", gait.period, positive, "must be > 0");
-  gait.duty = legged.getOr<double>(
-      "gait_duty", gait.duty, [](double v) { return v >= 0.5 && v < 1.0; },
-      "must be in [0.5, 1) (a trot without flight phase)");
-  gait.swing_height =
-      legged.getOr<double>("swing_height", gait.swing_height, positive, "must be > 0");
-  gait.swing_position_gain = legged.getOr<double>("swing_position_gain", gait.swing_position_gain,
-                                                  nonNegative, "must be >= 0");
-  gait.start_time = legged.getOr<double>(
-      "gait_start_time", gait.start_time, [](double v) { return std::isfinite(v); },
-      "must be finite");
+  readValidated(legged, GaitSettings::table(), gait);
   return s;
 }
 

@@ -13,75 +13,16 @@ namespace tether {
 
 namespace {
 
-void requirePositive(double value, const char* name) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string("wbc.") + name + " must be positive and finite, got " +
-                                std::to_string(value));
-  }
-}
-
-void requireNonNegative(double value, const char* name) {
-  if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string("wbc.") + name +
-                                " must be non-negative and finite, got " + std::to_string(value));
-  }
-}
-
 constexpr double kJacobianRateStep = 1e-6;  // s, of the central difference along v
 
 }  // namespace
 
-void WbcSettings::validate() const {
-  requirePositive(rate_hz, "rate_hz");
-  if (rate_hz > 1000.0) {
-    throw std::invalid_argument("wbc.rate_hz must be at most 1000 Hz, got " +
-                                std::to_string(rate_hz));
-  }
-  requireNonNegative(base_kp, "base_kp");
-  requireNonNegative(base_kd, "base_kd");
-  requireNonNegative(joint_kp, "joint_kp");
-  requireNonNegative(joint_kd, "joint_kd");
-  requireNonNegative(ee_kp, "ee_kp");
-  requireNonNegative(ee_kd, "ee_kd");
-  requireNonNegative(swing_kp, "swing_kp");
-  requireNonNegative(swing_kd, "swing_kd");
-  requireNonNegative(base_weight, "base_weight");
-  requireNonNegative(joint_weight, "joint_weight");
-  requireNonNegative(ee_weight, "ee_weight");
-  requireNonNegative(swing_weight, "swing_weight");
-  requireNonNegative(force_weight, "force_weight");
-  requirePositive(regularization, "regularization");
-  requirePositive(friction_coefficient, "friction_coefficient");
-  requireNonNegative(min_normal_force, "min_normal_force");
-  requirePositive(torque_limit_fraction, "torque_limit_fraction");
-  if (torque_limit_fraction > 1.0) {
-    throw std::invalid_argument("wbc.torque_limit_fraction must be at most 1, got " +
-                                std::to_string(torque_limit_fraction));
-  }
-  requireNonNegative(drive_kp_per_effort, "drive_kp_per_effort");
-  requireNonNegative(drive_kd_per_effort, "drive_kd_per_effort");
-  requirePositive(drive_rate_hz, "drive_rate_hz");
-  requireNonNegative(damping_kd_per_effort, "damping_kd_per_effort");
-  requireNonNegative(stance_foot_kd, "stance_foot_kd");
-  if (stance_foot_kd / rate_hz > 1.0) {
-    // A stance foot's velocity goes (1 - k dt) v per tick: beyond k dt = 1 it overshoots.
-    throw std::invalid_argument("wbc.stance_foot_kd must be at most rate_hz (1/s), got " +
-                                std::to_string(stance_foot_kd));
-  }
-  requirePositive(external_wrench_cutoff_hz, "external_wrench_cutoff_hz");
-  requireNonNegative(external_force_limit, "external_force_limit");
-  requireNonNegative(external_torque_limit, "external_torque_limit");
-  if (qp_max_iterations < 1) {
-    throw std::invalid_argument("wbc.qp_max_iterations must be at least 1, got " +
-                                std::to_string(qp_max_iterations));
-  }
-}
-
-WholeBodyController::WholeBodyController(const RobotModel& model, std::vector<int> foot_frames,
-                                         int ee_frame, WbcSettings settings, int wrench_frame)
+WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, int ee_frame,
+                                         WbcSettings settings, int wrench_frame)
     : model_(model),
       settings_(settings),
-      feet_(std::move(foot_frames)),
+      feet_(std::move(feet.frames)),
+      friction_coefficient_(feet.friction_coefficient),
       ee_frame_(ee_frame),
       wrench_frame_(wrench_frame < 0 ? ee_frame : wrench_frame),
       nv_(model.nv),
@@ -99,6 +40,11 @@ WholeBodyController::WholeBodyController(const RobotModel& model, std::vector<in
   }
   if (model.base_type == BaseType::kFloating && feet_.empty()) {
     throw std::invalid_argument("WholeBodyController: a floating base needs its feet");
+  }
+  if (!feet_.empty() && !(friction_coefficient_ > 0.0 && std::isfinite(friction_coefficient_))) {
+    throw std::invalid_argument(
+        "WholeBodyController: the feet's friction_coefficient must be > 0 (got " +
+        describeSetting(friction_coefficient_) + ")");
   }
   if (ee_frame_ < 0 || ee_frame_ >= model.numFrames()) {
     throw std::invalid_argument("WholeBodyController: no end-effector frame " +
@@ -297,7 +243,7 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
   int column = nv_;
   int eq_row = nb_;
   int in_row = 2 * nj_;
-  const double mu = s.friction_coefficient / std::sqrt(2.0);
+  const double mu = friction_coefficient_ / std::sqrt(2.0);
   for (int k = 0; k < nf; ++k) {
     if (!r.stance[k]) continue;
     const auto& J = foot_jacobian_[k];

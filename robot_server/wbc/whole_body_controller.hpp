@@ -35,46 +35,16 @@
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
 #include "robot_server/wbc/qp_solver.hpp"
+#include "robot_server/wbc/wbc_settings.hpp"
 
 namespace tether {
 
-struct WbcSettings {
-  double rate_hz = 400.0;
-  // Task gains (accelerations per unit error): natural frequency sqrt(kp), damping kd.
-  double base_kp = 400.0;  // 1/s^2 on position and Euler angles
-  double base_kd = 40.0;   // 1/s
-  double joint_kp = 400.0;
-  double joint_kd = 40.0;
-  double ee_kp = 400.0;
-  double ee_kd = 40.0;
-  double swing_kp = 400.0;
-  double swing_kd = 40.0;
-  // Task weights.
-  double base_weight = 100.0;
-  double joint_weight = 1.0;
-  double ee_weight = 10.0;
-  double swing_weight = 100.0;
-  double force_weight = 1e-2;          // on f_c - f_ref (1/N^2 against 1/(m/s^2)^2)
-  double regularization = 1e-6;        // on every variable
-  double friction_coefficient = 0.7;   // the cone's mu; the pyramid uses mu / sqrt(2)
-  double min_normal_force = 2.0;       // N on every stance foot
-  double torque_limit_fraction = 1.0;  // of the URDF effort limits
-  // The drive PD sent with the torques (the robot runs it at its own rate), per N m of effort.
-  double drive_kp_per_effort = 0.5;    // 1/rad
-  double drive_kd_per_effort = 0.03;   // s/rad
-  double drive_rate_hz = 1000.0;       // caps the drive gains for joints of small inertia
-  double damping_kd_per_effort = 0.1;  // last-resort damping mode
-  int qp_max_iterations = 200;
-  // A stance foot's acceleration -k v_foot (1/s): brakes a foot that touched down moving.
-  double stance_foot_kd = 0.0;
-  // The measured external wrench at the F/T sensor in the equations of motion.
-  bool external_wrench = false;             // on: stiff against contact (see deploy/robot.yaml)
-  double external_wrench_cutoff_hz = 20.0;  // first-order low-pass
-  double external_force_limit = 60.0;       // N: |F| clamped to this before filtering
-  double external_torque_limit = 15.0;      // N m: |tau| likewise
-
-  /// Throws std::invalid_argument naming the first bad field.
-  void validate() const;
+/// The feet that may touch the ground: their model frames (empty for a fixed base) and the
+/// friction coefficient mu of their contacts, the MPC's (LeggedTaskSettings::friction_coefficient);
+/// the QP's pyramid uses mu / sqrt(2).
+struct WbcFeet {
+  std::vector<int> frames;
+  double friction_coefficient = 0.0;  // > 0 when there are feet
 };
 
 /// What the WBC is asked to do this tick (model coordinates).
@@ -105,12 +75,13 @@ struct WbcOutput {
 
 class WholeBodyController {
  public:
-  /// foot_frames: model frames of the feet (empty for a fixed base); ee_frame: the end-effector;
+  /// feet: in the order of WbcReference's per-foot columns; ee_frame: the end-effector;
   /// wrench_frame: where the external wrench acts (the F/T sensor; -1: the end-effector).
-  WholeBodyController(const RobotModel& model, std::vector<int> foot_frames, int ee_frame,
-                      WbcSettings settings, int wrench_frame = -1);
+  WholeBodyController(const RobotModel& model, WbcFeet feet, int ee_frame, WbcSettings settings,
+                      int wrench_frame = -1);
 
   const WbcSettings& settings() const { return settings_; }
+  double frictionCoefficient() const { return friction_coefficient_; }
   int numFeet() const { return static_cast<int>(feet_.size()); }
   /// A reference sized for this model with q = q0, v = 0, all feet in stance, zero forces.
   WbcReference makeReference(const Eigen::VectorXd& q0) const;
@@ -147,6 +118,7 @@ class WholeBodyController {
   const RobotModel& model_;
   WbcSettings settings_;
   std::vector<int> feet_;
+  double friction_coefficient_;
   int ee_frame_;
   int wrench_frame_;
   int nv_, nj_, nb_;

@@ -4,16 +4,20 @@
 // gait's swing foot trajectory against finite differences.
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "common/config.hpp"
 #include "common/model/dynamics.hpp"
 #include "common/model/kinematics.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
 #include "robot_server/teleop/gait.hpp"
+#include "robot_server/teleop/teleop_settings.hpp"
 #include "robot_server/wbc/whole_body_controller.hpp"
 
 namespace tether {
@@ -40,6 +44,11 @@ std::vector<int> feetOf(const RobotModel& model) {
     feet.push_back(model.frameIndex(name));
   }
   return feet;
+}
+
+/// The feet with the MPC's friction coefficient, as the server gives them.
+WbcFeet withFriction(std::vector<int> frames) {
+  return {std::move(frames), LeggedTaskSettings{}.friction_coefficient};
 }
 
 /// A reference that holds (q, v = 0) with the end-effector where it is.
@@ -99,13 +108,62 @@ WbcSettings settingsWith(bool external_wrench) {
   return s;
 }
 
+/// The loader's error for a wbc map (through WbcSettings::table(), as readServerSettings reads it).
+std::string wbcLoadError(const std::string& yaml) {
+  try {
+    WbcSettings s;
+    readValidated(ConfigFile::fromString(yaml, "robot.yaml").root().child("wbc"),
+                  WbcSettings::table(), s);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string wbcValidateError(const WbcSettings& s) {
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(WbcSettings, LoaderAndValidateShareOneTableOfBounds) {
+  EXPECT_EQ(wbcLoadError("wbc: {rate_hz: 10}"),
+            "robot.yaml: wbc.rate_hz must be within [50, 1000] Hz (got 10)");
+  WbcSettings s;
+  s.rate_hz = 10.0;
+  EXPECT_EQ(wbcValidateError(s), "wbc.rate_hz must be within [50, 1000] Hz (got 10)");
+  s = WbcSettings{};
+  s.torque_limit_fraction = 1.5;
+  EXPECT_EQ(wbcValidateError(s), "wbc.torque_limit_fraction must be within (0, 1] (got 1.5)");
+  EXPECT_EQ(wbcLoadError("wbc: {qp_max_iterations: 0}"),
+            "robot.yaml: wbc.qp_max_iterations must be >= 1 (got 0)");
+  // The cross-field check after the table, in the loader too.
+  EXPECT_EQ(wbcLoadError("wbc: {rate_hz: 400, stance_foot_kd: 500}"),
+            "robot.yaml: wbc.stance_foot_kd must be <= wbc.rate_hz (got 500 at 400 Hz)");
+  EXPECT_EQ(wbcLoadError("wbc: {rate_hz: 400, stance_foot_kd: 400}"), "");
+  EXPECT_EQ(wbcValidateError(WbcSettings{}), "");
+}
+
+TEST(WbcSettings, FeetNeedTheirFrictionCoefficient) {
+  const RobotModel& model = quadruped();
+  EXPECT_THROW(WholeBodyController(model, WbcFeet{feetOf(model), 0.0}, model.frameIndex("ee"),
+                                   WbcSettings{}),
+               std::invalid_argument);
+  const WholeBodyController wbc(model, withFriction(feetOf(model)), model.frameIndex("ee"),
+                                WbcSettings{});
+  EXPECT_EQ(wbc.frictionCoefficient(), LeggedTaskSettings{}.friction_coefficient);
+}
+
 TEST(WbcExternalWrench, FeetCarryTheWeightMinusThePushAndNewtonHolds) {
   const RobotModel& model = quadruped();
   const int ft = model.frameIndex("ft_sensor");
   // No pull of the forces towards a reference: the tasks alone decide them.
   WbcSettings settings = settingsWith(true);
   settings.force_weight = 0.0;
-  WholeBodyController wbc(model, feetOf(model), model.frameIndex("ee"), settings, ft);
+  WholeBodyController wbc(model, withFriction(feetOf(model)), model.frameIndex("ee"), settings, ft);
   const Eigen::VectorXd q = model.nominal_configuration;
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
   const WbcReference r = holdingReference(wbc, model, q);
@@ -179,7 +237,7 @@ TEST(WbcExternalWrench, FloatingBaseTorquesAndBaseRowsMatchVirtualWork) {
   const int ft = model.frameIndex("ft_sensor");
   WbcSettings settings = settingsWith(true);
   settings.torque_limit_fraction = 1.0;
-  WholeBodyController wbc(model, feetOf(model), model.frameIndex("ee"), settings, ft);
+  WholeBodyController wbc(model, withFriction(feetOf(model)), model.frameIndex("ee"), settings, ft);
   Eigen::VectorXd q = model.nominal_configuration;
   for (int j = 6; j < model.nq; ++j) q(j) += 0.05 * std::cos(2.0 + j);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
@@ -243,7 +301,7 @@ TEST(WbcSwingFoot, AFootInSwingFollowsTheFeedforwardAcceleration) {
   // The swing task above the others (on two feet the base cannot also stay perfectly still).
   WbcSettings settings = settingsWith(true);
   settings.swing_weight = 1e4;
-  WholeBodyController wbc(model, feet, model.frameIndex("ee"), settings);
+  WholeBodyController wbc(model, withFriction(feet), model.frameIndex("ee"), settings);
   const Eigen::VectorXd q = model.nominal_configuration;
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
   WbcReference r = holdingReference(wbc, model, q);
@@ -278,7 +336,7 @@ TEST(WbcSwingFoot, StanceFeetThatTouchDownMovingAreBraked) {
   const std::vector<int> feet = feetOf(model);
   WbcSettings s = settingsWith(true);
   s.stance_foot_kd = 30.0;
-  WholeBodyController wbc(model, feet, model.frameIndex("ee"), s);
+  WholeBodyController wbc(model, withFriction(feet), model.frameIndex("ee"), s);
   const Eigen::VectorXd q = model.nominal_configuration;
   Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
   v(6) = 0.4;  // the first leg's first joint swings

@@ -1,0 +1,37 @@
+#include "robot_server/server/safety_settings.hpp"
+
+namespace tether {
+namespace {
+
+using S = SafetySettings;
+
+constexpr SettingsField<SafetySettings> kFields[] = {
+    {"target_deadline_s", &S::target_deadline_s, Bound::positive()},
+    {"hold_decay_s", &S::hold_decay_s, Bound::nonNegative()},
+    {"resume_blend_s", &S::resume_blend_s, Bound::nonNegative()},
+    {"max_target_speed", &S::max_target_speed, Bound::positive()},
+    {"workspace_min_robot", &S::workspace_min_robot},
+    {"workspace_max_robot", &S::workspace_max_robot},
+    {"state_timeout_s", &S::state_timeout_s, Bound::positive()},
+    {"log_interval_s", &S::log_interval_s, Bound::positive()},
+};
+
+constexpr SettingsTable<SafetySettings> kTable{"safety.", kFields};
+
+}  // namespace
+
+const SettingsTable<SafetySettings>& SafetySettings::table() {
+  return kTable;
+}
+
+void SafetySettings::validate() const {
+  checkFields(kTable, *this);
+  if ((workspace_min_robot.array() >= workspace_max_robot.array()).any()) {
+    throw std::invalid_argument(
+        "safety.workspace_max_robot must exceed workspace_min_robot component-wise (got " +
+        describeSetting(workspace_max_robot) + " against " + describeSetting(workspace_min_robot) +
+        ")");
+  }
+}
+
+}  // namespace tether
