@@ -80,6 +80,10 @@ WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, 
   output_.qdd.setZero(nv_);
   output_.force.setZero(3, nf);
 
+  computeDriveGains();
+}
+
+void WholeBodyController::computeDriveGains() {
   // Drive gains: per N m of effort, capped at kp <= 0.5 m / dt^2, kd <= 0.5 m / dt with m the
   // joint's effective inertia at the nominal pose, 1 / (M^-1)_jj (an explicit PD at the drive's
   // rate is otherwise unstable on the wrist's small inertia).
@@ -175,23 +179,26 @@ void WholeBodyController::kinematics(const Eigen::VectorXd& q, const Eigen::Vect
   }
 }
 
-const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                                              const WbcReference& r) {
-  kinematics(q, v);
-  const WbcSettings& s = settings_;
-  const int nf = numFeet();
+WholeBodyController::QpShape WholeBodyController::qpShape(const WbcReference& r) const {
   int num_stance = 0;
-  for (int k = 0; k < nf; ++k) num_stance += r.stance[k] ? 1 : 0;
-  const int nz = nv_ + 3 * num_stance;
-  const int me = nb_ + 3 * num_stance;
-  const int mi = 5 * num_stance + 2 * nj_;
+  for (int k = 0; k < numFeet(); ++k) num_stance += r.stance[k] ? 1 : 0;
+  return {nv_ + 3 * num_stance, nb_ + 3 * num_stance, 5 * num_stance + 2 * nj_};
+}
 
-  auto H = H_.topLeftCorner(nz, nz);
-  auto g = g_.head(nz);
+void WholeBodyController::initializeQp(const QpShape& shape) {
+  auto H = H_.topLeftCorner(shape.nz, shape.nz);
   H.setZero();
-  g.setZero();
-  H.diagonal().setConstant(s.regularization);
+  g_.head(shape.nz).setZero();
+  H.diagonal().setConstant(settings_.regularization);
+  A_.topLeftCorner(shape.me, shape.nz).setZero();
+  C_.topLeftCorner(shape.mi, shape.nz).setZero();
+}
 
+void WholeBodyController::formulatePostureTask(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                               const WbcReference& r, const QpShape& shape) {
+  const WbcSettings& s = settings_;
+  auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  auto g = g_.head(shape.nz);
   // Base and joint acceleration tasks: w |qdd_i - a_i*|^2 -> H_ii += 2w, g_i -= 2w a_i*.
   for (int i = 0; i < nv_; ++i) {
     const bool base = i < nb_;
@@ -204,16 +211,27 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
     H(i, i) += 2.0 * w;
     g(i) -= 2.0 * w * a_star;
   }
-  // End-effector: w |J qdd + Jd v - a*|^2.
-  if (r.ee_task && s.ee_weight > 0.0) {
-    const Eigen::Vector3d a_star = s.ee_kp * (r.ee_position - ee_position_) +
-                                   s.ee_kd * (r.ee_velocity - ee_velocity_) - ee_bias_;
-    H.topLeftCorner(nv_, nv_).noalias() +=
-        (2.0 * s.ee_weight) * ee_jacobian_.transpose() * ee_jacobian_;
-    g.head(nv_).noalias() -= (2.0 * s.ee_weight) * ee_jacobian_.transpose() * a_star;
-  }
-  // Swing feet: track the reference, no force.
-  for (int k = 0; k < nf; ++k) {
+}
+
+void WholeBodyController::formulateEndEffectorTask(const WbcReference& r, const QpShape& shape) {
+  const WbcSettings& s = settings_;
+  if (!r.ee_task || !(s.ee_weight > 0.0)) return;
+  auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  auto g = g_.head(shape.nz);
+  // w |J qdd + Jd v - a*|^2.
+  const Eigen::Vector3d a_star = s.ee_kp * (r.ee_position - ee_position_) +
+                                 s.ee_kd * (r.ee_velocity - ee_velocity_) - ee_bias_;
+  H.topLeftCorner(nv_, nv_).noalias() +=
+      (2.0 * s.ee_weight) * ee_jacobian_.transpose() * ee_jacobian_;
+  g.head(nv_).noalias() -= (2.0 * s.ee_weight) * ee_jacobian_.transpose() * a_star;
+}
+
+void WholeBodyController::formulateSwingLegTask(const WbcReference& r, const QpShape& shape) {
+  const WbcSettings& s = settings_;
+  auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  auto g = g_.head(shape.nz);
+  // Swing feet: track the reference (its feedforward acceleration included), no force.
+  for (int k = 0; k < numFeet(); ++k) {
     if (r.stance[k] || s.swing_weight <= 0.0) continue;
     const Eigen::Vector3d a_star =
         r.foot_acceleration.col(k) + s.swing_kp * (r.foot_position.col(k) - foot_position_[k]) +
@@ -222,60 +240,104 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
         (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * foot_jacobian_[k];
     g.head(nv_).noalias() -= (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * a_star;
   }
+}
 
-  auto A = A_.topLeftCorner(me, nz);
-  auto b = b_.head(me);
-  auto C = C_.topLeftCorner(mi, nz);
-  auto d = d_.head(mi);
-  A.setZero();
-  C.setZero();
-  // Floating-base rows: M_b qdd - J_c,b^T f = -h_b (h holds -J_s^T W_ext).
-  if (nb_ > 0) {
-    A.topLeftCorner(nb_, nv_) = M_.topRows(nb_);
-    b.head(nb_) = -h_.head(nb_);
+void WholeBodyController::formulateContactForceTask(const WbcReference& r, const QpShape& shape) {
+  const double w = settings_.force_weight;
+  auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  auto g = g_.head(shape.nz);
+  // w_f |f_c - f_ref|^2 on the stance feet's forces.
+  int column = nv_;
+  for (int k = 0; k < numFeet(); ++k) {
+    if (!r.stance[k]) continue;
+    for (int i = 0; i < 3; ++i) {
+      H(column + i, column + i) += 2.0 * w;
+      g(column + i) -= 2.0 * w * r.force(i, k);
+    }
+    column += 3;
   }
-  // Torque rows: tau = M_j qdd + h_j - J_c,j^T f within +-tau_max:
+}
+
+void WholeBodyController::formulateFloatingBaseEomTask(const WbcReference& r,
+                                                       const QpShape& shape) {
+  if (nb_ == 0) return;
+  auto A = A_.topLeftCorner(shape.me, shape.nz);
+  // M_b qdd - J_c,b^T f = -h_b (h holds -J_s^T W_ext).
+  A.topLeftCorner(nb_, nv_) = M_.topRows(nb_);
+  b_.head(nb_) = -h_.head(nb_);
+  int column = nv_;
+  for (int k = 0; k < numFeet(); ++k) {
+    if (!r.stance[k]) continue;
+    A.block(0, column, nb_, 3) = -foot_jacobian_[k].leftCols(nb_).transpose();
+    column += 3;
+  }
+}
+
+void WholeBodyController::formulateStanceFootTask(const WbcReference& r, const QpShape& shape) {
+  auto A = A_.topLeftCorner(shape.me, shape.nz);
+  auto b = b_.head(shape.me);
+  // Stance foot: J qdd = -Jd v - k_st v_foot.
+  int row = nb_;
+  for (int k = 0; k < numFeet(); ++k) {
+    if (!r.stance[k]) continue;
+    A.block(row, 0, 3, nv_) = foot_jacobian_[k];
+    b.segment<3>(row) = -foot_bias_[k] - settings_.stance_foot_kd * foot_velocity_[k];
+    row += 3;
+  }
+}
+
+void WholeBodyController::formulateTorqueLimitTask(const WbcReference& r, const QpShape& shape) {
+  auto C = C_.topLeftCorner(shape.mi, shape.nz);
+  auto d = d_.head(shape.mi);
+  // tau = M_j qdd + h_j - J_c,j^T f within +-tau_max:
   //   -M_j qdd + J_c,j^T f >= h_j - tau_max  and  M_j qdd - J_c,j^T f >= -tau_max - h_j.
   C.topLeftCorner(nj_, nv_) = -M_.bottomRows(nj_);
   C.block(nj_, 0, nj_, nv_) = M_.bottomRows(nj_);
   d.head(nj_) = h_.tail(nj_) - tau_max_;
   d.segment(nj_, nj_) = -tau_max_ - h_.tail(nj_);
   int column = nv_;
-  int eq_row = nb_;
-  int in_row = 2 * nj_;
-  const double mu = friction_coefficient_ / std::sqrt(2.0);
-  for (int k = 0; k < nf; ++k) {
+  for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) continue;
     const auto& J = foot_jacobian_[k];
-    if (nb_ > 0) A.block(0, column, nb_, 3) = -J.leftCols(nb_).transpose();
     C.block(0, column, nj_, 3) = J.rightCols(nj_).transpose();
     C.block(nj_, column, nj_, 3) = -J.rightCols(nj_).transpose();
-    // Stance foot: J qdd = -Jd v - k_st v_foot.
-    A.block(eq_row, 0, 3, nv_) = J;
-    b.segment<3>(eq_row) = -foot_bias_[k] - s.stance_foot_kd * foot_velocity_[k];
-    eq_row += 3;
-    // Friction pyramid and minimum normal force.
-    C(in_row, column + 2) = 1.0;
-    d(in_row) = s.min_normal_force;
-    C(in_row + 1, column + 2) = mu;
-    C(in_row + 1, column) = -1.0;
-    C(in_row + 2, column + 2) = mu;
-    C(in_row + 2, column) = 1.0;
-    C(in_row + 3, column + 2) = mu;
-    C(in_row + 3, column + 1) = -1.0;
-    C(in_row + 4, column + 2) = mu;
-    C(in_row + 4, column + 1) = 1.0;
-    d.segment<4>(in_row + 1).setZero();
-    in_row += 5;
-    // Force task.
-    for (int i = 0; i < 3; ++i) {
-      H(column + i, column + i) += 2.0 * s.force_weight;
-      g(column + i) -= 2.0 * s.force_weight * r.force(i, k);
-    }
     column += 3;
   }
+}
 
-  auto z = z_.head(nz);
+void WholeBodyController::formulateFrictionConeTask(const WbcReference& r, const QpShape& shape) {
+  auto C = C_.topLeftCorner(shape.mi, shape.nz);
+  auto d = d_.head(shape.mi);
+  // Minimum normal force and the friction pyramid mu_p f_z >= |f_x|, |f_y| inside the cone.
+  const double mu = friction_coefficient_ / std::sqrt(2.0);
+  int column = nv_;
+  int row = 2 * nj_;
+  for (int k = 0; k < numFeet(); ++k) {
+    if (!r.stance[k]) continue;
+    C(row, column + 2) = 1.0;
+    d(row) = settings_.min_normal_force;
+    C(row + 1, column + 2) = mu;
+    C(row + 1, column) = -1.0;
+    C(row + 2, column + 2) = mu;
+    C(row + 2, column) = 1.0;
+    C(row + 3, column + 2) = mu;
+    C(row + 3, column + 1) = -1.0;
+    C(row + 4, column + 2) = mu;
+    C(row + 4, column + 1) = 1.0;
+    d.segment<4>(row + 1).setZero();
+    row += 5;
+    column += 3;
+  }
+}
+
+bool WholeBodyController::solveQp(const QpShape& shape) {
+  const auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  const auto g = g_.head(shape.nz);
+  const auto A = A_.topLeftCorner(shape.me, shape.nz);
+  const auto b = b_.head(shape.me);
+  const auto C = C_.topLeftCorner(shape.mi, shape.nz);
+  const auto d = d_.head(shape.mi);
+  auto z = z_.head(shape.nz);
   const auto start = std::chrono::steady_clock::now();
   output_.constrained = true;
   output_.status = qp_.solve(H, g, A, b, C, d, z);
@@ -287,18 +349,17 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
   output_.qp_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   output_.qp_iterations = qp_.iterations();
-  if (output_.status != QpStatus::kSolved) {
-    output_.tau.setZero();
-    output_.qdd.setZero();
-    output_.force.setZero();
-    return output_;
-  }
+  return output_.status == QpStatus::kSolved;
+}
 
+void WholeBodyController::recoverTorques(const WbcReference& r, const QpShape& shape) {
+  const auto z = z_.head(shape.nz);
+  // tau = M_j qdd + h_j - J_c,j^T f_c (h holds -J_s^T W_ext), saturated.
   output_.qdd = z.head(nv_);
   output_.tau.noalias() = M_.bottomRows(nj_) * output_.qdd;
   output_.tau += h_.tail(nj_);
-  column = nv_;
-  for (int k = 0; k < nf; ++k) {
+  int column = nv_;
+  for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) {
       output_.force.col(k).setZero();
       continue;
@@ -308,6 +369,28 @@ const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Ei
     column += 3;
   }
   output_.tau = output_.tau.cwiseMax(-tau_max_).cwiseMin(tau_max_);
+}
+
+const WbcOutput& WholeBodyController::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                              const WbcReference& r) {
+  kinematics(q, v);
+  const QpShape shape = qpShape(r);
+  initializeQp(shape);
+  formulatePostureTask(q, v, r, shape);
+  formulateEndEffectorTask(r, shape);
+  formulateSwingLegTask(r, shape);
+  formulateContactForceTask(r, shape);
+  formulateFloatingBaseEomTask(r, shape);
+  formulateStanceFootTask(r, shape);
+  formulateTorqueLimitTask(r, shape);
+  formulateFrictionConeTask(r, shape);
+  if (solveQp(shape)) {
+    recoverTorques(r, shape);
+  } else {
+    output_.tau.setZero();
+    output_.qdd.setZero();
+    output_.force.setZero();
+  }
   return output_;
 }
 

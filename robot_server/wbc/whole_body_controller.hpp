@@ -113,7 +113,33 @@ class WholeBodyController {
   const Eigen::Vector3d& eeVelocity() const { return ee_velocity_; }
 
  private:
+  /// This tick's QP: nz variables (qdd, f_c of the stance feet), me equalities, mi inequalities.
+  struct QpShape {
+    int nz, me, mi;
+  };
+
+  /// drive_kp_, drive_kd_, damping_kd_ and tau_max_ from the effort limits at the nominal pose.
+  void computeDriveGains();
   void kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v);
+  QpShape qpShape(const WbcReference& r) const;
+  /// H = eps I, g = 0, A = 0, C = 0 (the tasks below add to them).
+  void initializeQp(const QpShape& shape);
+  // Costs.
+  void formulatePostureTask(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                            const WbcReference& r, const QpShape& shape);
+  void formulateEndEffectorTask(const WbcReference& r, const QpShape& shape);
+  void formulateSwingLegTask(const WbcReference& r, const QpShape& shape);
+  void formulateContactForceTask(const WbcReference& r, const QpShape& shape);
+  // Equalities.
+  void formulateFloatingBaseEomTask(const WbcReference& r, const QpShape& shape);
+  void formulateStanceFootTask(const WbcReference& r, const QpShape& shape);
+  // Inequalities.
+  void formulateTorqueLimitTask(const WbcReference& r, const QpShape& shape);
+  void formulateFrictionConeTask(const WbcReference& r, const QpShape& shape);
+  /// Solves into z_ (without the inequalities if they fail); true when solved.
+  bool solveQp(const QpShape& shape);
+  /// qdd, f_c and the saturated joint torques from z_.
+  void recoverTorques(const WbcReference& r, const QpShape& shape);
 
   const RobotModel& model_;
   WbcSettings settings_;
