@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -260,7 +261,7 @@ void DdpSolver::formOrthogonalFactor(int m) {
   }
 }
 
-bool DdpSolver::projectNode(int n, double regularization) {
+DdpSolver::BackwardPassResult DdpSolver::projectNode(int n, double regularization) {
   const LqNode& node = nodes_[static_cast<std::size_t>(n)];
   const int m = node.num_projected;
   const int r = nu_ - m;
@@ -268,7 +269,7 @@ bool DdpSolver::projectNode(int n, double regularization) {
   D_t_.leftCols(m) = node.D.topRows(m).transpose();
   qr_.setThreshold(settings_.rank_tolerance);
   qr_.compute(D_t_.leftCols(m));
-  if (qr_.rank() < m) return false;
+  if (qr_.rank() < m) return BackwardPassResult::kRankDeficient;
   formOrthogonalFactor(m);
   const auto R = qr_.matrixR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
   const auto Q1 = Q_full_.leftCols(m);
@@ -284,7 +285,7 @@ bool DdpSolver::projectNode(int n, double regularization) {
   auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
   k = a_;
   K = P_c_;
-  if (r == 0) return true;
+  if (r == 0) return BackwardPassResult::kOk;
   // Reduced problem in du = a + P_c dx + Z v: H v = -(g + G dx).
   auto H = H_.topLeftCorner(r, r);
   auto Quu_Z = Quu_Z_.leftCols(r);
@@ -292,10 +293,7 @@ bool DdpSolver::projectNode(int n, double regularization) {
   H.noalias() = Z.transpose() * Quu_Z;
   H.diagonal().array() += regularization;
   llt_reduced_.compute(H);
-  if (llt_reduced_.info() != Eigen::Success) {
-    failed_node_ = -2;  // not positive definite, not rank deficient
-    return false;
-  }
+  if (llt_reduced_.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
   u_tmp_ = Qu_;
   u_tmp_.noalias() += Quu_ * a_;
   auto v = v_.head(r);
@@ -308,7 +306,7 @@ bool DdpSolver::projectNode(int n, double regularization) {
   llt_reduced_.solveInPlace(G);
   k.noalias() += Z * v;
   K.noalias() += Z * G;
-  return true;
+  return BackwardPassResult::kOk;
 }
 
 void DdpSolver::updateValueFunction(int n) {
@@ -331,43 +329,47 @@ void DdpSolver::updateValueFunction(int n) {
   symmetrize(Vxx_);
 }
 
+void DdpSolver::formQFunction(const LqNode& node) {
+  Qx_ = node.cost.dx;
+  Qx_.noalias() += node.A.transpose() * Vx_;
+  Qu_ = node.cost.du;
+  Qu_.noalias() += node.B.transpose() * Vx_;
+  Vxx_A_.noalias() = Vxx_ * node.A;
+  Vxx_B_.noalias() = Vxx_ * node.B;
+  Qxx_ = node.cost.dxx;
+  Qxx_.noalias() += node.A.transpose() * Vxx_A_;
+  Quu_ = node.cost.duu;
+  Quu_.noalias() += node.B.transpose() * Vxx_B_;
+  Qux_ = node.cost.dux;
+  Qux_.noalias() += node.B.transpose() * Vxx_A_;
+}
+
+DdpSolver::BackwardPassResult DdpSolver::computeGains(int n, double regularization) {
+  llt_.compute(Quu_ + regularization * Matrix::Identity(nu_, nu_));
+  if (llt_.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
+  auto k = k_.col(n);
+  auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
+  k = -Qu_;
+  llt_.solveInPlace(k);
+  K = -Qux_;
+  llt_.solveInPlace(K);
+  return BackwardPassResult::kOk;
+}
+
 DdpSolver::BackwardPassResult DdpSolver::backwardPass(double regularization) {
   const LqNode& terminal = nodes_[static_cast<std::size_t>(N_)];
   Vx_ = terminal.cost.dx;
   Vxx_ = terminal.cost.dxx;
   dV1_ = 0.0;
   dV2_ = 0.0;
-  failed_node_ = -1;
+  rank_deficient_node_ = -1;
   for (int n = N_ - 1; n >= 0; --n) {
     const LqNode& node = nodes_[static_cast<std::size_t>(n)];
-    Qx_ = node.cost.dx;
-    Qx_.noalias() += node.A.transpose() * Vx_;
-    Qu_ = node.cost.du;
-    Qu_.noalias() += node.B.transpose() * Vx_;
-    Vxx_A_.noalias() = Vxx_ * node.A;
-    Vxx_B_.noalias() = Vxx_ * node.B;
-    Qxx_ = node.cost.dxx;
-    Qxx_.noalias() += node.A.transpose() * Vxx_A_;
-    Quu_ = node.cost.duu;
-    Quu_.noalias() += node.B.transpose() * Vxx_B_;
-    Qux_ = node.cost.dux;
-    Qux_.noalias() += node.B.transpose() * Vxx_A_;
-    if (node.num_projected > 0) {
-      if (!projectNode(n, regularization)) {
-        if (failed_node_ == -2) return BackwardPassResult::kNotPositiveDefinite;
-        failed_node_ = n;
-        return BackwardPassResult::kRankDeficient;
-      }
-    } else {
-      llt_.compute(Quu_ + regularization * Matrix::Identity(nu_, nu_));
-      if (llt_.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
-      auto k = k_.col(n);
-      auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
-      k = -Qu_;
-      llt_.solveInPlace(k);
-      K = -Qux_;
-      llt_.solveInPlace(K);
-    }
+    formQFunction(node);
+    const BackwardPassResult gains =
+        node.num_projected > 0 ? projectNode(n, regularization) : computeGains(n, regularization);
+    if (gains == BackwardPassResult::kRankDeficient) rank_deficient_node_ = n;
+    if (gains != BackwardPassResult::kOk) return gains;
     updateValueFunction(n);
     if (!std::isfinite(Vxx_(0, 0)) || !std::isfinite(Vx_(0))) {
       return BackwardPassResult::kNotPositiveDefinite;
@@ -377,6 +379,44 @@ DdpSolver::BackwardPassResult DdpSolver::backwardPass(double regularization) {
     return BackwardPassResult::kNotPositiveDefinite;
   }
   return BackwardPassResult::kOk;
+}
+
+bool DdpSolver::increaseRegularization(double& regularization) const {
+  regularization =
+      std::max(regularization * settings_.regularization_factor, settings_.regularization_min);
+  return !(regularization > settings_.regularization_max);
+}
+
+void DdpSolver::decreaseRegularization(double& regularization) const {
+  regularization /= settings_.regularization_factor;
+  if (regularization < settings_.regularization_min) regularization = 0.0;
+}
+
+bool DdpSolver::regularizedBackwardPass(double& regularization) {
+  for (;;) {
+    const BackwardPassResult pass = backwardPass(regularization);
+    if (pass == BackwardPassResult::kOk) {
+      has_gains_ = true;
+      return true;
+    }
+    if (pass == BackwardPassResult::kRankDeficient) {
+      const double t = times_(rank_deficient_node_);
+      has_gains_ = false;
+      fail(SolverStatus::kRankDeficientConstraint,
+           "ocp: projected equality " + problem_->activeProjectedNames(t) + " at node " +
+               std::to_string(rank_deficient_node_) + " (t = " + std::to_string(t) +
+               " s): the input Jacobian dg/du does not have full row rank, which projection "
+               "needs; use an augmented Lagrangian equality for constraints on the state only");
+      return false;
+    }
+    if (!increaseRegularization(regularization)) {
+      has_gains_ = false;
+      fail(SolverStatus::kRegularizationFailed,
+           "ocp: the input Hessian stayed indefinite up to regularization " +
+               std::to_string(settings_.regularization_max));
+      return false;
+    }
+  }
 }
 
 double DdpSolver::predictedChange(double alpha) const {
@@ -419,16 +459,65 @@ void DdpSolver::fail(SolverStatus status, std::string message) {
   result_.message = std::move(message);
 }
 
+std::optional<double> DdpSolver::lineSearch(double merit_before, IterationInfo& info) {
+  double alpha = 1.0;
+  while (alpha >= settings_.min_step) {
+    const double candidate = rolloutCandidate(alpha);
+    ++info.rollouts;
+    const double predicted = std::min(predictedChange(alpha), 0.0);
+    if (candidate - merit_before <= settings_.armijo * predicted) {
+      info.predicted_change = predicted;
+      return alpha;
+    }
+    alpha *= settings_.step_factor;
+  }
+  return std::nullopt;
+}
+
+void DdpSolver::acceptStep() {
+  acceptCandidate();
+  if (problem_->multiplierRows() == 0) return;
+  ProblemData& data = data_[0];
+  for (int n = 0; n < N_; ++n) {
+    updateMultipliers(*problem_, data, times_(n), X_.col(n), U_.col(n), multipliers_.col(n));
+  }
+  rolloutNominal([this](int n, ConstVectorRef, VectorRef u) { u = U_.col(n); });
+}
+
+bool DdpSolver::stoppingCriteria(double merit_before, double predicted_full_step,
+                                 double alpha) const {
+  // Converged when the model predicted no further decrease (stationary), or a full step changed
+  // the merit by less than the tolerance; and the constraints hold. With augmented Lagrangian
+  // terms the merit moves with the multipliers, so only the first test applies.
+  const double scale = std::max(1.0, std::abs(merit_before));
+  const bool stationary = -predicted_full_step <= settings_.merit_tolerance * scale;
+  const bool settled = problem_->multiplierRows() == 0 && alpha == 1.0 &&
+                       std::abs(merit_before - merit_) <= settings_.merit_tolerance * scale;
+  return (stationary || settled) && total_.max_equality_violation <= settings_.constraint_tolerance;
+}
+
+void DdpSolver::recordIteration(IterationInfo info) {
+  info.merit = merit_;
+  info.cost = total_.cost;
+  info.max_equality_violation = total_.max_equality_violation;
+  info.max_inequality_violation = total_.max_inequality_violation;
+  result_.history.push_back(info);
+}
+
+void DdpSolver::recordNominal() {
+  result_.merit = merit_;
+  result_.cost = total_.cost;
+  result_.max_equality_violation = total_.max_equality_violation;
+  result_.max_inequality_violation = total_.max_inequality_violation;
+}
+
 const SolverResult& DdpSolver::iterate(int max_iterations) {
   result_.status = SolverStatus::kNotSolved;
   result_.message.clear();
   result_.iterations = 0;
   result_.history.clear();
   result_.initial_merit = merit_;
-  result_.merit = merit_;
-  result_.cost = total_.cost;
-  result_.max_equality_violation = total_.max_equality_violation;
-  result_.max_inequality_violation = total_.max_inequality_violation;
+  recordNominal();
   result_.policy_valid = false;
   if (!std::isfinite(merit_)) {
     fail(SolverStatus::kNonFinite, "ocp: the rollout of the initial guess from x0 at t = " +
@@ -445,113 +534,41 @@ const SolverResult& DdpSolver::iterate(int max_iterations) {
     info.lq_ms = millisecondsSince(start);
 
     start = steadyNow();
-    for (;;) {
-      const BackwardPassResult pass = backwardPass(regularization);
-      if (pass == BackwardPassResult::kOk) break;
-      if (pass == BackwardPassResult::kRankDeficient) {
-        const double t = times_(failed_node_);
-        has_gains_ = false;
-        fail(SolverStatus::kRankDeficientConstraint,
-             "ocp: projected equality " + problem_->activeProjectedNames(t) + " at node " +
-                 std::to_string(failed_node_) + " (t = " + std::to_string(t) +
-                 " s): the input Jacobian dg/du does not have full row rank, which projection "
-                 "needs; use an augmented Lagrangian equality for constraints on the state only");
-        return result_;
-      }
-      regularization =
-          std::max(regularization * settings_.regularization_factor, settings_.regularization_min);
-      if (regularization > settings_.regularization_max) {
-        has_gains_ = false;
-        fail(SolverStatus::kRegularizationFailed,
-             "ocp: the input Hessian stayed indefinite up to regularization " +
-                 std::to_string(settings_.regularization_max));
-        return result_;
-      }
-    }
-    has_gains_ = true;
+    if (!regularizedBackwardPass(regularization)) return result_;  // failed, no usable gains
     info.riccati_ms = millisecondsSince(start);
     info.regularization = regularization;
 
     start = steadyNow();
     const double merit_before = merit_;
-    const double violation_before = total_.max_equality_violation;
-    double alpha = 1.0;
-    bool accepted = false;
-    while (alpha >= settings_.min_step) {
-      const double candidate = rolloutCandidate(alpha);
-      ++info.rollouts;
-      const double predicted = std::min(predictedChange(alpha), 0.0);
-      if (candidate - merit_before <= settings_.armijo * predicted) {
-        info.predicted_change = predicted;
-        accepted = true;
-        break;
-      }
-      alpha *= settings_.step_factor;
-    }
+    const std::optional<double> alpha = lineSearch(merit_before, info);
     info.line_search_ms = millisecondsSince(start);
     ++result_.iterations;
 
-    if (!accepted) {
-      info.merit = merit_;
-      info.cost = total_.cost;
-      info.max_equality_violation = total_.max_equality_violation;
-      info.max_inequality_violation = total_.max_inequality_violation;
-      result_.history.push_back(info);
-      const double scale = std::max(1.0, std::abs(merit_before));
-      if (-predictedChange(1.0) <= settings_.merit_tolerance * scale &&
-          violation_before <= settings_.constraint_tolerance) {
-        result_.status = SolverStatus::kConverged;
-        break;
-      }
-      regularization =
-          std::max(regularization * settings_.regularization_factor, settings_.regularization_min);
-      if (regularization > settings_.regularization_max) {
-        fail(SolverStatus::kLineSearchFailed,
-             "ocp: no step along the search direction decreased the merit (down to alpha = " +
-                 std::to_string(settings_.min_step) + ", regularization up to " +
-                 std::to_string(settings_.regularization_max) + ")");
-        break;
-      }
-      need_lq = false;
-      continue;
-    }
-
+    // A step not taken leaves the nominal as it was: the stationarity test still applies.
     const double predicted_full_step = predictedChange(1.0);
-    acceptCandidate();
-    if (problem_->multiplierRows() > 0) {
-      ProblemData& data = data_[0];
-      for (int n = 0; n < N_; ++n) {
-        updateMultipliers(*problem_, data, times_(n), X_.col(n), U_.col(n), multipliers_.col(n));
-      }
-      rolloutNominal([this](int n, ConstVectorRef, VectorRef u) { u = U_.col(n); });
+    if (alpha) {
+      acceptStep();
+      info.step = *alpha;
     }
-    need_lq = true;
-    info.step = alpha;
-    info.merit = merit_;
-    info.cost = total_.cost;
-    info.max_equality_violation = total_.max_equality_violation;
-    info.max_inequality_violation = total_.max_inequality_violation;
-    result_.history.push_back(info);
-    regularization /= settings_.regularization_factor;
-    if (regularization < settings_.regularization_min) regularization = 0.0;
-
-    // Converged when the model predicted no further decrease (stationary), or a full step changed
-    // the merit by less than the tolerance; and the constraints hold. With augmented Lagrangian
-    // terms the merit moves with the multipliers, so only the first test applies.
-    const double scale = std::max(1.0, std::abs(merit_before));
-    const bool stationary = -predicted_full_step <= settings_.merit_tolerance * scale;
-    const bool settled = problem_->multiplierRows() == 0 && alpha == 1.0 &&
-                         std::abs(merit_before - merit_) <= settings_.merit_tolerance * scale;
-    if ((stationary || settled) &&
-        total_.max_equality_violation <= settings_.constraint_tolerance) {
+    recordIteration(info);
+    if (stoppingCriteria(merit_before, predicted_full_step, alpha.value_or(0.0))) {
       result_.status = SolverStatus::kConverged;
       break;
     }
+    if (alpha) {
+      decreaseRegularization(regularization);
+      need_lq = true;
+    } else if (increaseRegularization(regularization)) {
+      need_lq = false;  // the same LQ model, a more conservative step
+    } else {
+      fail(SolverStatus::kLineSearchFailed,
+           "ocp: no step along the search direction decreased the merit (down to alpha = " +
+               std::to_string(settings_.min_step) + ", regularization up to " +
+               std::to_string(settings_.regularization_max) + ")");
+      break;
+    }
   }
-  result_.merit = merit_;
-  result_.cost = total_.cost;
-  result_.max_equality_violation = total_.max_equality_violation;
-  result_.max_inequality_violation = total_.max_inequality_violation;
+  recordNominal();
   result_.policy_valid = has_gains_ && X_.allFinite() && U_.allFinite();
   return result_;
 }

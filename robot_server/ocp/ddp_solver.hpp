@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,9 +133,29 @@ class DdpSolver {
   double meritOf(const StageValue& total) const;
   void setTimes(double t0);
   double rolloutNominal(const std::function<void(int, ConstVectorRef, VectorRef)>& input_law);
-  bool projectNode(int n, double regularization);
+  // Backward pass, node by node: Q = l + V' f, then the gains (projected equalities eliminated in
+  // the null space of their input Jacobian), then V from Q under the new gains.
+  void formQFunction(const LqNode& node);
+  BackwardPassResult computeGains(int n, double regularization);
+  BackwardPassResult projectNode(int n, double regularization);
   void formOrthogonalFactor(int m);
   void updateValueFunction(int n);
+  /// backwardPass, the regularization raised until Quu is positive definite; false (the result
+  /// failed) on a rank-deficient projection or beyond regularization_max.
+  bool regularizedBackwardPass(double& regularization);
+  /// Levenberg-Marquardt schedule: false when the raised value exceeds regularization_max.
+  bool increaseRegularization(double& regularization) const;
+  void decreaseRegularization(double& regularization) const;
+  /// Armijo backtracking from alpha = 1; the accepted alpha (its rollout is the candidate).
+  std::optional<double> lineSearch(double merit_before, IterationInfo& info);
+  /// The candidate becomes the nominal; augmented Lagrangian multipliers updated along it.
+  void acceptStep();
+  /// alpha: the accepted step, 0 for none.
+  bool stoppingCriteria(double merit_before, double predicted_full_step, double alpha) const;
+  /// info completed with the nominal's merit and violations, appended to the history.
+  void recordIteration(IterationInfo info);
+  /// The nominal's merit, cost and violations into the result.
+  void recordNominal();
   void fail(SolverStatus status, std::string message);
 
   std::shared_ptr<const OptimalControlProblem> problem_;
@@ -158,7 +179,7 @@ class DdpSolver {
   std::vector<LqNode> nodes_;
   Matrix k_, K_;
   double dV1_ = 0.0, dV2_ = 0.0;
-  int failed_node_ = -1;
+  int rank_deficient_node_ = -1;  // of the last kRankDeficient backward pass
 
   // Backward-pass workspace.
   Vector Vx_, Qx_, Qu_, Quu_k_, dx_, u_tmp_;
