@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/settings_table.hpp"
+
 namespace tether {
 namespace {
 
@@ -21,19 +23,32 @@ double millisecondsSince(SteadyTime start) {
   return std::chrono::duration<double, std::milli>(steadyNow() - start).count();
 }
 
-void requirePositive(double value, const char* name) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string("ocp: solver settings: ") + name +
-                                " must be finite and > 0 (got " + std::to_string(value) + ")");
-  }
-}
+using S = SolverSettings;
 
-void requireAtLeast(int value, int minimum, const char* name) {
-  if (value < minimum) {
-    throw std::invalid_argument(std::string("ocp: solver settings: ") + name + " must be >= " +
-                                std::to_string(minimum) + " (got " + std::to_string(value) + ")");
-  }
-}
+constexpr Bound kPositive{0.0, true, Bound::kInf, false, "must be finite and > 0"};
+constexpr Bound kOpenUnit{0.0, true, 1.0, true, "must be in (0, 1)"};
+
+constexpr SettingsField<SolverSettings> kSolverFields[] = {
+    {"horizon", &S::horizon, kPositive},
+    {"num_nodes", &S::num_nodes, Bound::atLeast(1.0, "must be >= 1")},
+    {"max_iterations", &S::max_iterations, Bound::atLeast(0.0, "must be >= 0")},
+    {"num_threads", &S::num_threads, Bound::atLeast(1.0, "must be >= 1")},
+    {"merit_tolerance", &S::merit_tolerance, kPositive},
+    {"constraint_tolerance", &S::constraint_tolerance, kPositive},
+    {"regularization_min", &S::regularization_min, kPositive},
+    {"regularization_max", &S::regularization_max, kPositive},
+    {"regularization_factor", &S::regularization_factor,
+     Bound{1.0, true, Bound::kInf, false, "must be > 1"}},
+    {"armijo", &S::armijo, kOpenUnit},
+    {"step_factor", &S::step_factor, kOpenUnit},
+    {"min_step", &S::min_step, kPositive},
+    {"projection_penalty", &S::projection_penalty, kPositive},
+    {"rank_tolerance", &S::rank_tolerance, kPositive},
+};
+
+// No YAML file holds these (TeleopMpcSettings::toMpcSettings fills them): the table serves
+// validate() alone, its keys the field names.
+constexpr SettingsTable<SolverSettings> kSolverTable{"ocp: solver settings: ", kSolverFields};
 
 std::shared_ptr<const OptimalControlProblem> requireProblem(
     std::shared_ptr<const OptimalControlProblem> problem) {
@@ -55,29 +70,7 @@ void symmetrize(Matrix& M) {
 }  // namespace
 
 void SolverSettings::validate() const {
-  requirePositive(horizon, "horizon");
-  requireAtLeast(num_nodes, 1, "num_nodes");
-  requireAtLeast(max_iterations, 0, "max_iterations");
-  requireAtLeast(num_threads, 1, "num_threads");
-  requirePositive(merit_tolerance, "merit_tolerance");
-  requirePositive(constraint_tolerance, "constraint_tolerance");
-  requirePositive(regularization_min, "regularization_min");
-  requirePositive(regularization_max, "regularization_max");
-  if (!(regularization_factor > 1.0)) {
-    throw std::invalid_argument("ocp: solver settings: regularization_factor must be > 1 (got " +
-                                std::to_string(regularization_factor) + ")");
-  }
-  if (!(armijo > 0.0 && armijo < 1.0)) {
-    throw std::invalid_argument("ocp: solver settings: armijo must be in (0, 1) (got " +
-                                std::to_string(armijo) + ")");
-  }
-  if (!(step_factor > 0.0 && step_factor < 1.0)) {
-    throw std::invalid_argument("ocp: solver settings: step_factor must be in (0, 1) (got " +
-                                std::to_string(step_factor) + ")");
-  }
-  requirePositive(min_step, "min_step");
-  requirePositive(projection_penalty, "projection_penalty");
-  requirePositive(rank_tolerance, "rank_tolerance");
+  checkFields(kSolverTable, *this);
 }
 
 const char* solverStatusName(SolverStatus status) {
