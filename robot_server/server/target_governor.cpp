@@ -35,7 +35,7 @@ Eigen::Matrix3d yawRotation(const YawFrame& frame) {
 
 TargetGovernor::TargetGovernor(const SafetySettings& safety, bool shape_extras,
                                const Eigen::Matrix3d& rotation_ref)
-    : safety_(safety),
+    : safety_((safety.validate(), safety)),
       shape_extras_(shape_extras),
       rotation_ref_(rotation_ref),
       warn_throttle_(secondsToNs(safety.log_interval_s)) {}

@@ -28,12 +28,6 @@ std::vector<int> feetOf(const LeggedOcp& legged, bool floating) {
   return {legged.info.foot_frames.begin(), legged.info.foot_frames.end()};
 }
 
-WbcSettings wbcFor(const ServerSettings& s) {
-  WbcSettings w = s.wbc;
-  w.friction_coefficient = s.teleop.legged.friction_coefficient;
-  return w;
-}
-
 int jointCount(const TeleopOcp& ocp) {
   const RobotModel& m = ocp.model->model();
   const int nj = m.nv - m.num_base_dofs;
@@ -58,8 +52,9 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
                : buildArmOcp(settings_.teleop.arm, settings_.teleop.mpc.mode)),
       floating_(settings_.robot == RobotKind::kQuadrupedManipulator),
       policy_(ocp_, settings_.teleop.mpc, secondsToNs(settings_.mpc_latency_s), clock_, mode),
-      wbc_(ocp_.model->model(), feetOf(legged_, floating_), ocp_.ee_frame, wbcFor(settings_),
-           ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
+      wbc_(ocp_.model->model(),
+           WbcFeet{feetOf(legged_, floating_), settings_.teleop.legged.friction_coefficient},
+           ocp_.ee_frame, settings_.wbc, ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
       estimator_(ocp_.model->model(), ocp_.ee_frame, feetOf(legged_, floating_),
                  ocp_.model->model().frameIndex(settings_.ft_sensor_link),
                  toolLoadFromUrdf(resolveProjectPath(settings_.urdf()), settings_.ft_sensor_link),
