@@ -1,3 +1,5 @@
+// SimWorld: the robot as a btMultiBody from its description, the scene, stepping and sensing.
+
 #include "sim_robot/sim_world.hpp"
 
 #include <algorithm>
@@ -12,6 +14,8 @@
 #include <btBulletDynamicsCommon.h>
 #include <Eigen/Geometry>
 
+#include "sim_robot/bullet_conversions.hpp"
+#include "sim_robot/ft_sensor.hpp"
 #include "sim_robot/sensor_noise.hpp"
 
 #ifndef BT_USE_DOUBLE_PRECISION
@@ -30,27 +34,6 @@ constexpr double kJointLimitMaxImpulse = 1.0e3;
 // Joint-limit constraints join the solver within this distance (plus one step at the velocity
 // clamp) of a limit, rad or m.
 constexpr double kJointLimitMargin = 0.05;
-
-btVector3 toBt(const Eigen::Vector3d& v) {
-  return btVector3(v.x(), v.y(), v.z());
-}
-Eigen::Vector3d toEigen(const btVector3& v) {
-  return Eigen::Vector3d(v.x(), v.y(), v.z());
-}
-btQuaternion toBt(const Eigen::Matrix3d& r) {
-  const Eigen::Quaterniond q(r);
-  return btQuaternion(q.x(), q.y(), q.z(), q.w());
-}
-btTransform toBt(const Transform& t) {
-  return btTransform(toBt(t.rotation), toBt(t.translation));
-}
-Transform toTransform(const btTransform& t) {
-  Transform out;
-  const btQuaternion q = t.getRotation();
-  out.rotation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
-  out.translation = toEigen(t.getOrigin());
-  return out;
-}
 
 /// Which pairs of robot links may collide: not a link with itself or its rigid group (links
 /// joined by fixed joints), nor a group with the group it hangs from (adjacent bodies overlap at
@@ -101,6 +84,11 @@ struct SimWorld::Impl {
   ~Impl();
 
   void buildRobot();
+  void createMultiBody();
+  void setupLink(int i);
+  void addActuatedJoints();
+  void addColliders();
+  std::unique_ptr<btCompoundShape> collisionShape(const SimLink& link);
   void addStaticObject(btCollisionShape* shape, const Transform& pose, double friction,
                        const std::string& name);
   void buildScene();
@@ -110,7 +98,6 @@ struct SimWorld::Impl {
   Transform comPose(int link) const;  // T_world_com of links[link]
   void readState();
   void readContacts();
-  void updateDistalMomenta(bool keep_previous);
   int robotLink(const btCollisionObject* object) const;  // index into links, or -1
   std::string objectName(const btCollisionObject* object) const;
 
@@ -146,16 +133,8 @@ struct SimWorld::Impl {
 
   // Sensing.
   std::vector<int> foot_of_link;  // per link: index into state.feet, or -1
-  std::vector<char> distal;       // per link: beyond the F/T sensor
-  std::vector<int> distal_links;
-  int ft_link = -1;
-  std::vector<Eigen::Vector3d> distal_momentum;  // world, per distal link
-  std::vector<Eigen::Vector3d> distal_angular_momentum;
-  std::vector<Eigen::Vector3d> distal_momentum_rate;
-  std::vector<Eigen::Vector3d> distal_angular_momentum_rate;
-  std::vector<Eigen::Vector3d> distal_com;
-  std::vector<btVector3> omega_local, velocity_local;  // compTreeLinkVelocities scratch
-  btAlignedObjectArray<btQuaternion> world_to_local;
+  FtSensorEmulation ft;
+  btAlignedObjectArray<btQuaternion> world_to_local;  // forwardKinematics scratch
   btAlignedObjectArray<btVector3> local_origin;
 
   SimState state;
@@ -167,6 +146,7 @@ SimWorld::Impl::Impl(const SimSettings& s)
     : settings(s),
       robot(describeUrdf(s.urdf_path, s.base_type == BaseType::kFixed)),
       dt(s.timeStep()),
+      ft(robot, s.ft_sensor_link),
       noise(s.noise) {
   validateSimSettings(settings);
   world.setGravity(toBt(settings.gravity_world));
@@ -192,27 +172,6 @@ SimWorld::Impl::Impl(const SimSettings& s)
     }
     foot_of_link[link] = static_cast<int>(k);
   }
-  distal.assign(n, 0);
-  ft_link = robot.findLink(settings.ft_sensor_link);
-  if (ft_link >= 0) {
-    for (int i = 0; i < n; ++i) {
-      for (int j = i; j >= 0; j = robot.links[j].parent) {
-        if (j == ft_link) {
-          distal[i] = 1;
-          distal_links.push_back(i);
-          break;
-        }
-      }
-    }
-  }
-  const std::size_t d = distal_links.size();
-  distal_momentum.assign(d, Eigen::Vector3d::Zero());
-  distal_angular_momentum.assign(d, Eigen::Vector3d::Zero());
-  distal_momentum_rate.assign(d, Eigen::Vector3d::Zero());
-  distal_angular_momentum_rate.assign(d, Eigen::Vector3d::Zero());
-  distal_com.assign(d, Eigen::Vector3d::Zero());
-  omega_local.resize(n);
-  velocity_local.resize(n);
   world_to_local.resize(n);
   local_origin.resize(n);
 
@@ -236,40 +195,19 @@ SimWorld::Impl::~Impl() {
 }
 
 void SimWorld::Impl::buildRobot() {
+  createMultiBody();
+  addActuatedJoints();
+  addColliders();
+}
+
+/// The links as a btMultiBody, in the world, with the configured damping and velocity clamp.
+void SimWorld::Impl::createMultiBody() {
   const int n = static_cast<int>(robot.links.size());
   const bool fixed_base = settings.base_type == BaseType::kFixed;
   const SimLink& base = robot.links[0];
   body = std::make_unique<btMultiBody>(n - 1, base.mass, toBt(base.principal_inertia), fixed_base,
                                        /*canSleep=*/false);
-  for (int i = 1; i < n; ++i) {
-    const SimLink& link = robot.links[i];
-    const SimLink& parent = robot.links[link.parent];
-    // Bullet's link frames are the centres of mass on the principal axes (as its URDF importer).
-    const Transform parent_com_to_joint = parent.com_to_link * link.parent_to_joint;
-    const Transform& com_to_link = link.com_to_link;
-    const btQuaternion rot_parent_to_this =
-        toBt(Eigen::Matrix3d(com_to_link.rotation * parent_com_to_joint.rotation.transpose()));
-    const btVector3 parent_com_to_pivot = toBt(parent_com_to_joint.translation);
-    const btVector3 pivot_to_com = toBt(Eigen::Vector3d(-com_to_link.translation));
-    const btVector3 axis = toBt(Eigen::Vector3d(com_to_link.rotation * link.axis_link));
-    const btVector3 inertia = toBt(link.principal_inertia);
-    const int b = RobotDescription::bulletIndex(i);
-    const int bp = RobotDescription::bulletIndex(link.parent);
-    switch (link.joint) {
-      case SimJointKind::kFixed:
-        body->setupFixed(b, link.mass, inertia, bp, rot_parent_to_this, parent_com_to_pivot,
-                         pivot_to_com);
-        break;
-      case SimJointKind::kRevolute:
-        body->setupRevolute(b, link.mass, inertia, bp, rot_parent_to_this, axis,
-                            parent_com_to_pivot, pivot_to_com, /*disableParentCollision=*/true);
-        break;
-      case SimJointKind::kPrismatic:
-        body->setupPrismatic(b, link.mass, inertia, bp, rot_parent_to_this, axis,
-                             parent_com_to_pivot, pivot_to_com, /*disableParentCollision=*/true);
-        break;
-    }
-  }
+  for (int i = 1; i < n; ++i) setupLink(i);
   body->finalizeMultiDof();
   body->setLinearDamping(settings.linear_damping);
   body->setAngularDamping(settings.angular_damping);
@@ -278,7 +216,42 @@ void SimWorld::Impl::buildRobot() {
   body->setHasSelfCollision(settings.self_collision);
   body->setCanSleep(false);
   world.addMultiBody(body.get());
+}
 
+/// links[i] and the joint to its parent.
+void SimWorld::Impl::setupLink(int i) {
+  const SimLink& link = robot.links[i];
+  const SimLink& parent = robot.links[link.parent];
+  // Bullet's link frames are the centres of mass on the principal axes (as its URDF importer).
+  const Transform parent_com_to_joint = parent.com_to_link * link.parent_to_joint;
+  const Transform& com_to_link = link.com_to_link;
+  const btQuaternion rot_parent_to_this =
+      toBt(Eigen::Matrix3d(com_to_link.rotation * parent_com_to_joint.rotation.transpose()));
+  const btVector3 parent_com_to_pivot = toBt(parent_com_to_joint.translation);
+  const btVector3 pivot_to_com = toBt(Eigen::Vector3d(-com_to_link.translation));
+  const btVector3 axis = toBt(Eigen::Vector3d(com_to_link.rotation * link.axis_link));
+  const btVector3 inertia = toBt(link.principal_inertia);
+  const int b = RobotDescription::bulletIndex(i);
+  const int bp = RobotDescription::bulletIndex(link.parent);
+  switch (link.joint) {
+    case SimJointKind::kFixed:
+      body->setupFixed(b, link.mass, inertia, bp, rot_parent_to_this, parent_com_to_pivot,
+                       pivot_to_com);
+      break;
+    case SimJointKind::kRevolute:
+      body->setupRevolute(b, link.mass, inertia, bp, rot_parent_to_this, axis, parent_com_to_pivot,
+                          pivot_to_com, /*disableParentCollision=*/true);
+      break;
+    case SimJointKind::kPrismatic:
+      body->setupPrismatic(b, link.mass, inertia, bp, rot_parent_to_this, axis, parent_com_to_pivot,
+                           pivot_to_com, /*disableParentCollision=*/true);
+      break;
+  }
+}
+
+/// The actuated joints' names, Bullet links and efforts, and a limit constraint for each bounded
+/// one (joined to the solver only near its limit: updateJointLimitConstraints).
+void SimWorld::Impl::addActuatedJoints() {
   for (const SimJoint& joint : robot.joints) {
     joint_names.push_back(joint.name);
     joint_bullet_link.push_back(RobotDescription::bulletIndex(joint.link));
@@ -297,31 +270,42 @@ void SimWorld::Impl::buildRobot() {
   // A limit row farther than one step at the velocity clamp can apply no impulse in that step;
   // leaving it out of the solver changes nothing but its cost.
   limit_margin = kJointLimitMargin + settings.max_coordinate_velocity * dt;
+}
 
+/// The primitives of one link in its Bullet (CoM) frame; the primitives are kept in shapes.
+std::unique_ptr<btCompoundShape> SimWorld::Impl::collisionShape(const SimLink& link) {
+  auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false);
+  for (const SimShape& shape : link.shapes) {
+    std::unique_ptr<btCollisionShape> primitive;
+    switch (shape.kind) {
+      case SimShapeKind::kBox:
+        primitive = std::make_unique<btBoxShape>(toBt(Eigen::Vector3d(0.5 * shape.size)));
+        break;
+      case SimShapeKind::kCylinder:
+        primitive = std::make_unique<btCylinderShapeZ>(
+            btVector3(shape.size.x(), shape.size.y(), 0.5 * shape.size.z()));
+        break;
+      case SimShapeKind::kSphere:
+        primitive = std::make_unique<btSphereShape>(shape.size.x());
+        break;
+    }
+    if (shape.kind != SimShapeKind::kSphere) primitive->setMargin(kShapeMargin);
+    compound->addChildShape(toBt(link.com_to_link * shape.link_to_shape), primitive.get());
+    shapes.push_back(std::move(primitive));
+  }
+  return compound;
+}
+
+/// A collider per link with shapes, filtered by the self-collision matrix.
+void SimWorld::Impl::addColliders() {
+  const int n = static_cast<int>(robot.links.size());
+  const bool fixed_base = settings.base_type == BaseType::kFixed;
   self_collision_allowed = selfCollisionMatrix(robot, settings.self_collision);
   colliders.resize(n);
   for (int i = 0; i < n; ++i) {
     const SimLink& link = robot.links[i];
     if (link.shapes.empty()) continue;
-    auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false);
-    for (const SimShape& shape : link.shapes) {
-      std::unique_ptr<btCollisionShape> primitive;
-      switch (shape.kind) {
-        case SimShapeKind::kBox:
-          primitive = std::make_unique<btBoxShape>(toBt(Eigen::Vector3d(0.5 * shape.size)));
-          break;
-        case SimShapeKind::kCylinder:
-          primitive = std::make_unique<btCylinderShapeZ>(
-              btVector3(shape.size.x(), shape.size.y(), 0.5 * shape.size.z()));
-          break;
-        case SimShapeKind::kSphere:
-          primitive = std::make_unique<btSphereShape>(shape.size.x());
-          break;
-      }
-      if (shape.kind != SimShapeKind::kSphere) primitive->setMargin(kShapeMargin);
-      compound->addChildShape(toBt(link.com_to_link * shape.link_to_shape), primitive.get());
-      shapes.push_back(std::move(primitive));
-    }
+    std::unique_ptr<btCompoundShape> compound = collisionShape(link);
     auto collider = std::make_unique<FilteredLinkCollider>(
         body.get(), RobotDescription::bulletIndex(i), &self_collision_allowed, n);
     collider->setCollisionShape(compound.get());
@@ -448,32 +432,6 @@ void SimWorld::Impl::readState() {
       omega.cross(state.base_pose_world.translation - base_com.translation);
 }
 
-/// Momentum and angular momentum (about each CoM) of the links beyond the sensor; with
-/// keep_previous, their rates over the step just taken.
-void SimWorld::Impl::updateDistalMomenta(bool keep_previous) {
-  if (distal_links.empty()) return;
-  body->compTreeLinkVelocities(omega_local.data(), velocity_local.data());
-  for (std::size_t k = 0; k < distal_links.size(); ++k) {
-    const int link = distal_links[k];
-    const int b = RobotDescription::bulletIndex(link);
-    const SimLink& info = robot.links[link];
-    const btVector3 inertia = toBt(info.principal_inertia);
-    const Eigen::Vector3d momentum =
-        info.mass * toEigen(body->localDirToWorld(b, velocity_local[link]));
-    const Eigen::Vector3d angular = toEigen(body->localDirToWorld(b, inertia * omega_local[link]));
-    if (keep_previous) {
-      distal_momentum_rate[k] = (momentum - distal_momentum[k]) / dt;
-      distal_angular_momentum_rate[k] = (angular - distal_angular_momentum[k]) / dt;
-    } else {
-      distal_momentum_rate[k].setZero();
-      distal_angular_momentum_rate[k].setZero();
-    }
-    distal_momentum[k] = momentum;
-    distal_angular_momentum[k] = angular;
-    distal_com[k] = toEigen(body->localPosToWorld(b, btVector3(0, 0, 0)));
-  }
-}
-
 int SimWorld::Impl::robotLink(const btCollisionObject* object) const {
   const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(object);
   if (collider == nullptr || collider->m_multiBody != body.get()) return -1;
@@ -494,12 +452,8 @@ void SimWorld::Impl::readContacts() {
     foot.in_contact = false;
     foot.force_world.setZero();
   }
-  Eigen::Vector3d ft_force = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ft_torque = Eigen::Vector3d::Zero();
-  state.ft_in_contact = false;
-  const Transform sensor =
-      ft_link >= 0 ? comPose(ft_link) * robot.links[ft_link].com_to_link : Transform::identity();
-  const Eigen::Vector3d& s = sensor.translation;
+  ft.beginStep(ft.link() >= 0 ? comPose(ft.link()) * robot.links[ft.link()].com_to_link
+                              : Transform::identity());
 
   const auto account = [&](int link, int other, const Eigen::Vector3d& force,
                            const Eigen::Vector3d& point, bool pushing) {
@@ -509,11 +463,7 @@ void SimWorld::Impl::readContacts() {
       state.feet[foot].force_world += force;
       state.feet[foot].in_contact = state.feet[foot].in_contact || pushing;
     }
-    if (distal[link] && !(other >= 0 && distal[other])) {
-      ft_force += force;
-      ft_torque += (point - s).cross(force);
-      state.ft_in_contact = state.ft_in_contact || pushing;
-    }
+    ft.addContact(link, other, force, point, pushing);
   };
 
   const int manifolds = dispatcher.getNumManifolds();
@@ -534,20 +484,7 @@ void SimWorld::Impl::readContacts() {
       account(link_b, link_a, -force_on_a, toEigen(point.getPositionWorldOnB()), pushing);
     }
   }
-
-  // Newton-Euler of the links beyond the sensor: what they push on the arm is the contact wrench
-  // plus their weight minus their rate of momentum.
-  const Eigen::Vector3d& g = settings.gravity_world;
-  for (std::size_t k = 0; k < distal_links.size(); ++k) {
-    const double mass = robot.links[distal_links[k]].mass;
-    const Eigen::Vector3d r = distal_com[k] - s;
-    const Eigen::Vector3d net = mass * g - distal_momentum_rate[k];
-    ft_force += net;
-    ft_torque += r.cross(net) - distal_angular_momentum_rate[k];
-  }
-  state.ft_sensor_pose_world = sensor;
-  state.ft_wrench_sensor.head<3>() = sensor.rotation.transpose() * ft_force;
-  state.ft_wrench_sensor.tail<3>() = sensor.rotation.transpose() * ft_torque;
+  ft.finishStep(settings.gravity_world, state);
 }
 
 // ---- SimWorld ----
@@ -613,7 +550,7 @@ void SimWorld::reset(const Eigen::Ref<const Eigen::VectorXd>& joint_position,
   w.state.time_s = 0.0;
   w.state.joint_torque.setZero();
   w.readState();
-  w.updateDistalMomenta(false);
+  w.ft.updateMomenta(*w.body, w.dt, false);
   w.readContacts();
   if (w.settings.noise.enabled()) {
     w.noise.apply(w.state, w.measured);
@@ -637,7 +574,7 @@ void SimWorld::setVelocity(const Eigen::Ref<const Eigen::VectorXd>& joint_veloci
     w.body->setJointVel(w.joint_bullet_link[j], joint_velocity(j));
   }
   w.readState();
-  w.updateDistalMomenta(false);
+  w.ft.updateMomenta(*w.body, w.dt, false);
 }
 
 void SimWorld::step(const Eigen::Ref<const Eigen::VectorXd>& joint_torque) {
@@ -656,7 +593,7 @@ void SimWorld::step(const Eigen::Ref<const Eigen::VectorXd>& joint_torque) {
   ++w.state.step;
   w.state.time_s = static_cast<double>(w.state.step) * w.dt;
   w.readState();
-  w.updateDistalMomenta(true);
+  w.ft.updateMomenta(*w.body, w.dt, true);
   w.readContacts();
   if (w.settings.noise.enabled()) w.noise.apply(w.state, w.measured);
 }
