@@ -1,7 +1,7 @@
 #pragma once
-// What the simulator needs from a URDF (read through urdfdom), in Bullet's terms: every link as a
-// multibody link whose frame is its centre of mass on the principal axes of inertia, the joints
-// between them, the collision primitives, and the actuated joints with their limits.
+// What the simulator needs from a parsed URDF (common/model/parsed_urdf.hpp), in Bullet's terms:
+// every link as a multibody link whose frame is its centre of mass on the principal axes of
+// inertia, the joints between them, the collision primitives, the actuated joints' limits.
 
 #include <stdexcept>
 #include <string>

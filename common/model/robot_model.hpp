@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "common/model/parsed_urdf.hpp"
 #include "common/se3.hpp"
 
 namespace tether {
@@ -17,12 +18,6 @@ namespace tether {
 enum class BaseType { kFixed, kFloating };
 
 enum class JointType { kRevolute, kPrismatic };
-
-/// Thrown by RobotModel::fromUrdf; the message names the file and the element.
-class UrdfError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Mass properties of one body, in the body's (joint) frame.
 struct BodyInertia {

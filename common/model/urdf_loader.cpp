@@ -1,107 +1,18 @@
-// RobotModel::fromUrdf: validation with exact messages (tinyxml, which urdfdom itself uses), the
-// kinematic tree from urdfdom, fixed joints merged into their parent body, <tether:nominal>.
+// RobotModel::fromUrdf: the parsed URDF as a tree of one-DoF bodies, fixed joints merged into
+// their parent body, <tether:nominal>.
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <map>
-#include <set>
 #include <sstream>
 
-#include <tinyxml.h>
-#include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 
+#include "common/model/parsed_urdf.hpp"
 #include "common/model/robot_model.hpp"
 
 namespace tether {
 namespace {
-
-std::string readFile(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw UrdfError(path + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UrdfError(path + ": cannot open the file for reading");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
-}
-
-const char* attribute(const TiXmlElement* element, const char* attribute_name) {
-  const char* value = element->Attribute(attribute_name);
-  return value != nullptr ? value : "";
-}
-
-/// Checks what urdfdom would reject with a message that names neither file nor element, and
-/// returns the document order of the joints (urdfdom keeps them sorted by name).
-std::map<std::string, int> validateXml(const std::string& path, const TiXmlElement* robot) {
-  std::set<std::string> links;
-  for (const TiXmlElement* link = robot->FirstChildElement("link"); link != nullptr;
-       link = link->NextSiblingElement("link")) {
-    const std::string name = attribute(link, "name");
-    if (name.empty()) {
-      throw UrdfError(path + ": line " + std::to_string(link->Row()) +
-                      ": <link> has no name attribute");
-    }
-    if (!links.insert(name).second) throw UrdfError(path + ": link '" + name + "': defined twice");
-  }
-  std::map<std::string, int> joint_order;
-  int index = 0;
-  for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint != nullptr;
-       joint = joint->NextSiblingElement("joint")) {
-    const std::string name = attribute(joint, "name");
-    if (name.empty()) {
-      throw UrdfError(path + ": line " + std::to_string(joint->Row()) +
-                      ": <joint> has no name attribute");
-    }
-    const std::string where = path + ": joint '" + name + "': ";
-    const std::string type = attribute(joint, "type");
-    if (type.empty()) throw UrdfError(where + "no type attribute");
-    if (type == "floating" || type == "planar") {
-      throw UrdfError(where + "joint type '" + type +
-                      "' is not supported (use revolute, continuous, prismatic or fixed)");
-    }
-    if (type != "revolute" && type != "continuous" && type != "prismatic" && type != "fixed") {
-      throw UrdfError(where + "unknown joint type '" + type + "'");
-    }
-    for (const char* end : {"parent", "child"}) {
-      const TiXmlElement* element = joint->FirstChildElement(end);
-      if (element == nullptr) throw UrdfError(where + "no <" + end + ">");
-      const std::string link = attribute(element, "link");
-      if (links.count(link) == 0) {
-        throw UrdfError(where + "<" + end + "> link '" + link + "' is not defined");
-      }
-    }
-    const TiXmlElement* limit = joint->FirstChildElement("limit");
-    if ((type == "revolute" || type == "prismatic") && limit == nullptr) {
-      throw UrdfError(where + type + " joint has no <limit>");
-    }
-    if (limit != nullptr && type != "fixed") {
-      for (const char* required : {"effort", "velocity"}) {
-        if (limit->Attribute(required) == nullptr) {
-          throw UrdfError(where + "<limit> has no " + required + " attribute");
-        }
-      }
-    }
-    if (!joint_order.emplace(name, index++).second) {
-      throw UrdfError(where + "defined twice");
-    }
-  }
-  return joint_order;
-}
-
-Transform toTransform(const urdf::Pose& pose) {
-  Transform t;
-  t.translation = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  t.rotation =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  return t;
-}
 
 /// Mass properties accumulated about the body origin: mass, first moment, inertia about origin.
 struct InertiaAccumulator {
@@ -131,9 +42,7 @@ struct InertiaAccumulator {
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::string& path, const urdf::ModelInterface& urdf_model,
-              const std::map<std::string, int>& joint_order, RobotModel& model)
-      : path_(path), urdf_model_(urdf_model), joint_order_(joint_order), model_(model) {}
+  TreeBuilder(const ParsedUrdf& urdf, RobotModel& model) : urdf_(urdf), model_(model) {}
 
   int addBody(int parent, const Transform& placement, const Eigen::Vector3d& axis, JointType type) {
     model_.parent.push_back(parent);
@@ -144,22 +53,21 @@ class TreeBuilder {
     return static_cast<int>(model_.parent.size()) - 1;
   }
 
-  void visit(const urdf::Link& link, int body, const Transform& body_to_link) {
+  /// Children in document order.
+  void visit(const UrdfLink& link, int body, const Transform& body_to_link) {
     model_.frames.push_back(Frame{link.name, body, body_to_link});
     addLinkInertia(link, body, body_to_link);
-    std::vector<urdf::JointSharedPtr> children = link.child_joints;
-    std::sort(children.begin(), children.end(), [&](const auto& a, const auto& b) {
-      return joint_order_.at(a->name) < joint_order_.at(b->name);
-    });
-    for (const urdf::JointSharedPtr& joint : children) {
-      const urdf::LinkConstSharedPtr child = urdf_model_.getLink(joint->child_link_name);
-      const Transform body_to_joint =
-          body_to_link * toTransform(joint->parent_to_joint_origin_transform);
-      if (joint->type == urdf::Joint::FIXED) {
-        visit(*child, body, body_to_joint);
+    std::vector<int> children = link.child_joints;
+    std::sort(children.begin(), children.end());
+    for (const int j : children) {
+      const UrdfJoint& joint = urdf_.joints[j];
+      const UrdfLink& child = urdf_.links[joint.child_link];
+      const Transform body_to_joint = body_to_link * joint.parent_to_joint;
+      if (joint.kind == UrdfJointKind::kFixed) {
+        visit(child, body, body_to_joint);
         continue;
       }
-      visit(*child, addActuatedJoint(*joint, body, body_to_joint), Transform::identity());
+      visit(child, addActuatedJoint(joint, body, body_to_joint), Transform::identity());
     }
   }
 
@@ -170,21 +78,21 @@ class TreeBuilder {
   }
 
  private:
-  int addActuatedJoint(const urdf::Joint& joint, int parent, const Transform& placement) {
-    const std::string where = path_ + ": joint '" + joint.name + "': ";
-    Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  int addActuatedJoint(const UrdfJoint& joint, int parent, const Transform& placement) {
+    const std::string where = urdf_.source_path + ": joint '" + joint.name + "': ";
+    Eigen::Vector3d axis = joint.axis;
     if (!(axis.norm() > 1e-9)) throw UrdfError(where + "<axis> is zero");
     axis.normalize();
     const JointType type =
-        joint.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+        joint.kind == UrdfJointKind::kPrismatic ? JointType::kPrismatic : JointType::kRevolute;
     JointLimits limits;
-    if (joint.limits) {
-      limits.lower = joint.limits->lower;
-      limits.upper = joint.limits->upper;
-      limits.velocity = joint.limits->velocity;
-      limits.effort = joint.limits->effort;
+    if (joint.limits.has_limits) {
+      limits.lower = joint.limits.lower;
+      limits.upper = joint.limits.upper;
+      limits.velocity = joint.limits.velocity;
+      limits.effort = joint.limits.effort;
     }
-    if (joint.type == urdf::Joint::CONTINUOUS) {
+    if (joint.kind == UrdfJointKind::kContinuous) {
       limits.lower = -std::numeric_limits<double>::infinity();
       limits.upper = std::numeric_limits<double>::infinity();
     }
@@ -202,66 +110,59 @@ class TreeBuilder {
     return addBody(parent, placement, axis, type);
   }
 
-  void addLinkInertia(const urdf::Link& link, int body, const Transform& body_to_link) {
+  void addLinkInertia(const UrdfLink& link, int body, const Transform& body_to_link) {
     if (!link.inertial) return;
-    const urdf::Inertial& in = *link.inertial;
-    const std::string where = path_ + ": link '" + link.name + "': ";
+    const UrdfInertial& in = *link.inertial;
+    const std::string where = urdf_.source_path + ": link '" + link.name + "': ";
     if (!(in.mass >= 0.0)) throw UrdfError(where + "<mass> is negative");
-    Eigen::Matrix3d inertia_inertial;
-    inertia_inertial << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    const Eigen::Matrix3d& inertia_inertial = in.inertia;
     const double min_eigenvalue =
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia_inertial).eigenvalues().minCoeff();
     if (min_eigenvalue < -1e-12) throw UrdfError(where + "<inertia> is not positive semi-definite");
     if (body < 0) return;  // welded to the world: does not move, does not count
-    const Transform body_to_inertial = body_to_link * toTransform(in.origin);
+    const Transform body_to_inertial = body_to_link * in.link_to_inertial;
     const Eigen::Matrix3d& R = body_to_inertial.rotation;
     accumulators_[body].add(in.mass, body_to_inertial.translation,
                             R * inertia_inertial * R.transpose());
   }
 
-  const std::string& path_;
-  const urdf::ModelInterface& urdf_model_;
-  const std::map<std::string, int>& joint_order_;
+  const ParsedUrdf& urdf_;
   RobotModel& model_;
   std::vector<InertiaAccumulator> accumulators_;
 };
 
 Eigen::Vector3d parseVector3(const std::string& where, const char* attribute_name,
-                             const TiXmlElement* element) {
-  const char* text = element->Attribute(attribute_name);
+                             const std::optional<std::string>& text) {
   Eigen::Vector3d value = Eigen::Vector3d::Zero();
-  if (text == nullptr) return value;
-  std::istringstream in(text);
+  if (!text) return value;
+  std::istringstream in(*text);
   std::string extra;
   if (!(in >> value(0) >> value(1) >> value(2)) || (in >> extra) || !value.allFinite()) {
-    throw UrdfError(where + attribute_name + " must be three numbers (got '" + text + "')");
+    throw UrdfError(where + attribute_name + " must be three numbers (got '" + *text + "')");
   }
   return value;
 }
 
-Eigen::VectorXd parseNominal(const std::string& path, const TiXmlElement* robot,
-                             const RobotModel& model) {
+Eigen::VectorXd parseNominal(const ParsedUrdf& urdf, const RobotModel& model) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
-  const TiXmlElement* nominal = robot->FirstChildElement("tether:nominal");
-  if (nominal == nullptr) return q;
-  const std::string where = path + ": <tether:nominal>: ";
+  if (!urdf.nominal) return q;
+  const UrdfNominal& nominal = *urdf.nominal;
+  const std::string where = urdf.source_path + ": <tether:nominal>: ";
   if (model.base_type == BaseType::kFloating) {
-    q.head<3>() = parseVector3(where, "base_position", nominal);
-    q.segment<3>(3) = parseVector3(where, "base_euler_zyx", nominal);
+    q.head<3>() = parseVector3(where, "base_position", nominal.base_position);
+    q.segment<3>(3) = parseVector3(where, "base_euler_zyx", nominal.base_euler_zyx);
   }
-  for (const TiXmlElement* joint = nominal->FirstChildElement("tether:joint"); joint != nullptr;
-       joint = joint->NextSiblingElement("tether:joint")) {
-    const std::string name = attribute(joint, "name");
+  for (const UrdfNominal::Joint& joint : nominal.joints) {
+    const std::string& name = joint.name;
     const auto it = std::find(model.joint_names.begin(), model.joint_names.end(), name);
     if (it == model.joint_names.end()) {
       throw UrdfError(where + "no actuated joint named '" + name + "'");
     }
     const int index = static_cast<int>(it - model.joint_names.begin());
-    double position = 0.0;
-    if (joint->QueryDoubleAttribute("position", &position) != TIXML_SUCCESS ||
-        !std::isfinite(position)) {
+    if (!joint.position || !std::isfinite(*joint.position)) {
       throw UrdfError(where + "joint '" + name + "': position must be a number");
     }
+    const double position = *joint.position;
     const JointLimits& limits = model.joint_limits[index];
     if (position < limits.lower || position > limits.upper) {
       std::ostringstream message;
@@ -290,37 +191,19 @@ void addFloatingBase(TreeBuilder& builder) {
 }  // namespace
 
 RobotModel RobotModel::fromUrdf(const std::string& urdf_path, BaseType base_type) {
-  const std::string xml = readFile(urdf_path);
-  TiXmlDocument document;
-  document.Parse(xml.c_str());
-  if (document.Error()) {
-    throw UrdfError(urdf_path + ": malformed XML at line " + std::to_string(document.ErrorRow()) +
-                    ", column " + std::to_string(document.ErrorCol()) + ": " +
-                    document.ErrorDesc());
-  }
-  const TiXmlElement* robot = document.RootElement();
-  if (robot == nullptr || std::string(robot->Value()) != "robot") {
-    throw UrdfError(urdf_path + ": the root element is not <robot>");
-  }
-  const std::map<std::string, int> joint_order = validateXml(urdf_path, robot);
-
-  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
-  if (!urdf_model) {
-    throw UrdfError(urdf_path + ": urdfdom rejected the description (its message is above)");
-  }
-
+  const ParsedUrdf urdf = parseUrdf(urdf_path);
   RobotModel model;
-  model.name = urdf_model->getName();
+  model.name = urdf.name;
   model.source_path = urdf_path;
   model.base_type = base_type;
-  TreeBuilder builder(urdf_path, *urdf_model, joint_order, model);
+  TreeBuilder builder(urdf, model);
   int root_body = -1;
   if (base_type == BaseType::kFloating) {
     addFloatingBase(builder);
     root_body = 5;
     model.num_base_dofs = 6;
   }
-  builder.visit(*urdf_model->getRoot(), root_body, Transform::identity());
+  builder.visit(urdf.links[urdf.root], root_body, Transform::identity());
   builder.finish();
 
   model.nq = model.nv = model.numBodies();
@@ -329,7 +212,7 @@ RobotModel RobotModel::fromUrdf(const std::string& urdf_path, BaseType base_type
     for (int j = i; j >= 0; j = model.parent[j]) model.supports[i].push_back(j);
     std::reverse(model.supports[i].begin(), model.supports[i].end());
   }
-  model.nominal_configuration = parseNominal(urdf_path, robot, model);
+  model.nominal_configuration = parseNominal(urdf, model);
   return model;
 }
 
