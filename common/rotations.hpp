@@ -1,7 +1,7 @@
 #pragma once
 // Rotations in the paper's base coordinates: ZYX Euler angles (yaw, pitch, roll) with
-// R = Rz(yaw) Ry(pitch) Rx(roll), quaternions, and the map from Euler-angle rates to angular
-// velocity. Templated on the scalar so the rigid-body code can differentiate through them.
+// R = Rz(yaw) Ry(pitch) Rx(roll), quaternions, the map from Euler-angle rates to angular velocity
+// (templated on the scalar for automatic differentiation), and SO(3)'s Exp, Log and Jacobians.
 
 #include <cmath>
 
@@ -98,5 +98,17 @@ inline double wrapAngle(double angle) {
   angle = std::remainder(angle, 2.0 * M_PI);
   return angle <= -M_PI ? angle + 2.0 * M_PI : angle;
 }
+
+// SO(3) in rotation-vector coordinates (world-frame, i.e. left, perturbations), exact to round-off
+// at every angle below pi (series near zero).
+
+/// Exp(phi) = the rotation by |phi| about phi / |phi|.
+Eigen::Matrix3d so3Exp(const Eigen::Vector3d& phi);
+/// The rotation vector of R, |phi| in [0, pi].
+Eigen::Vector3d so3Log(const Eigen::Matrix3d& R);
+/// The left Jacobian: Exp(phi + d) = Exp(J_l(phi) d) Exp(phi) to first order in d.
+Eigen::Matrix3d so3LeftJacobian(const Eigen::Vector3d& phi);
+/// Its inverse: Log(Exp(e) Exp(phi)) = phi + J_l(phi)^-1 e to first order in e.
+Eigen::Matrix3d so3LeftJacobianInverse(const Eigen::Vector3d& phi);
 
 }  // namespace tether

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "common/rotations.hpp"  // so3Exp, so3Log: the orientation block's chart
 #include "robot_server/ocp/system.hpp"
 
 namespace tether {
@@ -88,17 +89,5 @@ class TargetAugmentedSystem final : public DiscreteSystem {
   TargetAugmentation layout_;
   TargetPrediction prediction_;
 };
-
-// SO(3) in rotation-vector coordinates (world-frame, i.e. left, perturbations), exact to round-off
-// at every angle below pi (series near zero).
-
-/// Exp(phi) = the rotation by |phi| about phi / |phi|.
-Eigen::Matrix3d so3Exp(const Eigen::Vector3d& phi);
-/// The rotation vector of R, |phi| in [0, pi].
-Eigen::Vector3d so3Log(const Eigen::Matrix3d& R);
-/// The left Jacobian: Exp(phi + d) = Exp(J_l(phi) d) Exp(phi) to first order in d.
-Eigen::Matrix3d so3LeftJacobian(const Eigen::Vector3d& phi);
-/// Its inverse: Log(Exp(e) Exp(phi)) = phi + J_l(phi)^-1 e to first order in e.
-Eigen::Matrix3d so3LeftJacobianInverse(const Eigen::Vector3d& phi);
 
 }  // namespace tether

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/rotations.hpp"
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
 

@@ -14,6 +14,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "common/rotations.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"

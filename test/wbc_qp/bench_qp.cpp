@@ -17,6 +17,7 @@
 #include <optimization.h>
 #include <Eigen/Dense>
 
+#include "common/rotations.hpp"
 #include "robot_server/wbc/qp_solver.hpp"
 
 namespace {
@@ -30,12 +31,6 @@ struct WbcQp {
   Eigen::MatrixXd H, A, C;
   Eigen::VectorXd g, b, d;
 };
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
 
 /// A stance tick of the legged manipulator's weighted WBC with a random (seeded) state: mass
 /// matrix of a 50 kg body, foot Jacobians on the base and each leg's joints, PD task
