@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <vector>
 
+#include "common/deploy_files.hpp"
 #include "common/rotations.hpp"
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
@@ -55,16 +55,6 @@ void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopO
     problem.addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
                                                ee, ocp.ee_rotation_ref, weight));
   }
-}
-
-std::string resolveProjectPath(const std::string& path) {
-  namespace fs = std::filesystem;
-  if (fs::exists(path) || fs::path(path).is_absolute()) return path;
-#ifdef TETHER_SOURCE_DIR
-  const fs::path candidate = fs::path(TETHER_SOURCE_DIR) / path;
-  if (fs::exists(candidate)) return candidate.string();
-#endif
-  return path;
 }
 
 BoxBarrierCost::BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier)
@@ -138,7 +128,7 @@ TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
   const EndEffectorTaskSettings& task = settings.task;
   TeleopOcp ocp;
   ocp.model = std::make_shared<SharedRobotModel>(
-      RobotModel::fromUrdf(resolveProjectPath(task.urdf), BaseType::kFixed));
+      RobotModel::fromUrdf(projectFile(task.urdf), BaseType::kFixed));
   const RobotModel& model = ocp.model->model();
   const int n = model.nq;
   ocp.ee_frame = model.frameIndex(task.ee_frame);

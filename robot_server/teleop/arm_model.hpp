@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/deploy_files.hpp"
 #include "robot_server/ocp/problem.hpp"
 #include "robot_server/ocp/target_augmentation.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
@@ -92,7 +93,10 @@ void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int
 void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
                                    const FrameInState& ee, double weight);
 
-/// Resolves a project-relative path against TETHER_SOURCE_DIR when it does not exist as given.
-std::string resolveProjectPath(const std::string& path);
+/// Kept only for robot_server/server/teleop_server.cpp and apps/robot_server.cpp until they call
+/// projectFile (common/deploy_files.hpp); remove then.
+inline std::string resolveProjectPath(const std::string& path) {
+  return projectFile(path);
+}
 
 }  // namespace tether

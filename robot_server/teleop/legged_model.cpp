@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include "common/deploy_files.hpp"
 #include "robot_server/ocp/target_augmentation.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
 
@@ -30,7 +31,7 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
   LeggedOcp out;
   TeleopOcp& ocp = out.ocp;
   ocp.model = std::make_shared<SharedRobotModel>(
-      RobotModel::fromUrdf(resolveProjectPath(task.urdf), BaseType::kFloating));
+      RobotModel::fromUrdf(projectFile(task.urdf), BaseType::kFloating));
   const RobotModel& model = ocp.model->model();
   out.info = CentroidalModelInfo::create(ocp.model, {"LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"});
   const CentroidalModelInfo& info = out.info;

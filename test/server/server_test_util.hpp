@@ -9,6 +9,7 @@
 #include <string>
 
 #include "common/clock.hpp"
+#include "common/deploy_files.hpp"
 #include "robot_server/server/teleop_server.hpp"
 #include "robot_server/teleop/arm_model.hpp"
 #include "sim_robot/inprocess_robot.hpp"
@@ -17,16 +18,16 @@
 namespace tether::test {
 
 inline SimSettings simSettingsFor(RobotKind kind) {
-  SimSettings s = loadSimSettings(resolveProjectPath("deploy/sim.yaml"));
+  SimSettings s = loadSimSettings(projectFile("deploy/sim.yaml"));
   if (kind == RobotKind::kArmFixedBase) {
-    useFixedBaseRobot(s, resolveProjectPath("deploy/robots/arm_fixed_base.urdf"));
+    useFixedBaseRobot(s, projectFile("deploy/robots/arm_fixed_base.urdf"));
   }
   return s;
 }
 
 inline ServerSettings serverSettingsFor(RobotKind kind,
                                         ControllerMode mode = ControllerMode::kAugmented) {
-  ServerSettings s = loadServerSettings(resolveProjectPath("deploy/robot.yaml"));
+  ServerSettings s = loadServerSettings(projectFile("deploy/robot.yaml"));
   s.robot = kind;
   s.teleop.mpc.mode = mode;
   s.teleop.mpc.threads = 1;  // deterministic and light on a shared machine

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/deploy_files.hpp"
 #include "robot_server/mpc/real_time_iteration.hpp"
 #include "robot_server/server/server_settings.hpp"
 #include "robot_server/teleop/legged_model.hpp"
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
   using namespace tether;
   bool json = false;
   int calls = 200;
-  std::string config = resolveProjectPath("deploy/robot.yaml");
+  std::string config = projectFile("deploy/robot.yaml");
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--json") == 0) {
       json = true;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include "common/deploy_files.hpp"
 #include "robot_server/mpc/real_time_iteration.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/server/server_settings.hpp"
@@ -245,7 +246,7 @@ TEST(ArmTeleop, OracleTracksTheTrueTargetAtEveryTick) {
 }
 
 TEST(TeleopSettings, DeployedFileLoadsAndErrorsNameFileKeyAndValue) {
-  const TeleopSettings s = loadServerSettings(resolveProjectPath("deploy/robot.yaml")).teleop;
+  const TeleopSettings s = loadServerSettings(projectFile("deploy/robot.yaml")).teleop;
   EXPECT_EQ(s.mpc.mode, ControllerMode::kAugmented);
   EXPECT_DOUBLE_EQ(s.mpc.horizon, 1.0);
   EXPECT_EQ(s.mpc.numNodes(), 50);

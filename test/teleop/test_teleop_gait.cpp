@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/deploy_files.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
@@ -139,7 +140,7 @@ TEST(GaitSettings, ReadFromTheLeggedManipulatorSectionWithValidation) {
   EXPECT_NE(error("legged_manipulator: {swing_position_gain: -1}\n").find("swing_position_gain"),
             std::string::npos);
   // The deployed configuration stands.
-  const ConfigFile deployed = ConfigFile::load(resolveProjectPath("deploy/robot.yaml"));
+  const ConfigFile deployed = ConfigFile::load(projectFile("deploy/robot.yaml"));
   EXPECT_EQ(readTeleopSettings(deployed.root()).legged.gait.type, GaitType::kStanding);
 }
 
