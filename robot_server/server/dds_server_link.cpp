@@ -93,13 +93,6 @@ void DdsServerLink::onEstop(const tether_EmergencyStop& stop) {
   if (server_ != nullptr) server_->setEstop(any);
 }
 
-std::uint64_t DdsServerLink::estopsEngaged() const {
-  std::lock_guard<std::mutex> lock(estop_mutex_);
-  std::uint64_t n = 0;
-  for (const EstopSource& s : estops_) n += s.engaged ? 1 : 0;
-  return n;
-}
-
 void DdsServerLink::publishWrench(const tether_WrenchFeedback& wrench) {
   impaired_wrench_.write(wrench);
   if (clock_.isSimulated()) impaired_wrench_.pump();

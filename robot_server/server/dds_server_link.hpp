@@ -55,7 +55,6 @@ class DdsServerLink {
 
   ControlServer& control() { return control_; }
   std::uint64_t targetsFromOthers() const { return rejected_by_authority_.load(); }
-  std::uint64_t estopsEngaged() const;
   std::string describe() const;
 
  private:
@@ -79,7 +78,7 @@ class DdsServerLink {
   tether_RobotStatus status_{};
   std::atomic<std::uint64_t> rejected_by_authority_{0};
 
-  mutable std::mutex estop_mutex_;
+  std::mutex estop_mutex_;
   struct EstopSource {
     char source[64] = {};
     bool engaged = false;
