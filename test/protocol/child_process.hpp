@@ -22,7 +22,7 @@ namespace tether::test {
 class ChildProcess {
  public:
   /// argv[0] is a path, or with search_path a name looked up in PATH; with stdout_path, the child's
-  /// standard output goes to that file.
+  /// standard output and its standard error (where Tether logs) go to that file.
   explicit ChildProcess(const std::vector<std::string>& argv, bool search_path = false,
                         const std::string& stdout_path = "") {
     std::vector<char*> args;
@@ -33,6 +33,7 @@ class ChildProcess {
     if (!stdout_path.empty()) {
       posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(),
                                        O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
     }
     const int rc = search_path
                        ? posix_spawnp(&pid_, args[0], &actions, nullptr, args.data(), environ)
