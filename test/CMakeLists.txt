@@ -28,7 +28,10 @@ function(tether_add_bench name)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
-# Each area keeps its tests in its own folder (test/common, test/model, ...).
+# test/<folder> holds the tests of the source folder of that name: a top folder (common, protocol,
+# operator_station, sim_robot, experiments) or a library's own sub folder (common/model, common/plot;
+# robot_server's ocp, mpc, teleop, wbc, server). blackbox and stress test whole processes; util
+# holds helpers.
 file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(_area ${_areas})
   if(IS_DIRECTORY ${_area} AND EXISTS ${_area}/CMakeLists.txt)

@@ -39,3 +39,6 @@ tether_add_test(test_protocol_control LABEL integration SOURCES test_control_lin
   TIMEOUT 90)
 target_compile_definitions(test_protocol_control PRIVATE TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
 add_dependencies(test_protocol_control tether_protocol_peer)
+
+# The robot interface's conventions (protocol/robot_interface.hpp): the drive law.
+tether_add_test(test_robot_interface LABEL unit SOURCES test_robot_interface.cpp DEPS tether_protocol)

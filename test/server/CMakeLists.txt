@@ -14,3 +14,7 @@ tether_add_test(test_server_secure LABEL integration TIMEOUT 150
 target_compile_definitions(test_server_secure PRIVATE
   TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>" TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
 add_dependencies(test_server_secure robot_server tether_protocol_peer)
+# The server's DDS robot client against the simulator's DDS side in one process on DDS domains
+# 185-187, which no other Tether test uses.
+tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_client.cpp
+  DEPS tether_robot_server tether_sim_robot)

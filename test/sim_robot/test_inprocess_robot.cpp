@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 
 #include "common/clock.hpp"
-#include "robot_interface_test_util.hpp"
 #include "sim_robot/inprocess_robot.hpp"
-#include "test/sim/sim_test_util.hpp"
+#include "test/sim_robot/robot_interface_test_util.hpp"
+#include "test/sim_robot/sim_test_util.hpp"
 
 namespace tether {
 namespace {

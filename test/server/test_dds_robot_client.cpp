@@ -11,10 +11,10 @@
 
 #include "common/clock.hpp"
 #include "protocol/dds.hpp"
-#include "robot_interface_test_util.hpp"
 #include "robot_server/server/dds_robot_client.hpp"
 #include "sim_robot/dds_robot_interface.hpp"
-#include "test/sim/sim_test_util.hpp"
+#include "test/sim_robot/robot_interface_test_util.hpp"
+#include "test/sim_robot/sim_test_util.hpp"
 
 namespace tether {
 namespace {
