@@ -7,7 +7,6 @@
 #include <filesystem>
 
 #include "robot_server/daemon/daemon.hpp"
-#include "robot_server/teleop/arm_model.hpp"
 #include "sim_robot/inprocess_robot.hpp"
 #include "sim_robot/sim_config.hpp"
 
@@ -15,8 +14,8 @@ namespace tether {
 namespace {
 
 SimSettings inProcessSimSettings(const ServerSettings& s) {
-  SimSettings sim = loadSimSettings(resolveProjectPath(s.sim_config));
-  if (s.baseType() == BaseType::kFixed) useFixedBaseRobot(sim, resolveProjectPath(s.urdf()));
+  SimSettings sim = loadSimSettings(projectFile(s.sim_config));
+  if (s.baseType() == BaseType::kFixed) useFixedBaseRobot(sim, projectFile(s.urdf()));
   return sim;
 }
 

@@ -47,8 +47,7 @@ InProcessRobotHandle connectRobot(const ServerSettings& settings,
                                   const InProcessRobotFactory& in_process, DdsServerLink& link,
                                   Clock& clock) {
   if (settings.sim == RobotLink::kInProcess) return in_process(settings, clock);
-  const RobotModel model =
-      RobotModel::fromUrdf(resolveProjectPath(settings.urdf()), settings.baseType());
+  const RobotModel model = RobotModel::fromUrdf(projectFile(settings.urdf()), settings.baseType());
   InProcessRobotHandle handle;
   handle.robot = std::make_unique<DdsRobotClient>(
       link.participant(), settings.robot_name, static_cast<int>(model.joint_names.size()), clock);

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/deploy_files.hpp"
 #include "protocol/streams.hpp"
 #include "robot_server/wbc/joint_command.hpp"
 
@@ -57,7 +58,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
            ocp_.ee_frame, settings_.wbc, ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
       estimator_(ocp_.model->model(), ocp_.ee_frame, feetOf(legged_, floating_),
                  ocp_.model->model().frameIndex(settings_.ft_sensor_link),
-                 toolLoadFromUrdf(resolveProjectPath(settings_.urdf()), settings_.ft_sensor_link),
+                 toolLoadFromUrdf(projectFile(settings_.urdf()), settings_.ft_sensor_link),
                  secondsToNs(settings_.safety.state_timeout_s)),
       reference_(ocp_, floating_ ? &legged_ : nullptr,
                  wbc_.makeReference(ocp_.model->model().nominal_configuration),

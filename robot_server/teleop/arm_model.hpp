@@ -90,7 +90,4 @@ void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int
 void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
                                    const FrameInState& ee, double weight);
 
-/// Resolves a project-relative path against TETHER_SOURCE_DIR when it does not exist as given.
-std::string resolveProjectPath(const std::string& path);
-
 }  // namespace tether
