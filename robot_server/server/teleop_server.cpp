@@ -125,7 +125,7 @@ void TeleopServer::tick() {
   }
   recordMeasurement(state == StateStatus::kFresh);
   if (faultOrStop()) {
-    fillWrench(now);
+    fillWrench(now, governor_.applied());
     publishStatus();
     return;
   }
@@ -147,7 +147,7 @@ void TeleopServer::tick() {
   // and clamped there; ignored when wbc.external_wrench is off).
   wbc_.setExternalWrench(measured.contact_force, measured.contact_torque);
   commandTorques(wbc_.compute(measured.q, measured.v, reference_.reference()));
-  fillWrench(now);
+  fillWrench(now, target);
   last_.x_d = target.state.x_d;
   last_.v_d = target.state.v_d;
   last_.applied_target_seq = target.seq;
@@ -242,9 +242,8 @@ void TeleopServer::damp(const char* why) {
   AtomicServerCounters::add(counters_.commands);
 }
 
-void TeleopServer::fillWrench(TimeNs now) {
+void TeleopServer::fillWrench(TimeNs now, const AppliedTarget& applied) {
   const MeasuredState& measured = estimator_.state();
-  const AppliedTarget& applied = governor_.applied();
   for (int i = 0; i < 3; ++i) {
     wrench_.force_world[i] = measured.contact_force(i);
     wrench_.torque_world[i] = measured.contact_torque(i);

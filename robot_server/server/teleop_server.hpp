@@ -98,7 +98,8 @@ class TeleopServer {
   void holdPosture();
   void commandTorques(const WbcOutput& out);
   void damp(const char* why);
-  void fillWrench(TimeNs now);
+  /// The contact wrench and the echo of the operator's sample applied last.
+  void fillWrench(TimeNs now, const AppliedTarget& applied);
   void publishStatus();
 
   ServerSettings settings_;
