@@ -4,9 +4,47 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/settings_table.hpp"
+
 namespace tether {
 
 namespace {
+
+// The sections' numeric keys and their bounds, declared once for the loader and
+// validateSimSettings().
+constexpr SettingsField<SimSettings> kPhysicsFields[] = {
+    {"rate_hz", &SimSettings::rate_hz, Bound::within(100.0, 4000.0, "must be in [100, 4000] Hz")},
+    {"solver_iterations", &SimSettings::solver_iterations,
+     Bound::within(1.0, 1000.0, "must be in [1, 1000]")},
+    {"solver_residual_threshold", &SimSettings::solver_residual_threshold,
+     Bound::atLeast(0.0, "must be >= 0 (N s)^2")},
+    {"gravity", &SimSettings::gravity_world},
+    {"linear_damping", &SimSettings::linear_damping, Bound::nonNegative()},
+    {"angular_damping", &SimSettings::angular_damping, Bound::nonNegative()},
+    {"max_coordinate_velocity", &SimSettings::max_coordinate_velocity, Bound::positive()},
+    {"self_collision", &SimSettings::self_collision},
+    {"link_friction", &SimSettings::link_friction, Bound::nonNegative()},
+};
+constexpr SettingsTable<SimSettings> kPhysics{"physics.", kPhysicsFields};
+
+constexpr Bound kSigma = Bound::atLeast(0.0, "must be a standard deviation >= 0");
+constexpr SettingsField<SimNoiseSettings> kNoiseFields[] = {
+    {"joint_position", &SimNoiseSettings::joint_position, kSigma},
+    {"joint_velocity", &SimNoiseSettings::joint_velocity, kSigma},
+    {"base_position", &SimNoiseSettings::base_position, kSigma},
+    {"base_orientation", &SimNoiseSettings::base_orientation, kSigma},
+    {"base_linear_velocity", &SimNoiseSettings::base_linear_velocity, kSigma},
+    {"base_angular_velocity", &SimNoiseSettings::base_angular_velocity, kSigma},
+    {"ft_force", &SimNoiseSettings::ft_force, kSigma},
+    {"ft_torque", &SimNoiseSettings::ft_torque, kSigma},
+};
+constexpr SettingsTable<SimNoiseSettings> kNoise{"noise.", kNoiseFields};
+
+constexpr SettingsField<HoldSettings> kHoldFields[] = {
+    {"kp_per_effort", &HoldSettings::kp_per_effort, Bound::nonNegative()},
+    {"kd_per_effort", &HoldSettings::kd_per_effort, Bound::nonNegative()},
+};
+constexpr SettingsTable<HoldSettings> kHold{"hold.", kHoldFields};
 
 bool atLeastZero(double v) {
   return v >= 0.0;
@@ -70,23 +108,7 @@ SimSettings readSettings(const ConfigFile& file, const YAML::Node& raw) {
   s.ft_sensor_link = robot.getOr<std::string>("ft_sensor_link", s.ft_sensor_link);
 
   const ConfigNode physics = root.childOr("physics");
-  s.rate_hz = physics.getOr<double>(
-      "rate_hz", s.rate_hz, [](double v) { return v >= 100.0 && v <= 4000.0; },
-      "must be in [100, 4000] Hz");
-  s.solver_iterations = physics.getOr<int>(
-      "solver_iterations", s.solver_iterations, [](int v) { return v >= 1 && v <= 1000; },
-      "must be in [1, 1000]");
-  s.solver_residual_threshold =
-      physics.getOr<double>("solver_residual_threshold", s.solver_residual_threshold, atLeastZero,
-                            "must be >= 0 (N s)^2");
-  s.gravity_world = physics.getOr<Eigen::Vector3d>("gravity", s.gravity_world);
-  s.linear_damping =
-      physics.getOr<double>("linear_damping", s.linear_damping, atLeastZero, "must be >= 0");
-  s.angular_damping =
-      physics.getOr<double>("angular_damping", s.angular_damping, atLeastZero, "must be >= 0");
-  s.max_coordinate_velocity = physics.getOr<double>(
-      "max_coordinate_velocity", s.max_coordinate_velocity, positive, "must be > 0");
-  s.self_collision = physics.getOr<bool>("self_collision", s.self_collision);
+  readFields(physics, kPhysics, s);
   if (physics.has("self_collision_exclude")) {
     s.self_collision_exclude.clear();
     for (const std::string& pair :
@@ -100,8 +122,6 @@ SimSettings readSettings(const ConfigFile& file, const YAML::Node& raw) {
       s.self_collision_exclude.emplace_back(first, second);
     }
   }
-  s.link_friction =
-      physics.getOr<double>("link_friction", s.link_friction, atLeastZero, "must be >= 0");
 
   const ConfigNode ground = root.childOr("ground");
   s.ground_height = ground.getOr<double>("height", s.ground_height);
@@ -126,23 +146,10 @@ SimSettings readSettings(const ConfigFile& file, const YAML::Node& raw) {
   const ConfigNode noise = root.childOr("noise");
   s.noise.seed = static_cast<std::uint64_t>(noise.getOr<int>(
       "seed", static_cast<int>(s.noise.seed), [](int v) { return v >= 0; }, "must be >= 0"));
-  const auto sigma = [&](const char* key, double& value) {
-    value = noise.getOr<double>(key, value, atLeastZero, "must be a standard deviation >= 0");
-  };
-  sigma("joint_position", s.noise.joint_position);
-  sigma("joint_velocity", s.noise.joint_velocity);
-  sigma("base_position", s.noise.base_position);
-  sigma("base_orientation", s.noise.base_orientation);
-  sigma("base_linear_velocity", s.noise.base_linear_velocity);
-  sigma("base_angular_velocity", s.noise.base_angular_velocity);
-  sigma("ft_force", s.noise.ft_force);
-  sigma("ft_torque", s.noise.ft_torque);
+  readFields(noise, kNoise, s.noise);
 
   const ConfigNode hold = root.childOr("hold");
-  s.hold.kp_per_effort =
-      hold.getOr<double>("kp_per_effort", s.hold.kp_per_effort, atLeastZero, "must be >= 0");
-  s.hold.kd_per_effort =
-      hold.getOr<double>("kd_per_effort", s.hold.kd_per_effort, atLeastZero, "must be >= 0");
+  readFields(hold, kHold, s.hold);
 
   const ConfigNode process = root.childOr("process");
   s.report_interval_s =
@@ -198,8 +205,12 @@ void validateSimSettings(const SimSettings& s) {
   const auto fail = [&](const std::string& message) {
     throw ConfigError(s.source + ": " + message);
   };
-  if (!(s.rate_hz >= 100.0 && s.rate_hz <= 4000.0)) {
-    fail("physics.rate_hz must be in [100, 4000] Hz (got " + std::to_string(s.rate_hz) + ")");
+  try {
+    checkFields(kPhysics, s);
+    checkFields(kNoise, s.noise);
+    checkFields(kHold, s.hold);
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
   }
   if (s.ft_sensor_link.empty()) fail("robot.ft_sensor_link must name a link");
   for (std::size_t i = 0; i < s.static_boxes.size(); ++i) {
