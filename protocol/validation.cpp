@@ -35,6 +35,12 @@ class ContentCheck {
     if (!(std::abs(n - 1.0) <= tolerance)) bounds_ = true;
   }
   void require(bool ok) { bounds_ = bounds_ || !ok; }
+  /// Every v[i] in [0, max] (cumulative energies).
+  void nonNegative(const double* v, std::size_t n, double max) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(v[i] >= 0.0 && v[i] <= max)) bounds_ = true;
+    }
+  }
 
   std::optional<RejectReason> verdict() const {
     if (nan_) return RejectReason::kNotANumber;
@@ -110,7 +116,11 @@ std::optional<RejectReason> checkContent(const tether_TeleopTarget& m, const Tar
     c.finite(m.omega_d, 3);
   }
   if (m.has_acceleration) c.finite(m.a_d, 3);
+  c.finite(m.energy_in, 3);
+  c.finite(m.energy_out, 3);
   if (!c.finiteSoFar()) return c.verdict();
+  c.nonNegative(m.energy_in, 3, limits.max_energy_j);
+  c.nonNegative(m.energy_out, 3, limits.max_energy_j);
   c.require(m.frame == tether_FRAME_WORLD || m.frame == tether_FRAME_ROBOT_YAW);
   c.norm(m.x_d, 3, limits.max_position_m);
   c.norm(m.v_d, 3, limits.max_velocity_mps);
@@ -127,7 +137,13 @@ std::optional<RejectReason> checkContent(const tether_WrenchFeedback& m,
   ContentCheck c;
   c.finite(m.force_world, 3);
   c.finite(m.torque_world, 3);
+  c.finite(m.energy_in, 3);
+  c.finite(m.energy_out, 3);
+  c.finite(m.target_drift, 3);
   if (!c.finiteSoFar()) return c.verdict();
+  c.nonNegative(m.energy_in, 3, limits.max_energy_j);
+  c.nonNegative(m.energy_out, 3, limits.max_energy_j);
+  c.norm(m.target_drift, 3, limits.max_drift_m);
   c.norm(m.force_world, 3, limits.max_force_n);
   c.norm(m.torque_world, 3, limits.max_torque_nm);
   return c.verdict();

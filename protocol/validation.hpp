@@ -53,11 +53,14 @@ struct TargetLimits {
   double max_angular_velocity_radps = 10.0;
   double max_acceleration_mps2 = 50.0;
   double quaternion_norm_tolerance = 1e-3;  // | |q| - 1 |
+  double max_energy_j = 1e9;                // cumulative passivity energy per axis, >= 0
 };
 
 struct WrenchLimits {
   double max_force_n = 2000.0;
   double max_torque_nm = 500.0;
+  double max_energy_j = 1e9;  // cumulative passivity energy per axis, >= 0
+  double max_drift_m = 100.0;
 };
 
 struct StatusLimits {

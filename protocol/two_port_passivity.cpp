@@ -1,0 +1,234 @@
+#include "protocol/two_port_passivity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace tether {
+
+const char* toString(PassivityLayer layer) {
+  switch (layer) {
+    case PassivityLayer::kOff:
+      return "off";
+    case PassivityLayer::kOnePort:
+      return "one_port";
+    case PassivityLayer::kTwoPort:
+      return "two_port";
+  }
+  return "unknown";
+}
+
+PassivityLayer parsePassivityLayer(const std::string& name) {
+  for (PassivityLayer l : {PassivityLayer::kOff, PassivityLayer::kOnePort, PassivityLayer::kTwoPort}) {
+    if (name == toString(l)) return l;
+  }
+  throw std::invalid_argument("unknown passivity layer '" + name +
+                              "' (use off, one_port or two_port)");
+}
+
+// ---- observer ----
+
+void PortEnergy::add(const Eigen::Array3d& energy) {
+  in_ += energy.max(0.0);
+  out_ -= energy.min(0.0);
+}
+
+void PortEnergy::reset() {
+  in_.setZero();
+  out_.setZero();
+}
+
+// ---- the peer's energy ----
+
+PeerEnergy::PeerEnergy(std::uint64_t own_session, double max_rate_w)
+    : own_session_(own_session), max_rate_w_(max_rate_w) {
+  if (own_session == 0) throw std::invalid_argument("passivity: the session id must be non-zero");
+  if (!(max_rate_w > 0)) throw std::invalid_argument("passivity: max_energy_rate_w must be > 0");
+}
+
+EnergyCredit PeerEnergy::receive(const EnergyPacket& packet, TimeNs now) {
+  for (double e : packet.energy_in) {
+    if (!std::isfinite(e) || e < 0.0) {
+      ++malformed_;
+      return EnergyCredit::kMalformed;
+    }
+  }
+  if (packet.session == 0) {
+    ++malformed_;
+    return EnergyCredit::kMalformed;
+  }
+  bool new_peer = false;
+  if (packet.session != peer_session_) {
+    peer_session_ = packet.session;
+    credited_.setZero();
+    last_credit_ = now;
+    ++peer_changes_;
+    new_peer = true;
+  }
+  if (packet.paired_session != own_session_) {
+    ++unpaired_;
+    return new_peer ? EnergyCredit::kNewPeer : EnergyCredit::kUnpaired;
+  }
+  // The largest total received, growing no faster than the rate cap since the last credit.
+  const double allowance = max_rate_w_ * std::max(0.0, nsToSeconds(now - last_credit_));
+  last_credit_ = now;
+  bool capped = false;
+  for (int i = 0; i < kEnergyAxes; ++i) {
+    const double claimed = packet.energy_in[static_cast<std::size_t>(i)];
+    if (claimed <= credited_(i)) continue;
+    const double limit = credited_(i) + allowance;
+    if (claimed > limit) {
+      credited_(i) = limit;
+      capped = true;
+    } else {
+      credited_(i) = claimed;
+    }
+  }
+  if (capped) ++capped_;
+  if (new_peer) return EnergyCredit::kNewPeer;
+  return capped ? EnergyCredit::kCapped : EnergyCredit::kCredited;
+}
+
+std::uint64_t newEnergySession() {
+  std::random_device entropy;
+  std::uint64_t id = 0;
+  while (id == 0) id = (std::uint64_t{entropy()} << 32) ^ entropy();
+  return id;
+}
+
+void TwoPortSettings::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("passivity.") + name + " must be > 0 and finite");
+    }
+  };
+  positive(max_energy_rate_w, "max_energy_rate_w");
+  positive(force_recovery_per_s, "force_recovery_per_s");
+  if (!(drift_gain_per_s >= 0) || !std::isfinite(drift_gain_per_s)) {
+    throw std::invalid_argument("passivity.drift_gain_per_s must be >= 0 and finite");
+  }
+  if (!(drift_max_speed_m_s >= 0) || !std::isfinite(drift_max_speed_m_s)) {
+    throw std::invalid_argument("passivity.drift_max_speed_m_s must be >= 0 and finite");
+  }
+  if (!(drift_deadband_m >= 0) || !std::isfinite(drift_deadband_m)) {
+    throw std::invalid_argument("passivity.drift_deadband_m must be >= 0 and finite");
+  }
+}
+
+namespace {
+
+EnergyPacket packetOf(const PortEnergy& own, const PeerEnergy& peer) {
+  EnergyPacket p;
+  p.session = peer.ownSession();
+  p.paired_session = peer.peerSession();
+  for (int i = 0; i < kEnergyAxes; ++i) {
+    p.energy_in[static_cast<std::size_t>(i)] = own.in()(i);
+    p.energy_out[static_cast<std::size_t>(i)] = own.out()(i);
+  }
+  return p;
+}
+
+/// The energy this end may still release on each axis (never negative).
+Eigen::Array3d available(const PortEnergy& own, const PeerEnergy& peer) {
+  return (peer.credited() - own.out()).max(0.0);
+}
+
+}  // namespace
+
+// ---- robot side ----
+
+RobotPortPassivity::RobotPortPassivity(const TwoPortSettings& settings, std::uint64_t session)
+    : settings_((settings.validate(), settings)), peer_(session, settings.max_energy_rate_w) {}
+
+void RobotPortPassivity::receive(const EnergyPacket& packet, TimeNs now) {
+  if (peer_.receive(packet, now) == EnergyCredit::kNewPeer) own_.reset();
+}
+
+void RobotPortPassivity::restart(const Eigen::Vector3d& x_md) {
+  x_cmd_ = x_md;
+  x_md_prev_ = x_md;
+  started_ = true;
+}
+
+RobotPortTick RobotPortPassivity::update(const Eigen::Vector3d& x_md, const Eigen::Vector3d& v_md,
+                                         const Eigen::Vector3d& f_e, double dt) {
+  if (!started_) restart(x_md);
+  RobotPortTick tick;
+  const Eigen::Array3d budget = available(own_, peer_);
+  Eigen::Array3d step = Eigen::Array3d::Zero();
+  for (int i = 0; i < kEnergyAxes; ++i) {
+    // The operator's own motion first: its energy into the environment, -F dx when positive, is
+    // held to the budget by shrinking dx (admittance: the applied target slows against F).
+    const double nominal = x_md(i) - x_md_prev_(i);
+    double dx = nominal;
+    const double cost = -f_e(i) * dx;
+    double scale = 1.0;
+    if (cost > budget(i)) {
+      scale = budget(i) / cost;
+      dx *= scale;
+      tick.limited = true;
+    }
+    // Then the drift toward the operator's target, from what is left (free along F).
+    const double drift = x_md(i) - (x_cmd_(i) + dx);
+    double dc = 0.0;
+    if (std::abs(drift) > settings_.drift_deadband_m) {
+      const double limit = settings_.drift_max_speed_m_s * dt;
+      dc = std::clamp(settings_.drift_gain_per_s * drift * dt, -limit, limit);
+    }
+    const double cost_dc = -f_e(i) * dc;
+    double mu = 1.0;
+    if (cost_dc > 0.0) {
+      // max(0, -F dx - mu F dc) <= budget, and -F dx <= budget already.
+      mu = std::clamp((budget(i) + f_e(i) * dx) / cost_dc, 0.0, 1.0);
+    }
+    step(i) = dx + mu * dc;
+    tick.v(i) = scale * v_md(i) + (dt > 0 ? mu * dc / dt : 0.0);
+  }
+  own_.add(f_e.array() * step);
+  x_cmd_ += step.matrix();
+  x_md_prev_ = x_md;
+  if (tick.limited) ++limited_ticks_;
+  tick.x = x_cmd_;
+  tick.drift = x_md - x_cmd_;
+  return tick;
+}
+
+EnergyPacket RobotPortPassivity::packet() const {
+  return packetOf(own_, peer_);
+}
+
+// ---- operator side ----
+
+OperatorPortPassivity::OperatorPortPassivity(const TwoPortSettings& settings,
+                                             std::uint64_t session)
+    : settings_((settings.validate(), settings)), peer_(session, settings.max_energy_rate_w) {}
+
+void OperatorPortPassivity::receive(const EnergyPacket& packet, TimeNs now) {
+  if (peer_.receive(packet, now) == EnergyCredit::kNewPeer) own_.reset();
+}
+
+Eigen::Vector3d OperatorPortPassivity::update(const Eigen::Vector3d& f_wanted,
+                                              const Eigen::Vector3d& dx_d, double dt) {
+  const Eigen::Array3d budget = available(own_, peer_);
+  Eigen::Vector3d f = f_wanted;
+  bool limited = false;
+  for (int i = 0; i < kEnergyAxes; ++i) {
+    // The force does work on the hand (energy out of the channel) when F . dx > 0.
+    const double release = f_wanted(i) * dx_d(i);
+    double allowed = 1.0;
+    if (release > budget(i)) allowed = budget(i) / release;
+    scale_(i) = std::min(allowed, scale_(i) + settings_.force_recovery_per_s * dt);
+    if (scale_(i) < 1.0) limited = true;
+    f(i) = scale_(i) * f_wanted(i);
+  }
+  own_.add(-f.array() * dx_d.array());
+  if (limited) ++limited_ticks_;
+  return f;
+}
+
+EnergyPacket OperatorPortPassivity::packet() const {
+  return packetOf(own_, peer_);
+}
+
+}  // namespace tether

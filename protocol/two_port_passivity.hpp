@@ -1,0 +1,195 @@
+#pragma once
+// Two-port time-domain passivity (TDPA) of Tether's position-force channel: the operator sends the
+// target x_d (a flow), the robot returns the measured wrench (an effort). The delayed channel
+// between the two ports is kept passive by bookkeeping alone, whatever the delay, jitter or loss.
+//
+// Ports, per axis i of F_w, power positive into the channel:
+//   operator (M):  P_m = -F_c . dx_d / dt   F_c the force rendered on the hand (robot newtons, F_w)
+//   robot    (S):  P_s = +F_e . dx_cmd / dt F_e the measured contact force, x_cmd the applied target
+// Each port observes its input energy E_in and output energy E_out (non-decreasing, cumulative)
+// and sends E_in in every packet; the receiver keeps the largest total received, so a lost packet
+// costs nothing (the next one restates it) and a reordered or duplicated one changes nothing.
+// Each flow is held to its own condition:
+//   robot:    E_out^S <= E_in^M received   (the robot puts into the environment at most what the
+//                                           operator put in: admittance-type PC on dx_cmd)
+//   operator: E_out^M <= E_in^S received   (the hand gets back at most what the environment gave:
+//                                           impedance-type PC on F_c)
+// Adding them, the channel never creates energy. Energy the environment stored and gives back
+// (a compressed contact released) is E_in^S, so it reaches the hand once it has crossed.
+//
+// Pairing: each end has its own session id; a packet carries its sender's session, the peer's
+// session its counters pair with, and the counters. An end credits energy only from packets that
+// pair with its own session, and restarts its counters when its peer's session changes, so a
+// restarted or new peer never inherits the old one's budget.
+//
+// The robot's controller makes its applied target lag the operator's (drift). It is compensated
+// when energy allows: a velocity toward the operator's target (gain, speed cap), paid only from
+// the surplus E_in^M - E_out^S left after the operator's own motion, free when it moves along the
+// measured force (away from a contact, or in free space).
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "common/clock.hpp"
+
+namespace tether {
+
+/// Axes of the bookkeeping: x, y, z of F_w (the translational wrench and target).
+constexpr int kEnergyAxes = 3;
+
+/// How the teleoperation loop keeps contact passive.
+enum class PassivityLayer {
+  kOff,      // nothing (the paper's experiments)
+  kOnePort,  // the device port's energy bounding only (operator_station/teleop/force_rendering)
+  kTwoPort   // the two-port TDPA of this file, both ends
+};
+const char* toString(PassivityLayer layer);
+/// "off", "one_port" or "two_port"; throws std::invalid_argument naming the choices.
+PassivityLayer parsePassivityLayer(const std::string& name);
+
+/// A port's passivity observer: cumulative input and output energy per axis [J].
+class PortEnergy {
+ public:
+  /// This tick's energy into the channel per axis (> 0 in, < 0 out).
+  void add(const Eigen::Array3d& energy);
+  void reset();
+  const Eigen::Array3d& in() const { return in_; }
+  const Eigen::Array3d& out() const { return out_; }
+
+ private:
+  Eigen::Array3d in_ = Eigen::Array3d::Zero();
+  Eigen::Array3d out_ = Eigen::Array3d::Zero();
+};
+
+/// The energy fields of one packet.
+struct EnergyPacket {
+  std::uint64_t session = 0;         // the sender's session id
+  std::uint64_t paired_session = 0;  // the receiver's session the counters pair with (0: none)
+  std::array<double, kEnergyAxes> energy_in{};   // the sender's cumulative input energy [J]
+  std::array<double, kEnergyAxes> energy_out{};  // its cumulative output energy (telemetry)
+};
+
+/// What receive() did with a packet.
+enum class EnergyCredit {
+  kCredited,   // counted (possibly nothing new: an older or duplicated packet)
+  kCapped,     // counted, its growth limited by the rate cap
+  kNewPeer,    // a new peer session: the pairing restarted (own counters too)
+  kUnpaired,   // the peer's counters do not pair with this end's session yet: not counted
+  kMalformed   // non-finite or negative energy: not counted
+};
+
+/// The peer's input energy as credited at this end, and the pairing of the two sessions.
+class PeerEnergy {
+ public:
+  /// own_session: this end's session id (non-zero). max_rate_w: per axis, the fastest the credit
+  /// may grow [W] (a wrong or hostile peer's claims reach the budget no faster than this).
+  PeerEnergy(std::uint64_t own_session, double max_rate_w);
+
+  /// A received packet at time now. kNewPeer means the caller must restart its own counters.
+  EnergyCredit receive(const EnergyPacket& packet, TimeNs now);
+
+  std::uint64_t ownSession() const { return own_session_; }
+  std::uint64_t peerSession() const { return peer_session_; }
+  const Eigen::Array3d& credited() const { return credited_; }
+  std::uint64_t capped() const { return capped_; }
+  std::uint64_t unpaired() const { return unpaired_; }
+  std::uint64_t malformed() const { return malformed_; }
+  std::uint64_t peerChanges() const { return peer_changes_; }
+
+ private:
+  std::uint64_t own_session_;
+  double max_rate_w_;
+  std::uint64_t peer_session_ = 0;
+  Eigen::Array3d credited_ = Eigen::Array3d::Zero();
+  TimeNs last_credit_ = 0;
+  bool have_credit_time_ = false;
+  std::uint64_t capped_ = 0, unpaired_ = 0, malformed_ = 0, peer_changes_ = 0;
+};
+
+/// A session id for an end: non-zero, from the system's entropy (the ids need only differ).
+std::uint64_t newEnergySession();
+
+struct TwoPortSettings {
+  double max_energy_rate_w = 200.0;  // credit growth cap per axis
+  // Operator side: after the controller cut the force, it grows back at most this much of the
+  // wanted force per second (less force is always passive; this keeps the cut from buzzing).
+  double force_recovery_per_s = 20.0;
+  // Robot side: drift compensation toward the operator's target.
+  double drift_gain_per_s = 5.0;
+  double drift_max_speed_m_s = 0.05;
+  double drift_deadband_m = 0.0002;
+  void validate() const;  // throws std::invalid_argument naming the setting
+};
+
+/// What the robot's passivity controller did this tick.
+struct RobotPortTick {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();  // the target to apply (F_w)
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();  // operator's target - applied, after the tick
+  bool limited = false;                             // the operator's motion was cut
+};
+
+/// The robot side (S): the admittance-type passivity controller on the target the robot follows,
+/// with drift compensation. F_e is the contact force the robot measures and sends.
+class RobotPortPassivity {
+ public:
+  RobotPortPassivity(const TwoPortSettings& settings, std::uint64_t session);
+
+  /// A target packet's energy fields at time now (the inbox's accepted samples).
+  void receive(const EnergyPacket& packet, TimeNs now);
+  /// The applied target restarts at x_md (the first target, after a hold): no motion, no energy.
+  void restart(const Eigen::Vector3d& x_md);
+  bool started() const { return started_; }
+  /// One tick of length dt: the operator's (governed) target x_md, v_md and the measured contact
+  /// force f_e (F_w), the one this tick's wrench carries.
+  RobotPortTick update(const Eigen::Vector3d& x_md, const Eigen::Vector3d& v_md,
+                       const Eigen::Vector3d& f_e, double dt);
+  /// The energy fields this end sends.
+  EnergyPacket packet() const;
+
+  const PortEnergy& energy() const { return own_; }
+  const PeerEnergy& peer() const { return peer_; }
+  const Eigen::Vector3d& appliedTarget() const { return x_cmd_; }
+  std::uint64_t limitedTicks() const { return limited_ticks_; }
+
+ private:
+  TwoPortSettings settings_;
+  PortEnergy own_;
+  PeerEnergy peer_;
+  bool started_ = false;
+  Eigen::Vector3d x_cmd_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_md_prev_ = Eigen::Vector3d::Zero();
+  std::uint64_t limited_ticks_ = 0;
+};
+
+/// The operator side (M): the impedance-type passivity controller on the force rendered.
+class OperatorPortPassivity {
+ public:
+  OperatorPortPassivity(const TwoPortSettings& settings, std::uint64_t session);
+
+  /// A wrench packet's energy fields at time now.
+  void receive(const EnergyPacket& packet, TimeNs now);
+  /// One tick of length dt: the force the renderer wants on the hand f_wanted (robot newtons, F_w)
+  /// and the target's motion since the last tick dx_d (F_w). Returns the force to render.
+  Eigen::Vector3d update(const Eigen::Vector3d& f_wanted, const Eigen::Vector3d& dx_d, double dt);
+  /// The energy fields this end sends.
+  EnergyPacket packet() const;
+
+  const PortEnergy& energy() const { return own_; }
+  const PeerEnergy& peer() const { return peer_; }
+  /// The per-axis force scale of the last tick, in [0, 1].
+  const Eigen::Array3d& scale() const { return scale_; }
+  std::uint64_t limitedTicks() const { return limited_ticks_; }
+
+ private:
+  TwoPortSettings settings_;
+  PortEnergy own_;
+  PeerEnergy peer_;
+  Eigen::Array3d scale_ = Eigen::Array3d::Ones();
+  std::uint64_t limited_ticks_ = 0;
+};
+
+}  // namespace tether
