@@ -145,6 +145,11 @@ void ExperimentWorld::record() {
   const tether_WrenchFeedback& w = server_->wrench();
   s.force = Eigen::Vector3d(w.force_world[0], w.force_world[1], w.force_world[2]);
   s.force_device = op.force_device;
+  s.force_rendered_world =
+      deviceToWorldVector(loop_->robotYawFrame(), config_.op.loop.coupling.device_to_robot,
+                          op.force_device) /
+      config_.op.loop.rendering.scale;
+  s.drift = Eigen::Vector3d(w.target_drift[0], w.target_drift[1], w.target_drift[2]);
   s.mode = tick.mode;
   s.operator_known = op.robot_known;
   s.clutch = op.clutch_engaged;

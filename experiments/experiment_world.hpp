@@ -55,6 +55,10 @@ struct WorldSample {
   Eigen::Vector3d ee_true = Eigen::Vector3d::Zero();    // the simulator's end-effector
   Eigen::Vector3d force = Eigen::Vector3d::Zero();      // F/T contact force fed back (tool removed)
   Eigen::Vector3d force_device = Eigen::Vector3d::Zero();  // rendered on the handle (F_h)
+  // The rendered force in robot newtons and F_w (force_device / rendering scale, rotated).
+  Eigen::Vector3d force_rendered_world = Eigen::Vector3d::Zero();
+  // The two-port layer: the operator's target as the robot received it - the applied one.
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
   ServerMode mode = ServerMode::kHold;
   bool operator_known = false;  // the haptic loop knows the robot (targets flow)
   bool clutch = false;

@@ -13,6 +13,8 @@ namespace tether {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// contact_release: the hand holds its goal this long after reaching it, then goes back.
+constexpr double kReleaseAfterGoal = 2.0;
 
 /// Detrended (least-squares line removed) standard deviation of y over x.
 double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, std::size_t begin,
@@ -48,7 +50,15 @@ WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
   config.sim = base.sim;
   config.op = base.op;
   config.op.loop.passivity = options.passivity;
+  config.server.passivity = options.passivity;
   config.impairment = options.impairment;
+  double max_age = options.target_max_age_s;
+  if (max_age <= 0) {
+    const ImpairmentConfig& up = options.impairment.up;
+    max_age = std::max(config.server.safety.target_max_age_s,
+                       nsToSeconds(up.delay + 3 * up.jitter) + 0.05);
+  }
+  config.server.safety.target_max_age_s = max_age;
   return config;
 }
 
@@ -137,6 +147,8 @@ FreeMotionResult runFreeMotion(const ExperimentOptions& options, ControllerMode 
     r.t.push_back(s.t);
     r.x_cmd.push_back(s.x_cmd);
     r.ee.push_back(s.ee_true);
+    r.force.push_back(s.force);
+    r.drift.push_back(s.drift.norm());
     r.errors.push_back((s.ee_true - s.x_cmd).norm());
   }
   if (r.errors.empty()) throw std::runtime_error("free motion: no sample was scored");
@@ -232,6 +244,7 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
     const double scale = config.op.loop.coupling.scale;
     const Eigen::Matrix3d R_rh = config.op.loop.coupling.device_to_robot;
     const double face_x = config.sim.block.position_world.x() - 0.5 * scene.size.x();
+    const bool release = options.contact_release;
     config.human_factory = [=](const ExperimentWorld& w) {
       const Eigen::Vector3d ee = w.simWorld().linkPose("ee").translation;
       const Eigen::Vector3d n_r = R_rh * push.direction.normalized();
@@ -240,10 +253,16 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
       const double surface_m = face.dot(n_r) / scale;  // device travel to the face
       const double goal_m = surface_m + push.target_force_n / hand.stiffness_n_per_m;
       const Eigen::Vector3d n = push.direction.normalized();
-      std::vector<SampledTrajectory::Point> points = {
-          {0.0, Eigen::Vector3d::Zero(), true},
-          {goal_m / push.approach_speed_m_s, goal_m * n, true},
-          {60.0, goal_m * n, true}};
+      const double t_goal = goal_m / push.approach_speed_m_s;
+      std::vector<SampledTrajectory::Point> points = {{0.0, Eigen::Vector3d::Zero(), true},
+                                                      {t_goal, goal_m * n, true}};
+      if (release) {
+        // Held past the scored window (contact comes before t_goal), then back in 0.5 s.
+        points.push_back({t_goal + kReleaseAfterGoal, goal_m * n, true});
+        points.push_back({t_goal + kReleaseAfterGoal + 0.5, Eigen::Vector3d::Zero(), true});
+      }
+      points.push_back(
+          {60.0, release ? Eigen::Vector3d::Zero() : Eigen::Vector3d(goal_m * n), true});
       return std::make_shared<HumanOperatorModel>(
           hand, std::make_unique<SampledTrajectory>(std::move(points), "push into the surface"));
     };
@@ -254,32 +273,65 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
   ContactTrial trial;
   trial.seed = seed;
   double t_contact = -1.0;
-  const bool done = world.runUntil(10.0, [&](const WorldSample& s) {
+  const bool release = options.contact_release && options.contact_push == ContactPush::kIntoSurface;
+  double t_left = -1.0;  // release: the tool left the block after the window
+  bool window_done = false;
+  const bool done = world.runUntil(release ? 16.0 : 10.0, [&](const WorldSample& s) {
     if (const PassivityController* pc = world.haptic().passivity()) {
       trial.min_passivity_energy_j = std::min(trial.min_passivity_energy_j, pc->energy());
     }
     if (t_contact < 0 && s.tool_contact) t_contact = s.t;
-    return t_contact >= 0 && s.t >= t_contact + 1.6;
+    window_done = window_done || (t_contact >= 0 && s.t >= t_contact + 1.6);
+    if (!release) return window_done;
+    if (window_done && t_left < 0 && !s.tool_contact && s.t > t_contact + 1.6 + 0.2) t_left = s.t;
+    if (t_left >= 0 && s.t >= t_left + 1.0 && trial.drift_after_release_m == 0.0) {
+      trial.drift_after_release_m = std::max(1e-12, s.drift.norm());
+    }
+    return t_left >= 0 && s.t >= t_left + options.contact_release_s;
   });
-  trial.contact = done;
+  trial.contact = release ? window_done : done;
+  trial.released = release && done;
   trial.t_contact = t_contact;
   trial.holds = world.holdsSinceStart();
   if (const PassivityController* pc = world.haptic().passivity()) {
     trial.passivity_dissipated_j = pc->dissipated();
     trial.passivity_active_ticks = pc->activeTicks();
   }
-  if (!done) {
+  if (release && !trial.released) trial.drift_after_release_m = kNaN;
+  if (!trial.contact) {
     judgeContact(trial);
     return trial;
   }
   int losses = 0;
   int apart = 0;
   bool left_running = false;
-  for (const WorldSample& s : world.samples()) {
+  const double window_end = t_contact + 1.6;
+  const double feedback_delay_s = nsToSeconds(options.impairment.down.delay);
+  const double tick_s = nsToSeconds(world.server().tickPeriod());
+  const auto lag = static_cast<std::ptrdiff_t>(std::llround(feedback_delay_s / tick_s));
+  const std::vector<WorldSample>& samples = world.samples();
+  std::vector<double> mismatch;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const WorldSample& s = samples[i];
+    trial.drift_max_m = std::max(trial.drift_max_m, s.drift.norm());
+    trial.drift_final_m = s.drift.norm();
+    if (s.t < t_contact + 0.1 || s.t > window_end) continue;
+    const auto j = static_cast<std::ptrdiff_t>(i) - lag;
+    if (j < 0) continue;
+    const double measured = samples[static_cast<std::size_t>(j)].force.norm();
+    if (measured > 1.0) {
+      mismatch.push_back(std::abs(s.force_rendered_world.norm() - measured) / measured);
+    }
+  }
+  trial.transparency = quantile(mismatch, 0.5);
+  for (const WorldSample& s : samples) {
     if (s.t < t_contact - 0.2) continue;
+    if (s.t > window_end) break;
     trial.t.push_back(s.t);
     const double f = s.force.norm();
     trial.force_n.push_back(f);
+    trial.rendered_n.push_back(s.force_rendered_world.norm());
+    trial.drift_m.push_back(s.drift.norm());
     if (s.t >= t_contact) trial.peak_force_n = std::max(trial.peak_force_n, f);
     if (s.t >= t_contact && s.mode != ServerMode::kRunning) left_running = true;
     if (s.t < t_contact + 0.1) continue;

@@ -53,10 +53,20 @@ struct ExperimentOptions {
   double warmup_s = 1.0;  // not scored: the resume blend from the start-up hold
   int contact_trials = 6;
   ContactPush contact_push = ContactPush::kIntoSurface;
+  // into_surface only: after the hold the hand goes back to where it started (free space) and
+  // the run goes on contact_release_s past the tool leaving the block (the drift's return).
+  bool contact_release = false;
+  double contact_release_s = 1.5;
   // The device's approach speed of the contact trials (x 3 coupling at the robot); the seeds
   // vary it +-20 %. 0: operator.yaml's push.approach_speed_m_s.
   double contact_approach_speed_m_s = 0.1;
-  bool passivity = false;  // the operator station's passivity layer
+  // The passivity layer: one_port at the operator station's device, two_port at both ends (the
+  // robot side of the two-port layer is set to the same).
+  PassivityLayer passivity = PassivityLayer::kOff;
+  // The robot's target freshness limit (safety.target_max_age_s); 0: robot.yaml's, raised to the
+  // link's one-way delay + 3 x jitter + 50 ms when that is longer (a 200 ms link would otherwise
+  // have every target rejected as stale).
+  double target_max_age_s = 0.0;
 };
 
 /// The settings each run starts from (files of the options, quadruped, one MPC thread).
@@ -78,6 +88,9 @@ struct FreeMotionResult {
   double median_error_m = 0.0, p90_error_m = 0.0, max_error_m = 0.0;
   std::vector<double> t, errors;           // the scored samples
   std::vector<Eigen::Vector3d> x_cmd, ee;  // F_w, at the same samples
+  std::vector<Eigen::Vector3d> force;      // the contact force fed back (nothing touches: F/T
+                                           // residue of the tool's inertia), F_w
+  std::vector<double> drift;               // |two-port drift| (0 when the layer is off)
   std::uint64_t holds = 0;                 // server holds during the run
   std::uint64_t fade_ticks = 0;            // operator feedback watchdog ticks
   bool left_running = false;               // the server left running at some point
@@ -110,12 +123,23 @@ struct ContactTrial {
   bool unstable = false;
   std::string why;                 // the criterion that fired
   std::vector<double> t, force_n;  // from 0.2 s before contact to the window's end
+  std::vector<double> rendered_n;  // |force rendered to the operator| (robot newtons), same t
+  std::vector<double> drift_m;     // |two-port drift| (operator's target - applied), same t
   std::uint64_t holds = 0;
   // The passivity layer (when on): its observed port energy's minimum (sampled at the server
   // ticks), the energy it kept the port from releasing and the haptic ticks it acted on.
   double min_passivity_energy_j = 0.0;
   double passivity_dissipated_j = 0.0;
   std::uint64_t passivity_active_ticks = 0;
+  // Transparency: the median over the window of |rendered - measured one feedback delay
+  // earlier| / measured (samples with a measured force above 1 N); NaN when none.
+  double transparency = 0.0;
+  // The two-port layer's drift (operator's target as received - applied): its largest over the
+  // trial, and (contact_release) 1 s after the tool left the block and at the run's end.
+  double drift_max_m = 0.0;
+  double drift_after_release_m = 0.0;
+  double drift_final_m = 0.0;
+  bool released = false;  // contact_release: the tool left the block after the hold
 };
 /// Unstable: contact lost repeatedly (>= 2 separations of >= 10 ms in the window), or a growing
 /// oscillation (detrended std of |f| over the window's last 0.5 s > 1.5 x the first 0.5 s and

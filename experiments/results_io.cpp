@@ -44,7 +44,7 @@ std::string settingsJson(const ExperimentOptions& o) {
       quoted(o.trajectory_csv.empty() ? "smooth_random" : o.trajectory_csv),
       num(o.free_motion_amplitude_m), num(o.free_motion_bandwidth_hz), o.contact_trials,
       quoted(toString(o.contact_push)), num(o.contact_approach_speed_m_s),
-      o.passivity ? "true" : "false", quoted(o.impairment.up.describe()),
+      quoted(toString(o.passivity)), quoted(o.impairment.up.describe()),
       quoted(o.impairment.down.describe()),
       quoted(o.robot_config.empty() ? "deploy/robot.yaml" : o.robot_config),
       quoted(o.sim_config.empty() ? "deploy/sim.yaml" : o.sim_config),
@@ -180,20 +180,23 @@ std::vector<std::string> writeResults(const ExperimentResults& r, const std::str
   put("results.json", resultsJson(r));
   put("details.json", detailsJson(r));
   for (const FreeMotionResult& f : r.free_motion) {
-    std::string csv = "t,x_cmd,y_cmd,z_cmd,x_ee,y_ee,z_ee,error\n";
+    std::string csv = "t,x_cmd,y_cmd,z_cmd,x_ee,y_ee,z_ee,fx,fy,fz,drift,error\n";
     for (std::size_t i = 0; i < f.t.size(); ++i) {
-      csv += fmt::format("{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f}\n", f.t[i],
-                         f.x_cmd[i].x(), f.x_cmd[i].y(), f.x_cmd[i].z(), f.ee[i].x(), f.ee[i].y(),
-                         f.ee[i].z(), f.errors[i]);
+      csv += fmt::format(
+          "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.3f},{:.6f},"
+          "{:.5f}\n",
+          f.t[i], f.x_cmd[i].x(), f.x_cmd[i].y(), f.x_cmd[i].z(), f.ee[i].x(), f.ee[i].y(),
+          f.ee[i].z(), f.force[i].x(), f.force[i].y(), f.force[i].z(), f.drift[i], f.errors[i]);
     }
     put(fmt::format("free_motion_{}.csv", controllerModeName(f.mode)), csv);
   }
   for (const ContactResult& c : r.contact) {
-    std::string csv = "trial,seed,t_since_contact,force_n\n";
+    std::string csv = "trial,seed,t_since_contact,force_n,rendered_n,drift_m\n";
     for (std::size_t k = 0; k < c.trials.size(); ++k) {
       const ContactTrial& t = c.trials[k];
       for (std::size_t i = 0; i < t.t.size(); ++i) {
-        csv += fmt::format("{},{},{:.4f},{:.4f}\n", k, t.seed, t.t[i] - t.t_contact, t.force_n[i]);
+        csv += fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.6f}\n", k, t.seed, t.t[i] - t.t_contact,
+                           t.force_n[i], t.rendered_n[i], t.drift_m[i]);
       }
     }
     put(fmt::format("contact_{}.csv", controllerModeName(c.mode)), csv);

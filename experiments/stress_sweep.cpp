@@ -13,7 +13,7 @@ namespace tether {
 namespace {
 
 SweepCell makeCell(int delay_ms, int jitter_ms, int loss_pct, const std::string& burst,
-                   bool passivity) {
+                   PassivityLayer passivity = PassivityLayer::kOff) {
   SweepCell c;
   c.name = fmt::format("delay={}ms", delay_ms);
   if (jitter_ms) c.name += fmt::format(",jitter={}ms", jitter_ms);
@@ -29,9 +29,12 @@ SweepCell makeCell(int delay_ms, int jitter_ms, int loss_pct, const std::string&
     c.profile = jitter_ms ? fmt::format("jitter {} ms", jitter_ms) : std::string("no jitter");
     c.profile += loss_pct ? fmt::format(", loss {} %", loss_pct) : std::string(", no loss");
   }
-  if (passivity) {
+  if (passivity == PassivityLayer::kOnePort) {
     c.name += " + passivity";
     c.profile += ", passivity on";
+  } else if (passivity == PassivityLayer::kTwoPort) {
+    c.name += " + two-port";
+    c.profile += ", two-port";
   }
   return c;
 }
@@ -45,16 +48,17 @@ std::vector<SweepCell> sweepCells(bool full) {
   if (full) {
     for (int delay : {0, 10, 25, 50, 100}) {
       for (int jitter : {0, 20}) {
-        for (int loss : {0, 1, 5}) cells.push_back(makeCell(delay, jitter, loss, "", false));
+        for (int loss : {0, 1, 5}) cells.push_back(makeCell(delay, jitter, loss, ""));
       }
     }
-    cells.push_back(makeCell(25, 0, 0, burst, false));
-    cells.push_back(makeCell(50, 0, 0, burst, false));
+    cells.push_back(makeCell(25, 0, 0, burst));
+    cells.push_back(makeCell(50, 0, 0, burst));
     // The passivity layer on every delay (issue 10: the contact stays stable at 100 ms with it).
-    for (int delay : {0, 10, 25, 50, 100}) cells.push_back(makeCell(delay, 0, 0, "", true));
+    for (int delay : {0, 10, 25, 50, 100})
+      cells.push_back(makeCell(delay, 0, 0, "", PassivityLayer::kOnePort));
   } else {
-    cells = {makeCell(50, 0, 0, "", false), makeCell(25, 20, 5, "", false),
-             makeCell(10, 0, 0, burst, false), makeCell(100, 0, 0, "", true)};
+    cells = {makeCell(50, 0, 0, ""), makeCell(25, 20, 5, ""), makeCell(10, 0, 0, burst),
+             makeCell(100, 0, 0, "", PassivityLayer::kOnePort)};
   }
   return cells;
 }

@@ -15,7 +15,7 @@ namespace tether {
 struct SweepCell {
   std::string name;  // the --impair string, applied to both directions
   LinkImpairment impairment;
-  bool passivity = false;
+  PassivityLayer passivity = PassivityLayer::kOff;
   double delay_s = 0.0;  // one way
   std::string profile;   // what the cell adds to the delay: "no jitter, no loss", ... (plot line)
 };

@@ -79,7 +79,8 @@ void readRendering(const ConfigNode& node, OperatorSettings& s) {
 }
 
 void readPassivity(const ConfigNode& node, OperatorSettings& s) {
-  s.loop.passivity = node.getOr<bool>("enabled", false);
+  s.loop.passivity = readPassivityLayer(node);
+  s.loop.two_port = readTwoPortSettings(node, TwoPortEnd::kOperator, s.loop.two_port);
   const std::string method = node.getOr<std::string>(
       "method", "energy_bounding",
       [](const std::string& m) {

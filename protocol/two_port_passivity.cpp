@@ -5,6 +5,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/config.hpp"
+
 namespace tether {
 
 const char* toString(PassivityLayer layer) {
@@ -20,7 +22,8 @@ const char* toString(PassivityLayer layer) {
 }
 
 PassivityLayer parsePassivityLayer(const std::string& name) {
-  for (PassivityLayer l : {PassivityLayer::kOff, PassivityLayer::kOnePort, PassivityLayer::kTwoPort}) {
+  for (PassivityLayer l :
+       {PassivityLayer::kOff, PassivityLayer::kOnePort, PassivityLayer::kTwoPort}) {
     if (name == toString(l)) return l;
   }
   throw std::invalid_argument("unknown passivity layer '" + name +
@@ -29,14 +32,25 @@ PassivityLayer parsePassivityLayer(const std::string& name) {
 
 // ---- observer ----
 
-void PortEnergy::add(const Eigen::Array3d& energy) {
-  in_ += energy.max(0.0);
+void PortEnergy::add(const Eigen::Array3d& energy, const Eigen::Array3d& credited) {
+  const Eigen::Array3d input = energy.max(0.0);
+  const Eigen::Array3d level = credited + kept_ + reserve_ - out_;
+  const Eigen::Array3d keep = (reserve_ - level).max(0.0).min(input);
+  kept_ += keep;
+  advertised_ += input - keep;
+  in_ += input;
   out_ -= energy.min(0.0);
+}
+
+Eigen::Array3d PortEnergy::available(const Eigen::Array3d& credited) const {
+  return (credited + kept_ + reserve_ - out_).max(0.0);
 }
 
 void PortEnergy::reset() {
   in_.setZero();
   out_.setZero();
+  advertised_.setZero();
+  kept_.setZero();
 }
 
 // ---- the peer's energy ----
@@ -105,6 +119,9 @@ void TwoPortSettings::validate() const {
   };
   positive(max_energy_rate_w, "max_energy_rate_w");
   positive(force_recovery_per_s, "force_recovery_per_s");
+  if (!(reserve_j >= 0) || !std::isfinite(reserve_j)) {
+    throw std::invalid_argument("passivity.reserve_j must be >= 0 and finite");
+  }
   if (!(drift_gain_per_s >= 0) || !std::isfinite(drift_gain_per_s)) {
     throw std::invalid_argument("passivity.drift_gain_per_s must be >= 0 and finite");
   }
@@ -116,6 +133,47 @@ void TwoPortSettings::validate() const {
   }
 }
 
+PassivityLayer readPassivityLayer(const ConfigNode& node) {
+  if (node.has("layer") && node.has("enabled")) {
+    node.fail("enabled", "give layer (off, one_port, two_port) or the older enabled, not both");
+  }
+  if (node.has("layer")) {
+    const std::string name = node.get<std::string>("layer");
+    try {
+      return parsePassivityLayer(name);
+    } catch (const std::invalid_argument& e) {
+      node.fail("layer", e.what());
+    }
+  }
+  return node.getOr<bool>("enabled", false) ? PassivityLayer::kOnePort : PassivityLayer::kOff;
+}
+
+TwoPortSettings readTwoPortSettings(const ConfigNode& node, TwoPortEnd end, TwoPortSettings s) {
+  const auto positive = [](double v) {
+    return v > 0 && std::isfinite(v);
+  };
+  const auto non_negative = [](double v) {
+    return v >= 0 && std::isfinite(v);
+  };
+  s.max_energy_rate_w =
+      node.getOr<double>("max_energy_rate_w", s.max_energy_rate_w, positive, "must be > 0");
+  s.reserve_j = node.getOr<double>("reserve_j", s.reserve_j, non_negative, "must be >= 0");
+  if (end == TwoPortEnd::kOperator) {
+    s.force_recovery_per_s =
+        node.getOr<double>("force_recovery_per_s", s.force_recovery_per_s, positive, "must be > 0");
+    s.force_fade_s =
+        node.getOr<double>("force_fade_s", s.force_fade_s, non_negative, "must be >= 0");
+  } else {
+    s.drift_gain_per_s =
+        node.getOr<double>("drift_gain_per_s", s.drift_gain_per_s, non_negative, "must be >= 0");
+    s.drift_max_speed_m_s = node.getOr<double>("drift_max_speed_m_s", s.drift_max_speed_m_s,
+                                               non_negative, "must be >= 0");
+    s.drift_deadband_m =
+        node.getOr<double>("drift_deadband_m", s.drift_deadband_m, non_negative, "must be >= 0");
+  }
+  return s;
+}
+
 namespace {
 
 EnergyPacket packetOf(const PortEnergy& own, const PeerEnergy& peer) {
@@ -123,15 +181,10 @@ EnergyPacket packetOf(const PortEnergy& own, const PeerEnergy& peer) {
   p.session = peer.ownSession();
   p.paired_session = peer.peerSession();
   for (int i = 0; i < kEnergyAxes; ++i) {
-    p.energy_in[static_cast<std::size_t>(i)] = own.in()(i);
+    p.energy_in[static_cast<std::size_t>(i)] = own.advertised()(i);
     p.energy_out[static_cast<std::size_t>(i)] = own.out()(i);
   }
   return p;
-}
-
-/// The energy this end may still release on each axis (never negative).
-Eigen::Array3d available(const PortEnergy& own, const PeerEnergy& peer) {
-  return (peer.credited() - own.out()).max(0.0);
 }
 
 }  // namespace
@@ -139,7 +192,9 @@ Eigen::Array3d available(const PortEnergy& own, const PeerEnergy& peer) {
 // ---- robot side ----
 
 RobotPortPassivity::RobotPortPassivity(const TwoPortSettings& settings, std::uint64_t session)
-    : settings_((settings.validate(), settings)), peer_(session, settings.max_energy_rate_w) {}
+    : settings_((settings.validate(), settings)),
+      own_(settings.reserve_j),
+      peer_(session, settings.max_energy_rate_w) {}
 
 void RobotPortPassivity::receive(const EnergyPacket& packet, TimeNs now) {
   if (peer_.receive(packet, now) == EnergyCredit::kNewPeer) own_.reset();
@@ -155,7 +210,7 @@ RobotPortTick RobotPortPassivity::update(const Eigen::Vector3d& x_md, const Eige
                                          const Eigen::Vector3d& f_e, double dt) {
   if (!started_) restart(x_md);
   RobotPortTick tick;
-  const Eigen::Array3d budget = available(own_, peer_);
+  const Eigen::Array3d budget = own_.available(peer_.credited());
   Eigen::Array3d step = Eigen::Array3d::Zero();
   for (int i = 0; i < kEnergyAxes; ++i) {
     // The operator's own motion first: its energy into the environment, -F dx when positive, is
@@ -185,7 +240,7 @@ RobotPortTick RobotPortPassivity::update(const Eigen::Vector3d& x_md, const Eige
     step(i) = dx + mu * dc;
     tick.v(i) = scale * v_md(i) + (dt > 0 ? mu * dc / dt : 0.0);
   }
-  own_.add(f_e.array() * step);
+  own_.add(f_e.array() * step, peer_.credited());
   x_cmd_ += step.matrix();
   x_md_prev_ = x_md;
   if (tick.limited) ++limited_ticks_;
@@ -200,9 +255,10 @@ EnergyPacket RobotPortPassivity::packet() const {
 
 // ---- operator side ----
 
-OperatorPortPassivity::OperatorPortPassivity(const TwoPortSettings& settings,
-                                             std::uint64_t session)
-    : settings_((settings.validate(), settings)), peer_(session, settings.max_energy_rate_w) {}
+OperatorPortPassivity::OperatorPortPassivity(const TwoPortSettings& settings, std::uint64_t session)
+    : settings_((settings.validate(), settings)),
+      own_(settings.reserve_j),
+      peer_(session, settings.max_energy_rate_w) {}
 
 void OperatorPortPassivity::receive(const EnergyPacket& packet, TimeNs now) {
   if (peer_.receive(packet, now) == EnergyCredit::kNewPeer) own_.reset();
@@ -210,19 +266,20 @@ void OperatorPortPassivity::receive(const EnergyPacket& packet, TimeNs now) {
 
 Eigen::Vector3d OperatorPortPassivity::update(const Eigen::Vector3d& f_wanted,
                                               const Eigen::Vector3d& dx_d, double dt) {
-  const Eigen::Array3d budget = available(own_, peer_);
+  const Eigen::Array3d budget = own_.available(peer_.credited());
   Eigen::Vector3d f = f_wanted;
   bool limited = false;
   for (int i = 0; i < kEnergyAxes; ++i) {
     // The force does work on the hand (energy out of the channel) when F . dx > 0.
     const double release = f_wanted(i) * dx_d(i);
     double allowed = 1.0;
-    if (release > budget(i)) allowed = budget(i) / release;
+    const double horizon = std::max(1.0, settings_.force_fade_s / dt);
+    if (release * horizon > budget(i)) allowed = budget(i) / (release * horizon);
     scale_(i) = std::min(allowed, scale_(i) + settings_.force_recovery_per_s * dt);
     if (scale_(i) < 1.0) limited = true;
     f(i) = scale_(i) * f_wanted(i);
   }
-  own_.add(-f.array() * dx_d.array());
+  own_.add(-f.array() * dx_d.array(), peer_.credited());
   if (limited) ++limited_ticks_;
   return f;
 }

@@ -5,7 +5,8 @@
 //
 // Ports, per axis i of F_w, power positive into the channel:
 //   operator (M):  P_m = -F_c . dx_d / dt   F_c the force rendered on the hand (robot newtons, F_w)
-//   robot    (S):  P_s = +F_e . dx_cmd / dt F_e the measured contact force, x_cmd the applied target
+//   robot    (S):  P_s = +F_e . dx_cmd / dt F_e the measured contact force, x_cmd the applied
+//   target
 // Each port observes its input energy E_in and output energy E_out (non-decreasing, cumulative)
 // and sends E_in in every packet; the receiver keeps the largest total received, so a lost packet
 // costs nothing (the next one restates it) and a reordered or duplicated one changes nothing.
@@ -34,6 +35,7 @@
 #include <Eigen/Core>
 
 #include "common/clock.hpp"
+#include "protocol/idl/tether.h"
 
 namespace tether {
 
@@ -50,35 +52,53 @@ const char* toString(PassivityLayer layer);
 /// "off", "one_port" or "two_port"; throws std::invalid_argument naming the choices.
 PassivityLayer parsePassivityLayer(const std::string& name);
 
-/// A port's passivity observer: cumulative input and output energy per axis [J].
+/// A port's passivity observer: cumulative input and output energy per axis [J], and the split
+/// of the input into what is advertised to the peer and what the port keeps for itself.
+///
+/// The reserve: a port starts with `reserve` joules per axis of its own and keeps its own input
+/// energy, while what it may release is below the reserve, instead of advertising it. Energy the
+/// environment lends and takes back at the same port (a tool's inertia accelerated then stopped)
+/// is then used there, rather than sent to the peer while this port starves. Every joule of input
+/// is advertised or kept, never both, so the channel releases at most what came in plus the two
+/// ports' initial reserves (per axis, per pairing).
 class PortEnergy {
  public:
-  /// This tick's energy into the channel per axis (> 0 in, < 0 out).
-  void add(const Eigen::Array3d& energy);
+  explicit PortEnergy(double reserve_j = 0.0) : reserve_(reserve_j) {}
+  /// This tick's energy into the channel per axis (> 0 in, < 0 out); credited: the peer's
+  /// advertised input received so far.
+  void add(const Eigen::Array3d& energy, const Eigen::Array3d& credited);
   void reset();
+  /// What this port may still release per axis: credited + kept + reserve - out (never < 0).
+  Eigen::Array3d available(const Eigen::Array3d& credited) const;
   const Eigen::Array3d& in() const { return in_; }
   const Eigen::Array3d& out() const { return out_; }
+  const Eigen::Array3d& advertised() const { return advertised_; }
+  const Eigen::Array3d& kept() const { return kept_; }
+  double reserve() const { return reserve_; }
 
  private:
+  double reserve_;
   Eigen::Array3d in_ = Eigen::Array3d::Zero();
   Eigen::Array3d out_ = Eigen::Array3d::Zero();
+  Eigen::Array3d advertised_ = Eigen::Array3d::Zero();
+  Eigen::Array3d kept_ = Eigen::Array3d::Zero();
 };
 
 /// The energy fields of one packet.
 struct EnergyPacket {
   std::uint64_t session = 0;         // the sender's session id
   std::uint64_t paired_session = 0;  // the receiver's session the counters pair with (0: none)
-  std::array<double, kEnergyAxes> energy_in{};   // the sender's cumulative input energy [J]
+  std::array<double, kEnergyAxes> energy_in{};   // the sender's advertised input energy [J]
   std::array<double, kEnergyAxes> energy_out{};  // its cumulative output energy (telemetry)
 };
 
 /// What receive() did with a packet.
 enum class EnergyCredit {
-  kCredited,   // counted (possibly nothing new: an older or duplicated packet)
-  kCapped,     // counted, its growth limited by the rate cap
-  kNewPeer,    // a new peer session: the pairing restarted (own counters too)
-  kUnpaired,   // the peer's counters do not pair with this end's session yet: not counted
-  kMalformed   // non-finite or negative energy: not counted
+  kCredited,  // counted (possibly nothing new: an older or duplicated packet)
+  kCapped,    // counted, its growth limited by the rate cap
+  kNewPeer,   // a new peer session: the pairing restarted (own counters too)
+  kUnpaired,  // the peer's counters do not pair with this end's session yet: not counted
+  kMalformed  // non-finite or negative energy: not counted
 };
 
 /// The peer's input energy as credited at this end, and the pairing of the two sessions.
@@ -114,15 +134,30 @@ std::uint64_t newEnergySession();
 
 struct TwoPortSettings {
   double max_energy_rate_w = 200.0;  // credit growth cap per axis
+  double reserve_j = 0.05;           // PortEnergy's reserve per axis
   // Operator side: after the controller cut the force, it grows back at most this much of the
   // wanted force per second (less force is always passive; this keeps the cut from buzzing).
   double force_recovery_per_s = 20.0;
+  // Operator side: the force fades while its budget is below this many seconds of its current
+  // release (the budget then runs down exponentially instead of cutting the force at once).
+  double force_fade_s = 0.02;
   // Robot side: drift compensation toward the operator's target.
   double drift_gain_per_s = 5.0;
   double drift_max_speed_m_s = 0.05;
   double drift_deadband_m = 0.0002;
   void validate() const;  // throws std::invalid_argument naming the setting
 };
+
+class ConfigNode;
+/// The passivity map's layer: `layer: off | one_port | two_port`, or the older `enabled: true`
+/// (one_port) / false (off); off when neither is given. A ConfigError names a bad value.
+PassivityLayer readPassivityLayer(const ConfigNode& node);
+/// Which end reads its two-port keys (each reads only its own, so a key in the wrong file is an
+/// unknown key): the operator max_energy_rate_w and force_recovery_per_s, the robot
+/// max_energy_rate_w and drift_*.
+enum class TwoPortEnd { kOperator, kRobot };
+TwoPortSettings readTwoPortSettings(const ConfigNode& node, TwoPortEnd end,
+                                    TwoPortSettings defaults = {});
 
 /// What the robot's passivity controller did this tick.
 struct RobotPortTick {
@@ -142,6 +177,8 @@ class RobotPortPassivity {
   void receive(const EnergyPacket& packet, TimeNs now);
   /// The applied target restarts at x_md (the first target, after a hold): no motion, no energy.
   void restart(const Eigen::Vector3d& x_md);
+  /// The robot stopped following (a hold): the next update() restarts at its target.
+  void stop() { started_ = false; }
   bool started() const { return started_; }
   /// One tick of length dt: the operator's (governed) target x_md, v_md and the measured contact
   /// force f_e (F_w), the one this tick's wrench carries.
@@ -191,5 +228,27 @@ class OperatorPortPassivity {
   Eigen::Array3d scale_ = Eigen::Array3d::Ones();
   std::uint64_t limited_ticks_ = 0;
 };
+
+/// The energy fields of a TeleopTarget or WrenchFeedback.
+template <typename Message>
+EnergyPacket energyPacketOf(const Message& m) {
+  EnergyPacket p;
+  p.session = m.energy_session;
+  p.paired_session = m.energy_paired_session;
+  for (std::size_t i = 0; i < kEnergyAxes; ++i) {
+    p.energy_in[i] = m.energy_in[i];
+    p.energy_out[i] = m.energy_out[i];
+  }
+  return p;
+}
+template <typename Message>
+void putEnergyPacket(const EnergyPacket& p, Message& m) {
+  m.energy_session = p.session;
+  m.energy_paired_session = p.paired_session;
+  for (std::size_t i = 0; i < kEnergyAxes; ++i) {
+    m.energy_in[i] = p.energy_in[i];
+    m.energy_out[i] = p.energy_out[i];
+  }
+}
 
 }  // namespace tether

@@ -2,7 +2,7 @@
 //   tether_experiments --out DIR [--only free_motion|contact|constraint]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
-//                      [--duration S] [--trials N] [--passivity]
+//                      [--duration S] [--trials N] [--passivity LAYER]
 //                      [--contact-push into_surface|felt_contact_ramp] [--contact-speed M/S]
 //   tether_experiments --sweep full|short --out DIR [--modes augmented] [--duration S]
 // Writes DIR/results.json, DIR/details.json and CSV traces, and prints the table; --sweep runs
@@ -18,6 +18,7 @@
 
 #include "common/config.hpp"
 #include "common/log.hpp"
+#include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
 #include "protocol/impairment_cli.hpp"
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
-      ->check(CLI::IsMember({"full", "short"}));
+      ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short"}));
   app.add_option("--trajectory", o.trajectory_csv,
                  "free motion: the operator's intended motion, CSV t,x,y,z[,clutch] in F_h");
   addImpairmentOptions(app, impair);
@@ -69,7 +70,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--trials", o.contact_trials, "contact trials per mode")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--passivity", o.passivity, "the operator station's passivity layer on");
+  std::string passivity = "off";
+  app.add_option("--passivity", passivity,
+                 "the passivity layer: off, one_port (at the device) or two_port (both ends)")
+      ->check(CLI::IsMember({"off", "one_port", "two_port"}));
   std::string contact_push = toString(o.contact_push);
   app.add_option("--contact-push", contact_push,
                  "contact trials: into_surface (goal beyond the surface, the paper's trial) or "
@@ -92,8 +96,41 @@ int main(int argc, char** argv) {
     setLogLevel(log_level);
     o.modes = parseModes(modes);
     o.contact_push = parseContactPush(contact_push);
+    o.passivity = parsePassivityLayer(passivity);
     o.impairment = impair.parse();
     o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
+    if (sweep == "passivity" || sweep == "passivity_short") {
+      if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
+        throw std::invalid_argument("--sweep sets the impairments itself; drop --impair");
+      std::vector<PassivityRow> rows;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const PassivityCell& cell : passivityCells(sweep == "passivity")) {
+        rows.push_back(runPassivityCell(o, cell));
+        const PassivityRow& r = rows.back();
+        std::fprintf(stderr,
+                     "[%6.1f s] %-32s %-9s %d/%d unstable, force std %.2f N, mean %.1f N, "
+                     "free %.2f mm\n",
+                     since(t0), cell.impairment_name.c_str(), toString(cell.layer), r.unstable,
+                     r.trials, r.mean_force_std_n, r.mean_force_n, 1e3 * r.free_median_error_m);
+      }
+      compareRows(rows);
+      std::filesystem::create_directories(out);
+      const std::string table = passivityTableMarkdown(rows);
+      const auto file = [&](const char* name) {
+        return (std::filesystem::path(out) / name).string();
+      };
+      for (const auto& [name, text] : {std::pair{file("passivity.md"), table},
+                                       std::pair{file("passivity.json"), passivityJson(rows)}}) {
+        std::FILE* f = std::fopen(name.c_str(), "w");
+        if (!f) throw std::runtime_error("cannot write " + name);
+        std::fputs(text.c_str(), f);
+        std::fclose(f);
+      }
+      savePassivityPlot(rows, file("passivity.png"));
+      std::printf("%swrote %s, %s and %s in %.0f s\n", table.c_str(), file("passivity.md").c_str(),
+                  file("passivity.json").c_str(), file("passivity.png").c_str(), since(t0));
+      return 0;
+    }
     if (!sweep.empty()) {
       if (modes_option->count() == 0) o.modes = {ControllerMode::kAugmented};
       if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())

@@ -111,6 +111,16 @@ void printSummary(const HapticLoop& loop, const RateLoop& rate, double elapsed_s
               toString(loop.renderer().state()));
   std::printf("  clutch        %llu engagements\n",
               static_cast<unsigned long long>(c.clutch_engagements));
+  if (const OperatorPortPassivity* tp = loop.twoPort()) {
+    const auto& e = tp->energy();
+    const auto& peer = tp->peer();
+    std::printf(
+        "  two-port      %s; E_in %.3f J, E_out %.3f J, robot's E_in %.3f J (sum of x, y, z); "
+        "force cut on %llu ticks\n",
+        peer.peerSession() != 0 ? "paired with the robot" : "the robot sends no energy",
+        e.in().sum(), e.out().sum(), peer.credited().sum(),
+        static_cast<unsigned long long>(tp->limitedTicks()));
+  }
   if (const PassivityController* pc = loop.passivity()) {
     std::printf("  passivity     E %.4f J, dissipated %.4f J, active %llu ticks\n", pc->energy(),
                 pc->dissipated(), static_cast<unsigned long long>(pc->activeTicks()));

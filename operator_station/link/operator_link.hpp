@@ -9,6 +9,7 @@
 
 #include "common/clock.hpp"
 #include "common/se3.hpp"
+#include "protocol/two_port_passivity.hpp"
 
 namespace tether {
 
@@ -19,6 +20,7 @@ struct TargetCommand {
   Eigen::Vector3d x_d_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_d_world = Eigen::Vector3d::Zero();
   bool clutch_engaged = false;
+  EnergyPacket energy;  // the operator port's two-port passivity counters (session 0: layer off)
 };
 
 /// The robot's F/T sensor wrench in F_w with the echo of the newest target it had applied.
@@ -30,6 +32,8 @@ struct WrenchSample {
   Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();
   std::uint64_t applied_target_seq = 0;
   TimeNs applied_target_stamp_ns = 0;
+  EnergyPacket energy;  // the robot port's two-port passivity counters (session 0: layer off)
+  Eigen::Vector3d target_drift = Eigen::Vector3d::Zero();  // operator's target - applied
 };
 
 /// What the operator side needs of RobotStatus: the robot's base pose (for F_r) and end effector.

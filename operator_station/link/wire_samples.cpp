@@ -15,6 +15,7 @@ void toWire(const TargetCommand& target, tether_TeleopTarget& out) {
     out.v_d[i] = target.v_d_world(i);
   }
   out.orientation_d[0] = 1.0;
+  putEnergyPacket(target.energy, out);
 }
 
 WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs received) {
@@ -26,6 +27,8 @@ WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs receive
   out.torque_world = Eigen::Vector3d(m.torque_world[0], m.torque_world[1], m.torque_world[2]);
   out.applied_target_seq = m.applied_target_seq;
   out.applied_target_stamp_ns = m.applied_target_stamp_ns;
+  out.energy = energyPacketOf(m);
+  out.target_drift = Eigen::Vector3d(m.target_drift[0], m.target_drift[1], m.target_drift[2]);
   return out;
 }
 

@@ -3,6 +3,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/log.hpp"
+
 namespace tether {
 namespace {
 constexpr std::size_t kMaxRoundTrips = 200'000;
@@ -20,9 +22,12 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
       coupling_(parameters.coupling),
       renderer_(parameters.rendering) {
   if (!(parameters_.rate_hz > 0)) throw std::invalid_argument("haptic loop: rate must be > 0");
-  if (parameters_.passivity) {
+  if (parameters_.passivity != PassivityLayer::kOff) {
     passivity_.emplace(dt_, parameters_.passivity_max_damping_ns_per_m,
                        parameters_.passivity_method);
+  }
+  if (parameters_.passivity == PassivityLayer::kTwoPort) {
+    two_port_.emplace(parameters_.two_port, newEnergySession());
   }
   round_trips_.reserve(kMaxRoundTrips);
   row_.resize(recorderColumns().size());
@@ -78,11 +83,13 @@ void HapticLoop::tick() {
   state_.target.x_d_world = robotToWorldPoint(T_wr_, target.x_d);
   state_.target.v_d_world = T_wr_.rotation * target.v_d;
   state_.target.clutch_engaged = state_.clutch_engaged;
+  if (two_port_) state_.target.energy = two_port_->packet();
   link_.publishTarget(state_.target);
   ++counters_.targets_sent;
 
   WrenchSample incoming;
-  if (link_.takeWrench(incoming)) {
+  const bool new_wrench = link_.takeWrench(incoming);
+  if (new_wrench) {
     wrench_ = incoming;
     have_wrench_ = true;
     ++counters_.wrenches_received;
@@ -105,19 +112,47 @@ void HapticLoop::tick() {
       worldToDeviceVector(T_wr_, parameters_.coupling.device_to_robot, state_.force_world);
   Eigen::Vector3d command = renderer_.update(dt_, force_h, state_.feedback_age_s);
   if (!state_.deadman_held) command.setZero();
-  if (passivity_) {
-    command = passivity_->update(command, state_.device.velocity_m_s);
-    const double max = parameters_.rendering.max_force_n;
-    if (command.norm() > max) command *= max / command.norm();
-    state_.passivity_energy = passivity_->energy();
-    state_.passivity_damping = passivity_->damping();
-  }
+  command = applyPassivity(command, new_wrench, now);
   state_.force_device = command;
   state_.rendering = renderer_.state();
   device_.commandForce(command);
   counters_.max_force_n = std::max(counters_.max_force_n, command.norm());
   counters_.sum_force_n += command.norm();
   record();
+}
+
+Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool new_wrench,
+                                           TimeNs now) {
+  const Eigen::Vector3d dx_d = have_last_x_d_
+                                   ? Eigen::Vector3d(state_.target.x_d_world - last_x_d_world_)
+                                   : Eigen::Vector3d::Zero();
+  last_x_d_world_ = state_.target.x_d_world;
+  have_last_x_d_ = true;
+  if (two_port_ && new_wrench && wrench_.energy.session != 0) {
+    two_port_->receive(wrench_.energy, now);
+  }
+  state_.two_port_paired = two_port_ && two_port_->peer().peerSession() != 0;
+  if (two_port_ && state_.two_port_paired) {
+    // The operator port in robot units and F_w: F_c = R_wh f_device / s_f, its flow the target's
+    // motion; the controller scales F_c per axis, which maps back to a device force no larger.
+    const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
+    const double s_f = parameters_.rendering.scale;
+    const Eigen::Vector3d f_c = deviceToWorldVector(T_wr_, R_rh, command) / s_f;
+    return worldToDeviceVector(T_wr_, R_rh, two_port_->update(f_c, dx_d, dt_)) * s_f;
+  }
+  if (two_port_ && have_wrench_ && !warned_unpaired_) {
+    warned_unpaired_ = true;
+    spdlog::warn(
+        "operator_station: the robot sends no passivity energy (its layer is not two_port): "
+        "the device port's one-port controller keeps the contact passive instead");
+  }
+  if (!passivity_) return command;
+  Eigen::Vector3d out = passivity_->update(command, state_.device.velocity_m_s);
+  const double max = parameters_.rendering.max_force_n;
+  if (out.norm() > max) out *= max / out.norm();
+  state_.passivity_energy = passivity_->energy();
+  state_.passivity_damping = passivity_->damping();
+  return out;
 }
 
 void HapticLoop::record() {

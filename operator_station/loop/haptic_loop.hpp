@@ -1,7 +1,8 @@
 #pragma once
 // One tick of the operator station at the haptic rate:
 //   device.read -> clutch -> coupling x_d, v_d in F_r -> F_w with the robot's yaw frame -> send
-//   -> newest wrench -> F_w to F_h -> force rendering -> optional passivity layer -> device force.
+//   -> newest wrench -> F_w to F_h -> force rendering -> passivity layer (one-port at the device,
+//   or the operator side of the two-port TDPA) -> device force.
 // The loop never waits on the network; it allocates nothing per tick once running.
 
 #include <cstdint>
@@ -27,9 +28,12 @@ struct HapticLoopParameters {
   int deadman_button = -1;
   CouplingParameters coupling;
   ForceRenderingParameters rendering;
-  bool passivity = false;
+  PassivityLayer passivity = PassivityLayer::kOff;
+  // one_port: the device port's controller (and two_port's fallback while the robot sends no
+  // energy); two_port: protocol/two_port_passivity.hpp.
   PassivityMethod passivity_method = PassivityMethod::kEnergyBounding;
   double passivity_max_damping_ns_per_m = 20.0;  // the cap of kCappedDamper
+  TwoPortSettings two_port;
 };
 
 /// What one tick saw and did (for the GUI, the recorder and tests).
@@ -47,6 +51,7 @@ struct HapticTickState {
   RenderingState rendering = RenderingState::kWaitingForFeedback;
   double passivity_energy = 0.0;
   double passivity_damping = 0.0;
+  bool two_port_paired = false;  // the robot's energy reaches the two-port controller
 };
 
 struct HapticLoopCounters {
@@ -74,11 +79,14 @@ class HapticLoop {
   /// Round trips (operator send -> robot applied -> wrench back), newest up to a fixed count.
   const std::vector<TimeNs>& roundTrips() const { return round_trips_; }
   const PassivityController* passivity() const { return passivity_ ? &*passivity_ : nullptr; }
+  const OperatorPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
   const ForceRenderer& renderer() const { return renderer_; }
   const Transform& robotYawFrame() const { return T_wr_; }
 
  private:
   void record();
+  /// The passivity layer on the device force of this tick (F_h, device newtons).
+  Eigen::Vector3d applyPassivity(const Eigen::Vector3d& command, bool new_wrench, TimeNs now);
 
   const Clock& clock_;
   HapticDevice& device_;
@@ -90,6 +98,10 @@ class HapticLoop {
   PositionCoupling coupling_;
   ForceRenderer renderer_;
   std::optional<PassivityController> passivity_;
+  std::optional<OperatorPortPassivity> two_port_;
+  bool warned_unpaired_ = false;
+  bool have_last_x_d_ = false;
+  Eigen::Vector3d last_x_d_world_ = Eigen::Vector3d::Zero();
   CsvRecorder* recorder_ = nullptr;
   Transform T_wr_;
   RobotPoseSample pose_;

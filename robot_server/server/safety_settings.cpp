@@ -7,6 +7,7 @@ using S = SafetySettings;
 
 constexpr SettingsField<SafetySettings> kFields[] = {
     {"target_deadline_s", &S::target_deadline_s, Bound::positive()},
+    {"target_max_age_s", &S::target_max_age_s, Bound::positive()},
     {"hold_decay_s", &S::hold_decay_s, Bound::nonNegative()},
     {"resume_blend_s", &S::resume_blend_s, Bound::nonNegative()},
     {"max_target_speed", &S::max_target_speed, Bound::positive()},

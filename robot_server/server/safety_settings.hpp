@@ -10,6 +10,9 @@ namespace tether {
 
 struct SafetySettings {
   double target_deadline_s = 0.1;  // a silent target stream beyond this puts the robot on hold
+  // A target older than this (its stamp in the server's estimate of the operator's clock) is
+  // stale and rejected: at least the link's one-way delay plus its jitter.
+  double target_max_age_s = 0.2;
   double hold_decay_s = 0.0;    // on hold, v_d decays to zero with this time constant (0: at once)
   double resume_blend_s = 0.5;  // after a hold, the target blends back in over this time
   double max_target_speed = 1.5;  // m/s: v_d is clamped to it

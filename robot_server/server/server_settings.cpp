@@ -49,6 +49,9 @@ ServerSettings readServerSettings(const ConfigNode& root) {
   s.ft_sensor_link = server.getOr<std::string>("ft_sensor_link", s.ft_sensor_link);
   readValidated(root.childOr("wbc"), WbcSettings::table(), s.wbc);
   readValidated(root.childOr("safety"), SafetySettings::table(), s.safety);
+  const ConfigNode passivity = root.childOr("passivity");
+  s.passivity = readPassivityLayer(passivity);
+  s.two_port = readTwoPortSettings(passivity, TwoPortEnd::kRobot, s.two_port);
   s.security = readSecurityOptions(root.childOr("security"), "robot_server");
   s.network = readDdsNetwork(root.childOr("network"));
   return s;

@@ -11,6 +11,7 @@
 #include "common/model/robot_model.hpp"
 #include "protocol/dds_config.hpp"
 #include "protocol/security.hpp"
+#include "protocol/two_port_passivity.hpp"
 #include "robot_server/server/safety_settings.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 #include "robot_server/wbc/wbc_settings.hpp"
@@ -39,6 +40,9 @@ struct ServerSettings {
   DdsNetworkRequest network;  // the `network:` map; --interface, --peer override it
   WbcSettings wbc;
   SafetySettings safety;
+  // The `passivity:` map: the robot side of the two-port layer (layer two_port) on the target.
+  PassivityLayer passivity = PassivityLayer::kOff;
+  TwoPortSettings two_port;
   TeleopSettings teleop;
 
   /// The URDF of the robot chosen by `robot`, as configured (project-relative or absolute).

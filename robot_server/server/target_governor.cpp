@@ -34,24 +34,41 @@ Eigen::Matrix3d yawRotation(const YawFrame& frame) {
 }  // namespace
 
 TargetGovernor::TargetGovernor(const SafetySettings& safety, bool shape_extras,
-                               const Eigen::Matrix3d& rotation_ref)
+                               const Eigen::Matrix3d& rotation_ref,
+                               const TargetPassivity& passivity)
     : safety_((safety.validate(), safety)),
       shape_extras_(shape_extras),
       rotation_ref_(rotation_ref),
-      warn_throttle_(secondsToNs(safety.log_interval_s)) {}
+      warn_throttle_(secondsToNs(safety.log_interval_s)),
+      tick_s_(passivity.tick_s) {
+  if (passivity.layer == PassivityLayer::kTwoPort) {
+    two_port_.emplace(passivity.two_port, newEnergySession());
+  }
+}
+
+EnergyPacket TargetGovernor::energyPacket() const {
+  return two_port_ ? two_port_->packet() : EnergyPacket{};
+}
 
 const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
                                             const Eigen::Vector3d& ee_position,
-                                            const YawFrame& frame) {
+                                            const YawFrame& frame,
+                                            const Eigen::Vector3d& contact_force) {
   applied_.entered_hold = false;
   applied_.clamped = false;
+  applied_.passivity_limited = false;
   if (newest != nullptr) {
     target_ = *newest;
     have_target_ = true;
+    if (two_port_ && target_.msg.energy_session != 0) {
+      two_port_->receive(energyPacketOf(target_.msg), now);
+    }
   }
   const HoldReason reason = holdReason(shutdown, now);
   if (reason != HoldReason::kNone) {
     hold(reason, now, ee_position);
+    if (two_port_) two_port_->stop();
+    applied_.drift.setZero();
     return applied_;
   }
   Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(target_.msg.x_d);
@@ -59,14 +76,43 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, bool s
   clampToWorkspace(frame, now, x, v);
   resume(now);
   const double s = blend(now, x, v);
+  applyPassivity(contact_force, x, v);
   TargetState& state = applied_.state;
   state.x_d = x;
   state.v_d = v;
-  if (shape_extras_) state.extras = operatorExtras(frame, !applied_.clamped && s == 1.0, s);
+  if (shape_extras_) {
+    const bool as_sent = !applied_.clamped && s == 1.0 && !applied_.passivity_limited;
+    state.extras = operatorExtras(frame, as_sent, s);
+  }
   applied_.seq = target_.msg.seq;
   applied_.stamp = target_.msg.stamp_ns;
   applied_.received = target_.received;
   return applied_;
+}
+
+void TargetGovernor::applyPassivity(const Eigen::Vector3d& contact_force, Eigen::Vector3d& x,
+                                    Eigen::Vector3d& v) {
+  if (!two_port_) return;
+  const std::uint64_t session = target_.msg.energy_session;
+  if (session == 0) {
+    // An operator without the two-port layer sends no energy: there is no budget to hold the
+    // robot to, so its target passes as it is (contact is not passivity-controlled here).
+    if (!said_no_energy_) {
+      spdlog::warn(
+          "robot_server: the operator sends no passivity energy (its layer is not two_port): its "
+          "target is followed without the robot side of the two-port layer");
+    }
+    said_no_energy_ = true;
+    two_port_->stop();
+    applied_.drift.setZero();
+    return;
+  }
+  said_no_energy_ = false;
+  const RobotPortTick tick = two_port_->update(x, v, contact_force, tick_s_);
+  x = tick.x;
+  v = tick.v;
+  applied_.drift = tick.drift;
+  applied_.passivity_limited = tick.limited;
 }
 
 HoldReason TargetGovernor::holdReason(bool shutdown, TimeNs now) const {

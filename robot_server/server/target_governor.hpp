@@ -1,14 +1,17 @@
 #pragma once
 // The target governor: the operator's newest sample -> the target the robot follows this tick
-// (hold, workspace and speed clamp, resume blend), position and orientation alike.
+// (hold, workspace and speed clamp, resume blend, then the robot side of the two-port passivity
+// layer with its drift compensation), position and orientation alike.
 
 #include <cstdint>
+#include <optional>
 
 #include <Eigen/Core>
 
 #include "common/clock.hpp"
 #include "common/log.hpp"
 #include "protocol/idl/tether.h"
+#include "protocol/two_port_passivity.hpp"
 #include "robot_server/server/server_settings.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 
@@ -46,6 +49,17 @@ struct AppliedTarget {
   // What happened this tick (for the counters).
   bool entered_hold = false;
   bool clamped = false;  // outside the workspace or too fast
+  // The two-port layer: the operator's target - the applied one (F_w), and whether it cut the
+  // operator's motion this tick.
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
+  bool passivity_limited = false;
+};
+
+/// The robot side of the passivity layer (deploy/robot.yaml: passivity).
+struct TargetPassivity {
+  PassivityLayer layer = PassivityLayer::kOff;  // two_port acts here; off and one_port do not
+  TwoPortSettings two_port;
+  double tick_s = 0.0025;  // the WBC tick
 };
 
 class TargetGovernor {
@@ -53,16 +67,22 @@ class TargetGovernor {
   /// shape_extras: the MPC has the mpc.augment_* blocks (a_d, theta_d, omega_d) to fill;
   /// rotation_ref: the end-effector orientation theta_d = 0 stands for.
   TargetGovernor(const SafetySettings& safety, bool shape_extras,
-                 const Eigen::Matrix3d& rotation_ref);
+                 const Eigen::Matrix3d& rotation_ref, const TargetPassivity& passivity = {});
 
   /// This tick's target. newest: the sample received since the last call (nullptr: none new);
   /// shutdown: the server is stopping; ee_position: the measured end-effector (F_w), where a hold
-  /// freezes x_d; frame: the robot's yaw frame, for the workspace and targets sent in it.
+  /// freezes x_d; frame: the robot's yaw frame, for the workspace and targets sent in it;
+  /// contact_force: the measured contact force (F_w) this tick's wrench carries.
   const AppliedTarget& update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
-                              const Eigen::Vector3d& ee_position, const YawFrame& frame);
+                              const Eigen::Vector3d& ee_position, const YawFrame& frame,
+                              const Eigen::Vector3d& contact_force = Eigen::Vector3d::Zero());
   const AppliedTarget& applied() const { return applied_; }
   /// The newest valid sample received, followed or not (msg.seq 0: none yet).
   const ReceivedTarget& newestReceived() const { return target_; }
+  /// The robot port's energy fields for the wrench (session 0 when the two-port layer is off).
+  EnergyPacket energyPacket() const;
+  /// The robot side of the two-port layer (nullptr when off).
+  const RobotPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
 
  private:
   HoldReason holdReason(bool shutdown, TimeNs now) const;
@@ -74,11 +94,16 @@ class TargetGovernor {
   /// Into s of the resume blend (1: the operator's target as it is).
   double blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);
   TargetExtras operatorExtras(const YawFrame& frame, bool as_sent, double s) const;
+  /// The two-port layer on the governed target x, v (F_w): the applied target and its velocity.
+  void applyPassivity(const Eigen::Vector3d& contact_force, Eigen::Vector3d& x, Eigen::Vector3d& v);
 
   SafetySettings safety_;
   bool shape_extras_;
   Eigen::Matrix3d rotation_ref_;
   LogThrottle warn_throttle_;
+  double tick_s_;
+  std::optional<RobotPortPassivity> two_port_;
+  bool said_no_energy_ = false;  // logged that the operator sends no passivity energy
 
   ReceivedTarget target_;
   bool have_target_ = false;

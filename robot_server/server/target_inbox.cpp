@@ -2,7 +2,8 @@
 
 namespace tether {
 
-TargetInbox::TargetInbox(const std::string& topic) : validator_(topic) {}
+TargetInbox::TargetInbox(const std::string& topic, const FreshnessLimits& freshness)
+    : validator_(topic, {}, freshness) {}
 
 void TargetInbox::judgeWithOperatorClock() {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -20,7 +20,7 @@ namespace tether {
 
 class TargetInbox {
  public:
-  explicit TargetInbox(const std::string& topic);
+  TargetInbox(const std::string& topic, const FreshnessLimits& freshness = {});
 
   /// Judge the targets' stamps through the estimate of the operator's clock (DDS: the operator's
   /// computer has its own clock). Without it the stamps are read as the server's clock (one

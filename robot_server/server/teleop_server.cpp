@@ -63,8 +63,11 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
       reference_(ocp_, floating_ ? &legged_ : nullptr,
                  wbc_.makeReference(ocp_.model->model().nominal_configuration),
                  nsToSeconds(tick_period_)),
-      governor_(settings_.safety, ocp_.layout.extensions.any(), ocp_.ee_rotation_ref),
-      inbox_(topicName(settings_.robot_name, Stream::kTarget)),
+      governor_(
+          settings_.safety, ocp_.layout.extensions.any(), ocp_.ee_rotation_ref,
+          TargetPassivity{settings_.passivity, settings_.two_port, nsToSeconds(tick_period_)}),
+      inbox_(topicName(settings_.robot_name, Stream::kTarget),
+             FreshnessLimits{.max_age = secondsToNs(settings_.safety.target_max_age_s)}),
       u_(Eigen::VectorXd::Zero(ocp_.problem->dynamics().inputDim())) {
   const RobotModel& m = model();
   const int nj = jointCount(ocp_);
@@ -132,7 +135,7 @@ void TeleopServer::tick() {
   const MeasuredState& measured = estimator_.state();
   const AppliedTarget& target =
       governor_.update(inbox_.newest(), shutdown_hold_.load(std::memory_order_acquire), now,
-                       measured.ee_position, measured.base);
+                       measured.ee_position, measured.base, measured.contact_force);
   countTarget(target);
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, now, measured.x, target.state)) reference_.onNewPolicy();
@@ -260,6 +263,8 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
   wrench_.echo_target_seq = newest.msg.seq;
   wrench_.echo_target_stamp_ns = newest.msg.stamp_ns;
   wrench_.echo_target_received_ns = newest.received;
+  putEnergyPacket(governor_.energyPacket(), wrench_);
+  for (int i = 0; i < 3; ++i) wrench_.target_drift[i] = applied.drift(i);
 }
 
 void TeleopServer::publishStatus() {

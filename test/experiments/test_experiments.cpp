@@ -205,8 +205,9 @@ TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
     EXPECT_EQ(c.impairment.up.delay, static_cast<TimeNs>(std::llround(c.delay_s * 1e9))) << c.name;
     EXPECT_EQ(c.impairment.down.delay, c.impairment.up.delay);
     delays_of[c.profile].push_back(c.delay_s);
-    passivity += c.passivity ? 1 : 0;
-    EXPECT_EQ(c.passivity, c.profile.find("passivity on") != std::string::npos);
+    passivity += c.passivity == PassivityLayer::kOnePort ? 1 : 0;
+    EXPECT_EQ(c.passivity == PassivityLayer::kOnePort,
+              c.profile.find("passivity on") != std::string::npos);
   }
   EXPECT_EQ(passivity, 5);
   ASSERT_EQ(delays_of.size(), 8u);  // 6 jitter/loss profiles, bursts, passivity on
@@ -221,7 +222,7 @@ TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
     SweepRow r;
     r.cell = c;
     r.median_error_m = 0.001 + 0.1 * c.delay_s;
-    r.force_std_n = c.passivity ? 5.0 : 40.0 * c.delay_s;
+    r.force_std_n = c.passivity != PassivityLayer::kOff ? 5.0 : 40.0 * c.delay_s;
     rows.push_back(r);
   }
   const std::string path = ::testing::TempDir() + "tether_sweep_test.png";

@@ -90,7 +90,7 @@ PushRun runPush(double seconds, bool passivity) {
   SpringWallParameters wall;
   LoopbackSpringWall link(clock, wall);
   HapticLoopParameters p = loopParameters();
-  p.passivity = passivity;
+  p.passivity = passivity ? PassivityLayer::kOnePort : PassivityLayer::kOff;
   HapticLoop loop(clock, device, link, p);
   device.open();
   PushRun run;

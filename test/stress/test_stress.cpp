@@ -67,7 +67,7 @@ TEST(StressShort, GilbertElliottBursts) {
 
 TEST(StressShort, PassivityKeepsTheContactAtHundredMilliseconds) {
   const std::vector<SweepCell> cells = sweepCells(false);
-  ASSERT_TRUE(cells[3].passivity);
+  ASSERT_EQ(cells[3].passivity, PassivityLayer::kOnePort);
   const SweepRow on = runSweepCell(cellOptions(), cells[3], ControllerMode::kAugmented);
   expectCell(on, 0.100, 0.0, 0.0, 0.0, true);
   // Energy bounding: the observed port energy never below zero, and the contact holds.
