@@ -12,6 +12,9 @@ tether_add_test(test_protocol_unit LABEL unit
   SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp test_control_authority.cpp
           test_peer_clock.cpp
   DEPS tether_protocol)
+# The two-port passivity layer on synthetic signals and a delayed virtual wall (unit).
+tether_add_test(test_two_port_passivity LABEL unit SOURCES test_two_port_passivity.cpp
+  DEPS tether_protocol)
 # The two-clock offset and drift estimator against a simulated pair of clocks and link (unit).
 tether_add_test(test_clock_sync LABEL unit SOURCES test_clock_sync.cpp DEPS tether_protocol)
 
