@@ -1,5 +1,6 @@
 # tether_protocol: the wire. IDL types (idlc), DDS wrappers and QoS, DDS Security, control
-# authority, validation, link metrics, impairment injection; apps/: link_emulator.
+# authority, validation, link metrics, impairment injection, peers of another wire version;
+# apps/: link_emulator.
 if(NOT COMMAND idlc_generate)
   message(FATAL_ERROR "protocol: idlc_generate not found (CycloneDDS CMake package without idlc/Generate.cmake; install cyclonedds-tools)")
 endif()

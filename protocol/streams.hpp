@@ -1,6 +1,8 @@
 #pragma once
 // The streams on Tether's wire: which IDL type each carries, its topic name and its QoS.
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -22,13 +24,35 @@ enum class Stream {
   kEstop
 };
 
-/// The <stream> part of the topic name: "target", "wrench", "status", "state", "command",
-/// "control" (ControlGrant), "control_request" (ControlRequest), "estop" (EmergencyStop).
+/// The wire protocol's version (tether.idl WIRE_VERSION).
+inline constexpr std::uint32_t kWireVersion = tether_WIRE_VERSION;
+
+/// True for the streams whose types changed with the wire version (target, wrench): their names
+/// carry it, so that peers of different versions never exchange samples of mismatched types.
+bool streamCarriesWireVersion(Stream stream);
+
+/// The stream's name without a version: "target", "wrench", "status", "state", "command",
+/// "control" (ControlGrant), "control_request" (ControlRequest), "estop" (EmergencyStop). For
+/// target and wrench it is the name wire version 1 used.
+const char* streamBaseName(Stream stream);
+
+/// The <stream> part of the topic name: the base name, with "_v<kWireVersion>" for the streams
+/// that carry the wire version ("target_v2", "wrench_v2", "status", ...).
 const char* streamName(Stream stream);
 
 /// "tether/<robot>/<stream>". Throws std::invalid_argument naming the robot when it is empty or
 /// holds anything but letters, digits and '_'.
 std::string topicName(std::string_view robot, Stream stream);
+
+/// A topic of a stream that carries the wire version, and the version its name says.
+struct TopicWireVersion {
+  Stream stream = Stream::kTarget;
+  std::uint32_t version = 0;
+};
+/// The inverse of topicName() for the streams that carry the wire version, any version:
+/// "tether/<robot>/target" is version 1, "tether/<robot>/target_v<N>" version N. nullopt for
+/// every other topic (another robot's, another stream's, a malformed version).
+std::optional<TopicWireVersion> topicWireVersion(std::string_view robot, std::string_view topic);
 
 /// QoS of one stream, the same on the writer and the reader side.
 struct StreamQos {

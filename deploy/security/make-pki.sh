@@ -11,7 +11,8 @@
 #   governance.xml governance.p7s
 #   <participant>/cert.pem key.pem permissions.xml permissions.p7s
 # Participants: each operator station, robot_server, sim_robot. What each may do (topics
-# tether/<robot>/<stream>; nothing else, default DENY):
+# tether/<robot>/<stream>; nothing else, default DENY; target and wrench carry the wire version,
+# target_v2 and wrench_v2, protocol/streams.hpp):
 #   operator station: publish target, control_request, estop; subscribe wrench, status, control
 #   robot_server:     publish wrench, status, control, command; subscribe target, control_request, estop, state
 #   sim_robot:        publish state; subscribe command
@@ -188,12 +189,17 @@ write_if_changed "$out/governance.xml" << EOF
 EOF
 sign "$out/governance.xml" "$out/governance.p7s"
 
+# The wire version (WIRE_VERSION in protocol/idl/tether.idl) is in these two streams' names
+# (test_protocol_security_files checks them against the code's).
+wire_version=2
+target="target_v$wire_version"
+wrench="wrench_v$wire_version"
 for name in $operators; do
   identity "$name"
-  permissions "$name" "target control_request estop" "wrench status control"
+  permissions "$name" "$target control_request estop" "$wrench status control"
 done
 identity robot_server
-permissions robot_server "wrench status control command" "target control_request estop state"
+permissions robot_server "$wrench status control command" "$target control_request estop state"
 identity sim_robot
 permissions sim_robot "state" "command"
 chmod 644 "$out"/identity_ca.pem "$out"/permissions_ca.pem "$out"/*/cert.pem "$out"/*.p7s "$out"/*/*.p7s

@@ -1,7 +1,8 @@
 # Protocol tests: validation, link metrics, impairments (unit); DDS between real processes, listener
 # events and the link emulator (integration); bench_link. Each DDS test uses its own domain ids
 # (170-179, the bench 180-181; security and control authority 190-197, the secure bench 198, the
-# network options 200-205) so that tests running in parallel do not see each other.
+# network options 200-205, the wire version 206-207) so that tests running in parallel do not see
+# each other.
 
 # The other process of the two-process tests.
 add_executable(tether_protocol_peer protocol_peer_main.cpp peer.cpp)
@@ -10,7 +11,7 @@ tether_target_options(tether_protocol_peer)
 
 tether_add_test(test_protocol_unit LABEL unit
   SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp test_control_authority.cpp
-          test_peer_clock.cpp
+          test_peer_clock.cpp test_streams.cpp
   DEPS tether_protocol)
 # The two-clock offset and drift estimator against a simulated pair of clocks and link (unit).
 tether_add_test(test_clock_sync LABEL unit SOURCES test_clock_sync.cpp DEPS tether_protocol)
@@ -58,3 +59,7 @@ target_compile_definitions(test_protocol_dds_network_link PRIVATE
   TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>"
   TETHER_LINK_EMULATOR_EXE="$<TARGET_FILE:link_emulator>")
 add_dependencies(test_protocol_dds_network_link tether_protocol_peer link_emulator)
+
+# Peers of another wire version refused by name (WireVersionWatch): integration, domains 206-207.
+tether_add_test(test_protocol_wire_version LABEL integration SOURCES test_wire_version.cpp
+  DEPS tether_protocol TIMEOUT 30)

@@ -13,6 +13,7 @@
 #include "common/config.hpp"
 #include "protocol/security.hpp"
 #include "protocol/security_cli.hpp"
+#include "protocol/streams.hpp"
 #include "test/protocol/pki_util.hpp"
 
 namespace tether {
@@ -58,8 +59,12 @@ TEST(SecurityFiles, MakePkiOutputIsAcceptedAndIdempotent) {
   const std::size_t pub = op.find("<publish>"), sub = op.find("<subscribe>");
   ASSERT_NE(pub, std::string::npos);
   ASSERT_NE(sub, std::string::npos);
-  EXPECT_LT(op.find("tether/*/target"), sub);
-  EXPECT_GT(op.find("tether/*/wrench"), sub);
+  // The stream names are the code's (the wire version in target's and wrench's).
+  EXPECT_LT(op.find(std::string("<topic>tether/*/") + streamName(Stream::kTarget) + "</topic>"),
+            sub);
+  EXPECT_GT(op.find(std::string("<topic>tether/*/") + streamName(Stream::kWrench) + "</topic>"),
+            sub);
+  EXPECT_EQ(op.find("tether/*/target<"), std::string::npos);
   EXPECT_GT(op.find("tether/*/status"), sub);
   EXPECT_EQ(op.find("tether/*/command"), std::string::npos);
   EXPECT_EQ(op.find("tether/*/state"), std::string::npos);
