@@ -92,6 +92,11 @@ void finalReport(const TeleopServer& server, const DdsServerLink& link, const Ra
               ull(c.targets_accepted), ull(server.targetRejects().total()),
               ull(link.targetsFromOthers()), ull(c.targets_clamped));
   std::printf("  clock         operator %s\n", server.describeOperatorClock().c_str());
+  if (const std::uint64_t refused = link.wireVersionWatch().count(); refused > 0) {
+    std::printf(
+        "  wire          version %u; refused %llu peer topics of another version (logged)\n",
+        kWireVersion, ull(refused));
+  }
   std::printf("  safety        %llu holds, %llu posture holds, %llu dampings, %llu qp fallbacks\n",
               ull(c.holds), ull(c.posture_holds), ull(c.dampings), ull(c.qp_failures));
   std::printf("  shutdown      robot on hold: %s\n",

@@ -12,6 +12,7 @@ DdsServerLink::DdsServerLink(Clock& clock, ServerLinkOptions options)
     : clock_(clock),
       options_(std::move(options)),
       participant_(options_.domain, options_.security),
+      wire_version_watch_(participant_, options_.robot, "robot_server"),
       target_topic_(participant_, options_.robot),
       wrench_topic_(participant_, options_.robot),
       status_topic_(participant_, options_.robot),

@@ -2,7 +2,8 @@
 // The robot server on the operators' side of the wire: takes each TeleopTarget as it arrives
 // (inline on Cyclone's receive thread: only the operator holding control gets through, then the
 // server validates it), publishes WrenchFeedback after every WBC tick and RobotStatus at the
-// status rate, hosts the control authority and listens for e-stops.
+// status rate, hosts the control authority and listens for e-stops. Operators of another wire
+// version (other target/wrench topic names) are never read: they are named once and refused.
 //
 //   DdsServerLink link(clock, {domain, "sim", impairment, security});
 //   DdsRobotClient robot(link.participant(), "sim", n);   // one participant per process
@@ -23,6 +24,7 @@
 #include "protocol/impaired_writer.hpp"
 #include "protocol/impairment.hpp"
 #include "protocol/security.hpp"
+#include "protocol/wire_version.hpp"
 #include "robot_server/server/teleop_server.hpp"
 
 namespace tether {
@@ -55,6 +57,8 @@ class DdsServerLink {
 
   ControlServer& control() { return control_; }
   std::uint64_t targetsFromOthers() const { return rejected_by_authority_.load(); }
+  /// Peers of another wire version on this robot's topics, each refused with one error line.
+  const WireVersionWatch& wireVersionWatch() const { return wire_version_watch_; }
   std::string describe() const;
 
  private:
@@ -63,6 +67,7 @@ class DdsServerLink {
   Clock& clock_;
   ServerLinkOptions options_;
   Participant participant_;
+  WireVersionWatch wire_version_watch_;
   Topic<tether_TeleopTarget> target_topic_;
   Topic<tether_WrenchFeedback> wrench_topic_;
   Topic<tether_RobotStatus> status_topic_;

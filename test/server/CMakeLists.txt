@@ -26,3 +26,7 @@ add_dependencies(test_server_secure robot_server_sim tether_protocol_peer)
 # 185-187, which no other Tether test uses.
 tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_client.cpp
   DEPS tether_robot_server tether_sim_robot)
+# The server's link next to an operator station of an older wire version, in one process on DDS
+# domain 209.
+tether_add_test(test_server_wire_version LABEL integration TIMEOUT 30
+  SOURCES test_server_wire_version.cpp DEPS tether_robot_server)
