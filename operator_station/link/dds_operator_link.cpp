@@ -17,6 +17,7 @@ DdsOperatorLink::DdsOperatorLink(Clock& clock, DdsLinkOptions options)
     : clock_(clock),
       options_(std::move(options)),
       participant_(options_.domain, options_.security),
+      wire_version_watch_(participant_, options_.robot, "operator_station"),
       target_topic_(participant_, options_.robot),
       wrench_topic_(participant_, options_.robot),
       status_topic_(participant_, options_.robot),
@@ -145,6 +146,12 @@ RobotLinkObservation DdsOperatorLink::observe(TimeNs now) {
   seen.wrench_loss_fraction = w.received + w.lost > 0 ? static_cast<double>(w.lost) /
                                                             static_cast<double>(w.received + w.lost)
                                                       : 0.0;
+  seen.refused_robots = wire_version_watch_.present(WirePeer::kRobotServer);
+  if (const std::uint64_t refusals = wire_version_watch_.count(); refusals != refusals_seen_) {
+    refusals_seen_ = refusals;  // the copy allocates: once per refused peer and topic
+    have_refused_robot_ = wire_version_watch_.newest(WirePeer::kRobotServer, refused_robot_);
+  }
+  if (have_refused_robot_) seen.refused_robot = &refused_robot_;
   return seen;
 }
 

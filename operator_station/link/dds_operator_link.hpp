@@ -4,7 +4,8 @@
 // runs inline on Cyclone's threads and only hands samples over; validation, counting and the
 // latest-wins choice happen on the haptic loop's thread in takeWrench()/takeRobotPose(). The
 // robot's clock is estimated from the wrench's echo of the newest target, and each target echoes
-// the newest wrench so the robot can do the same (protocol/peer_clock.hpp).
+// the newest wrench so the robot can do the same (protocol/peer_clock.hpp). A robot of another
+// wire version (other target/wrench topic names) is never read: it is named once and refused.
 
 #include <memory>
 #include <mutex>
@@ -21,6 +22,7 @@
 #include "protocol/security.hpp"
 #include "protocol/sent_stamps.hpp"
 #include "protocol/validation.hpp"
+#include "protocol/wire_version.hpp"
 
 namespace tether {
 
@@ -54,6 +56,8 @@ class DdsOperatorLink final : public OperatorLink {
   /// The estimate of the robot's clock (haptic thread).
   const PeerClock& robotClock() const { return robot_clock_; }
   RobotLinkState linkState() const { return monitor_.state(); }
+  /// Peers of another wire version on this robot's topics, each refused with one error line.
+  const WireVersionWatch& wireVersionWatch() const { return wire_version_watch_; }
 
  private:
   /// The wrench's echo of the newest target as a clock exchange, when that target was sent here.
@@ -64,6 +68,7 @@ class DdsOperatorLink final : public OperatorLink {
   Clock& clock_;
   DdsLinkOptions options_;
   Participant participant_;
+  WireVersionWatch wire_version_watch_;
   Topic<tether_TeleopTarget> target_topic_;
   Topic<tether_WrenchFeedback> wrench_topic_;
   Topic<tether_RobotStatus> status_topic_;
@@ -94,6 +99,10 @@ class DdsOperatorLink final : public OperatorLink {
   TimeNs reacquire_until_ = 0;  // after a gap: re-request at 10 Hz until regranted, up to this
   std::uint64_t grant_seq_at_gap_ = 0;
   RobotLinkMonitor monitor_;
+  // The newest refused robot server, copied when the watch's count changes (once per refusal).
+  WireVersionRefusal refused_robot_;
+  bool have_refused_robot_ = false;
+  std::uint64_t refusals_seen_ = 0;
   // Declared last: destroyed first, so no callback runs into the members above.
   std::unique_ptr<Reader<tether_WrenchFeedback>> wrench_reader_;
   std::unique_ptr<Reader<tether_RobotStatus>> status_reader_;

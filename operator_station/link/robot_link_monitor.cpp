@@ -1,5 +1,7 @@
 #include "operator_station/link/robot_link_monitor.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "common/log.hpp"
@@ -34,6 +36,8 @@ const char* robotLinkStateName(RobotLinkState state) {
       return "connecting";
     case RobotLinkState::kUnreachable:
       return "unreachable";
+    case RobotLinkState::kWireVersionRefused:
+      return "wire_version_refused";
     case RobotLinkState::kAllRejected:
       return "all_rejected";
     case RobotLinkState::kClockUnreconciled:
@@ -58,6 +62,10 @@ void RobotLinkMonitor::onArrival(TimeNs now, bool accepted) {
 
 RobotLinkState RobotLinkMonitor::classify(const RobotLinkObservation& seen) const {
   const TimeNs now = seen.now;
+  // Whatever arrives (an old robot's status has the same name and type): no current robot_server.
+  if (seen.matched_robots == 0 && seen.refused_robots > 0) {
+    return RobotLinkState::kWireVersionRefused;
+  }
   if (!recent(last_arrival_, now, kSilence)) {
     return now - start_ < kConnectGrace && last_arrival_ < 0 ? RobotLinkState::kConnecting
                                                              : RobotLinkState::kUnreachable;
@@ -97,6 +105,20 @@ std::string RobotLinkMonitor::describe(RobotLinkState state,
           robot_,
           last_arrival_ < 0 ? nsToSeconds(seen.now - start_)
                             : nsToSeconds(seen.now - last_arrival_));
+    case RobotLinkState::kWireVersionRefused:
+      if (seen.refused_robot == nullptr) {
+        return fmt::format(
+            "robot '{}' speaks another Tether wire version than {}: refused, nothing read from "
+            "it; forces faded",
+            robot_, kWireVersion);
+      }
+      return fmt::format(
+          "robot '{}' speaks Tether wire version {}: refused, nothing read from it (participant "
+          "{}, {} {}); upgrade {} to wire version {}; forces faded",
+          robot_, seen.refused_robot->version, seen.refused_robot->participant.str(),
+          seen.refused_robot->writes ? "writes" : "reads", seen.refused_robot->topic,
+          seen.refused_robot->version < kWireVersion ? "it" : "this station",
+          std::max(seen.refused_robot->version, kWireVersion));
     case RobotLinkState::kAllRejected:
       return fmt::format(
           "every sample from robot '{}' rejected for {:.1f} s ({} {}); clock {}; forces faded",

@@ -1,8 +1,8 @@
 #pragma once
 // What the operator is told about the link to the robot: one state, and one plain line each time
-// it changes (robot unreachable, every sample rejected, clocks that cannot be reconciled, control
-// held by someone else, link up with its offset, round trip and loss). The force fade itself is
-// the renderer's (feedback older than its timeout fades out); this says why it faded.
+// it changes (robot unreachable or of another wire version, every sample rejected, clocks that
+// cannot be reconciled, control held by another, link up with its offset, round trip and loss).
+// The force fade itself is the renderer's (feedback older than its timeout); this says why.
 
 #include <cstdint>
 #include <string>
@@ -10,15 +10,17 @@
 #include "common/clock.hpp"
 #include "protocol/peer_clock.hpp"
 #include "protocol/validation.hpp"
+#include "protocol/wire_version.hpp"
 
 namespace tether {
 
 enum class RobotLinkState : std::uint8_t {
-  kConnecting,         // just started: nothing heard yet, not for long
-  kUnreachable,        // nothing received from the robot (no robot_server matched, or silent)
-  kAllRejected,        // samples arrive, every one rejected
-  kClockUnreconciled,  // samples accepted by arrival, but no clock estimate after a while
-  kNoControl,          // the link works, another operator (or nobody) holds control
+  kConnecting,          // just started: nothing heard yet, not for long
+  kUnreachable,         // nothing received from the robot (no robot_server matched, or silent)
+  kWireVersionRefused,  // no current robot_server, one of another wire version: refused
+  kAllRejected,         // samples arrive, every one rejected
+  kClockUnreconciled,   // samples accepted by arrival, but no clock estimate after a while
+  kNoControl,           // the link works, another operator (or nobody) holds control
   kUp,
 };
 const char* robotLinkStateName(RobotLinkState state);
@@ -33,6 +35,10 @@ struct RobotLinkObservation {
   const RejectCounts* status_rejects = nullptr;
   const PeerClock* robot_clock = nullptr;
   double wrench_loss_fraction = 0.0;  // over the last second
+  /// Endpoints of robot servers of another wire version present now (WireVersionWatch), and the
+  /// newest refusal of one, for the words (nullptr: not known).
+  std::uint32_t refused_robots = 0;
+  const WireVersionRefusal* refused_robot = nullptr;
 };
 
 class RobotLinkMonitor {

@@ -16,6 +16,8 @@ struct Session {
   RejectCounts status_rejects;
   bool holding = true;
   std::uint32_t matched = 1;
+  std::uint32_t refused = 0;
+  const WireVersionRefusal* refused_robot = nullptr;
 
   RobotLinkObservation seen(TimeNs now) const {
     RobotLinkObservation s;
@@ -26,6 +28,8 @@ struct Session {
     s.wrench_rejects = &wrench_rejects;
     s.status_rejects = &status_rejects;
     s.robot_clock = &robot_clock;
+    s.refused_robots = refused;
+    s.refused_robot = refused_robot;
     return s;
   }
   /// Runs from..to at 1 kHz arrivals (accepted or not), polling at 10 Hz; the state at the end.
@@ -80,6 +84,41 @@ TEST(RobotLinkMonitor, EachStateFollowsFromWhatTheLinkSaw) {
   EXPECT_EQ(s.run(11600 * kMs, 12500 * kMs, false, false), RobotLinkState::kUp);
   EXPECT_EQ(s.run(12500 * kMs, 12700 * kMs, false, false), RobotLinkState::kUnreachable);
   EXPECT_NE(s.monitor.line(s.seen(12700 * kMs)).find("silent"), std::string::npos);
+}
+
+TEST(RobotLinkMonitor, OnlyARobotOfAnotherWireVersionThereIsRefusedAndNamed) {
+  Session s;
+  s.matched = 0;
+  Guid participant;
+  participant.v[3] = 0x5e;
+  const std::optional<WireVersionRefusal> old =
+      wireVersionRefusal("sim", "tether/sim/wrench", participant, true);
+  ASSERT_TRUE(old.has_value());
+  s.refused = 1;
+  s.refused_robot = &*old;
+  // Known at once: no grace as for discovery.
+  EXPECT_EQ(s.monitor.poll(s.seen(100 * kMs)), RobotLinkState::kWireVersionRefused);
+  EXPECT_EQ(
+      s.monitor.line(s.seen(100 * kMs)),
+      "robot 'sim' speaks Tether wire version 1: refused, nothing read from it (participant " +
+          participant.str() +
+          ", writes tether/sim/wrench); upgrade it to wire version 2; forces faded");
+  EXPECT_STREQ(robotLinkStateName(s.monitor.state()), "wire_version_refused");
+  // Its status (same name and type in both versions) arrives and is accepted: still refused.
+  EXPECT_EQ(s.run(100 * kMs, 200 * kMs, true, true), RobotLinkState::kWireVersionRefused);
+  // Without the refusal's details, the version is still said.
+  s.refused_robot = nullptr;
+  EXPECT_NE(s.monitor.line(s.seen(200 * kMs)).find("another Tether wire version than 2: refused"),
+            std::string::npos);
+  // A current robot_server matched as well: the usual states (up: its samples arrive).
+  s.matched = 1;
+  EXPECT_EQ(s.run(200 * kMs, 300 * kMs, true, true), RobotLinkState::kUp);
+  // It stops and unmatches while the old one stays: refused again.
+  s.matched = 0;
+  EXPECT_EQ(s.run(300 * kMs, 400 * kMs, true, true), RobotLinkState::kWireVersionRefused);
+  // The old one leaves too, and nothing arrives any more.
+  s.refused = 0;
+  EXPECT_EQ(s.run(400 * kMs, 2000 * kMs, false, false), RobotLinkState::kUnreachable);
 }
 
 }  // namespace
