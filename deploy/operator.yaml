@@ -25,13 +25,20 @@ rendering:                   # robot F/T force -> device force
   feedback_timeout_s: 0.1    # watchdog: feedback older than this fades out
   fade_s: 0.2
 
-passivity:                   # time-domain passivity observer/controller at the device port:
-                             # energy bounding, the force along the handle's velocity is limited
-                             # so the port never releases more energy than it absorbed (the
-                             # force's magnitude never grows; no damping cap needed)
-  enabled: false             # off, as in the paper's experiments
-  method: energy_bounding    # energy_bounding | capped_damper (the classic PC) | observe_only
+passivity:                   # keeps contact stable under network delay (README "Passivity")
+  layer: two_port            # off | one_port | two_port. two_port: time-domain passivity of the
+                             # whole channel, this side cuts the rendered force when it would
+                             # release energy the robot has not sent; the robot's passivity.layer
+                             # must be two_port too (otherwise one_port acts here, with a warning).
+                             # one_port: the device port alone (energy bounding). tether_experiments
+                             # runs off unless --passivity says otherwise, as in the paper.
+  method: energy_bounding    # one_port: energy_bounding | capped_damper (classic PC) | observe_only
   max_damping_ns_per_m: 20   # the cap of the classic damper method only (PassivityMethod)
+  max_energy_rate_w: 200     # two_port: the robot's energy credit grows no faster (per axis)
+  reserve_j: 0.05            # two_port: energy per axis this side keeps of its own input
+  force_fade_s: 0.02         # two_port: the force fades when its budget is under this much of
+                             # its release (instead of being cut at once)
+  force_recovery_per_s: 20   # two_port: after a cut, the force grows back at most this fast
 
 device:
   sim:                       # omega.3-like desktop device

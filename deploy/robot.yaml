@@ -58,6 +58,7 @@ wbc:                             # weighted QP over joint accelerations and cont
 
 safety:
   target_deadline_s: 0.1         # a silent target stream beyond this: hold
+  target_max_age_s: 0.2          # older targets are stale: at least the one-way delay + jitter
   hold_decay_s: 0.0              # on hold v_d decays with this time constant (0: at once)
   resume_blend_s: 0.5            # after a hold the operator's target blends back in
   max_target_speed: 1.5          # m/s
@@ -65,6 +66,18 @@ safety:
   workspace_max_robot: [1.4, 0.8, 1.2]
   state_timeout_s: 0.1           # robot state silent beyond this: damping
   log_interval_s: 1.0
+
+passivity:                       # the robot side of the two-port layer (README "Passivity")
+  layer: two_port                # off | two_port (one_port acts at the operator's device only):
+                                 # the applied target slows against the measured force when the
+                                 # operator's energy does not cover it, and its drift is
+                                 # compensated when energy allows. An operator without the layer
+                                 # is followed as it sends (one warning).
+  max_energy_rate_w: 200         # the operator's energy credit grows no faster (per axis)
+  reserve_j: 0.05                # energy per axis this side keeps of its own input
+  drift_gain_per_s: 5.0          # drift compensation: velocity = gain x drift ...
+  drift_max_speed_m_s: 0.05      # ... at most this fast,
+  drift_deadband_m: 0.0002       # ... nothing below this
 
 mpc:
   mode: augmented            # baseline | feedforward | augmented | full_feedback | oracle

@@ -141,8 +141,8 @@ PassivityLayer readPassivityLayer(const ConfigNode& node) {
     const std::string name = node.get<std::string>("layer");
     try {
       return parsePassivityLayer(name);
-    } catch (const std::invalid_argument& e) {
-      node.fail("layer", e.what());
+    } catch (const std::invalid_argument&) {
+      node.fail("layer", "must be off, one_port or two_port (got '" + name + "')");
     }
   }
   return node.getOr<bool>("enabled", false) ? PassivityLayer::kOnePort : PassivityLayer::kOff;

@@ -236,6 +236,37 @@ TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
   EXPECT_THROW(saveSweepPlot(rows, "/nonexistent-dir/sweep.png"), std::runtime_error);
 }
 
+TEST(ExperimentPassivity, TwoPortKeepsA100msContactStableAndItsDriftReturnsAfterRelease) {
+  // Without a layer this contact bounces off the block (docs/RESULTS.md); with the two-port layer
+  // the trial is stable, the applied target lags the operator's while in contact (the robot's
+  // controller held it), and 1 s after the tool leaves the block the lag is under 1 mm.
+  ExperimentOptions o = shortRun(1.0);
+  o.impairment.up = parseImpairment("delay=100ms");
+  o.impairment.down = o.impairment.up;
+  o.contact_release = true;
+  o.passivity = PassivityLayer::kOff;
+  const ContactTrial off = runContactTrial(o, ControllerMode::kAugmented, 1);
+  o.passivity = PassivityLayer::kTwoPort;
+  const ContactTrial on = runContactTrial(o, ControllerMode::kAugmented, 1);
+  EXPECT_TRUE(off.unstable) << off.why;
+  EXPECT_FALSE(on.unstable) << on.why;
+  EXPECT_LT(on.force_std_n, 0.5 * off.force_std_n);
+  EXPECT_EQ(off.drift_max_m, 0.0);  // no layer, no drift: the target is applied as received
+  EXPECT_GT(on.drift_max_m, 5e-3);
+  ASSERT_TRUE(on.released);
+  EXPECT_LT(on.drift_after_release_m, 1e-3);
+  EXPECT_GT(on.mean_force_n, 5.0);  // it still pushes
+  EXPECT_TRUE(std::isfinite(on.transparency));
+}
+
+TEST(ExperimentPassivity, TwoPortLeavesUndelayedFreeMotionWithinFivePercent) {
+  ExperimentOptions o = shortRun(3.0);
+  const FreeMotionResult off = runFreeMotion(o, ControllerMode::kAugmented);
+  o.passivity = PassivityLayer::kTwoPort;
+  const FreeMotionResult on = runFreeMotion(o, ControllerMode::kAugmented);
+  EXPECT_NEAR(on.median_error_m / off.median_error_m, 1.0, 0.05);
+}
+
 TEST(ExperimentStatistics, DurationsParseWithUnits) {
   EXPECT_DOUBLE_EQ(parseDurationSeconds("14ms", "--mpc-latency"), 0.014);
   EXPECT_DOUBLE_EQ(parseDurationSeconds("0.02", "--mpc-latency"), 0.02);

@@ -299,6 +299,30 @@ TEST(OperatorSettings, TheShippedFileLoadsAndBadKeysAreNamed) {
               std::string::npos)
         << e.what();
   }
+  // The layer: deploy/operator.yaml's two_port; the older `enabled` key still means one_port; a
+  // drift key belongs to the robot's file, so it is unknown here.
+  EXPECT_EQ(s.loop.passivity, PassivityLayer::kTwoPort);
+  EXPECT_DOUBLE_EQ(s.loop.two_port.reserve_j, 0.05);
+  const std::string old = writeFile("op5.yaml", "passivity:\n  enabled: true\n");
+  EXPECT_EQ(loadOperatorSettings(old).loop.passivity, PassivityLayer::kOnePort);
+  const auto errorOf = [&](const std::string& name, const std::string& text) {
+    const std::string path = writeFile(name, text);
+    try {
+      loadOperatorSettings(path);
+    } catch (const ConfigError& e) {
+      return std::string(e.what()).substr(path.size());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(errorOf("op6.yaml", "passivity:\n  layer: three_port\n"),
+            ": passivity.layer must be off, one_port or two_port (got 'three_port')");
+  EXPECT_EQ(errorOf("op7.yaml", "passivity:\n  layer: off\n  enabled: true\n"),
+            ": passivity.enabled give layer (off, one_port, two_port) or the older enabled, not "
+            "both");
+  EXPECT_EQ(errorOf("op8.yaml", "passivity:\n  drift_gain_per_s: 5\n"),
+            ": unknown key passivity.drift_gain_per_s (line 2)");
+  EXPECT_EQ(errorOf("op9.yaml", "passivity:\n  reserve_j: -1\n"),
+            ": passivity.reserve_j must be >= 0 (got -1)");
 }
 
 }  // namespace

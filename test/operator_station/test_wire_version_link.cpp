@@ -74,7 +74,10 @@ TEST(DdsOperatorLinkWireVersion, AnOldRobotIsRefusedNamedAndNeverRead) {
   std::uint64_t wrenches = 0;
   const auto tick = [&] {
     robot->publish(clock.now());
-    link.publishTarget(TargetCommand{.seq = 1, .stamp_ns = clock.now()});
+    TargetCommand target;
+    target.seq = 1;
+    target.stamp_ns = clock.now();
+    link.publishTarget(target);
     WrenchSample w;
     RobotPoseSample pose;
     if (link.takeWrench(w)) ++wrenches;
