@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "experiments/experiments.hpp"
+#include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
 
@@ -197,8 +198,8 @@ TEST(ExperimentContact, IntoSurfaceStrikesTheFaceWhereTheGeometrySays) {
 
 TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
   const std::vector<SweepCell> cells = sweepCells(true);
-  // 5 delays x 2 jitters x 3 losses, 2 burst cells, 5 passivity cells.
-  ASSERT_EQ(cells.size(), 37u);
+  // 5 delays x 2 jitters x 3 losses, 2 burst cells, 5 one-port and 5 two-port cells.
+  ASSERT_EQ(cells.size(), 42u);
   std::map<std::string, std::vector<double>> delays_of;
   int passivity = 0;
   for (const SweepCell& c : cells) {
@@ -210,7 +211,9 @@ TEST(StressSweep, CellsCoverTheGridAndThePlotHasOneLinePerProfile) {
               c.profile.find("passivity on") != std::string::npos);
   }
   EXPECT_EQ(passivity, 5);
-  ASSERT_EQ(delays_of.size(), 8u);  // 6 jitter/loss profiles, bursts, passivity on
+  ASSERT_EQ(delays_of.size(), 9u);  // 6 jitter/loss profiles, bursts, one-port, two-port
+  EXPECT_EQ(delays_of["no jitter, no loss, two-port"],
+            (std::vector<double>{0.0, 0.01, 0.025, 0.05, 0.1}));
   EXPECT_EQ(delays_of["no jitter, no loss, passivity on"],
             (std::vector<double>{0.0, 0.01, 0.025, 0.05, 0.1}));
   EXPECT_EQ(delays_of["jitter 20 ms, loss 5 %"],
@@ -257,6 +260,31 @@ TEST(ExperimentPassivity, TwoPortKeepsA100msContactStableAndItsDriftReturnsAfter
   EXPECT_LT(on.drift_after_release_m, 1e-3);
   EXPECT_GT(on.mean_force_n, 5.0);  // it still pushes
   EXPECT_TRUE(std::isfinite(on.transparency));
+}
+
+TEST(ExperimentPassivity, TheTableHasEveryDelayVariantAndLayerAndItsRatios) {
+  const std::vector<PassivityCell> cells = passivityCells(true);
+  ASSERT_EQ(cells.size(), 42u);  // 7 delays x 2 variants x 3 layers
+  std::vector<PassivityRow> rows;
+  for (const PassivityCell& c : cells) {
+    EXPECT_EQ(c.impairment.up.delay, c.delay_ms * 1'000'000LL);
+    EXPECT_EQ(c.impairment.up.loss, c.impaired ? 0.05 : 0.0);
+    EXPECT_EQ(c.impairment.down.delay, c.impairment.up.delay);
+    PassivityRow r;
+    r.cell = c;
+    r.mean_force_std_n = 1.0 + c.delay_ms + (c.layer == PassivityLayer::kTwoPort ? 1.0 : 0.0);
+    r.free_median_error_m = 0.001 * (1 + c.delay_ms) * (c.layer == PassivityLayer::kOff ? 1 : 2);
+    rows.push_back(r);
+  }
+  compareRows(rows);
+  for (const PassivityRow& r : rows) {
+    const double undelayed = 1.0 + (r.cell.layer == PassivityLayer::kTwoPort ? 1.0 : 0.0);
+    EXPECT_DOUBLE_EQ(r.force_std_ratio, r.mean_force_std_n / undelayed);
+    EXPECT_DOUBLE_EQ(r.free_error_ratio, r.cell.layer == PassivityLayer::kOff ? 1.0 : 2.0);
+  }
+  const std::string table = passivityTableMarkdown(rows);
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 44);  // header, rule, 42 rows
+  EXPECT_NE(table.find("| 200 ms | 10 ms, 5 % | two_port |"), std::string::npos);
 }
 
 TEST(ExperimentPassivity, TwoPortLeavesUndelayedFreeMotionWithinFivePercent) {

@@ -3,7 +3,8 @@
 // the robot keeps following (no hold while packets keep coming). Whether the contact stays stable
 // is a finding, printed and written to the sweep's table, not asserted: without the passivity
 // layer the augmented mode's contact is not stable at these delays (docs/RESULTS.md). With the
-// layer on (energy bounding) it is, at 100 ms each way: that is asserted.
+// one-port layer on (energy bounding) it is, at 100 ms each way, and with the two-port layer:
+// that is asserted.
 
 #include <cmath>
 #include <cstdio>
@@ -72,6 +73,15 @@ TEST(StressShort, PassivityKeepsTheContactAtHundredMilliseconds) {
   expectCell(on, 0.100, 0.0, 0.0, 0.0, true);
   // Energy bounding: the observed port energy never below zero, and the contact holds.
   EXPECT_GE(on.min_passivity_energy_j, -1e-9);
+  EXPECT_TRUE(on.contact_stable) << on.why;
+  EXPECT_LE(on.contact_losses, 1);
+}
+
+TEST(StressShort, TwoPortKeepsTheContactAtHundredMilliseconds) {
+  const std::vector<SweepCell> cells = sweepCells(false);
+  ASSERT_EQ(cells[4].passivity, PassivityLayer::kTwoPort);
+  const SweepRow on = runSweepCell(cellOptions(), cells[4], ControllerMode::kAugmented);
+  expectCell(on, 0.100, 0.0, 0.0, 0.0, true);
   EXPECT_TRUE(on.contact_stable) << on.why;
   EXPECT_LE(on.contact_losses, 1);
 }
