@@ -92,6 +92,13 @@ void finalReport(const TeleopServer& server, const DdsServerLink& link, const Ra
               ull(c.targets_accepted), ull(server.targetRejects().total()),
               ull(link.targetsFromOthers()), ull(c.targets_clamped));
   std::printf("  clock         operator %s\n", server.describeOperatorClock().c_str());
+  std::printf(
+      "  passivity     %s%s\n", toString(server.settings().passivity),
+      server.settings().passivity == PassivityLayer::kTwoPort
+          ? fmt::format(": the operator's target slowed on {} ticks (no energy to cover it)",
+                        c.passivity_limited)
+                .c_str()
+          : "");
   if (const std::uint64_t refused = link.wireVersionWatch().count(); refused > 0) {
     std::printf(
         "  wire          version %u; refused %llu peer topics of another version (logged)\n",

@@ -33,6 +33,7 @@ ServerCounters AtomicServerCounters::load(std::uint64_t injected_faults) const {
   out.commands = get(commands);
   out.targets_accepted = get(targets_accepted);
   out.targets_clamped = get(targets_clamped);
+  out.passivity_limited = get(passivity_limited);
   out.holds = get(holds);
   out.posture_holds = get(posture_holds);
   out.dampings = get(dampings);

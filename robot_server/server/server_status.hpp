@@ -25,11 +25,12 @@ struct ServerCounters {
   std::uint64_t ticks = 0;
   std::uint64_t commands = 0;
   std::uint64_t targets_accepted = 0;
-  std::uint64_t targets_clamped = 0;  // outside the workspace or too fast
-  std::uint64_t holds = 0;            // entries into hold
-  std::uint64_t posture_holds = 0;    // entries into posture hold
-  std::uint64_t dampings = 0;         // entries into damping
-  std::uint64_t non_finite = 0;       // ticks whose state, input or torque was not finite
+  std::uint64_t targets_clamped = 0;    // outside the workspace or too fast
+  std::uint64_t passivity_limited = 0;  // ticks the two-port layer slowed the operator's target
+  std::uint64_t holds = 0;              // entries into hold
+  std::uint64_t posture_holds = 0;      // entries into posture hold
+  std::uint64_t dampings = 0;           // entries into damping
+  std::uint64_t non_finite = 0;         // ticks whose state, input or torque was not finite
   std::uint64_t qp_failures = 0;      // ticks whose QP needed the unconstrained fallback or failed
   std::uint64_t stale_states = 0;     // ticks without a fresh robot state
   std::uint64_t injected_faults = 0;  // MPC observations corrupted on purpose (tests)
@@ -38,7 +39,8 @@ struct ServerCounters {
 /// The same, written by the WBC and reception threads without a lock.
 struct AtomicServerCounters {
   std::atomic<std::uint64_t> ticks{0}, commands{0}, targets_accepted{0}, targets_clamped{0},
-      holds{0}, posture_holds{0}, dampings{0}, non_finite{0}, qp_failures{0}, stale_states{0};
+      passivity_limited{0}, holds{0}, posture_holds{0}, dampings{0}, non_finite{0}, qp_failures{0},
+      stale_states{0};
   static void add(std::atomic<std::uint64_t>& counter) {
     counter.fetch_add(1, std::memory_order_relaxed);
   }

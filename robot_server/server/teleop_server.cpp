@@ -184,6 +184,7 @@ bool TeleopServer::faultOrStop() {
 void TeleopServer::countTarget(const AppliedTarget& target) {
   if (target.entered_hold) AtomicServerCounters::add(counters_.holds);
   if (target.clamped) AtomicServerCounters::add(counters_.targets_clamped);
+  if (target.passivity_limited) AtomicServerCounters::add(counters_.passivity_limited);
 }
 
 bool TeleopServer::followPolicy(double t, const AppliedTarget& target) {
