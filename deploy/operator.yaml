@@ -36,9 +36,9 @@ passivity:                   # keeps contact stable under network delay (README 
   max_damping_ns_per_m: 20   # the cap of the classic damper method only (PassivityMethod)
   max_energy_rate_w: 200     # two_port: the robot's energy credit grows no faster (per axis)
   reserve_j: 0.05            # two_port: energy per axis this side keeps of its own input
-  force_fade_s: 0.02         # two_port: the force fades when its budget is under this much of
+  force_fade_s: 0.05         # two_port: the force fades when its budget is under this much of
                              # its release (instead of being cut at once)
-  force_recovery_per_s: 20   # two_port: after a cut, the force grows back at most this fast
+  force_recovery_per_s: 5    # two_port: after a cut, the force grows back at most this fast
 
 device:
   sim:                       # omega.3-like desktop device

@@ -137,10 +137,10 @@ struct TwoPortSettings {
   double reserve_j = 0.05;           // PortEnergy's reserve per axis
   // Operator side: after the controller cut the force, it grows back at most this much of the
   // wanted force per second (less force is always passive; this keeps the cut from buzzing).
-  double force_recovery_per_s = 20.0;
+  double force_recovery_per_s = 5.0;
   // Operator side: the force fades while its budget is below this many seconds of its current
   // release (the budget then runs down exponentially instead of cutting the force at once).
-  double force_fade_s = 0.02;
+  double force_fade_s = 0.05;
   // Robot side: drift compensation toward the operator's target.
   double drift_gain_per_s = 5.0;
   double drift_max_speed_m_s = 0.05;

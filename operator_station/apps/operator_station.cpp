@@ -121,7 +121,8 @@ void printSummary(const HapticLoop& loop, const RateLoop& rate, double elapsed_s
         e.in().sum(), e.out().sum(), peer.credited().sum(),
         static_cast<unsigned long long>(tp->limitedTicks()));
   }
-  if (const PassivityController* pc = loop.passivity()) {
+  const PassivityController* pc = loop.passivity();
+  if (pc != nullptr && (loop.twoPort() == nullptr || pc->activeTicks() > 0)) {
     std::printf("  passivity     E %.4f J, dissipated %.4f J, active %llu ticks\n", pc->energy(),
                 pc->dissipated(), static_cast<unsigned long long>(pc->activeTicks()));
   }
