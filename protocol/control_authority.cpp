@@ -146,10 +146,23 @@ void ControlAuthority::writerAlive(dds_instance_handle_t writer, const Guid& par
     }
   }
   if (writers_.size() >= config_.max_writers) {
-    // Forget the dead writer seen longest ago; with none dead, the oldest entry.
-    auto victim = std::find_if(writers_.begin(), writers_.end(),
-                               [](const WriterEntry& w) { return !w.alive; });
-    if (victim == writers_.end()) victim = writers_.begin();
+    // Forget a dead writer (the one seen longest ago); with none dead, the oldest live writer of
+    // someone other than the holder. The holder's writers are never forgotten: a crowd of other
+    // writers must not make its link look lost (issue 19). Nothing to forget: the new writer is
+    // not tracked, and its targets are refused as those of an unknown writer.
+    const auto holders = [&](const WriterEntry& w) {
+      return state_.held && w.participant == state_.holder_participant;
+    };
+    auto victim = writers_.end();
+    for (auto it = writers_.begin(); it != writers_.end(); ++it) {
+      if (holders(*it)) continue;
+      if (!it->alive && (victim == writers_.end() || victim->alive || it->since < victim->since)) {
+        victim = it;
+      } else if (it->alive && victim == writers_.end()) {
+        victim = it;
+      }
+    }
+    if (victim == writers_.end()) return;
     writers_.erase(victim);
   }
   writers_.push_back({writer, participant, true, now});

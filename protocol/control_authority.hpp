@@ -77,7 +77,9 @@ struct ControlAuthorityConfig {
   /// it was revoked): a cut path resumes by itself, without waiting on the reliable request path
   /// that a network outage leaves slow to recover. 0: it must ask again.
   TimeNs resume_window = 10 * kNsPerSecond;
-  std::size_t max_writers = 32;  // target writers tracked (the oldest dead one is dropped)
+  // Target writers tracked: when full, a dead one is dropped, else the oldest live one of a
+  // non-holder; the holder's are never dropped.
+  std::size_t max_writers = 32;
 };
 
 class ControlAuthority {

@@ -217,5 +217,32 @@ TEST(ControlAuthority, WriterTableIsBounded) {
   EXPECT_FALSE(authority.knowsWriter(kB1));
 }
 
+TEST(ControlAuthority, ACrowdOfOtherWritersNeverEvictsTheHolders) {
+  // Issue 19: with the table full, new writers used to push out the oldest entry, the holder's;
+  // its link then looked lost and the next request won control.
+  ControlAuthorityConfig config;
+  config.max_writers = 4;
+  ControlAuthority authority(config);
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  ASSERT_EQ(authority.request(a, "alice", tether_CONTROL_ACQUIRE, 0), ControlOutcome::kGranted);
+  for (dds_instance_handle_t w = 100; w < 148; ++w) {  // 48 writers of another participant
+    authority.writerAlive(w, b, static_cast<TimeNs>(w));
+    EXPECT_EQ(authority.request(b, "mallory", tether_CONTROL_ACQUIRE, static_cast<TimeNs>(w)),
+              ControlOutcome::kDenied);
+  }
+  authority.tick(10 * kNsPerSecond);
+  EXPECT_TRUE(authority.knowsWriter(kA1));
+  EXPECT_TRUE(authority.acceptTarget(kA1));
+  EXPECT_FALSE(authority.acceptTarget(147));
+  const ControlState s = authority.state();
+  EXPECT_TRUE(s.held);
+  EXPECT_EQ(s.holder, "alice");
+  EXPECT_EQ(s.denied_requests, 48u);
+  // The newest others are tracked (the oldest of them dropped), the table stays at its bound.
+  EXPECT_TRUE(authority.knowsWriter(147));
+  EXPECT_FALSE(authority.knowsWriter(100));
+}
+
 }  // namespace
 }  // namespace tether
