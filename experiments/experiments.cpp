@@ -52,13 +52,11 @@ WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
   config.op.loop.passivity = options.passivity;
   config.server.passivity = options.passivity;
   config.impairment = options.impairment;
-  double max_age = options.target_max_age_s;
-  if (max_age <= 0) {
-    const ImpairmentConfig& up = options.impairment.up;
-    max_age = std::max(config.server.safety.target_max_age_s,
-                       nsToSeconds(up.delay + 3 * up.jitter) + 0.05);
-  }
-  config.server.safety.target_max_age_s = max_age;
+  // The robot's target freshness limit: robot.yaml's, raised to the link's one-way delay + 3 x
+  // jitter + 50 ms when that is longer (a 200 ms link would otherwise have every target stale).
+  const ImpairmentConfig& up = options.impairment.up;
+  config.server.safety.target_max_age_s =
+      std::max(config.server.safety.target_max_age_s, nsToSeconds(up.delay + 3 * up.jitter) + 0.05);
   return config;
 }
 
@@ -276,6 +274,7 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
   const bool release = options.contact_release && options.contact_push == ContactPush::kIntoSurface;
   double t_left = -1.0;  // release: the tool left the block after the window
   bool window_done = false;
+  bool have_release_drift = false;
   const bool done = world.runUntil(release ? 16.0 : 10.0, [&](const WorldSample& s) {
     if (const PassivityController* pc = world.haptic().passivity()) {
       trial.min_passivity_energy_j = std::min(trial.min_passivity_energy_j, pc->energy());
@@ -284,8 +283,9 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
     window_done = window_done || (t_contact >= 0 && s.t >= t_contact + 1.6);
     if (!release) return window_done;
     if (window_done && t_left < 0 && !s.tool_contact && s.t > t_contact + 1.6 + 0.2) t_left = s.t;
-    if (t_left >= 0 && s.t >= t_left + 1.0 && trial.drift_after_release_m == 0.0) {
-      trial.drift_after_release_m = std::max(1e-12, s.drift.norm());
+    if (t_left >= 0 && s.t >= t_left + 1.0 && !have_release_drift) {
+      trial.drift_after_release_m = s.drift.norm();
+      have_release_drift = true;
     }
     return t_left >= 0 && s.t >= t_left + options.contact_release_s;
   });
@@ -314,7 +314,6 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const WorldSample& s = samples[i];
     trial.drift_max_m = std::max(trial.drift_max_m, s.drift.norm());
-    trial.drift_final_m = s.drift.norm();
     if (s.t < t_contact + 0.1 || s.t > window_end) continue;
     const auto j = static_cast<std::ptrdiff_t>(i) - lag;
     if (j < 0) continue;

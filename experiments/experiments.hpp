@@ -63,10 +63,6 @@ struct ExperimentOptions {
   // The passivity layer: one_port at the operator station's device, two_port at both ends (the
   // robot side of the two-port layer is set to the same).
   PassivityLayer passivity = PassivityLayer::kOff;
-  // The robot's target freshness limit (safety.target_max_age_s); 0: robot.yaml's, raised to the
-  // link's one-way delay + 3 x jitter + 50 ms when that is longer (a 200 ms link would otherwise
-  // have every target rejected as stale).
-  double target_max_age_s = 0.0;
 };
 
 /// The settings each run starts from (files of the options, quadruped, one MPC thread).
@@ -135,10 +131,9 @@ struct ContactTrial {
   // earlier| / measured (samples with a measured force above 1 N); NaN when none.
   double transparency = 0.0;
   // The two-port layer's drift (operator's target as received - applied): its largest over the
-  // trial, and (contact_release) 1 s after the tool left the block and at the run's end.
+  // trial, and (contact_release) 1 s after the tool left the block (NaN when it never left).
   double drift_max_m = 0.0;
   double drift_after_release_m = 0.0;
-  double drift_final_m = 0.0;
   bool released = false;  // contact_release: the tool left the block after the hold
 };
 /// Unstable: contact lost repeatedly (>= 2 separations of >= 10 ms in the window), or a growing

@@ -33,15 +33,6 @@ tether_ControlChange toWire(ControlChange change) {
   return tether_CONTROL_CHANGE_NONE;
 }
 
-Guid participantGuid(const Participant& participant) {
-  dds_guid_t g{};
-  const dds_return_t rc = dds_get_guid(participant.handle(), &g);
-  if (rc != DDS_RETCODE_OK) throw DdsError("get participant GUID", rc);
-  Guid out;
-  std::memcpy(out.v, g.v, sizeof(out.v));
-  return out;
-}
-
 }  // namespace
 
 const char* controlChangeName(ControlChange change) {

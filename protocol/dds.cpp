@@ -134,13 +134,26 @@ std::string Guid::str() const {
   return buf;
 }
 
+Guid guidOf(const dds_guid_t& g) {
+  Guid out;
+  static_assert(sizeof(g.v) == sizeof(out.v));
+  std::memcpy(out.v, g.v, sizeof(out.v));
+  return out;
+}
+
+Guid participantGuid(const Participant& participant) {
+  dds_guid_t g{};
+  const dds_return_t rc = dds_get_guid(participant.handle(), &g);
+  if (rc != DDS_RETCODE_OK) throw DdsError("get participant GUID", rc);
+  return guidOf(g);
+}
+
 bool matchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t publication,
                            WriterIdentity& out) {
   dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
   if (ep == nullptr) return false;
-  static_assert(sizeof(ep->key.v) == sizeof(out.writer.v));
-  std::memcpy(out.writer.v, ep->key.v, sizeof(out.writer.v));
-  std::memcpy(out.participant.v, ep->participant_key.v, sizeof(out.participant.v));
+  out.writer = guidOf(ep->key);
+  out.participant = guidOf(ep->participant_key);
   dds_builtintopic_free_endpoint(ep);
   return true;
 }

@@ -82,6 +82,10 @@ struct Guid {
   /// "0123abcd:..." for logs.
   std::string str() const;
 };
+/// The GUID of a Cyclone GUID (endpoint keys in built-in topics).
+Guid guidOf(const dds_guid_t& g);
+/// A participant's own GUID. Throws DdsError when Cyclone cannot say.
+Guid participantGuid(const Participant& participant);
 
 /// Who wrote a sample a reader received: the writer's GUID and its participant's GUID, from the
 /// publication handle in dds_sample_info_t. False when the writer is no longer matched.

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "common/config.hpp"
+#include "common/settings_table.hpp"
 
 namespace tether {
 
@@ -81,7 +82,6 @@ EnergyCredit PeerEnergy::receive(const EnergyPacket& packet, TimeNs now) {
     new_peer = true;
   }
   if (packet.paired_session != own_session_) {
-    ++unpaired_;
     return new_peer ? EnergyCredit::kNewPeer : EnergyCredit::kUnpaired;
   }
   // The largest total received, growing no faster than the rate cap since the last credit.
@@ -111,26 +111,31 @@ std::uint64_t newEnergySession() {
   return id;
 }
 
+namespace {
+
+using TP = TwoPortSettings;
+// Each end's keys; validate() checks both.
+constexpr SettingsField<TwoPortSettings> kOperatorFields[] = {
+    {"max_energy_rate_w", &TP::max_energy_rate_w, Bound::positive()},
+    {"reserve_j", &TP::reserve_j, Bound::nonNegative()},
+    {"force_recovery_per_s", &TP::force_recovery_per_s, Bound::positive()},
+    {"force_fade_s", &TP::force_fade_s, Bound::nonNegative()},
+};
+constexpr SettingsField<TwoPortSettings> kRobotFields[] = {
+    {"max_energy_rate_w", &TP::max_energy_rate_w, Bound::positive()},
+    {"reserve_j", &TP::reserve_j, Bound::nonNegative()},
+    {"drift_gain_per_s", &TP::drift_gain_per_s, Bound::nonNegative()},
+    {"drift_max_speed_m_s", &TP::drift_max_speed_m_s, Bound::nonNegative()},
+    {"drift_deadband_m", &TP::drift_deadband_m, Bound::nonNegative()},
+};
+constexpr SettingsTable<TwoPortSettings> kOperatorTable{"passivity.", kOperatorFields};
+constexpr SettingsTable<TwoPortSettings> kRobotTable{"passivity.", kRobotFields};
+
+}  // namespace
+
 void TwoPortSettings::validate() const {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v)) {
-      throw std::invalid_argument(std::string("passivity.") + name + " must be > 0 and finite");
-    }
-  };
-  positive(max_energy_rate_w, "max_energy_rate_w");
-  positive(force_recovery_per_s, "force_recovery_per_s");
-  if (!(reserve_j >= 0) || !std::isfinite(reserve_j)) {
-    throw std::invalid_argument("passivity.reserve_j must be >= 0 and finite");
-  }
-  if (!(drift_gain_per_s >= 0) || !std::isfinite(drift_gain_per_s)) {
-    throw std::invalid_argument("passivity.drift_gain_per_s must be >= 0 and finite");
-  }
-  if (!(drift_max_speed_m_s >= 0) || !std::isfinite(drift_max_speed_m_s)) {
-    throw std::invalid_argument("passivity.drift_max_speed_m_s must be >= 0 and finite");
-  }
-  if (!(drift_deadband_m >= 0) || !std::isfinite(drift_deadband_m)) {
-    throw std::invalid_argument("passivity.drift_deadband_m must be >= 0 and finite");
-  }
+  checkFields(kOperatorTable, *this);
+  checkFields(kRobotTable, *this);
 }
 
 PassivityLayer readPassivityLayer(const ConfigNode& node) {
@@ -149,28 +154,7 @@ PassivityLayer readPassivityLayer(const ConfigNode& node) {
 }
 
 TwoPortSettings readTwoPortSettings(const ConfigNode& node, TwoPortEnd end, TwoPortSettings s) {
-  const auto positive = [](double v) {
-    return v > 0 && std::isfinite(v);
-  };
-  const auto non_negative = [](double v) {
-    return v >= 0 && std::isfinite(v);
-  };
-  s.max_energy_rate_w =
-      node.getOr<double>("max_energy_rate_w", s.max_energy_rate_w, positive, "must be > 0");
-  s.reserve_j = node.getOr<double>("reserve_j", s.reserve_j, non_negative, "must be >= 0");
-  if (end == TwoPortEnd::kOperator) {
-    s.force_recovery_per_s =
-        node.getOr<double>("force_recovery_per_s", s.force_recovery_per_s, positive, "must be > 0");
-    s.force_fade_s =
-        node.getOr<double>("force_fade_s", s.force_fade_s, non_negative, "must be >= 0");
-  } else {
-    s.drift_gain_per_s =
-        node.getOr<double>("drift_gain_per_s", s.drift_gain_per_s, non_negative, "must be >= 0");
-    s.drift_max_speed_m_s = node.getOr<double>("drift_max_speed_m_s", s.drift_max_speed_m_s,
-                                               non_negative, "must be >= 0");
-    s.drift_deadband_m =
-        node.getOr<double>("drift_deadband_m", s.drift_deadband_m, non_negative, "must be >= 0");
-  }
+  readValidated(node, end == TwoPortEnd::kOperator ? kOperatorTable : kRobotTable, s);
   return s;
 }
 
@@ -243,7 +227,6 @@ RobotPortTick RobotPortPassivity::update(const Eigen::Vector3d& x_md, const Eige
   own_.add(f_e.array() * step, peer_.credited());
   x_cmd_ += step.matrix();
   x_md_prev_ = x_md;
-  if (tick.limited) ++limited_ticks_;
   tick.x = x_cmd_;
   tick.drift = x_md - x_cmd_;
   return tick;

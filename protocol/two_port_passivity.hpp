@@ -115,7 +115,6 @@ class PeerEnergy {
   std::uint64_t peerSession() const { return peer_session_; }
   const Eigen::Array3d& credited() const { return credited_; }
   std::uint64_t capped() const { return capped_; }
-  std::uint64_t unpaired() const { return unpaired_; }
   std::uint64_t malformed() const { return malformed_; }
   std::uint64_t peerChanges() const { return peer_changes_; }
 
@@ -125,8 +124,7 @@ class PeerEnergy {
   std::uint64_t peer_session_ = 0;
   Eigen::Array3d credited_ = Eigen::Array3d::Zero();
   TimeNs last_credit_ = 0;
-  bool have_credit_time_ = false;
-  std::uint64_t capped_ = 0, unpaired_ = 0, malformed_ = 0, peer_changes_ = 0;
+  std::uint64_t capped_ = 0, malformed_ = 0, peer_changes_ = 0;
 };
 
 /// A session id for an end: non-zero, from the system's entropy (the ids need only differ).
@@ -179,7 +177,6 @@ class RobotPortPassivity {
   void restart(const Eigen::Vector3d& x_md);
   /// The robot stopped following (a hold): the next update() restarts at its target.
   void stop() { started_ = false; }
-  bool started() const { return started_; }
   /// One tick of length dt: the operator's (governed) target x_md, v_md and the measured contact
   /// force f_e (F_w), the one this tick's wrench carries.
   RobotPortTick update(const Eigen::Vector3d& x_md, const Eigen::Vector3d& v_md,
@@ -190,7 +187,6 @@ class RobotPortPassivity {
   const PortEnergy& energy() const { return own_; }
   const PeerEnergy& peer() const { return peer_; }
   const Eigen::Vector3d& appliedTarget() const { return x_cmd_; }
-  std::uint64_t limitedTicks() const { return limited_ticks_; }
 
  private:
   TwoPortSettings settings_;
@@ -199,7 +195,6 @@ class RobotPortPassivity {
   bool started_ = false;
   Eigen::Vector3d x_cmd_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d x_md_prev_ = Eigen::Vector3d::Zero();
-  std::uint64_t limited_ticks_ = 0;
 };
 
 /// The operator side (M): the impedance-type passivity controller on the force rendered.
@@ -217,8 +212,6 @@ class OperatorPortPassivity {
 
   const PortEnergy& energy() const { return own_; }
   const PeerEnergy& peer() const { return peer_; }
-  /// The per-axis force scale of the last tick, in [0, 1].
-  const Eigen::Array3d& scale() const { return scale_; }
   std::uint64_t limitedTicks() const { return limited_ticks_; }
 
  private:

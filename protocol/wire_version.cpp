@@ -1,7 +1,6 @@
 #include "protocol/wire_version.hpp"
 
 #include <algorithm>
-#include <cstring>
 
 #include <fmt/format.h>
 
@@ -39,13 +38,6 @@ std::string describe(const WireVersionRefusal& r) {
       "refused {}, a layout this build (wire version {}) does not know): upgrade this side to "
       "wire version {}",
       peer, kWireVersion, r.version);
-}
-
-Guid guidOf(const dds_guid_t& g) {
-  Guid out;
-  static_assert(sizeof(g.v) == sizeof(out.v));
-  std::memcpy(out.v, g.v, sizeof(out.v));
-  return out;
 }
 
 }  // namespace

@@ -131,8 +131,7 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
   if (two_port_ && new_wrench && wrench_.energy.session != 0) {
     two_port_->receive(wrench_.energy, now);
   }
-  state_.two_port_paired = two_port_ && two_port_->peer().peerSession() != 0;
-  if (two_port_ && state_.two_port_paired) {
+  if (two_port_ && two_port_->peer().peerSession() != 0) {
     // The operator port in robot units and F_w: F_c = R_wh f_device / s_f, its flow the target's
     // motion; the controller scales F_c per axis, which maps back to a device force no larger.
     const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;

@@ -51,7 +51,6 @@ struct HapticTickState {
   RenderingState rendering = RenderingState::kWaitingForFeedback;
   double passivity_energy = 0.0;
   double passivity_damping = 0.0;
-  bool two_port_paired = false;  // the robot's energy reaches the two-port controller
 };
 
 struct HapticLoopCounters {

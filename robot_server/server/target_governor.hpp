@@ -81,8 +81,6 @@ class TargetGovernor {
   const ReceivedTarget& newestReceived() const { return target_; }
   /// The robot port's energy fields for the wrench (session 0 when the two-port layer is off).
   EnergyPacket energyPacket() const;
-  /// The robot side of the two-port layer (nullptr when off).
-  const RobotPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
 
  private:
   HoldReason holdReason(bool shutdown, TimeNs now) const;

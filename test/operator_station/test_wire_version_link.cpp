@@ -3,7 +3,6 @@
 // is never read, its status (the same in both versions) is, and the station says "refused".
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -46,13 +45,7 @@ class OldRobot {
     s.ee_pose_world.orientation[0] = 1.0;
     status_writer_.write(s);
   }
-  Guid guid() const {
-    dds_guid_t g;
-    EXPECT_EQ(dds_get_guid(participant_.handle(), &g), DDS_RETCODE_OK);
-    Guid out;
-    std::memcpy(out.v, g.v, sizeof(out.v));
-    return out;
-  }
+  Guid guid() const { return participantGuid(participant_); }
 
  private:
   Participant participant_;

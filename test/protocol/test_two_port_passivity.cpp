@@ -31,13 +31,12 @@ EnergyPacket packetWith(std::uint64_t session, std::uint64_t paired, double e_x,
 }
 
 /// Pairs a robot port with an operator session and credits it `energy` J on x (slowly enough for
-/// the rate cap): returns the operator session used.
-std::uint64_t creditRobot(RobotPortPassivity& robot, double energy, TimeNs& now) {
+/// the rate cap).
+void creditRobot(RobotPortPassivity& robot, double energy, TimeNs& now) {
   const std::uint64_t op = 77;
   robot.receive(packetWith(op, robot.peer().ownSession(), 0.0), now);
   now += 10 * kNsPerSecond;
   robot.receive(packetWith(op, robot.peer().ownSession(), energy), now);
-  return op;
 }
 
 TEST(TwoPortPassivity, RobotObserverMatchesTheAnalyticIntegralsOfASpring) {

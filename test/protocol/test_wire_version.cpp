@@ -4,7 +4,6 @@
 // refused once, by participant and topic; a current peer never is.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -18,14 +17,6 @@ namespace {
 
 constexpr const char* kRobot = "wv";
 constexpr double kTimeoutS = 5.0;
-
-Guid guidOf(const Participant& participant) {
-  dds_guid_t g;
-  EXPECT_EQ(dds_get_guid(participant.handle(), &g), DDS_RETCODE_OK);
-  Guid out;
-  std::memcpy(out.v, g.v, sizeof(out.v));
-  return out;
-}
 
 template <typename T>
 std::unique_ptr<Topic<T>> oldTopic(const Participant& participant, const std::string& name) {
@@ -55,9 +46,9 @@ TEST(WireVersionWatch, AnOldOperatorIsRefusedOnceByParticipantAndTopicACurrentOn
   const std::vector<WireVersionRefusal> refusals = watch.refusals();
   ASSERT_EQ(refusals.size(), 1u);
   const WireVersionRefusal& r = refusals[0];
-  const Guid station = guidOf(old_station);
+  const Guid station = participantGuid(old_station);
   EXPECT_EQ(r.participant, station);
-  EXPECT_NE(r.participant, guidOf(current));
+  EXPECT_NE(r.participant, participantGuid(current));
   EXPECT_EQ(r.topic, "tether/wv/target");
   EXPECT_EQ(r.stream, Stream::kTarget);
   EXPECT_EQ(r.version, 1u);
@@ -122,7 +113,7 @@ TEST(WireVersionWatch, AnOldRobotAndANewerOneAreRefusedOnTheStationsSide) {
     }
     return nullptr;
   };
-  const WireVersionRefusal* old = find(guidOf(old_robot));
+  const WireVersionRefusal* old = find(participantGuid(old_robot));
   ASSERT_NE(old, nullptr);
   EXPECT_EQ(old->topic, "tether/wv/wrench");
   EXPECT_EQ(old->version, 1u);
@@ -131,7 +122,7 @@ TEST(WireVersionWatch, AnOldRobotAndANewerOneAreRefusedOnTheStationsSide) {
   EXPECT_NE(old->description.find("refused a robot_server speaking Tether wire version 1"),
             std::string::npos)
       << old->description;
-  const WireVersionRefusal* newer = find(guidOf(newer_robot));
+  const WireVersionRefusal* newer = find(participantGuid(newer_robot));
   ASSERT_NE(newer, nullptr);
   EXPECT_EQ(newer->topic, "tether/wv/target_v3");
   EXPECT_EQ(newer->version, 3u);

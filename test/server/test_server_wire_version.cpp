@@ -3,7 +3,6 @@
 // the name): refused once per topic with one error line naming it; a current station is not.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <string>
 
 #include "common/clock.hpp"
@@ -17,14 +16,6 @@ namespace {
 
 constexpr int kDomain = 209;
 constexpr const char* kRobot = "wvsrv";
-
-Guid guidOf(const Participant& participant) {
-  dds_guid_t g;
-  EXPECT_EQ(dds_get_guid(participant.handle(), &g), DDS_RETCODE_OK);
-  Guid out;
-  std::memcpy(out.v, g.v, sizeof(out.v));
-  return out;
-}
 
 TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics) {
   test::LogCapture log;
@@ -56,7 +47,7 @@ TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics)
   EXPECT_EQ(watch.count(), 2u);
   EXPECT_EQ(watch.present(WirePeer::kOperatorStation), 2u);
   EXPECT_EQ(link.targetsFromOthers(), 0u);  // nothing of it reached the authority either
-  const std::string guid = guidOf(old_station).str();
+  const std::string guid = participantGuid(old_station).str();
   const std::vector<std::string> target = log.linesWith("tether/wvsrv/target", spdlog::level::err);
   ASSERT_EQ(target.size(), 1u);
   EXPECT_EQ(
@@ -70,7 +61,7 @@ TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics)
   EXPECT_NE(wrench[0].find("(participant " + guid + ", reads tether/wvsrv/wrench without"),
             std::string::npos)
       << wrench[0];
-  EXPECT_EQ(log.linesWith(guidOf(current).str(), spdlog::level::err).size(), 0u);
+  EXPECT_EQ(log.linesWith(participantGuid(current).str(), spdlog::level::err).size(), 0u);
 }
 
 }  // namespace
