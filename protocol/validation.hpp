@@ -112,6 +112,10 @@ class SampleGate {
     return by_arrival_ ? std::nullopt : std::optional<TimeNs>(local_stamp_);
   }
 
+  /// Forgets the sequence numbers seen so far: the next sample is judged as a stream's first
+  /// (a new sender, e.g. another operator taking control, numbers its own samples).
+  void restartSequence() { sequence_.reset(); }
+
   const RejectCounts& rejects() const { return rejects_; }
   std::uint64_t accepted() const { return accepted_; }
   std::uint64_t restarts() const { return restarts_; }
@@ -155,6 +159,8 @@ class Validator {
     return checkContent(m, limits_);
   }
   void judgeFreshnessWith(PeerClock* clock) { gate_.judgeFreshnessWith(clock); }
+  /// See SampleGate::restartSequence().
+  void restartSequence() { gate_.restartSequence(); }
   std::optional<TimeNs> localStamp() const { return gate_.localStamp(); }
   const std::string& stream() const { return gate_.stream(); }
 
