@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstring>
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 namespace tether {
 namespace {
 
@@ -55,9 +58,9 @@ const char* controlChangeName(ControlChange change) {
   return "unknown";
 }
 
-void ControlState::toWire(tether_ControlGrant& out, TimeNs stamp) const {
+void ControlState::toWire(tether_ControlGrant& out, std::uint64_t seq, TimeNs stamp) const {
   out = tether_ControlGrant{};
-  out.seq = version;
+  out.seq = seq;
   out.stamp_ns = stamp;
   out.held = held;
   copyString(out.holder, holder);
@@ -69,7 +72,10 @@ void ControlState::toWire(tether_ControlGrant& out, TimeNs stamp) const {
 
 ControlAuthority::ControlAuthority(ControlAuthorityConfig config) : config_(config) {
   if (config_.max_writers == 0) config_.max_writers = 1;
+  if (config_.max_requesters == 0) config_.max_requesters = 1;
   writers_.reserve(config_.max_writers);
+  requesters_.reserve(config_.max_requesters);
+  others_tokens_ = config_.others_request_burst;
 }
 
 void ControlAuthority::changeLocked(bool held, const Guid& participant,
@@ -79,6 +85,24 @@ void ControlAuthority::changeLocked(bool held, const Guid& participant,
   if (may_resume_) {
     lost_participant_ = state_.holder_participant;
     lost_holder_ = state_.holder;
+  }
+  ControlEvent& e = events_[(event_head_ + event_count_) % kEventRing];
+  if (event_count_ == kEventRing) {
+    ++events_lost_;  // the oldest is overwritten
+    event_head_ = (event_head_ + 1) % kEventRing;
+  } else {
+    ++event_count_;
+  }
+  e.change = change;
+  e.held = held;
+  copyString(e.holder, held ? operator_id : std::string_view());
+  e.participant = held ? participant : Guid{};
+  copyString(e.previous, state_.held ? std::string_view(state_.holder) : std::string_view());
+  e.previous_participant = state_.held ? state_.holder_participant : Guid{};
+  e.at = now;
+  if (held && participant != last_holder_) {
+    ++state_.holder_epoch;
+    last_holder_ = participant;
   }
   state_.held = held;
   state_.holder = held ? std::string(operator_id) : std::string();
@@ -94,10 +118,49 @@ bool ControlAuthority::holderHasAliveWriterLocked() const {
   });
 }
 
+bool ControlAuthority::allowRequestLocked(const Guid& participant, TimeNs now) {
+  const auto refill = [](double& tokens, TimeNs& last, double rate, double burst, TimeNs at) {
+    if (at > last) tokens = std::min(burst, tokens + rate * nsToSeconds(at - last));
+    last = std::max(last, at);
+  };
+  auto it = std::find_if(requesters_.begin(), requesters_.end(),
+                         [&](const RequesterEntry& r) { return r.participant == participant; });
+  if (it == requesters_.end()) {
+    if (requesters_.size() >= config_.max_requesters) {
+      // Forget the one heard from longest ago, never the holder.
+      auto victim = requesters_.end();
+      for (auto r = requesters_.begin(); r != requesters_.end(); ++r) {
+        if (state_.held && r->participant == state_.holder_participant) continue;
+        if (victim == requesters_.end() || r->last < victim->last) victim = r;
+      }
+      if (victim != requesters_.end()) requesters_.erase(victim);
+    }
+    requesters_.push_back({participant, config_.request_burst, now});
+    it = requesters_.end() - 1;
+  }
+  refill(it->tokens, it->last, config_.request_rate_hz, config_.request_burst, now);
+  const bool is_holder = state_.held && state_.holder_participant == participant;
+  if (!is_holder) {
+    refill(others_tokens_, others_last_, config_.others_request_rate_hz,
+           config_.others_request_burst, now);
+  }
+  if (it->tokens < 1.0 || (!is_holder && others_tokens_ < 1.0)) {
+    ++state_.throttled_requests;
+    return false;
+  }
+  it->tokens -= 1.0;
+  if (!is_holder) others_tokens_ -= 1.0;
+  return true;
+}
+
 ControlOutcome ControlAuthority::request(const Guid& participant, std::string_view operator_id,
                                          tether_ControlAction action, TimeNs now) {
   std::lock_guard lock(mutex_);
   const bool is_holder = state_.held && state_.holder_participant == participant;
+  // The holder's release is never throttled: giving control back must always work.
+  if (!(is_holder && action == tether_CONTROL_RELEASE) && !allowRequestLocked(participant, now)) {
+    return ControlOutcome::kThrottled;
+  }
   if (action == tether_CONTROL_RELEASE) {
     if (!is_holder) return ControlOutcome::kNotHolder;
     changeLocked(false, Guid{}, "", ControlChange::kReleased, now);
@@ -105,8 +168,7 @@ ControlOutcome ControlAuthority::request(const Guid& participant, std::string_vi
   }
   if (is_holder) return ControlOutcome::kAlreadyHeld;
   if (state_.held) {
-    ++state_.denied_requests;
-    ++state_.version;  // the grant carries the count: republish
+    ++state_.denied_requests;  // the periodic grant carries the count
     return ControlOutcome::kDenied;
   }
   changeLocked(true, participant, operator_id, ControlChange::kAcquired, now);
@@ -200,8 +262,9 @@ bool ControlAuthority::knowsWriter(dds_instance_handle_t writer) const {
                      [&](const WriterEntry& w) { return w.handle == writer; });
 }
 
-bool ControlAuthority::acceptTarget(dds_instance_handle_t writer) {
+bool ControlAuthority::acceptTarget(dds_instance_handle_t writer, std::uint64_t* holder_epoch) {
   std::lock_guard lock(mutex_);
+  if (holder_epoch != nullptr) *holder_epoch = state_.holder_epoch;
   bool ok = false;
   if (state_.held) {
     for (const WriterEntry& w : writers_) {
@@ -237,16 +300,31 @@ std::uint64_t ControlAuthority::version() const {
   return state_.version;
 }
 
+bool ControlAuthority::nextEvent(ControlEvent& out) {
+  std::lock_guard lock(mutex_);
+  if (event_count_ == 0) return false;
+  out = events_[event_head_];
+  event_head_ = (event_head_ + 1) % kEventRing;
+  --event_count_;
+  return true;
+}
+
+std::uint64_t ControlAuthority::eventsLost() const {
+  std::lock_guard lock(mutex_);
+  return events_lost_;
+}
+
 ControlServer::ControlServer(const Participant& participant, std::string_view robot,
-                             ControlAuthority& authority, Clock& clock)
+                             ControlAuthority& authority, Clock& clock, TimeNs grant_period)
     : authority_(authority),
       clock_(clock),
+      grant_period_(grant_period),
       request_topic_(participant, robot),
       grant_topic_(participant, robot),
       requests_(participant, request_topic_),
       grants_(participant, grant_topic_) {
-  requesters_.reserve(16);
-  publish();
+  requesters_.reserve(kMaxRequesters);
+  publish(authority_.state());
 }
 
 bool ControlServer::poll() {
@@ -254,27 +332,74 @@ bool ControlServer::poll() {
     WriterIdentity id;
     if (!matchedWriterIdentity(requests_.handle(), info.publication_handle, id)) return;
     const std::string_view name(r.operator_id, strnlen(r.operator_id, sizeof(r.operator_id)));
-    authority_.request(id.participant, name, r.action, clock_.now());
+    if (authority_.request(id.participant, name, r.action, clock_.now()) ==
+        ControlOutcome::kThrottled) {
+      return;  // counted; a flood of requests neither reaches the hand-over list nor grows it
+    }
     auto known = std::find_if(requesters_.begin(), requesters_.end(),
                               [&](const Requester& q) { return q.participant == id.participant; });
-    if (known == requesters_.end()) {
-      requesters_.push_back({std::string(name), id.participant});
-    } else {
-      known->operator_id = std::string(name);
+    if (known != requesters_.end()) {
+      std::rotate(known, known + 1, requesters_.end());  // the newest last
+      requesters_.back().operator_id.assign(name);
+      return;
     }
+    if (requesters_.size() >= kMaxRequesters) requesters_.erase(requesters_.begin());
+    requesters_.push_back({std::string(name), id.participant});
   });
-  authority_.tick(clock_.now());
-  if (authority_.version() == published_version_) return false;
-  publish();
+  const TimeNs now = clock_.now();
+  authority_.tick(now);
+  const ControlState s = authority_.state();
+  logEvents(s);
+  const std::uint64_t counts =
+      s.denied_requests + s.throttled_requests + s.rejected_targets + s.accepted_targets;
+  const bool changed = s.version != published_version_;
+  const bool periodic = now - published_at_ >= grant_period_ && counts != published_counts_;
+  if (!changed && !periodic) return false;
+  publish(s);
   return true;
 }
 
-void ControlServer::publish() {
-  const ControlState s = authority_.state();
+void ControlServer::logEvents(const ControlState& s) {
+  const TimeNs now = clock_.now();
+  ControlEvent e;
+  while (authority_.nextEvent(e)) {
+    const std::string before =
+        e.previous[0] != '\0' || !e.previous_participant.isNil()
+            ? fmt::format("'{}' (participant {})", e.previous, e.previous_participant.str())
+            : std::string("nobody");
+    const std::string after =
+        e.held ? fmt::format("'{}' (participant {})", e.holder, e.participant.str())
+               : std::string("nobody");
+    spdlog::info(
+        "robot_server: control {}: {} -> {}; {} requests denied, {} throttled, targets "
+        "{} accepted, {} rejected",
+        controlChangeName(e.change), before, after, s.denied_requests, s.throttled_requests,
+        s.accepted_targets, s.rejected_targets);
+  }
+  if (const std::uint64_t lost = authority_.eventsLost(); lost != said_events_lost_) {
+    spdlog::warn("robot_server: {} changes of control came too fast to be logged one by one",
+                 lost - said_events_lost_);
+    said_events_lost_ = lost;
+  }
+  if (s.throttled_requests != said_throttled_ && now - said_throttled_at_ >= 5 * kNsPerSecond) {
+    spdlog::warn(
+        "robot_server: {} control requests ignored (beyond the request rate limit), {} "
+        "in all",
+        s.throttled_requests - said_throttled_, s.throttled_requests);
+    said_throttled_ = s.throttled_requests;
+    said_throttled_at_ = now;
+  }
+}
+
+void ControlServer::publish(const ControlState& s) {
   tether_ControlGrant g;
-  s.toWire(g, clock_.now());
+  const TimeNs now = clock_.now();
+  s.toWire(g, ++grant_seq_, now);
   grants_.write(g);
   published_version_ = s.version;
+  published_at_ = now;
+  published_counts_ =
+      s.denied_requests + s.throttled_requests + s.rejected_targets + s.accepted_targets;
 }
 
 void ControlServer::onTargetEvent(Reader<tether_TeleopTarget>& targets, const StreamEvent& e) {
@@ -296,7 +421,7 @@ void ControlServer::onTargetEvent(Reader<tether_TeleopTarget>& targets, const St
 }
 
 bool ControlServer::acceptTarget(Reader<tether_TeleopTarget>& targets,
-                                 const dds_sample_info_t& info) {
+                                 const dds_sample_info_t& info, std::uint64_t* holder_epoch) {
   if (!authority_.knowsWriter(info.publication_handle)) {
     std::lock_guard lock(resolve_mutex_);
     WriterIdentity id;
@@ -306,7 +431,7 @@ bool ControlServer::acceptTarget(Reader<tether_TeleopTarget>& targets,
   } else {
     authority_.noteSample(info.publication_handle, clock_.now());
   }
-  return authority_.acceptTarget(info.publication_handle);
+  return authority_.acceptTarget(info.publication_handle, holder_epoch);
 }
 
 bool ControlServer::grantTo(std::string_view operator_id) {
@@ -343,6 +468,20 @@ bool ControlClient::latest(tether_ControlGrant& out) {
   grants_.takeEach([&](const tether_ControlGrant& g, const dds_sample_info_t&) {
     latest_ = g;  // newest arrival (a restarted server counts seq from 1 again)
     have_latest_ = true;
+    // Someone else holds control under this station's name: the GUID tells them apart.
+    const bool impersonated =
+        g.held && strnlen(g.holder, sizeof(g.holder)) == operator_id_.size() &&
+        std::memcmp(g.holder, operator_id_.data(), operator_id_.size()) == 0 &&
+        std::memcmp(g.holder_participant, own_.v, sizeof(own_.v)) != 0;
+    if (impersonated && !said_impersonated_) {
+      Guid other;
+      std::memcpy(other.v, g.holder_participant, sizeof(other.v));
+      spdlog::error(
+          "operator_station: control is held by another participant ({}) under this "
+          "station's operator_id '{}' (this station is {})",
+          other.str(), operator_id_, own_.str());
+    }
+    said_impersonated_ = impersonated;
   });
   if (have_latest_) out = latest_;
   return have_latest_;

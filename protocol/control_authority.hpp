@@ -54,6 +54,7 @@ enum class ControlOutcome : std::uint8_t {
   kDenied,       // another participant holds it
   kReleased,     // the requester released it
   kNotHolder,    // a release from a participant that does not hold control: ignored
+  kThrottled,    // beyond the request rate allowed (per participant, and for all non-holders)
 };
 
 struct ControlState {
@@ -61,13 +62,30 @@ struct ControlState {
   std::string holder;  // operator_id
   Guid holder_participant;
   ControlChange change = ControlChange::kNone;
-  std::uint64_t version = 0;  // +1 per change
+  std::uint64_t version = 0;  // +1 per change (of holder or kind)
   TimeNs changed_at = 0;
+  /// +1 each time control goes to another participant than the one that held it last: a new
+  /// sender whose targets are numbered on their own (per-holder sequence tracking).
+  std::uint64_t holder_epoch = 0;
   std::uint64_t denied_requests = 0;
+  std::uint64_t throttled_requests = 0;  // requests beyond the rate limits: not acted on
   std::uint64_t rejected_targets = 0;
   std::uint64_t accepted_targets = 0;
 
-  void toWire(tether_ControlGrant& out, TimeNs stamp) const;
+  /// The grant on the wire; `seq` is the grant's own number (ControlServer counts publications).
+  void toWire(tether_ControlGrant& out, std::uint64_t seq, TimeNs stamp) const;
+};
+
+/// One change of control, as the authority saw it happen (for the log: none is missed, however
+/// fast they follow each other).
+struct ControlEvent {
+  ControlChange change = ControlChange::kNone;
+  bool held = false;
+  char holder[64] = {};
+  Guid participant;
+  char previous[64] = {};  // who held control before (empty: nobody)
+  Guid previous_participant;
+  TimeNs at = 0;
 };
 
 struct ControlAuthorityConfig {
@@ -80,6 +98,17 @@ struct ControlAuthorityConfig {
   // Target writers tracked: when full, a dead one is dropped, else the oldest live one of a
   // non-holder; the holder's are never dropped.
   std::size_t max_writers = 32;
+  /// Requests a participant may make: a token bucket of `request_burst` refilled at
+  /// `request_rate_hz`, and one shared by every participant but the holder (a crowd of new
+  /// participants gets no more than one). Beyond them a request is counted and ignored. A
+  /// station asks at most at 10 Hz, for a second after a gap, then once a second.
+  double request_rate_hz = 5.0;
+  double request_burst = 15.0;
+  double others_request_rate_hz = 20.0;
+  double others_request_burst = 40.0;
+  /// Participants whose request rate is tracked; when full, the one heard from longest ago (never
+  /// the holder) is forgotten.
+  std::size_t max_requesters = 32;
 };
 
 class ControlAuthority {
@@ -107,8 +136,9 @@ class ControlAuthority {
   bool knowsWriter(dds_instance_handle_t writer) const;
 
   /// The verdict on one target sample by its publication handle: true only for an alive writer of
-  /// the holder. Counts both outcomes. Allocates nothing; safe on Cyclone's receive thread.
-  bool acceptTarget(dds_instance_handle_t writer);
+  /// the holder. Counts both outcomes. With `holder_epoch`, the holder's epoch at the verdict
+  /// (ControlState::holder_epoch). Allocates nothing; safe on Cyclone's receive thread.
+  bool acceptTarget(dds_instance_handle_t writer, std::uint64_t* holder_epoch = nullptr);
 
   /// Applies stream_timeout; call on the server's tick.
   void tick(TimeNs now);
@@ -117,8 +147,17 @@ class ControlAuthority {
   ControlState state() const;
   /// The version of state(): compare to know whether to publish.
   std::uint64_t version() const;
+  /// The oldest change not taken yet; false when there is none. Changes beyond the ring's 16
+  /// between two calls are counted in eventsLost().
+  bool nextEvent(ControlEvent& out);
+  std::uint64_t eventsLost() const;
 
  private:
+  struct RequesterEntry {
+    Guid participant;
+    double tokens = 0;
+    TimeNs last = 0;
+  };
   struct WriterEntry {
     dds_instance_handle_t handle = 0;
     Guid participant;
@@ -129,6 +168,7 @@ class ControlAuthority {
                     ControlChange change, TimeNs now);
   bool holderHasAliveWriterLocked() const;
   void resumeLocked(const Guid& participant, TimeNs now);
+  bool allowRequestLocked(const Guid& participant, TimeNs now);
 
   ControlAuthorityConfig config_;
   mutable std::mutex mutex_;
@@ -138,24 +178,38 @@ class ControlAuthority {
   Guid lost_participant_;
   std::string lost_holder_;
   std::vector<WriterEntry> writers_;
+  std::vector<RequesterEntry> requesters_;
+  double others_tokens_ = 0;
+  TimeNs others_last_ = 0;
+  Guid last_holder_;  // who held control last (for holder_epoch)
+  static constexpr std::size_t kEventRing = 16;
+  ControlEvent events_[kEventRing];
+  std::size_t event_head_ = 0;  // the oldest not taken
+  std::size_t event_count_ = 0;
+  std::uint64_t events_lost_ = 0;
 };
 
 /// The robot side of the control topics; see the file comment.
 class ControlServer {
  public:
+  /// `grant_period`: the grant is also published this often when its counters moved, so that
+  /// operators read current figures (a change of hands is published at once).
   ControlServer(const Participant& participant, std::string_view robot, ControlAuthority& authority,
-                Clock& clock);
+                Clock& clock, TimeNs grant_period = kNsPerSecond);
 
-  /// Takes pending requests, applies the stream timeout and publishes the grant when it changed.
-  /// Returns true when it published. Call on the server's tick (not the hot path).
+  /// Takes pending requests, applies the stream timeout, logs every change of hands (one line
+  /// each: who held control, who holds it now, the counters) and publishes the grant when it
+  /// changed or its period passed with new counts. Returns true when it published. Call on the
+  /// server's tick (not the hot path).
   bool poll();
 
   /// Feeds one event of the target reader to the arbiter (liveliness and matches).
   void onTargetEvent(Reader<tether_TeleopTarget>& targets, const StreamEvent& event);
 
   /// The verdict on one received target; resolves a writer seen for the first time (allocates
-  /// once per writer), otherwise allocation-free.
-  bool acceptTarget(Reader<tether_TeleopTarget>& targets, const dds_sample_info_t& info);
+  /// once per writer), otherwise allocation-free. `holder_epoch` as in ControlAuthority.
+  bool acceptTarget(Reader<tether_TeleopTarget>& targets, const dds_sample_info_t& info,
+                    std::uint64_t* holder_epoch = nullptr);
 
   /// The robot operator's explicit hand-over to a participant that has requested before, by the
   /// operator_id it used; false when no such requester is known.
@@ -169,16 +223,25 @@ class ControlServer {
     std::string operator_id;
     Guid participant;
   };
-  void publish();
+  void publish(const ControlState& state);
+  void logEvents(const ControlState& state);
 
   ControlAuthority& authority_;
   Clock& clock_;
+  TimeNs grant_period_;
   Topic<tether_ControlRequest> request_topic_;
   Topic<tether_ControlGrant> grant_topic_;
   Reader<tether_ControlRequest> requests_;
   Writer<tether_ControlGrant> grants_;
-  std::vector<Requester> requesters_;
+  std::vector<Requester> requesters_;  // at most kMaxRequesters, the ones heard from last
+  static constexpr std::size_t kMaxRequesters = 32;
   std::uint64_t published_version_ = ~std::uint64_t{0};
+  std::uint64_t grant_seq_ = 0;
+  TimeNs published_at_ = 0;
+  std::uint64_t published_counts_ = 0;  // denied + throttled + rejected + accepted then
+  std::uint64_t said_throttled_ = 0;
+  TimeNs said_throttled_at_ = 0;
+  std::uint64_t said_events_lost_ = 0;
   std::mutex resolve_mutex_;
 };
 
@@ -209,6 +272,7 @@ class ControlClient {
   Writer<tether_ControlRequest> requests_;
   Reader<tether_ControlGrant> grants_;
   Guid own_;
+  bool said_impersonated_ = false;
   tether_ControlGrant latest_{};
   bool have_latest_ = false;
   std::uint64_t seq_ = 0;

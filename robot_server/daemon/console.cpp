@@ -17,6 +17,11 @@ ConsoleCommand parseConsoleCommand(std::string line) {
     c.argument = line.substr(6);
   } else if (line == "revoke") {
     c.kind = ConsoleCommand::Kind::kRevoke;
+  } else if (line == "estop") {
+    c.kind = ConsoleCommand::Kind::kEstop;
+  } else if (line.rfind("release ", 0) == 0 && line.size() > 8) {
+    c.kind = ConsoleCommand::Kind::kRelease;
+    c.argument = line.substr(8);
   } else if (line == "status") {
     c.kind = ConsoleCommand::Kind::kStatus;
   } else if (!line.empty()) {
@@ -44,18 +49,37 @@ void carryOut(const ConsoleCommand& c, DdsServerLink& link, TeleopServer& server
       link.control().authority().revoke(clock.now());
       spdlog::info("robot_server: control revoked by the robot's operator");
       return;
+    case ConsoleCommand::Kind::kEstop:
+      link.estops().engageFromConsole(clock.now());
+      link.applyEstops();
+      spdlog::warn("robot_server: e-stop engaged by the robot's console");
+      return;
+    case ConsoleCommand::Kind::kRelease: {
+      const int released = link.estops().releaseFromConsole(c.argument);
+      link.applyEstops();
+      if (released == 0) {
+        spdlog::warn("robot_server: console: no e-stop under '{}' (engaged: {})", c.argument,
+                     link.estops().describe());
+      } else {
+        spdlog::warn(
+            "robot_server: {} e-stop(s) released by the robot's console; still engaged: {}",
+            released, link.estops().describe());
+      }
+      return;
+    }
     case ConsoleCommand::Kind::kStatus: {
       const TickRecord& t = server.statusTick();
       const ControlState state = link.control().authority().state();
-      spdlog::info("robot_server: {} | control {} | ee [{:.3f} {:.3f} {:.3f}]",
+      spdlog::info("robot_server: {} | control {} | e-stops {} | ee [{:.3f} {:.3f} {:.3f}]",
                    serverModeName(server.mode()),
-                   state.held ? "held by '" + state.holder + "'" : "free", t.ee_position.x(),
-                   t.ee_position.y(), t.ee_position.z());
+                   state.held ? "held by '" + state.holder + "'" : "free", link.estops().describe(),
+                   t.ee_position.x(), t.ee_position.y(), t.ee_position.z());
       return;
     }
     case ConsoleCommand::Kind::kUnknown:
       spdlog::warn(
-          "robot_server: console: unknown command '{}' (grant <operator_id>, revoke, status)",
+          "robot_server: console: unknown command '{}' (grant <operator_id>, revoke, estop, "
+          "release <source>|all, status)",
           c.argument);
       return;
   }

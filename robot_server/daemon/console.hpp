@@ -1,6 +1,8 @@
 #pragma once
 // The robot-side operator's console on standard input: `grant <operator_id>` hands control to an
-// operator that has asked for it, `revoke` takes it away, `status` prints one line.
+// operator that has asked for it, `revoke` takes it away, `estop` stops the robot, `release
+// <source>` (or `release all`) releases e-stops whoever engaged them (the override of the robot's
+// own operator), `status` prints one line.
 
 #include <string>
 
@@ -11,8 +13,16 @@
 namespace tether {
 
 struct ConsoleCommand {
-  enum class Kind { kNone, kGrant, kRevoke, kStatus, kUnknown } kind = Kind::kNone;
-  std::string argument;  // grant: the operator_id; unknown: the line
+  enum class Kind {
+    kNone,
+    kGrant,
+    kRevoke,
+    kEstop,
+    kRelease,
+    kStatus,
+    kUnknown
+  } kind = Kind::kNone;
+  std::string argument;  // grant: the operator_id; release: the source or "all"; unknown: the line
 };
 
 /// One console line (trailing newline and spaces ignored).

@@ -22,7 +22,8 @@ DdsServerLink::DdsServerLink(Clock& clock, ServerLinkOptions options)
       impaired_wrench_(wrench_writer_, options_.impairment.up, clock_),
       impaired_status_(status_writer_, options_.impairment.up, clock_),
       authority_(options_.control),
-      control_(participant_, options_.robot, authority_, clock_) {
+      control_(participant_, options_.robot, authority_, clock_),
+      estops_(options_.security.enabled) {
   if (!clock_.isSimulated()) {
     impaired_wrench_.startThread();
     impaired_status_.startThread();
@@ -48,51 +49,65 @@ void DdsServerLink::attach(TeleopServer& server) {
   target_reader_ =
       std::make_unique<Reader<tether_TeleopTarget>>(participant_, target_topic_, &target_events_);
   target_reader_->onData([this](const tether_TeleopTarget& t, const dds_sample_info_t& info) {
-    if (!control_.acceptTarget(*target_reader_, info)) {
+    std::uint64_t epoch = 0;
+    if (!control_.acceptTarget(*target_reader_, info, &epoch)) {
       rejected_by_authority_.fetch_add(1, std::memory_order_relaxed);
       return;
+    }
+    if (epoch != target_holder_epoch_) {
+      // Another participant holds control now: its targets are numbered on their own, and it may
+      // be on another computer (another clock).
+      target_holder_epoch_ = epoch;
+      server_->newTargetSender();
     }
     server_->receiveTarget(t, clock_.now());
   });
   estop_reader_ = std::make_unique<Reader<tether_EmergencyStop>>(participant_, estop_topic_);
   estop_reader_->onData(
-      [this](const tether_EmergencyStop& s, const dds_sample_info_t&) { onEstop(s); });
+      [this](const tether_EmergencyStop& s, const dds_sample_info_t& info) { onEstop(s, info); });
 }
 
-void DdsServerLink::onEstop(const tether_EmergencyStop& stop) {
-  bool any = false;
-  {
-    std::lock_guard<std::mutex> lock(estop_mutex_);
-    EstopSource* slot = nullptr;
-    for (EstopSource& s : estops_) {
-      if (std::strncmp(s.source, stop.source, sizeof(s.source)) == 0 && s.source[0] != '\0') {
-        slot = &s;
-        break;
-      }
-    }
-    if (slot == nullptr) {
-      for (EstopSource& s : estops_) {
-        if (s.source[0] == '\0' || !s.engaged) {
-          slot = &s;
-          break;
-        }
-      }
-    }
-    if (slot == nullptr) {
-      // Every slot holds an engaged stop: stay stopped (a release from an unknown source cannot
-      // release anything).
-      any = true;
-    } else {
-      const std::size_t n = strnlen(stop.source, sizeof(stop.source) - 1);
-      std::memcpy(slot->source, stop.source, n);
-      slot->source[n] = '\0';
-      slot->engaged = stop.engaged;
-    }
-    for (const EstopSource& s : estops_) any = any || s.engaged;
+void DdsServerLink::onEstop(const tether_EmergencyStop& stop, const dds_sample_info_t& info) {
+  const std::string_view source(stop.source, strnlen(stop.source, sizeof(stop.source)));
+  const TimeNs now = clock_.now();
+  WriterIdentity id;
+  if (!matchedWriterIdentity(estop_reader_->handle(), info.publication_handle, id)) {
+    // The writer is gone already: nobody to own the stop. An engage is still a stop.
+    if (!stop.engaged) return;
+    id.participant = Guid{};
   }
-  spdlog::warn("robot_server: e-stop {} by '{}'", stop.engaged ? "engaged" : "released",
-               stop.source);
-  if (server_ != nullptr) server_->setEstop(any);
+  const EstopOutcome outcome = estops_.fromPeer(id.participant, source, stop.engaged, now);
+  switch (outcome) {
+    case EstopOutcome::kEngaged:
+    case EstopOutcome::kOverflow:
+      spdlog::warn("robot_server: e-stop engaged by '{}' (participant {}){}", source,
+                   id.participant.str(),
+                   outcome == EstopOutcome::kOverflow ? "; the stop table is full: only the "
+                                                        "robot's console releases it"
+                                                      : "");
+      break;
+    case EstopOutcome::kReleased:
+      spdlog::warn("robot_server: e-stop released by '{}' (participant {}); still engaged: {}",
+                   source, id.participant.str(), estops_.describe());
+      break;
+    case EstopOutcome::kRefused:
+      if (estop_refusal_log_.allow(now)) {
+        spdlog::error(
+            "robot_server: e-stop release under '{}' by participant {} refused: another "
+            "participant engaged it (engaged: {}; the robot's console releases with 'release "
+            "{}'; {} refused in all)",
+            source, id.participant.str(), estops_.describe(), source, estops_.refusedReleases());
+      }
+      break;
+    case EstopOutcome::kAlreadyEngaged:
+    case EstopOutcome::kNotEngaged:
+      break;  // a repeat (transient-local, a restarted reader): nothing changes
+  }
+  applyEstops();
+}
+
+void DdsServerLink::applyEstops() {
+  if (server_ != nullptr) server_->setEstop(estops_.engaged());
 }
 
 void DdsServerLink::publishWrench(const tether_WrenchFeedback& wrench) {
@@ -108,14 +123,7 @@ void DdsServerLink::pollStatus() {
   control_.poll();
   if (server_ == nullptr) return;
   server_->fillStatus(status_);
-  const ControlState control = authority_.state();
-  // Once per change of holder or kind: a denied request bumps the version without changing either.
-  if (control.change != said_control_change_ || control.holder != said_control_holder_) {
-    said_control_change_ = control.change;
-    said_control_holder_ = control.holder;
-    spdlog::info("robot_server: control {}{}", controlChangeName(control.change),
-                 control.held ? " by '" + control.holder + "'" : std::string(", nobody holds it"));
-  }
+  const ControlState control = authority_.state();  // its changes are logged by control_.poll()
   const std::size_t n = std::min(sizeof(status_.control_holder) - 1, control.holder.size());
   std::memcpy(status_.control_holder, control.holder.data(), n);
   status_.control_holder[n] = '\0';

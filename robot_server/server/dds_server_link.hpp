@@ -12,7 +12,6 @@
 //   // WBC thread:    server.tick(); link.publishWrench(server.wrench());
 //   // status thread: link.pollStatus();
 
-#include <array>
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -25,6 +24,7 @@
 #include "protocol/impairment.hpp"
 #include "protocol/security.hpp"
 #include "protocol/wire_version.hpp"
+#include "robot_server/server/estop_board.hpp"
 #include "robot_server/server/teleop_server.hpp"
 
 namespace tether {
@@ -56,13 +56,18 @@ class DdsServerLink {
   void pollStatus();
 
   ControlServer& control() { return control_; }
+  /// The e-stops engaged and who owns them; the console releases through it (then call
+  /// applyEstops()).
+  EstopBoard& estops() { return estops_; }
+  /// Tells the server whether any stop is engaged (after a console change).
+  void applyEstops();
   std::uint64_t targetsFromOthers() const { return rejected_by_authority_.load(); }
   /// Peers of another wire version on this robot's topics, each refused with one error line.
   const WireVersionWatch& wireVersionWatch() const { return wire_version_watch_; }
   std::string describe() const;
 
  private:
-  void onEstop(const tether_EmergencyStop& stop);
+  void onEstop(const tether_EmergencyStop& stop, const dds_sample_info_t& info);
 
   Clock& clock_;
   ServerLinkOptions options_;
@@ -82,16 +87,10 @@ class DdsServerLink {
   TeleopServer* server_ = nullptr;
   tether_RobotStatus status_{};
   std::atomic<std::uint64_t> rejected_by_authority_{0};
-  // The authority's change last logged.
-  ControlChange said_control_change_ = ControlChange::kNone;
-  std::string said_control_holder_;
+  std::uint64_t target_holder_epoch_ = 0;  // the receive thread's: a new holder restarts seq
 
-  std::mutex estop_mutex_;
-  struct EstopSource {
-    char source[64] = {};
-    bool engaged = false;
-  };
-  std::array<EstopSource, 16> estops_{};
+  EstopBoard estops_;
+  LogThrottle estop_refusal_log_{kNsPerSecond};
 
   // Declared last: destroyed first, so no callback runs into the members above.
   std::unique_ptr<Reader<tether_TeleopTarget>> target_reader_;

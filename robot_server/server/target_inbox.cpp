@@ -11,6 +11,12 @@ void TargetInbox::judgeWithOperatorClock() {
   validator_.judgeFreshnessWith(&operator_clock_);
 }
 
+void TargetInbox::newSender() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  validator_.restartSequence();
+  operator_clock_.reset();
+}
+
 bool TargetInbox::receive(const tether_TeleopTarget& target, TimeNs received) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (judge_with_operator_clock_ && !validator_.checkContentOnly(target)) {

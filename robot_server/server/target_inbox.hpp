@@ -29,6 +29,10 @@ class TargetInbox {
 
   /// WBC thread: wrench seq went out stamped stamp (what an echo must match).
   void wrenchSent(std::uint64_t seq, TimeNs stamp) { sent_wrenches_.record(seq, stamp); }
+  /// Reception thread: the targets come from another sender from now on (another operator took
+  /// control): the sequence seen so far and the estimate of the previous sender's clock are
+  /// forgotten, so that neither judges the new one.
+  void newSender();
   /// Reception thread: false when rejected (counted by kind, logged at a bounded rate).
   bool receive(const tether_TeleopTarget& target, TimeNs received);
   /// WBC thread: the sample received since the last call, nullptr when none.

@@ -56,6 +56,9 @@ class TeleopServer {
   /// The operators are on another clock (DDS): judge the targets' stamps through the estimate of
   /// the operator's clock. Before the first receiveTarget().
   void judgeTargetsWithOperatorClock() { inbox_.judgeWithOperatorClock(); }
+  /// Another operator holds control now (reception thread, before its first receiveTarget()):
+  /// its sequence numbers and its clock are its own.
+  void newTargetSender() { inbox_.newSender(); }
   /// An e-stop source engaged or released; the robot damps while any source is engaged.
   void setEstop(bool engaged);
   /// Leaves damping after a fault (not after an e-stop, which releases by itself).

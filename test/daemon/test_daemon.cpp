@@ -30,6 +30,12 @@ TEST(DaemonConsole, ParsesGrantRevokeStatusAndNamesAnUnknownLine) {
   EXPECT_EQ(unknown.kind, Kind::kUnknown);
   EXPECT_EQ(unknown.argument, "granted x");
   EXPECT_EQ(parseConsoleCommand("grant").kind, Kind::kUnknown);  // no operator named
+  EXPECT_EQ(parseConsoleCommand("estop\n").kind, Kind::kEstop);
+  const ConsoleCommand release = parseConsoleCommand("release safety_officer\n");
+  EXPECT_EQ(release.kind, Kind::kRelease);
+  EXPECT_EQ(release.argument, "safety_officer");
+  EXPECT_EQ(parseConsoleCommand("release all").argument, "all");
+  EXPECT_EQ(parseConsoleCommand("release ").kind, Kind::kUnknown);  // nothing named
 }
 
 std::vector<std::string> splitCsv(const std::string& line) {

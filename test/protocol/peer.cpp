@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/clock.hpp"
 #include "protocol/control_authority.hpp"
@@ -34,6 +36,10 @@ struct Options {
   std::string participant;  // operator_station, robot_server, sim_robot, ...
   double discovery_timeout_s = 20.0;
   std::string acquire;  // with --acquire ID: hold control authority before sending
+  int writers = 1;      // targets go to this many writers in turn
+  double marker = 0.0;  // with --marker Z: x_d[2] of every target (else senderTarget's)
+  bool has_marker = false;
+  std::string impersonate;  // with --impersonate ID: ask for control under ID with every target
 };
 
 /// Exit status of a sender whose target writer the local permissions refuse.
@@ -70,6 +76,13 @@ bool parse(int argc, char** argv, Options& o) {
       o.participant = value;
     else if (key == "--acquire")
       o.acquire = value;
+    else if (key == "--writers")
+      o.writers = std::stoi(value);
+    else if (key == "--marker") {
+      o.marker = std::stod(value);
+      o.has_marker = true;
+    } else if (key == "--impersonate")
+      o.impersonate = value;
     else if (key == "--discovery-timeout")
       o.discovery_timeout_s = std::atof(value);
     else {
@@ -121,15 +134,17 @@ int runSend(const Options& o) {
   Participant participant = makeParticipant(o);
   // Cyclone refuses the topic already when the permissions allow nothing on it.
   std::unique_ptr<Topic<tether_TeleopTarget>> topic;
-  std::unique_ptr<Writer<tether_TeleopTarget>> writer;
+  std::vector<std::unique_ptr<Writer<tether_TeleopTarget>>> writers;
   try {
     topic = std::make_unique<Topic<tether_TeleopTarget>>(participant, o.robot);
-    writer = std::make_unique<Writer<tether_TeleopTarget>>(participant, *topic);
+    for (int i = 0; i < std::max(o.writers, 1); ++i) {
+      writers.push_back(std::make_unique<Writer<tether_TeleopTarget>>(participant, *topic));
+    }
   } catch (const DdsError& e) {
     std::fprintf(stderr, "peer send: %s\n", e.what());
     return e.code() == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY ? kExitNotAllowed : 1;
   }
-  Writer<tether_TeleopTarget>& targets = *writer;
+  Writer<tether_TeleopTarget>& targets = *writers.front();
   const TimeNs discovery_end = clock.now() + secondsToNs(o.discovery_timeout_s);
   while (targets.matchedReaders() == 0 && clock.now() < discovery_end && !g_stop.load()) {
     clock.sleepUntil(clock.now() + 10'000'000);
@@ -153,6 +168,10 @@ int runSend(const Options& o) {
       return 4;
     }
   }
+  std::unique_ptr<ControlClient> impostor;
+  if (!o.impersonate.empty()) {
+    impostor = std::make_unique<ControlClient>(participant, o.robot, o.impersonate, clock);
+  }
   const TimeNs period = secondsToNs(1.0 / o.rate_hz);
   const TimeNs start = clock.now();
   const auto count = static_cast<unsigned long long>(o.seconds * o.rate_hz);
@@ -160,8 +179,10 @@ int runSend(const Options& o) {
   for (unsigned long long k = 0; k < count && !g_stop.load(); ++k) {
     clock.sleepUntil(start + static_cast<TimeNs>(k) * period);
     senderTarget(k + 1, t);
+    if (o.has_marker) t.x_d[2] = o.marker;
     t.stamp_ns = clock.now();
-    targets.write(t);
+    writers[k % writers.size()]->write(t);
+    if (impostor) impostor->acquire();
   }
   const TimeNs pause_end = clock.now() + secondsToNs(o.pause_s);
   while (!g_stop.load() && clock.now() < pause_end) clock.sleepUntil(clock.now() + 10'000'000);
@@ -180,7 +201,8 @@ int runPeer(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: echo|send --domain D [--robot R] [--rate HZ] [--seconds S] [--pause S] "
                  "[--exit clean|crash] [--reception waitset|listener] [--pki DIR --participant "
-                 "NAME] [--discovery-timeout S] [--acquire OPERATOR_ID]\n");
+                 "NAME] [--discovery-timeout S] [--acquire OPERATOR_ID] [--writers N] [--marker Z] "
+                 "[--impersonate OPERATOR_ID]\n");
     return 2;
   }
   std::signal(SIGTERM, onSignal);

@@ -4,6 +4,8 @@
 //   echo --domain D [--robot sim] [--seconds max_lifetime] [--reception waitset|listener]
 //   send --domain D [--robot sim] [--rate 1000] [--seconds 1] [--pause 2] [--exit clean|crash]
 //        [--discovery-timeout 20] [--acquire OPERATOR_ID] (acquires control authority first)
+//        [--writers N] (the targets go to N writers in turn) [--marker Z] (x_d[2] = Z)
+//        [--impersonate OPERATOR_ID] (asks for control under that name with every target)
 //        exit 1: no reader matched; 3: writer refused by the permissions; 4: control not granted
 // Both: [--pki DIR --participant NAME] runs it secure with that identity of a make-pki.sh folder.
 

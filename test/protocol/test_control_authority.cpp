@@ -187,12 +187,13 @@ TEST(ControlAuthority, RobotOperatorGrantsAndRevokes) {
   EXPECT_FALSE(s.held);
   EXPECT_EQ(s.change, ControlChange::kRevoked);
   EXPECT_FALSE(authority.acceptTarget(kB1));
-  // Each change counted once in the version: acquired, granted, denied, revoked.
-  EXPECT_EQ(s.version, 4u);
+  // Each change of hands counted once in the version: acquired, granted, revoked (a denied
+  // request changes nothing: the periodic grant carries its count).
+  EXPECT_EQ(s.version, 3u);
 
   tether_ControlGrant g;
   authority.grant(a, "op_a", 5 * kMs);
-  authority.state().toWire(g, 77);
+  authority.state().toWire(g, 5, 77);
   EXPECT_EQ(g.seq, 5u);
   EXPECT_EQ(g.stamp_ns, 77);
   EXPECT_TRUE(g.held);
@@ -226,10 +227,13 @@ TEST(ControlAuthority, ACrowdOfOtherWritersNeverEvictsTheHolders) {
   const Guid a = guid(1), b = guid(2);
   authority.writerAlive(kA1, a, 0);
   ASSERT_EQ(authority.request(a, "alice", tether_CONTROL_ACQUIRE, 0), ControlOutcome::kGranted);
+  int denied = 0;
   for (dds_instance_handle_t w = 100; w < 148; ++w) {  // 48 writers of another participant
     authority.writerAlive(w, b, static_cast<TimeNs>(w));
-    EXPECT_EQ(authority.request(b, "mallory", tether_CONTROL_ACQUIRE, static_cast<TimeNs>(w)),
-              ControlOutcome::kDenied);
+    const ControlOutcome o =
+        authority.request(b, "mallory", tether_CONTROL_ACQUIRE, static_cast<TimeNs>(w));
+    EXPECT_TRUE(o == ControlOutcome::kDenied || o == ControlOutcome::kThrottled);
+    denied += o == ControlOutcome::kDenied;
   }
   authority.tick(10 * kNsPerSecond);
   EXPECT_TRUE(authority.knowsWriter(kA1));
@@ -238,10 +242,113 @@ TEST(ControlAuthority, ACrowdOfOtherWritersNeverEvictsTheHolders) {
   const ControlState s = authority.state();
   EXPECT_TRUE(s.held);
   EXPECT_EQ(s.holder, "alice");
-  EXPECT_EQ(s.denied_requests, 48u);
+  // Within 48 ns the participant's burst (15) passes and is denied; the rest is throttled.
+  EXPECT_EQ(denied, 15);
+  EXPECT_EQ(s.denied_requests, 15u);
+  EXPECT_EQ(s.throttled_requests, 33u);
   // The newest others are tracked (the oldest of them dropped), the table stays at its bound.
   EXPECT_TRUE(authority.knowsWriter(147));
   EXPECT_FALSE(authority.knowsWriter(100));
+}
+
+TEST(ControlAuthority, RequestsBeyondTheRateAreThrottledPerParticipantAndForTheCrowd) {
+  ControlAuthorityConfig config;  // 5 /s with a burst of 15 each; 20 /s, burst 40 for all others
+  ControlAuthority authority(config);
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  ASSERT_EQ(authority.request(a, "alice", tether_CONTROL_ACQUIRE, 0), ControlOutcome::kGranted);
+  // One participant at 1 kHz for 2 s: its burst, then 5 a second (15 + 5 x 2 = 25, less one for
+  // the first token at t = 1 ms: 15 + floor(5 x 1.999) = 24).
+  int denied = 0, throttled = 0;
+  for (int i = 1; i <= 2000; ++i) {
+    const ControlOutcome o = authority.request(b, "mallory", tether_CONTROL_ACQUIRE, i * kMs);
+    denied += o == ControlOutcome::kDenied;
+    throttled += o == ControlOutcome::kThrottled;
+  }
+  EXPECT_EQ(denied, 24);
+  EXPECT_EQ(throttled, 2000 - 24);
+  // A crowd of 200 new participants within 1 s (each with a full burst of its own): the shared
+  // budget lets through what is left of its 40 and 20 /s, no more.
+  const ControlState before = authority.state();
+  int crowd_denied = 0;
+  for (int i = 0; i < 200; ++i) {
+    Guid p = guid(static_cast<std::uint8_t>(10 + i % 200));
+    p.v[13] = static_cast<std::uint8_t>(i);
+    const TimeNs at = 3 * kNsPerSecond + i * 5 * kMs;  // 3.0 .. 3.995 s
+    crowd_denied +=
+        authority.request(p, "crowd", tether_CONTROL_ACQUIRE, at) == ControlOutcome::kDenied;
+  }
+  // The shared bucket is full again (40) at 3 s, and refills at 20 /s over the crowd's second:
+  // 40 + 19 = 59.
+  EXPECT_GE(crowd_denied, 55);
+  EXPECT_LE(crowd_denied, 60);
+  const ControlState s = authority.state();
+  EXPECT_EQ(s.denied_requests - before.denied_requests, static_cast<std::uint64_t>(crowd_denied));
+  EXPECT_EQ(s.throttled_requests - before.throttled_requests,
+            static_cast<std::uint64_t>(200 - crowd_denied));
+  // Through all of it the holder held control, and its release is never throttled.
+  EXPECT_TRUE(s.held);
+  for (int i = 0; i < 30; ++i)
+    authority.request(a, "alice", tether_CONTROL_ACQUIRE, 4 * kNsPerSecond);
+  EXPECT_EQ(authority.request(a, "alice", tether_CONTROL_RELEASE, 4 * kNsPerSecond),
+            ControlOutcome::kReleased);
+}
+
+TEST(ControlAuthority, EveryChangeOfHandsIsAnEventEvenWithinOnePoll) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  authority.request(a, "op", tether_CONTROL_ACQUIRE, 1 * kMs);
+  authority.writerLost(kA1, 2 * kMs);                           // A's link lost
+  authority.request(b, "op", tether_CONTROL_ACQUIRE, 3 * kMs);  // B, under A's very name
+  ControlEvent e;
+  ASSERT_TRUE(authority.nextEvent(e));
+  EXPECT_EQ(e.change, ControlChange::kAcquired);
+  EXPECT_STREQ(e.holder, "op");
+  EXPECT_EQ(e.participant, a);
+  EXPECT_STREQ(e.previous, "");
+  ASSERT_TRUE(authority.nextEvent(e));
+  EXPECT_EQ(e.change, ControlChange::kLinkLost);
+  EXPECT_FALSE(e.held);
+  EXPECT_EQ(e.previous_participant, a);
+  ASSERT_TRUE(authority.nextEvent(e));
+  EXPECT_EQ(e.change, ControlChange::kAcquired);
+  EXPECT_EQ(e.participant, b);  // the name is the same, the participant is not
+  EXPECT_EQ(e.at, 3 * kMs);
+  EXPECT_FALSE(authority.nextEvent(e));
+  // The ring keeps the newest 16 and counts what it overwrote.
+  for (int i = 0; i < 20; ++i) {
+    authority.revoke(10 * kMs + i);
+    authority.grant(i % 2 ? a : b, "op", 10 * kMs + i);
+  }
+  int events = 0;
+  while (authority.nextEvent(e)) ++events;
+  EXPECT_EQ(events, 16);
+  EXPECT_EQ(authority.eventsLost(), 40u - 16u);
+}
+
+TEST(ControlAuthority, TheHolderEpochCountsNewSendersOnly) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  std::uint64_t epoch = 99;
+  authority.acceptTarget(kA1, &epoch);
+  EXPECT_EQ(epoch, 0u);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1 * kMs);
+  EXPECT_TRUE(authority.acceptTarget(kA1, &epoch));
+  EXPECT_EQ(epoch, 1u);
+  authority.request(a, "op_a", tether_CONTROL_RELEASE, 2 * kMs);
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 3 * kMs);  // the same sender again
+  EXPECT_TRUE(authority.acceptTarget(kA1, &epoch));
+  EXPECT_EQ(epoch, 1u);
+  authority.grant(b, "op_b", 4 * kMs);
+  EXPECT_TRUE(authority.acceptTarget(kB1, &epoch));
+  EXPECT_EQ(epoch, 2u);
+  authority.grant(a, "op_a", 5 * kMs);
+  EXPECT_FALSE(authority.acceptTarget(kB1, &epoch));
+  EXPECT_EQ(epoch, 3u);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // Control authority over DDS: the robot side (ControlServer and its arbiter, in this process) and
 // operators that request control and stream targets. A second operator's targets are rejected while
 // the first holds control, and accepted after it releases, after its participant goes away, and
-// after it crashes (its liveliness lease runs out). Domains 196-197.
+// after it crashes (its liveliness lease runs out). A crowd of writers flooding targets and
+// requests under the holder's own name never takes control, plain and secure. Domains 196-197,
+// 225 and 227.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,6 +15,8 @@
 #include "test/protocol/child_process.hpp"
 #include "test/protocol/dds_test_util.hpp"
 #include "test/protocol/peer.hpp"
+#include "test/protocol/pki_util.hpp"
+#include "test/util/log_capture.hpp"
 
 namespace tether {
 namespace {
@@ -25,8 +29,8 @@ struct Counts {
 };
 
 struct Robot {
-  Robot(dds_domainid_t domain, Clock& clock)
-      : participant(domain),
+  Robot(dds_domainid_t domain, Clock& clock, const SecurityOptions& security = {})
+      : participant(domain, security),
         topic(participant, "sim"),
         control(participant, "sim", authority, clock),
         reader(participant, topic, &events) {
@@ -52,8 +56,9 @@ struct Robot {
 };
 
 struct Operator {
-  Operator(dds_domainid_t domain, const std::string& id, double marker, Clock& clock)
-      : participant(domain),
+  Operator(dds_domainid_t domain, const std::string& id, double marker, Clock& clock,
+           const SecurityOptions& security = {})
+      : participant(domain, security),
         topic(participant, "sim"),
         writer(participant, topic),
         control(participant, "sim", id, clock),
@@ -204,6 +209,149 @@ TEST(ControlLink, ControlPassesOnWhenTheHolderCrashes) {
   b.send(200, robot, clock);
   settle(robot, clock);
   EXPECT_GE(robot.b.accepted.load(), before + 150u);
+}
+
+/// Issue 19: 48 writers at 4 kHz took control within 0.04-6 s (the writer table evicted the
+/// holder's writer), and so did a second, fully credentialed operator in secure mode. Here one
+/// hostile participant runs 48 target writers (4 per millisecond, in turn) and asks for control
+/// every millisecond under the holder's own operator_id, for 4 s, while the holder streams at
+/// 1 kHz.
+void holderKeepsControlAgainstACrowd(dds_domainid_t kDomain, const SecurityOptions& robot_security,
+                                     const SecurityOptions& holder_security,
+                                     const SecurityOptions& mallory_security) {
+  useTetherDdsConfig();
+  test::LogCapture log;
+  SteadyClock clock;
+  Robot robot(kDomain, clock, robot_security);
+  Operator a(kDomain, "op_a", 1.0, clock, holder_security);
+  Participant mallory(kDomain, mallory_security);
+  Topic<tether_TeleopTarget> mallory_topic(mallory, "sim");
+  std::vector<std::unique_ptr<Writer<tether_TeleopTarget>>> crowd;
+  for (int i = 0; i < 48; ++i) {
+    crowd.push_back(std::make_unique<Writer<tether_TeleopTarget>>(mallory, mallory_topic));
+  }
+  ControlClient impostor(mallory, "sim", "op_a", clock);
+  ASSERT_TRUE(pumpUntil(
+      robot,
+      [&] {
+        return robot.reader.matchedWriters() >= 49 && a.control.matchedServers() > 0 &&
+               impostor.matchedServers() > 0;
+      },
+      30.0));
+  a.control.acquire();
+  ASSERT_TRUE(pumpUntil(robot, [&] { return a.control.holding(); }));
+  a.send(100, robot, clock);
+  const Guid holder = participantGuid(a.participant);
+
+  std::uint64_t a_sent = 0, mallory_sent = 0, mallory_seq = 0;
+  int lost_control_ticks = 0;
+  tether_TeleopTarget t{};
+  const TimeNs start = clock.now();
+  constexpr int kMs = 4000;
+  std::uint64_t rejected_at_3s = 0;
+  for (int k = 1; k <= kMs; ++k) {
+    clock.sleepUntil(start + static_cast<TimeNs>(k) * 1'000'000);
+    test::senderTarget(++a.seq_, t);
+    t.stamp_ns = clock.now();
+    a.writer.write(t);
+    ++a_sent;
+    for (int w = 0; w < 4; ++w) {
+      test::senderTarget(++mallory_seq, t);
+      t.x_d[2] = kMarkerB;
+      t.stamp_ns = clock.now();
+      crowd[static_cast<std::size_t>((4 * k + w) % 48)]->write(t);
+      ++mallory_sent;
+    }
+    impostor.acquire();
+    robot.pump();
+    lost_control_ticks += robot.authority.state().holder_participant != holder;
+    if (k == 3000) rejected_at_3s = robot.authority.state().rejected_targets;
+  }
+  settle(robot, clock);
+  const ControlState s = robot.authority.state();
+  const std::uint64_t a_accepted = robot.a.accepted.load() - 100;  // after the warm-up batch
+  std::printf(
+      "crowd of 48 writers: holder kept control on %d of %d ms; holder's targets %llu of "
+      "%llu accepted; the crowd's %llu of %llu sent rejected, %llu accepted; requests "
+      "denied %llu, throttled %llu\n",
+      kMs - lost_control_ticks, kMs, static_cast<unsigned long long>(a_accepted),
+      static_cast<unsigned long long>(a_sent),
+      static_cast<unsigned long long>(robot.b.rejected.load()),
+      static_cast<unsigned long long>(mallory_sent),
+      static_cast<unsigned long long>(robot.b.accepted.load()),
+      static_cast<unsigned long long>(s.denied_requests),
+      static_cast<unsigned long long>(s.throttled_requests));
+  EXPECT_EQ(lost_control_ticks, 0);
+  EXPECT_TRUE(s.held);
+  EXPECT_EQ(s.holder_participant, holder);
+  EXPECT_EQ(robot.b.accepted.load(), 0u);
+  EXPECT_GE(robot.b.rejected.load(), mallory_sent * 9 / 10);  // best effort: loopback loses little
+  EXPECT_GE(a_accepted, a_sent * 9 / 10);
+  // The requests: one burst of 15 and 5 /s after (4 s of them plus the wait), the rest ignored.
+  EXPECT_LE(s.denied_requests, 15u + 5u * 6u);
+  EXPECT_GE(s.throttled_requests, 3000u);
+  // The grant the holder reads carries current counters (it is republished each second).
+  const tether_ControlGrant g = a.grant();
+  EXPECT_GE(g.rejected_targets, rejected_at_3s);
+  EXPECT_LE(g.rejected_targets, s.rejected_targets);
+  // One acquisition in the log, no other change of hands.
+  EXPECT_EQ(log.linesWith("robot_server: control acquired", spdlog::level::info).size(), 1u);
+  EXPECT_EQ(log.linesWith("robot_server: control link lost", spdlog::level::info).size(), 0u);
+}
+
+TEST(ControlLink, TheHolderKeepsControlAgainstACrowdOfWritersAndARequestFlood) {
+  holderKeepsControlAgainstACrowd(225, {}, {}, {});
+}
+
+TEST(ControlLink, TheHolderKeepsControlAgainstACredentialedSecondOperatorsCrowd) {
+  // Secure: the second operator holds a real certificate and an operator's permissions. One
+  // process holds one secure identity (Cyclone's security plugins are per domain and process):
+  // the operators are peer processes, the robot is this one.
+  useTetherDdsConfig();
+  test::TempPki pki;
+  SteadyClock clock;
+  constexpr dds_domainid_t kDomain = 227;
+  const std::string domain = std::to_string(kDomain);
+  Robot robot(kDomain, clock, SecurityOptions::fromPkiDir(pki.dir(), "robot_server"));
+  test::ChildProcess a({TETHER_PEER_EXE, "send", "--domain", domain, "--pki", pki.dir(),
+                        "--participant", "operator_station", "--acquire", "op_a", "--rate", "1000",
+                        "--seconds", "7"});
+  ASSERT_TRUE(pumpUntil(
+      robot, [&] { return robot.a.accepted.load() > 200; }, 40.0));
+  const Guid holder = robot.authority.state().holder_participant;
+  test::ChildProcess mallory({TETHER_PEER_EXE, "send", "--domain", domain, "--pki", pki.dir(),
+                              "--participant", "operator_station_2", "--writers", "48", "--rate",
+                              "4000", "--seconds", "4", "--marker", "2.0", "--impersonate",
+                              "op_a"});
+  int lost = 0, polls = 0;
+  ASSERT_TRUE(pumpUntil(
+      robot,
+      [&] {
+        ++polls;
+        lost += robot.authority.state().holder_participant != holder;
+        return !mallory.running();
+      },
+      40.0));
+  EXPECT_EQ(mallory.wait(1.0), 0);
+  settle(robot, clock);
+  const ControlState s = robot.authority.state();
+  std::printf(
+      "secure crowd of 48 writers: holder kept control on %d of %d polls; the crowd's "
+      "%llu targets rejected, %llu accepted; requests denied %llu, throttled %llu\n",
+      polls - lost, polls, static_cast<unsigned long long>(robot.b.rejected.load()),
+      static_cast<unsigned long long>(robot.b.accepted.load()),
+      static_cast<unsigned long long>(s.denied_requests),
+      static_cast<unsigned long long>(s.throttled_requests));
+  EXPECT_EQ(lost, 0);
+  EXPECT_EQ(s.holder_participant, holder);
+  EXPECT_EQ(robot.b.accepted.load(), 0u);
+  EXPECT_GE(robot.b.rejected.load(), 16000u * 9 / 10);
+  // The request reader keeps the newest request per operator_id: the robot sees the flood at its
+  // polling rate, its burst and 5 /s denied, the rest ignored.
+  EXPECT_LE(s.denied_requests, 15u + 5u * 12u);
+  EXPECT_GE(s.throttled_requests, 100u);
+  EXPECT_EQ(a.wait(20.0), 0);
+  EXPECT_GE(robot.a.accepted.load(), 7000u * 9 / 10);
 }
 
 }  // namespace

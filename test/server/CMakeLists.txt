@@ -30,3 +30,12 @@ tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_c
 # domain 209.
 tether_add_test(test_server_wire_version LABEL integration TIMEOUT 30
   SOURCES test_server_wire_version.cpp DEPS tether_robot_server)
+# The e-stop board and per-holder target sequences (unit).
+tether_add_test(test_estop_and_senders LABEL unit SOURCES test_estop_and_senders.cpp
+  DEPS tether_robot_server)
+# robot_server_sim's e-stops: released only by their owner or the robot's console (domain 226).
+tether_add_test(test_server_estop LABEL integration TIMEOUT 120
+  SOURCES test_server_estop.cpp DEPS tether_protocol)
+target_compile_definitions(test_server_estop PRIVATE
+  TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>")
+add_dependencies(test_server_estop robot_server_sim)
