@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include <spdlog/spdlog.h>
+
 #include "protocol/dds_config.hpp"
 
 namespace tether {
@@ -36,6 +38,10 @@ void onDeadlineMissed(dds_entity_t, const dds_requested_deadline_missed_status_t
 
 void onLivelinessChanged(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
   auto* context = static_cast<detail::ReaderListenerContext*>(arg);
+  if (context->writer_lost && status.alive_count_change < 0) {
+    context->writer_lost(status.last_publication_handle);
+  }
+  if (context->events == nullptr) return;
   StreamEvent event = makeEvent(StreamEvent::Kind::kLivelinessChanged, *context);
   event.alive_count = static_cast<std::int32_t>(status.alive_count);
   event.not_alive_count = static_cast<std::int32_t>(status.not_alive_count);
@@ -48,6 +54,10 @@ void onLivelinessChanged(dds_entity_t, const dds_liveliness_changed_status_t sta
 void onSubscriptionMatched(dds_entity_t, const dds_subscription_matched_status_t status,
                            void* arg) {
   auto* context = static_cast<detail::ReaderListenerContext*>(arg);
+  if (context->writer_lost && status.current_count_change < 0) {
+    context->writer_lost(status.last_publication_handle);
+  }
+  if (context->events == nullptr) return;
   StreamEvent event = makeEvent(StreamEvent::Kind::kMatched, *context);
   event.total_count = status.total_count;
   event.alive_count = static_cast<std::int32_t>(status.current_count);
@@ -88,6 +98,7 @@ void Entity::reset() {
 
 Participant::Participant(dds_domainid_t domain) : domain_(domain) {
   useTetherDdsConfig();
+  routeCycloneLog();
   entity_ = Entity(checkEntity(dds_create_participant(domain, nullptr, nullptr),
                                "create participant in domain " + std::to_string(domain) +
                                    " (check CYCLONEDDS_URI=" + useTetherDdsConfig() + ")"));
@@ -99,6 +110,7 @@ Participant::Participant(dds_domainid_t domain, const SecurityOptions& security)
     return;
   }
   useTetherDdsConfig();
+  routeCycloneLog();
   checkSecurityFiles(security);
   QosPtr q(dds_create_qos(), &dds_delete_qos);
   addSecurityQos(q.get(), security);
@@ -158,6 +170,66 @@ bool matchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t publicatio
   return true;
 }
 
+bool WriterBinding::admit(dds_instance_handle_t publication) {
+  dds_instance_handle_t bound = bound_.load(std::memory_order_acquire);
+  if (bound == publication) return true;
+  if (bound == 0 && bound_.compare_exchange_strong(bound, publication, std::memory_order_acq_rel)) {
+    binds_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  if (bound == publication) return true;  // another thread bound it meanwhile
+  refused_.fetch_add(1, std::memory_order_relaxed);
+  last_refused_.store(publication, std::memory_order_relaxed);
+  return false;
+}
+
+void WriterBinding::writerLost(dds_instance_handle_t publication) {
+  dds_instance_handle_t expected = publication;
+  if (publication != 0 && bound_.compare_exchange_strong(expected, 0, std::memory_order_acq_rel)) {
+    losses_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void WriterBinding::report(dds_entity_t reader, const std::string& stream) {
+  const dds_instance_handle_t bound = this->bound();
+  if (bound != 0 && bound != reported_bound_) {
+    reported_bound_ = bound;
+    WriterIdentity id;
+    if (matchedWriterIdentity(reader, bound, id)) {
+      bound_participant_ = id.participant;
+      spdlog::info(
+          "{}: bound to participant {} (writer {}); samples of other writers are refused until "
+          "it is lost",
+          stream, id.participant.str(), id.writer.str());
+    }
+  }
+  const dds_instance_handle_t refused = last_refused_.load(std::memory_order_relaxed);
+  if (refused == 0 || refused == reported_refused_) return;
+  reported_refused_ = refused;
+  for (std::size_t i = 0; i < resolved_count_; ++i) {
+    if (resolved_[i] == refused) return;  // its participant is known already
+  }
+  if (resolved_count_ == resolved_.size()) return;
+  resolved_[resolved_count_++] = refused;
+  WriterIdentity id;
+  if (!matchedWriterIdentity(reader, refused, id)) return;
+  for (std::size_t i = 0; i < named_count_; ++i) {
+    if (named_[i] == id.participant) return;
+  }
+  if (named_count_ == kNamed) {
+    if (!named_full_logged_) {
+      spdlog::warn("{}: more than {} participants refused; no more are named", stream, kNamed);
+      named_full_logged_ = true;
+    }
+    return;
+  }
+  named_[named_count_++] = id.participant;
+  spdlog::warn(
+      "{}: refusing samples of participant {} (writer {}): bound to participant {}; {} refused "
+      "so far",
+      stream, id.participant.str(), id.writer.str(), bound_participant_.str(), refused_.load());
+}
+
 QosPtr makeQos(const StreamQos& qos) {
   QosPtr q(dds_create_qos(), &dds_delete_qos);
   dds_qset_reliability(q.get(),
@@ -192,8 +264,8 @@ namespace detail {
 
 dds_listener_t* makeReaderListener(ReaderListenerContext* context) {
   dds_listener_t* listener = dds_create_listener(context);
-  if (context->events != nullptr) {
-    dds_lset_requested_deadline_missed(listener, &onDeadlineMissed);
+  if (context->events != nullptr) dds_lset_requested_deadline_missed(listener, &onDeadlineMissed);
+  if (context->events != nullptr || context->writer_lost) {
     dds_lset_liveliness_changed(listener, &onLivelinessChanged);
     dds_lset_subscription_matched(listener, &onSubscriptionMatched);
   }

@@ -1,8 +1,10 @@
 #pragma once
 // A thin RAII layer over Cyclone DDS's C API: participant, topic, typed writer and reader, a
 // waitset reception thread, and reader listener events (deadline missed, liveliness changed,
-// writers matched) delivered to the application through a queue it polls.
+// writers matched) delivered to the application through a queue it polls, and filters that judge
+// each sample on arrival, before it can displace the newest one in a reader's history.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -120,10 +122,88 @@ class Topic {
   const std::string& name() const { return name_; }
   const StreamQos& qos() const { return qos_; }
 
+  /// Cyclone calls filter(sample, info, arg) for each sample arriving at the readers created on
+  /// this topic entity afterwards, before the sample enters their history; false drops it. Set it
+  /// before creating a reader (Cyclone's rule; Reader does so with a SampleFilter).
+  void setFilter(dds_topic_filter_sample_sampleinfo_arg_fn filter, void* arg) {
+    dds_topic_filter f{};
+    f.mode = DDS_TOPIC_FILTER_SAMPLE_SAMPLEINFO_ARG;
+    f.f.sample_sampleinfo_arg = filter;
+    f.arg = arg;
+    const dds_return_t rc = dds_set_topic_filter_extended(entity_.get(), &f);
+    if (rc != DDS_RETCODE_OK) throw DdsError("set filter on topic " + name_, rc);
+  }
+
  private:
   std::string name_;
   StreamQos qos_;
   Entity entity_;
+};
+
+/// Judges each sample as it arrives, on Cyclone's receive threads, before it enters a reader's
+/// history: a sample it refuses never displaces the newest admitted one in a keep-last slot.
+/// Cyclone may call admit() from several threads at once, with the reader's history locked: it
+/// must be short, thread-safe, allocation-free and call no DDS operation (count with atomics, log
+/// later from the reading thread). writerLost() is told (on a listener thread) when a matched
+/// writer stops being alive or unmatches. It must outlive the Reader it is given to.
+template <typename T>
+class SampleFilter {
+ public:
+  virtual bool admit(const T& sample, const dds_sample_info_t& info) = 0;
+  virtual void writerLost(dds_instance_handle_t) {}
+
+ protected:
+  ~SampleFilter() = default;
+};
+
+/// Binds a reader to one writer: the first whose sample the filter asks about (after its own
+/// checks), kept while that writer is alive; after it is lost (liveliness or unmatched) the next
+/// writer to send binds. A writer's instance handle identifies it and, through it, its participant
+/// (a restarted process is a new participant with new writers). The filter side (admit,
+/// writerLost) is lock-free and allocation-free; report() names writers in the log and runs on the
+/// reading thread.
+class WriterBinding {
+ public:
+  /// True when publication is the bound writer, or none is bound and it now is.
+  bool admit(dds_instance_handle_t publication);
+  /// Unbinds when publication is the bound writer.
+  void writerLost(dds_instance_handle_t publication);
+
+  /// The bound writer's handle; 0 when none is bound.
+  dds_instance_handle_t bound() const { return bound_.load(std::memory_order_acquire); }
+  /// Samples refused because another writer is bound.
+  std::uint64_t refused() const { return refused_.load(std::memory_order_relaxed); }
+  /// How many times a writer was bound (1 + rebinds).
+  std::uint64_t binds() const { return binds_.load(std::memory_order_relaxed); }
+  /// Losses of the bound writer.
+  std::uint64_t losses() const { return losses_.load(std::memory_order_relaxed); }
+
+  /// Off the receive thread (the reader's own thread): names a newly bound writer's participant
+  /// (info) and, once each, the participants whose samples were refused (warning), as
+  /// "<stream>: ...". Allocates only when it names a writer for the first time.
+  void report(dds_entity_t reader, const std::string& stream);
+  /// The bound writer's participant as report() last resolved it (nil before).
+  const Guid& boundParticipant() const { return bound_participant_; }
+  /// The participants report() named as refused, in order (at most kNamed).
+  std::size_t refusedParticipantCount() const { return named_count_; }
+  const Guid& refusedParticipant(std::size_t i) const { return named_[i]; }
+  static constexpr std::size_t kNamed = 16;
+
+ private:
+  std::atomic<dds_instance_handle_t> bound_{0};
+  std::atomic<dds_instance_handle_t> last_refused_{0};
+  std::atomic<std::uint64_t> refused_{0};
+  std::atomic<std::uint64_t> binds_{0};
+  std::atomic<std::uint64_t> losses_{0};
+  // report()'s own (the reading thread's)
+  dds_instance_handle_t reported_bound_ = 0;
+  dds_instance_handle_t reported_refused_ = 0;
+  Guid bound_participant_;
+  std::array<Guid, kNamed> named_{};
+  std::size_t named_count_ = 0;
+  std::array<dds_instance_handle_t, 4 * kNamed> resolved_{};  // refused writers looked up
+  std::size_t resolved_count_ = 0;
+  bool named_full_logged_ = false;
 };
 
 /// What a reader's listener reports. Trivially copyable, so queueing it allocates nothing.
@@ -172,6 +252,7 @@ struct ReaderListenerContext {
   EventQueue* events = nullptr;
   std::string topic;
   std::function<void()> on_data;  // set: drain the reader on data available
+  std::function<void(dds_instance_handle_t)> writer_lost;  // set: told of each lost writer
 };
 dds_listener_t* makeReaderListener(ReaderListenerContext* context);
 void setReaderListener(dds_entity_t reader, ReaderListenerContext* context);
@@ -224,6 +305,29 @@ class Reader {
     entity_ = Entity(checkEntity(reader, "create reader on " + topic.name()));
   }
 
+  /// With a filter that judges each sample on arrival (see SampleFilter): the reader reads a topic
+  /// entity of its own carrying the filter (Cyclone filters per topic entity). The filter outlives
+  /// the reader.
+  Reader(const Participant& participant, const Topic<T>& topic, SampleFilter<T>& filter,
+         EventQueue* events = nullptr)
+      : context_(std::make_unique<detail::ReaderListenerContext>()),
+        filtered_topic_(std::make_unique<Topic<T>>(participant, topic.name(), topic.qos())) {
+    context_->events = events;
+    context_->topic = topic.name();
+    context_->writer_lost = [&filter](dds_instance_handle_t h) { filter.writerLost(h); };
+    filtered_topic_->setFilter(
+        [](const void* sample, const dds_sample_info_t* info, void* arg) {
+          return static_cast<SampleFilter<T>*>(arg)->admit(*static_cast<const T*>(sample), *info);
+        },
+        &filter);
+    const QosPtr q = makeQos(topic.qos());
+    dds_listener_t* listener = detail::makeReaderListener(context_.get());
+    const dds_entity_t reader =
+        dds_create_reader(participant.handle(), filtered_topic_->handle(), q.get(), listener);
+    dds_delete_listener(listener);
+    entity_ = Entity(checkEntity(reader, "create filtered reader on " + topic.name()));
+  }
+
   /// Takes every pending sample and keeps the newest valid one in `out` (which is left untouched
   /// when there is none). Deserialises into `out` directly: no allocation for Tether's types.
   bool takeLatest(T& out) {
@@ -269,6 +373,7 @@ class Reader {
 
  private:
   std::unique_ptr<detail::ReaderListenerContext> context_;  // outlives the reader entity
+  std::unique_ptr<Topic<T>> filtered_topic_;                 // with a filter: the reader's own
   T scratch_{};
   Entity entity_;  // deleted first: no callback runs once it is gone
 };

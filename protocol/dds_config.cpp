@@ -6,10 +6,16 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <string_view>
 
+#include <dds/ddsrt/log.h>
+#include <spdlog/spdlog.h>
+
+#include "common/clock.hpp"
 #include "common/config.hpp"
 
 namespace tether {
@@ -129,7 +135,101 @@ void decideDefault(ConfigState& s) {
   setenv("CYCLONEDDS_URI", s.uri.c_str(), 1);
 }
 
+/// The budget of routeCycloneLog(). Cyclone calls write() from any of its threads (holding its own
+/// log lock for reading), hence the mutex. Never destroyed: Cyclone may log until the process ends.
+class CycloneLogBudget {
+ public:
+  static constexpr TimeNs kSummaryInterval = 5 * kNsPerSecond;
+
+  void write(const dds_log_data_t& data) {
+    std::string_view message(data.message, data.size);
+    while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) {
+      message.remove_suffix(1);
+    }
+    const bool error = (data.priority & (DDS_LC_FATAL | DDS_LC_ERROR)) != 0;
+    const spdlog::level::level_enum level = error                                 ? spdlog::level::err
+                                            : (data.priority & DDS_LC_WARNING) != 0 ? spdlog::level::warn
+                                            : (data.priority & DDS_LC_INFO) != 0    ? spdlog::level::info
+                                                                                    : spdlog::level::debug;
+    std::lock_guard lock(mutex_);
+    const TimeNs now = clock_.now();
+    Lane& lane = error ? errors_ : others_;
+    if (lane.suppressed > 0 && now - lane.first_suppressed >= kSummaryInterval) {
+      spdlog::log(lane.level, "Cyclone DDS: {} more log lines suppressed in the last {:.0f} s (last: {})",
+                  lane.suppressed, nsToSeconds(now - lane.first_suppressed), lane.last);
+      lane.suppressed = 0;
+    }
+    if (now - lane.second_start >= kNsPerSecond) {
+      lane.second_start = now;
+      lane.lines = 0;
+    }
+    if (lane.lines < kCycloneLogLinesPerSecond) {
+      ++lane.lines;
+      ++forwarded_;
+      spdlog::log(level, "Cyclone DDS: {}", message);
+      return;
+    }
+    if (lane.suppressed == 0) lane.first_suppressed = now;
+    ++lane.suppressed;
+    ++suppressed_;
+    lane.level = level;
+    const std::size_t n = std::min(message.size(), sizeof(lane.last) - 1);
+    std::memcpy(lane.last, message.data(), n);
+    lane.last[n] = '\0';
+  }
+
+  CycloneLogCounts counts() {
+    std::lock_guard lock(mutex_);
+    return {forwarded_, suppressed_};
+  }
+
+ private:
+  struct Lane {
+    TimeNs second_start = -kNsPerSecond;
+    int lines = 0;
+    std::uint64_t suppressed = 0;  // since first_suppressed
+    TimeNs first_suppressed = 0;
+    spdlog::level::level_enum level = spdlog::level::warn;
+    char last[200] = {};  // the last suppressed line, truncated
+  };
+  std::mutex mutex_;
+  SteadyClock clock_;
+  Lane errors_;
+  Lane others_;
+  std::uint64_t forwarded_ = 0;
+  std::uint64_t suppressed_ = 0;
+};
+
+CycloneLogBudget& cycloneLogBudget() {
+  static CycloneLogBudget* budget = new CycloneLogBudget;  // never destroyed, see above
+  return *budget;
+}
+
+void writeCycloneLog(void* budget, const dds_log_data_t* data) {
+  static_cast<CycloneLogBudget*>(budget)->write(*data);
+}
+
 }  // namespace
+
+void routeCycloneLog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    bool from_user = false;
+    {
+      ConfigState& s = configState();
+      std::lock_guard lock(s.mutex);
+      from_user = s.from_user;
+    }
+    // The same function and argument for both sinks: Cyclone then writes a line that is both
+    // logged and traced once.
+    dds_set_log_sink(&writeCycloneLog, &cycloneLogBudget());
+    if (!from_user) dds_set_trace_sink(&writeCycloneLog, &cycloneLogBudget());
+  });
+}
+
+CycloneLogCounts cycloneLogCounts() {
+  return cycloneLogBudget().counts();
+}
 
 DdsDiscovery ddsDiscovery(const DdsNetwork& network) {
   const bool only_localhost = std::all_of(network.peers.begin(), network.peers.end(),

@@ -4,6 +4,7 @@
 // passed to Cyclone as XML text in CYCLONEDDS_URI (Cyclone 0.10 reads a value starting with '<' as
 // the configuration itself). A CYCLONEDDS_URI set by the user always wins.
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -74,6 +75,25 @@ std::string useTetherDdsConfig();
 /// is set", says so. Call it before the first Participant; throws std::logic_error when another
 /// Tether configuration is already in effect.
 std::string useTetherDdsConfig(const DdsNetwork& network, const std::string& program = "tether");
+
+/// Routes Cyclone's own log lines to spdlog (stderr) with a budget, so that no input, e.g. a flood
+/// of samples that fail deserialisation (one Cyclone warning each), grows the log by more than a
+/// few kB/s: per second at most kCycloneLogLinesPerSecond warnings and as many errors (errors
+/// have their own budget, so warnings cannot hide them), then per 5 s one line "Cyclone DDS: M
+/// more log lines suppressed in the last 5 s (last: ...)" once another line comes. With Tether's
+/// configuration (whose tracing writes warnings to stderr) Cyclone's trace sink goes the same
+/// way, so nothing reaches stderr unbudgeted; a configuration of the user's (CYCLONEDDS_URI set)
+/// keeps its tracing. Once per process: the first Participant calls it (after the configuration
+/// is decided).
+void routeCycloneLog();
+inline constexpr int kCycloneLogLinesPerSecond = 5;
+
+/// Cyclone's log lines forwarded and suppressed by routeCycloneLog()'s budget so far.
+struct CycloneLogCounts {
+  std::uint64_t forwarded = 0;
+  std::uint64_t suppressed = 0;
+};
+CycloneLogCounts cycloneLogCounts();
 
 /// The default configuration file that useTetherDdsConfig() would choose ("" when none exists).
 std::string defaultDdsConfigPath();

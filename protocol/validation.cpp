@@ -200,7 +200,10 @@ std::optional<RejectReason> checkContent(const tether_JointCommand& m,
 }
 
 SampleGate::SampleGate(std::string stream, FreshnessLimits freshness, TimeNs log_interval)
-    : stream_(std::move(stream)), freshness_(freshness), throttle_(log_interval) {}
+    : stream_(std::move(stream)),
+      freshness_(freshness),
+      throttle_(log_interval),
+      restart_throttle_(log_interval) {}
 
 std::optional<RejectReason> SampleGate::check(std::uint64_t seq, TimeNs stamp, TimeNs now,
                                               std::optional<RejectReason> content) {
@@ -215,19 +218,60 @@ std::optional<RejectReason> SampleGate::check(std::uint64_t seq, TimeNs stamp, T
   if (const auto stale_or_future = freshness(stamp, now)) {
     return reject(*stale_or_future, seq, stamp, now);
   }
-  switch (sequence_.observe(seq).kind) {
+  if (const auto bad_sequence = sequence(seq, stamp, now)) return bad_sequence;
+  ++accepted_;
+  return std::nullopt;
+}
+
+std::optional<RejectReason> SampleGate::sequence(std::uint64_t seq, TimeNs stamp, TimeNs now) {
+  const bool in_hold_off = restarted_ && now - last_restart_ < kRestartHoldOff;
+  if (!in_hold_off) sequence_.forgetBeforeRestart();
+  const SequenceTracker::Result r = sequence_.classify(seq);
+  switch (r.kind) {
     case SequenceTracker::Kind::kDuplicate:
       return reject(RejectReason::kDuplicate, seq, stamp, now);
     case SequenceTracker::Kind::kLate:
+      sequence_.record(seq, r);
       return reject(RejectReason::kReordered, seq, stamp, now);
     case SequenceTracker::Kind::kRestart:
-      ++restarts_;
-      if (peer_clock_ != nullptr) peer_clock_->reset();
       break;
     default:
-      break;
+      sequence_.record(seq, r);
+      return std::nullopt;
   }
-  ++accepted_;
+  const std::uint64_t highest = sequence_.highest();
+  if (in_hold_off && sequence_.continuesBeforeRestart(seq)) {
+    sequence_.resumeBeforeRestart(seq);
+    ++restarts_revoked_;
+    if (restart_throttle_.allow(now)) {
+      spdlog::warn(
+          "{}: seq {} continues the numbering from before the restart to {}: back to it (that "
+          "restart was another sender's; {} revoked, {} refused in total)",
+          stream_, seq, highest, restarts_revoked_, restarts_refused_);
+    }
+    return std::nullopt;
+  }
+  if (in_hold_off) {
+    ++restarts_refused_;
+    if (restart_throttle_.allow(now)) {
+      spdlog::warn(
+          "{}: seq {} after {} would restart the numbering {:.3f} s after the last restart "
+          "(hold-off {:.1f} s): rejected; {} restarts refused in total, {} lines not logged",
+          stream_, seq, highest, nsToSeconds(now - last_restart_), nsToSeconds(kRestartHoldOff),
+          restarts_refused_, restart_throttle_.suppressed());
+    }
+    return reject(r.forward ? RejectReason::kOutOfBounds : RejectReason::kReordered, seq, stamp,
+                  now);
+  }
+  sequence_.record(seq, r);
+  ++restarts_;
+  restarted_ = true;
+  last_restart_ = now;
+  if (peer_clock_ != nullptr) peer_clock_->reset();
+  if (restart_throttle_.allow(now)) {
+    spdlog::info("{}: seq {} after {}: the sender restarted its numbering ({} restarts)", stream_,
+                 seq, highest, restarts_);
+  }
   return std::nullopt;
 }
 

@@ -92,11 +92,20 @@ std::optional<RejectReason> checkContent(const tether_JointCommand& m,
                                          const JointCommandLimits& limits);
 
 /// The checks common to every stream, in order: content verdict, freshness, sequence.
-/// A sequence number more than SequenceTracker::kWindow below the newest accepted one on a fresh
-/// stamp means the sender restarted: accepted, and counted in restarts() (and the peer clock's
-/// estimate is reset: a restarted peer may be another computer).
+/// Restart policy: a sequence number more than SequenceTracker::kWindow below the newest accepted
+/// one, or more than SequenceTracker::kMaxJump above it, is a sender restart only when its stamp is
+/// fresh (freshness is judged first) and no restart was accepted within the hold-off (1 s). Then
+/// it is accepted, counted in restarts(), and the peer clock's estimate is reset (a restarted peer
+/// may be another computer). Otherwise it is rejected (reordered when below, out_of_bounds when
+/// above) and counted in restartsRefused(), except that a number continuing the numbering from
+/// before the restart within the hold-off goes back to it: the old sender is alive, so the
+/// "restart" was another sender's (counted in restartsRevoked()). The numbering established
+/// first thus keeps being accepted, and an intruder alternating 2^64-1 with normal numbers gets at
+/// most one sample per hold-off through.
 class SampleGate {
  public:
+  static constexpr TimeNs kRestartHoldOff = kNsPerSecond;
+
   SampleGate(std::string stream, FreshnessLimits freshness, TimeNs log_interval = kNsPerSecond);
 
   /// Judge freshness through the peer's clock (nullptr: the stamps are in the receiver's clock).
@@ -119,9 +128,14 @@ class SampleGate {
   const RejectCounts& rejects() const { return rejects_; }
   std::uint64_t accepted() const { return accepted_; }
   std::uint64_t restarts() const { return restarts_; }
+  /// Restarts rejected by the hold-off (also counted as reordered or out_of_bounds).
+  std::uint64_t restartsRefused() const { return restarts_refused_; }
+  /// Accepted restarts undone because the numbering before them continued.
+  std::uint64_t restartsRevoked() const { return restarts_revoked_; }
   const std::string& stream() const { return stream_; }
 
  private:
+  std::optional<RejectReason> sequence(std::uint64_t seq, TimeNs stamp, TimeNs now);
   std::optional<RejectReason> freshness(TimeNs stamp, TimeNs now);
   std::optional<RejectReason> reject(RejectReason reason, std::uint64_t seq, TimeNs stamp,
                                      TimeNs now);
@@ -133,10 +147,15 @@ class SampleGate {
   TimeNs judged_age_ = 0;    // of the last sample judged for freshness
   bool by_arrival_ = false;  // that judgement had no clock estimate
   LogThrottle throttle_;
+  LogThrottle restart_throttle_;
   SequenceTracker sequence_;
   RejectCounts rejects_;
   std::uint64_t accepted_ = 0;
   std::uint64_t restarts_ = 0;
+  std::uint64_t restarts_refused_ = 0;
+  std::uint64_t restarts_revoked_ = 0;
+  bool restarted_ = false;  // a restart was accepted, at last_restart_
+  TimeNs last_restart_ = 0;
 };
 
 /// A gate plus the content limits of one IDL type.
@@ -167,6 +186,8 @@ class Validator {
   const RejectCounts& rejects() const { return gate_.rejects(); }
   std::uint64_t accepted() const { return gate_.accepted(); }
   std::uint64_t restarts() const { return gate_.restarts(); }
+  std::uint64_t restartsRefused() const { return gate_.restartsRefused(); }
+  std::uint64_t restartsRevoked() const { return gate_.restartsRevoked(); }
   const Limits& limits() const { return limits_; }
 
  private:

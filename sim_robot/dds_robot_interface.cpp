@@ -15,8 +15,10 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int n
       state_topic_(participant_, robot),
       command_topic_(participant_, robot),
       writer_(participant_, state_topic_),
-      reader_(participant_, command_topic_),
-      validator_(command_topic_.name()) {
+      filter_(JointCommandLimits{}, static_cast<std::uint32_t>(num_joints), &binding_),
+      reader_(participant_, command_topic_, filter_),
+      validator_(command_topic_.name()),
+      log_name_("sim_robot: " + command_topic_.name()) {
   if (num_joints < 1 || num_joints > static_cast<int>(tether_MAX_JOINTS)) {
     throw std::invalid_argument(
         "sim_robot: " + std::to_string(num_joints) +
@@ -31,21 +33,19 @@ void DdsRobotInterface::publish(const SimState& state) {
 
 bool DdsRobotInterface::poll(TimeNs max_age) {
   const TimeNs now = clock_.now();
-  reader_.takeEach([&](const tether_JointCommand& sample, const dds_sample_info_t&) {
-    if (static_cast<int>(sample.num_joints) != num_joints_) {
-      ++wrong_joint_count_;
-      if (wrong_count_log_.allow(now)) {
-        spdlog::warn("sim_robot: {}: command for {} joints, the robot has {} (dropped; {} more)",
-                     command_topic_.name(), sample.num_joints, num_joints_,
-                     wrong_count_log_.suppressed());
-      }
-      return;
+  reader_.takeEach([&](const tether_JointCommand& sample, const dds_sample_info_t& info) {
+    // A new robot server (the bound one was lost) numbers its commands afresh.
+    if (info.publication_handle != taken_from_) {
+      if (taken_from_ != 0) validator_.restartSequence();
+      taken_from_ = info.publication_handle;
     }
     if (!validator_.accept(sample, now)) return;
     command_ = sample;
     have_command_ = true;
     command_received_ = now;
   });
+  filter_.rejects().report(log_name_, now);
+  binding_.report(reader_.handle(), log_name_);
   return have_command_ && now - command_received_ <= max_age;
 }
 

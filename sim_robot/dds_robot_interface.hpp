@@ -1,7 +1,11 @@
 #pragma once
 // The simulator's side of the robot interface on DDS, the same streams a hardware driver serves:
 // publishes tether_RobotState ("tether/<robot>/state") and takes the newest valid
-// tether_JointCommand ("tether/<robot>/command"), both polled from the physics thread.
+// tether_JointCommand ("tether/<robot>/command"), both polled from the physics thread. Commands are
+// judged on arrival (joint count, content) and taken only from the robot server bound to: the
+// participant of the first writer whose valid command arrives, kept while that writer is alive,
+// replaced only after it is lost (a restarted robot_server then drives again). Others' commands
+// are refused before they reach the reader's keep-last slot, counted and named once in the log.
 
 #include <cstdint>
 #include <string>
@@ -9,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "common/clock.hpp"
+#include "protocol/arrival_filter.hpp"
 #include "protocol/dds.hpp"
 #include "protocol/security.hpp"
 #include "protocol/validation.hpp"
@@ -34,8 +39,21 @@ class DdsRobotInterface {
 
   std::uint64_t published() const { return seq_; }
   std::uint64_t commandsAccepted() const { return validator_.accepted(); }
-  std::uint64_t commandsRejected() const { return validator_.rejects().total(); }
-  std::uint64_t wrongJointCount() const { return wrong_joint_count_; }
+  /// Refused on arrival (content, another writer) or by the validator (freshness, sequence); a
+  /// wrong joint count is counted apart.
+  std::uint64_t commandsRejected() const {
+    return validator_.rejects().total() + filter_.rejects().counts().total() +
+           filter_.rejects().foreign();
+  }
+  std::uint64_t wrongJointCount() const { return filter_.rejects().wrongJointCount(); }
+  /// Commands refused because another writer is bound.
+  std::uint64_t foreignCommands() const { return filter_.rejects().foreign(); }
+  /// The command writer bound to; its participant once poll() has named it.
+  const WriterBinding& commandBinding() const { return binding_; }
+  /// The newest accepted command (zero before the first).
+  const tether_JointCommand& command() const { return command_; }
+  /// Sender restarts the validator refused (see SampleGate).
+  std::uint64_t restartsRefused() const { return validator_.restartsRefused(); }
   const std::string& stateTopic() const { return state_topic_.name(); }
   const std::string& commandTopic() const { return command_topic_.name(); }
 
@@ -46,15 +64,17 @@ class DdsRobotInterface {
   Topic<tether_RobotState> state_topic_;
   Topic<tether_JointCommand> command_topic_;
   Writer<tether_RobotState> writer_;
+  WriterBinding binding_;
+  ArrivalFilter<tether_JointCommand, JointCommandLimits> filter_;
   Reader<tether_JointCommand> reader_;
   JointCommandValidator validator_;
   tether_RobotState state_msg_{};
   tether_JointCommand command_{};
   bool have_command_ = false;
   TimeNs command_received_ = 0;
+  dds_instance_handle_t taken_from_ = 0;  // the writer of the last command taken
   std::uint64_t seq_ = 0;
-  std::uint64_t wrong_joint_count_ = 0;
-  LogThrottle wrong_count_log_{kNsPerSecond};
+  std::string log_name_;  // "sim_robot: <command topic>"
 };
 
 }  // namespace tether

@@ -14,9 +14,11 @@ DdsRobotClient::DdsRobotClient(Participant& participant, const std::string& robo
       domain_(participant.domain()),
       state_topic_(participant, robot),
       command_topic_(participant, robot),
-      reader_(participant, state_topic_, events),
+      filter_(limits, static_cast<std::uint32_t>(num_joints), &binding_),
+      reader_(participant, state_topic_, filter_, events),
       writer_(participant, command_topic_),
-      validator_(state_topic_.name(), limits, freshness) {
+      validator_(state_topic_.name(), limits, freshness),
+      log_name_("robot_server: " + state_topic_.name()) {
   if (num_joints < 1 || num_joints > static_cast<int>(tether_MAX_JOINTS)) {
     throw std::invalid_argument(
         "robot_server: robot " + robot + ": " + std::to_string(num_joints) +
@@ -26,16 +28,11 @@ DdsRobotClient::DdsRobotClient(Participant& participant, const std::string& robo
 
 bool DdsRobotClient::latestState(tether_RobotState& out) {
   const TimeNs now = clock_.now();
-  reader_.takeEach([&](const tether_RobotState& sample, const dds_sample_info_t&) {
-    if (static_cast<int>(sample.num_joints) != num_joints_) {
-      wrong_joint_count_.fetch_add(1, std::memory_order_relaxed);
-      rejected_.fetch_add(1, std::memory_order_relaxed);
-      if (wrong_state_log_.allow(now)) {
-        spdlog::warn("robot_server: {}: state for {} joints, the robot has {} (dropped; {} more)",
-                     state_topic_.name(), sample.num_joints, num_joints_,
-                     wrong_state_log_.suppressed());
-      }
-      return;
+  reader_.takeEach([&](const tether_RobotState& sample, const dds_sample_info_t& info) {
+    // A new robot interface (the bound one was lost) numbers its states afresh.
+    if (info.publication_handle != taken_from_) {
+      if (taken_from_ != 0) validator_.restartSequence();
+      taken_from_ = info.publication_handle;
     }
     if (!validator_.accept(sample, now)) {
       rejected_.fetch_add(1, std::memory_order_relaxed);
@@ -47,6 +44,8 @@ bool DdsRobotClient::latestState(tether_RobotState& out) {
     newest_taken_.store(now, std::memory_order_relaxed);
     any_state_.store(true, std::memory_order_release);
   });
+  filter_.rejects().report(log_name_, now);
+  binding_.report(reader_.handle(), log_name_);
   if (!have_state_) return false;
   out = newest_;
   return true;
@@ -71,6 +70,12 @@ void DdsRobotClient::sendCommand(const tether_JointCommand& command) {
   } else {
     commands_dropped_.fetch_add(1, std::memory_order_relaxed);
   }
+}
+
+RejectCounts DdsRobotClient::rejects() const {
+  RejectCounts c = filter_.rejects().counts();
+  for (std::size_t i = 0; i < kRejectReasonCount; ++i) c.count[i] += validator_.rejects().count[i];
+  return c;
 }
 
 std::string DdsRobotClient::describe() const {

@@ -1,7 +1,9 @@
 #pragma once
 // The robot over DDS, as the robot server drives it: reads tether_RobotState on
 // "tether/<robot>/state" (validated, newest kept) and writes tether_JointCommand on
-// "tether/<robot>/command", the streams sim_robot --dds and a hardware driver serve.
+// "tether/<robot>/command", the streams sim_robot --dds and a hardware driver serve. States are
+// judged on arrival (joint count, content, and only the bound robot interface's writer: see
+// protocol/arrival_filter.hpp), so a rejected state never displaces the newest valid one.
 
 #include <atomic>
 #include <cstdint>
@@ -10,6 +12,7 @@
 
 #include "common/clock.hpp"
 #include "common/log.hpp"
+#include "protocol/arrival_filter.hpp"
 #include "protocol/dds.hpp"
 #include "protocol/robot_interface.hpp"
 #include "protocol/validation.hpp"
@@ -41,18 +44,24 @@ class DdsRobotClient final : public RobotInterface {
 
   // ---- counters (readable from any thread) ----
   std::uint64_t statesAccepted() const { return accepted_.load(std::memory_order_relaxed); }
-  /// Every rejected state: wrong joint count plus the validator's reasons.
-  std::uint64_t statesRejected() const { return rejected_.load(std::memory_order_relaxed); }
-  std::uint64_t wrongJointCount() const {
-    return wrong_joint_count_.load(std::memory_order_relaxed);
+  /// Every rejected state: on arrival (wrong joint count, content, another writer) plus the
+  /// validator's freshness and sequence reasons.
+  std::uint64_t statesRejected() const {
+    return filter_.rejects().total() + rejected_.load(std::memory_order_relaxed);
   }
+  std::uint64_t wrongJointCount() const { return filter_.rejects().wrongJointCount(); }
+  /// States refused because they came from a writer other than the bound one.
+  std::uint64_t foreignStates() const { return filter_.rejects().foreign(); }
+  /// The state writer the client is bound to (see WriterBinding); its participant once
+  /// latestState() has named it.
+  const WriterBinding& stateBinding() const { return binding_; }
   std::uint64_t commandsSent() const { return commands_sent_.load(std::memory_order_relaxed); }
   /// Commands not sent: wrong joint count, or refused by Cyclone.
   std::uint64_t commandsDropped() const {
     return commands_dropped_.load(std::memory_order_relaxed);
   }
-  /// The validator's counts by reason (read on the latestState() thread).
-  const RejectCounts& rejects() const { return validator_.rejects(); }
+  /// The counts by reason, on arrival and in the validator (read on the latestState() thread).
+  RejectCounts rejects() const;
 
   std::uint32_t stateWritersMatched() const { return reader_.matchedWriters(); }
   std::uint32_t commandReadersMatched() const { return writer_.matchedReaders(); }
@@ -66,21 +75,23 @@ class DdsRobotClient final : public RobotInterface {
   dds_domainid_t domain_;
   Topic<tether_RobotState> state_topic_;
   Topic<tether_JointCommand> command_topic_;
+  WriterBinding binding_;
+  ArrivalFilter<tether_RobotState, RobotStateLimits> filter_;
   Reader<tether_RobotState> reader_;
   Writer<tether_JointCommand> writer_;
   RobotStateValidator validator_;
+  std::string log_name_;  // "robot_server: <state topic>"
   tether_RobotState newest_{};
   bool have_state_ = false;
+  dds_instance_handle_t taken_from_ = 0;  // the writer of the last state taken
   tether_JointCommand outgoing_{};
   std::uint64_t command_seq_ = 0;
-  LogThrottle wrong_state_log_{kNsPerSecond};
   LogThrottle wrong_command_log_{kNsPerSecond};
 
   std::atomic<TimeNs> newest_taken_{0};
   std::atomic<bool> any_state_{false};
   std::atomic<std::uint64_t> accepted_{0};
-  std::atomic<std::uint64_t> rejected_{0};
-  std::atomic<std::uint64_t> wrong_joint_count_{0};
+  std::atomic<std::uint64_t> rejected_{0};  // by the validator
   std::atomic<std::uint64_t> commands_sent_{0};
   std::atomic<std::uint64_t> commands_dropped_{0};
 };

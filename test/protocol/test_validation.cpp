@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "protocol/sequence_tracker.hpp"
@@ -153,6 +154,100 @@ TEST(ProtocolValidation, SenderRestartIsAcceptedAfterTheWindow) {
   EXPECT_EQ(v.restarts(), 1u);
   EXPECT_TRUE(v.accept(goodTarget(2, now), now));
   EXPECT_EQ(v.check(goodTarget(1, now), now), RejectReason::kDuplicate);
+}
+
+// A forward jump beyond kMaxJump is a restart too (before: a gap of 2^62 numbers, accepted).
+TEST(ProtocolSequenceTracker, AJumpBeyondTheBoundIsARestart) {
+  SequenceTracker s;
+  using K = SequenceTracker::Kind;
+  EXPECT_EQ(s.observe(100).kind, K::kFirst);
+  const auto gap = s.observe(100 + SequenceTracker::kMaxJump);  // kMaxJump - 1 missing: a gap
+  EXPECT_EQ(gap.kind, K::kGap);
+  EXPECT_EQ(gap.gap, SequenceTracker::kMaxJump - 1);
+  const auto jump = s.classify(100 + 2 * SequenceTracker::kMaxJump + 1);
+  EXPECT_EQ(jump.kind, K::kRestart);
+  EXPECT_TRUE(jump.forward);
+  EXPECT_EQ(s.highest(), 100 + SequenceTracker::kMaxJump);  // classify() records nothing
+  EXPECT_FALSE(s.observe(1).forward);
+  // The numbering from before the restart is kept: it continues, and goes back to it.
+  EXPECT_TRUE(s.continuesBeforeRestart(101 + SequenceTracker::kMaxJump));
+  EXPECT_FALSE(s.continuesBeforeRestart(100 + SequenceTracker::kMaxJump));
+  s.resumeBeforeRestart(101 + SequenceTracker::kMaxJump);
+  EXPECT_EQ(s.highest(), 101 + SequenceTracker::kMaxJump);
+  EXPECT_EQ(s.observe(100 + SequenceTracker::kMaxJump).kind, K::kDuplicate);  // its bits are back
+  EXPECT_FALSE(s.continuesBeforeRestart(102 + SequenceTracker::kMaxJump));
+}
+
+// A genuine restart (fresh stamps, none within the hold-off) is accepted; within the hold-off a
+// second one is refused (reordered when below, out_of_bounds when above), and once it has passed
+// accepted. A sample continuing the numbering from before the last restart goes back to it.
+TEST(ProtocolValidation, RestartsWithinTheHoldOffAreRefused) {
+  constexpr std::uint64_t kForged = std::uint64_t{1} << 62;
+  TargetValidator v("target");
+  TimeNs now = 1000 * kMs;
+  EXPECT_TRUE(v.accept(goodTarget(5000, now), now));
+  EXPECT_TRUE(v.accept(goodTarget(1, now), now));  // a restart
+  EXPECT_EQ(v.restarts(), 1u);
+  for (std::uint64_t q = 2; q <= 3000; ++q) ASSERT_TRUE(v.accept(goodTarget(q, now), now));
+  now += 500 * kMs;
+  EXPECT_EQ(v.check(goodTarget(2990, now), now), RejectReason::kDuplicate);
+  EXPECT_EQ(v.check(goodTarget(1, now), now), RejectReason::kReordered);  // 2999 below
+  EXPECT_EQ(v.check(goodTarget(kForged, now), now), RejectReason::kOutOfBounds);
+  EXPECT_EQ(v.restartsRefused(), 2u);
+  EXPECT_EQ(v.restarts(), 1u);
+  EXPECT_EQ(v.rejects()[RejectReason::kOutOfBounds], 1u);
+  EXPECT_TRUE(v.accept(goodTarget(3001, now), now));  // the numbering continues
+  now += 500 * kMs;                                    // 1 s after the restart
+  EXPECT_TRUE(v.accept(goodTarget(kForged, now), now));
+  EXPECT_EQ(v.restarts(), 2u);
+  now += 10 * kMs;
+  EXPECT_TRUE(v.accept(goodTarget(kForged + 1, now), now));
+  // 3002 continues the numbering before that restart: the old sender lives, back to it.
+  EXPECT_TRUE(v.accept(goodTarget(3002, now), now));
+  EXPECT_EQ(v.restartsRevoked(), 1u);
+  EXPECT_EQ(v.check(goodTarget(3001, now), now), RejectReason::kDuplicate);
+  EXPECT_EQ(v.check(goodTarget(kForged + 2, now), now), RejectReason::kOutOfBounds);
+  EXPECT_EQ(v.restartsRefused(), 3u);
+  EXPECT_TRUE(v.accept(goodTarget(3003, now), now));
+}
+
+// A sender alternating seq 2^64-1 with the numbers of a live 1 kHz stream, for 5.5 s: at most one
+// of its samples per hold-off is accepted (as a restart, at once revoked by the live stream), and
+// every sample of the live stream is accepted. Before the policy every 2^64-1 was a restart and
+// the live stream's next sample another: both streams accepted throughout. The same with the
+// intruder first.
+TEST(ProtocolValidation, AnAlternatingMaxSequenceSenderGetsOneSamplePerHoldOff) {
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+  for (const bool intruder_first : {false, true}) {
+    SCOPED_TRACE(intruder_first ? "intruder first" : "live stream first");
+    TargetValidator v("target");
+    TimeNs now = 1000 * kMs;
+    std::uint64_t live_accepted = 0;
+    std::uint64_t max_accepted = 0;
+    constexpr int kTicks = 5500;
+    if (intruder_first) max_accepted += v.accept(goodTarget(kMax, now), now) ? 1 : 0;
+    for (int k = 1; k <= kTicks; ++k) {
+      now += kMs;
+      live_accepted += v.accept(goodTarget(1000 + k, now), now) ? 1 : 0;
+      max_accepted += v.accept(goodTarget(kMax, now), now) ? 1 : 0;
+    }
+    std::printf("alternating 2^64-1 over %.1f s (%s): %llu of %d live samples accepted, %llu of "
+                "%d intruder samples; restarts %llu accepted, %llu refused, %llu revoked\n",
+                kTicks * 1e-3, intruder_first ? "intruder first" : "live first",
+                static_cast<unsigned long long>(live_accepted), kTicks,
+                static_cast<unsigned long long>(max_accepted), kTicks,
+                static_cast<unsigned long long>(v.restarts()),
+                static_cast<unsigned long long>(v.restartsRefused()),
+                static_cast<unsigned long long>(v.restartsRevoked()));
+    // 5.5 s of 1 s hold-offs: 6 restarts at most (with the intruder first, its first sample is
+    // no restart and the live stream's first is one).
+    EXPECT_EQ(live_accepted, static_cast<std::uint64_t>(kTicks));
+    EXPECT_LE(max_accepted, 6u);
+    EXPECT_GE(max_accepted, 5u);  // one per hold-off: the policy is no stricter than stated
+    EXPECT_LE(v.restarts(), 6u);
+    EXPECT_EQ(v.rejects().total(), 2u * kTicks + (intruder_first ? 1 : 0) - live_accepted -
+                                       max_accepted);
+  }
 }
 
 TEST(ProtocolSequenceTracker, ClassifiesGapsLateDuplicatesAndRestarts) {

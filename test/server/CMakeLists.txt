@@ -30,3 +30,17 @@ tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_c
 # domain 209.
 tether_add_test(test_server_wire_version LABEL integration TIMEOUT 30
   SOURCES test_server_wire_version.cpp DEPS tether_robot_server)
+# Adversarial DDS peers against the robot interface's readers (domains 210-212): rejected states
+# next to the real stream, commands of another participant, and a flood of samples that fail
+# deserialisation, written by tether_hostile_peer (Tether's type names with another layout).
+idlc_generate(TARGET tether_hostile_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/hostile.idl
+              WARNINGS no-implicit-extensibility)
+add_executable(tether_hostile_peer hostile_peer_main.cpp)
+target_link_libraries(tether_hostile_peer PRIVATE tether_hostile_idl CycloneDDS::ddsc)
+target_include_directories(tether_hostile_peer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+tether_target_options(tether_hostile_peer)
+tether_add_test(test_adversarial_streams LABEL integration TIMEOUT 120
+  SOURCES test_adversarial_streams.cpp DEPS tether_robot_server tether_sim_robot)
+target_compile_definitions(test_adversarial_streams PRIVATE
+  TETHER_HOSTILE_PEER_EXE="$<TARGET_FILE:tether_hostile_peer>")
+add_dependencies(test_adversarial_streams tether_hostile_peer)
