@@ -314,7 +314,9 @@ class Reader {
         filtered_topic_(std::make_unique<Topic<T>>(participant, topic.name(), topic.qos())) {
     context_->events = events;
     context_->topic = topic.name();
-    context_->writer_lost = [&filter](dds_instance_handle_t h) { filter.writerLost(h); };
+    context_->writer_lost = [&filter](dds_instance_handle_t h) {
+      filter.writerLost(h);
+    };
     filtered_topic_->setFilter(
         [](const void* sample, const dds_sample_info_t* info, void* arg) {
           return static_cast<SampleFilter<T>*>(arg)->admit(*static_cast<const T*>(sample), *info);
@@ -373,7 +375,7 @@ class Reader {
 
  private:
   std::unique_ptr<detail::ReaderListenerContext> context_;  // outlives the reader entity
-  std::unique_ptr<Topic<T>> filtered_topic_;                 // with a filter: the reader's own
+  std::unique_ptr<Topic<T>> filtered_topic_;                // with a filter: the reader's own
   T scratch_{};
   Entity entity_;  // deleted first: no callback runs once it is gone
 };

@@ -147,15 +147,17 @@ class CycloneLogBudget {
       message.remove_suffix(1);
     }
     const bool error = (data.priority & (DDS_LC_FATAL | DDS_LC_ERROR)) != 0;
-    const spdlog::level::level_enum level = error                                 ? spdlog::level::err
-                                            : (data.priority & DDS_LC_WARNING) != 0 ? spdlog::level::warn
-                                            : (data.priority & DDS_LC_INFO) != 0    ? spdlog::level::info
-                                                                                    : spdlog::level::debug;
+    const spdlog::level::level_enum level =
+        error                                   ? spdlog::level::err
+        : (data.priority & DDS_LC_WARNING) != 0 ? spdlog::level::warn
+        : (data.priority & DDS_LC_INFO) != 0    ? spdlog::level::info
+                                                : spdlog::level::debug;
     std::lock_guard lock(mutex_);
     const TimeNs now = clock_.now();
     Lane& lane = error ? errors_ : others_;
     if (lane.suppressed > 0 && now - lane.first_suppressed >= kSummaryInterval) {
-      spdlog::log(lane.level, "Cyclone DDS: {} more log lines suppressed in the last {:.0f} s (last: {})",
+      spdlog::log(lane.level,
+                  "Cyclone DDS: {} more log lines suppressed in the last {:.0f} s (last: {})",
                   lane.suppressed, nsToSeconds(now - lane.first_suppressed), lane.last);
       lane.suppressed = 0;
     }

@@ -68,7 +68,7 @@ class SequenceTracker {
 
   bool started_ = false;
   std::uint64_t highest_ = 0;
-  Bits bits_{};  // bit (seq % kWindow) for seq in (highest - kWindow, highest]
+  Bits bits_{};              // bit (seq % kWindow) for seq in (highest - kWindow, highest]
   bool has_before_ = false;  // the numbering before the last restart:
   std::uint64_t before_highest_ = 0;
   Bits before_bits_{};

@@ -197,7 +197,7 @@ TEST(ProtocolValidation, RestartsWithinTheHoldOffAreRefused) {
   EXPECT_EQ(v.restarts(), 1u);
   EXPECT_EQ(v.rejects()[RejectReason::kOutOfBounds], 1u);
   EXPECT_TRUE(v.accept(goodTarget(3001, now), now));  // the numbering continues
-  now += 500 * kMs;                                    // 1 s after the restart
+  now += 500 * kMs;                                   // 1 s after the restart
   EXPECT_TRUE(v.accept(goodTarget(kForged, now), now));
   EXPECT_EQ(v.restarts(), 2u);
   now += 10 * kMs;
@@ -231,22 +231,23 @@ TEST(ProtocolValidation, AnAlternatingMaxSequenceSenderGetsOneSamplePerHoldOff) 
       live_accepted += v.accept(goodTarget(1000 + k, now), now) ? 1 : 0;
       max_accepted += v.accept(goodTarget(kMax, now), now) ? 1 : 0;
     }
-    std::printf("alternating 2^64-1 over %.1f s (%s): %llu of %d live samples accepted, %llu of "
-                "%d intruder samples; restarts %llu accepted, %llu refused, %llu revoked\n",
-                kTicks * 1e-3, intruder_first ? "intruder first" : "live first",
-                static_cast<unsigned long long>(live_accepted), kTicks,
-                static_cast<unsigned long long>(max_accepted), kTicks,
-                static_cast<unsigned long long>(v.restarts()),
-                static_cast<unsigned long long>(v.restartsRefused()),
-                static_cast<unsigned long long>(v.restartsRevoked()));
+    std::printf(
+        "alternating 2^64-1 over %.1f s (%s): %llu of %d live samples accepted, %llu of "
+        "%d intruder samples; restarts %llu accepted, %llu refused, %llu revoked\n",
+        kTicks * 1e-3, intruder_first ? "intruder first" : "live first",
+        static_cast<unsigned long long>(live_accepted), kTicks,
+        static_cast<unsigned long long>(max_accepted), kTicks,
+        static_cast<unsigned long long>(v.restarts()),
+        static_cast<unsigned long long>(v.restartsRefused()),
+        static_cast<unsigned long long>(v.restartsRevoked()));
     // 5.5 s of 1 s hold-offs: 6 restarts at most (with the intruder first, its first sample is
     // no restart and the live stream's first is one).
     EXPECT_EQ(live_accepted, static_cast<std::uint64_t>(kTicks));
     EXPECT_LE(max_accepted, 6u);
     EXPECT_GE(max_accepted, 5u);  // one per hold-off: the policy is no stricter than stated
     EXPECT_LE(v.restarts(), 6u);
-    EXPECT_EQ(v.rejects().total(), 2u * kTicks + (intruder_first ? 1 : 0) - live_accepted -
-                                       max_accepted);
+    EXPECT_EQ(v.rejects().total(),
+              2u * kTicks + (intruder_first ? 1 : 0) - live_accepted - max_accepted);
   }
 }
 

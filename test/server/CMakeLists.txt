@@ -32,8 +32,9 @@ tether_add_test(test_server_wire_version LABEL integration TIMEOUT 30
   SOURCES test_server_wire_version.cpp DEPS tether_robot_server)
 # Adversarial DDS peers against the robot interface's readers (domains 210-212): rejected states
 # next to the real stream, commands of another participant, and a flood of samples that fail
-# deserialisation, written by tether_hostile_peer (Tether's type names with another layout).
-idlc_generate(TARGET tether_hostile_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/hostile.idl
+# deserialisation, written by tether_hostile_peer (Tether's type names with another layout and no
+# type information, so Cyclone matches it by name).
+idlc_generate(TARGET tether_hostile_idl NO_TYPE_INFO FILES ${CMAKE_CURRENT_SOURCE_DIR}/hostile.idl
               WARNINGS no-implicit-extensibility)
 add_executable(tether_hostile_peer hostile_peer_main.cpp)
 target_link_libraries(tether_hostile_peer PRIVATE tether_hostile_idl CycloneDDS::ddsc)

@@ -127,14 +127,15 @@ TEST(AdversarialStreams, RejectedStatesNeverDisplaceTheRealStream) {
         return client.statesRejected() == hostile_sent;
       },
       2));
-  std::printf("states: %llu hostile sent, %llu refused (%llu wrong joint count, %llu other "
-              "writer), %llu real accepted, newest state at most %.1f ms old, %d silent\n",
-              static_cast<unsigned long long>(hostile_sent),
-              static_cast<unsigned long long>(client.statesRejected()),
-              static_cast<unsigned long long>(client.wrongJointCount()),
-              static_cast<unsigned long long>(client.foreignStates()),
-              static_cast<unsigned long long>(client.statesAccepted() - accepted_before),
-              nsToSeconds(max_age) * 1e3, silent_episodes);
+  std::printf(
+      "states: %llu hostile sent, %llu refused (%llu wrong joint count, %llu other "
+      "writer), %llu real accepted, newest state at most %.1f ms old, %d silent\n",
+      static_cast<unsigned long long>(hostile_sent),
+      static_cast<unsigned long long>(client.statesRejected()),
+      static_cast<unsigned long long>(client.wrongJointCount()),
+      static_cast<unsigned long long>(client.foreignStates()),
+      static_cast<unsigned long long>(client.statesAccepted() - accepted_before),
+      nsToSeconds(max_age) * 1e3, silent_episodes);
   EXPECT_EQ(hostile_sent, 4000u);
   EXPECT_EQ(client.statesRejected(), hostile_sent);  // local delivery: nothing lost on the way
   EXPECT_EQ(client.wrongJointCount(), 2000u);
@@ -166,9 +167,8 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
   Participant hostile(kDomain);
   Topic<tether_JointCommand> hostile_topic(hostile, "adv_cmd");
   Writer<tether_JointCommand> forger(hostile, hostile_topic);
-  ASSERT_TRUE(
-      waitFor([&] { return server_writer->matchedReaders() > 0 && forger.matchedReaders() > 0; },
-              5));
+  ASSERT_TRUE(waitFor(
+      [&] { return server_writer->matchedReaders() > 0 && forger.matchedReaders() > 0; }, 5));
   std::uint64_t seq = 0;
   ASSERT_TRUE(waitFor(
       [&] {
@@ -197,11 +197,12 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
         return sim.foreignCommands() == 2u * kRounds;
       },
       2));
-  std::printf("commands: %d hostile sent, %llu refused as another participant's, %llu accepted "
-              "from it; applied seq %llu tau_ff[0] %.1f\n",
-              2 * kRounds, static_cast<unsigned long long>(sim.foreignCommands()),
-              static_cast<unsigned long long>(hostile_accepted),
-              static_cast<unsigned long long>(sim.command().seq), sim.command().tau_ff[0]);
+  std::printf(
+      "commands: %d hostile sent, %llu refused as another participant's, %llu accepted "
+      "from it; applied seq %llu tau_ff[0] %.1f\n",
+      2 * kRounds, static_cast<unsigned long long>(sim.foreignCommands()),
+      static_cast<unsigned long long>(hostile_accepted),
+      static_cast<unsigned long long>(sim.command().seq), sim.command().tau_ff[0]);
   EXPECT_EQ(hostile_accepted, 0u);
   EXPECT_EQ(sim.foreignCommands(), 2u * kRounds);
   EXPECT_EQ(sim.command().seq, seq);
@@ -209,11 +210,10 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
   EXPECT_EQ(sim.commandBinding().boundParticipant(), server_guid);
   ASSERT_EQ(sim.commandBinding().refusedParticipantCount(), 1u);
   EXPECT_EQ(sim.commandBinding().refusedParticipant(0), participantGuid(hostile));
-  EXPECT_EQ(
-      log.linesWith("refusing samples of participant " + participantGuid(hostile).str(),
-                    spdlog::level::warn)
-          .size(),
-      1u);
+  EXPECT_EQ(log.linesWith("refusing samples of participant " + participantGuid(hostile).str(),
+                          spdlog::level::warn)
+                .size(),
+            1u);
 
   // The server goes (its writer deleted: unmatched, not alive); a restarted one numbers from 1.
   server_writer.reset();
@@ -307,10 +307,10 @@ TEST(AdversarialStreams, MalformedFloodGrowsTheLogByAFewKilobytesPerSecond) {
     StderrToFile capture(err);
     SteadyClock clock;
     const TimeNs start = clock.now();
-    test::ChildProcess peer({TETHER_HOSTILE_PEER_EXE, std::to_string(kDomain),
-                             "tether/adv_log/estop", std::to_string(kSeconds),
-                             std::to_string(kFloodPerMs)},
-                            false, out);
+    test::ChildProcess peer(
+        {TETHER_HOSTILE_PEER_EXE, std::to_string(kDomain), "tether/adv_log/estop",
+         std::to_string(kSeconds), std::to_string(kFloodPerMs)},
+        false, out);
     exit_code = peer.wait(kSeconds + 20.0);
     flood_ns = clock.now() - start;
     log_bytes = capture.bytes();
@@ -329,13 +329,14 @@ TEST(AdversarialStreams, MalformedFloodGrowsTheLogByAFewKilobytesPerSecond) {
       (after.forwarded - before.forwarded) + (after.suppressed - before.suppressed);
   // The peer's run, from its start to its exit (matching included): the log's rate over it.
   const double rate = static_cast<double>(log_bytes) / nsToSeconds(flood_ns);
-  std::printf("log flood: %llu malformed and %llu valid sent in %.1f s; Cyclone logged %llu lines "
-              "(%llu forwarded, %llu suppressed); stderr grew %ld bytes (%.0f B/s); %llu valid "
-              "received\n",
-              malformed_sent, valid_sent, kSeconds, static_cast<unsigned long long>(cyclone_lines),
-              static_cast<unsigned long long>(after.forwarded - before.forwarded),
-              static_cast<unsigned long long>(after.suppressed - before.suppressed), log_bytes,
-              rate, static_cast<unsigned long long>(valid.load()));
+  std::printf(
+      "log flood: %llu malformed and %llu valid sent in %.1f s; Cyclone logged %llu lines "
+      "(%llu forwarded, %llu suppressed); stderr grew %ld bytes (%.0f B/s); %llu valid "
+      "received\n",
+      malformed_sent, valid_sent, kSeconds, static_cast<unsigned long long>(cyclone_lines),
+      static_cast<unsigned long long>(after.forwarded - before.forwarded),
+      static_cast<unsigned long long>(after.suppressed - before.suppressed), log_bytes, rate,
+      static_cast<unsigned long long>(valid.load()));
   EXPECT_EQ(malformed_sent, static_cast<unsigned long long>(kSeconds * 1000 * kFloodPerMs));
   // Most of the flood reached Cyclone (one warning per malformed sample; best effort on loopback
   // may drop a few).
