@@ -39,3 +39,18 @@ tether_add_test(test_server_estop LABEL integration TIMEOUT 120
 target_compile_definitions(test_server_estop PRIVATE
   TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>")
 add_dependencies(test_server_estop robot_server_sim)
+# Adversarial DDS peers against the robot interface's readers (domains 210-212): rejected states
+# next to the real stream, commands of another participant, and a flood of samples that fail
+# deserialisation, written by tether_hostile_peer (Tether's type names with another layout and no
+# type information, so Cyclone matches it by name).
+idlc_generate(TARGET tether_hostile_idl NO_TYPE_INFO FILES ${CMAKE_CURRENT_SOURCE_DIR}/hostile.idl
+              WARNINGS no-implicit-extensibility)
+add_executable(tether_hostile_peer hostile_peer_main.cpp)
+target_link_libraries(tether_hostile_peer PRIVATE tether_hostile_idl CycloneDDS::ddsc)
+target_include_directories(tether_hostile_peer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+tether_target_options(tether_hostile_peer)
+tether_add_test(test_adversarial_streams LABEL integration TIMEOUT 120
+  SOURCES test_adversarial_streams.cpp DEPS tether_robot_server tether_sim_robot)
+target_compile_definitions(test_adversarial_streams PRIVATE
+  TETHER_HOSTILE_PEER_EXE="$<TARGET_FILE:tether_hostile_peer>")
+add_dependencies(test_adversarial_streams tether_hostile_peer)
