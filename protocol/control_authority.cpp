@@ -282,6 +282,19 @@ bool ControlAuthority::acceptTarget(dds_instance_handle_t writer, std::uint64_t*
   return ok;
 }
 
+bool ControlAuthority::refuseOnArrival(dds_instance_handle_t writer) {
+  std::lock_guard lock(mutex_);
+  for (const WriterEntry& w : writers_) {
+    if (w.handle != writer) continue;
+    const bool holders = state_.held && w.participant == state_.holder_participant;
+    const bool may_resume = may_resume_ && !state_.held && w.participant == lost_participant_;
+    if (holders || may_resume) return false;
+    ++state_.rejected_targets;
+    return true;
+  }
+  return false;
+}
+
 void ControlAuthority::tick(TimeNs now) {
   std::lock_guard lock(mutex_);
   if (state_.held && now - state_.changed_at > config_.stream_timeout &&

@@ -140,6 +140,12 @@ class ControlAuthority {
   /// (ControlState::holder_epoch). Allocates nothing; safe on Cyclone's receive thread.
   bool acceptTarget(dds_instance_handle_t writer, std::uint64_t* holder_epoch = nullptr);
 
+  /// The arrival check, before a target takes the reader's keep-last slot: true (refused, counted
+  /// as rejected) for a known writer of a participant that neither holds control nor may resume
+  /// it. Unknown writers pass, to be resolved and judged by acceptTarget(). Allocates nothing and
+  /// calls no DDS operation (safe in a SampleFilter).
+  bool refuseOnArrival(dds_instance_handle_t writer);
+
   /// Applies stream_timeout; call on the server's tick.
   void tick(TimeNs now);
 

@@ -46,8 +46,8 @@ std::string DdsServerLink::describe() const {
 void DdsServerLink::attach(TeleopServer& server) {
   server_ = &server;
   server.judgeTargetsWithOperatorClock();  // the operators have their own computers and clocks
-  target_reader_ =
-      std::make_unique<Reader<tether_TeleopTarget>>(participant_, target_topic_, &target_events_);
+  target_reader_ = std::make_unique<Reader<tether_TeleopTarget>>(participant_, target_topic_,
+                                                                 target_arrival_, &target_events_);
   target_reader_->onData([this](const tether_TeleopTarget& t, const dds_sample_info_t& info) {
     std::uint64_t epoch = 0;
     if (!control_.acceptTarget(*target_reader_, info, &epoch)) {
@@ -104,6 +104,13 @@ void DdsServerLink::onEstop(const tether_EmergencyStop& stop, const dds_sample_i
       break;  // a repeat (transient-local, a restarted reader): nothing changes
   }
   applyEstops();
+}
+
+bool DdsServerLink::TargetArrival::admit(const tether_TeleopTarget&,
+                                         const dds_sample_info_t& info) {
+  if (!link_.authority_.refuseOnArrival(info.publication_handle)) return true;
+  link_.rejected_by_authority_.fetch_add(1, std::memory_order_relaxed);
+  return false;
 }
 
 void DdsServerLink::applyEstops() {

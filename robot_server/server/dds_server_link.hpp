@@ -69,6 +69,17 @@ class DdsServerLink {
  private:
   void onEstop(const tether_EmergencyStop& stop, const dds_sample_info_t& info);
 
+  /// Targets of writers the authority knows not to be the holder's never take the target reader's
+  /// keep-last slot (a flood of them cannot displace the holder's newest target).
+  class TargetArrival final : public SampleFilter<tether_TeleopTarget> {
+   public:
+    explicit TargetArrival(DdsServerLink& link) : link_(link) {}
+    bool admit(const tether_TeleopTarget&, const dds_sample_info_t& info) override;
+
+   private:
+    DdsServerLink& link_;
+  };
+
   Clock& clock_;
   ServerLinkOptions options_;
   Participant participant_;
@@ -91,6 +102,7 @@ class DdsServerLink {
 
   EstopBoard estops_;
   LogThrottle estop_refusal_log_{kNsPerSecond};
+  TargetArrival target_arrival_{*this};
 
   // Declared last: destroyed first, so no callback runs into the members above.
   std::unique_ptr<Reader<tether_TeleopTarget>> target_reader_;

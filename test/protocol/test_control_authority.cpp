@@ -328,6 +328,23 @@ TEST(ControlAuthority, EveryChangeOfHandsIsAnEventEvenWithinOnePoll) {
   EXPECT_EQ(authority.eventsLost(), 40u - 16u);
 }
 
+TEST(ControlAuthority, OnArrivalOnlyKnownWritersOfOthersAreRefused) {
+  ControlAuthority authority;
+  const Guid a = guid(1), b = guid(2);
+  EXPECT_FALSE(authority.refuseOnArrival(kA1));  // unknown: resolved and judged after
+  authority.writerAlive(kA1, a, 0);
+  authority.writerAlive(kB1, b, 0);
+  EXPECT_TRUE(authority.refuseOnArrival(kA1));  // nobody holds control
+  authority.request(a, "op_a", tether_CONTROL_ACQUIRE, 1 * kMs);
+  EXPECT_FALSE(authority.refuseOnArrival(kA1));
+  EXPECT_TRUE(authority.refuseOnArrival(kB1));
+  // A's link is lost: its writer's next sample must still arrive, to resume control.
+  authority.writerLost(kA1, 2 * kMs);
+  EXPECT_FALSE(authority.refuseOnArrival(kA1));
+  EXPECT_TRUE(authority.refuseOnArrival(kB1));
+  EXPECT_EQ(authority.state().rejected_targets, 3u);  // each refusal counted as a rejected target
+}
+
 TEST(ControlAuthority, TheHolderEpochCountsNewSendersOnly) {
   ControlAuthority authority;
   const Guid a = guid(1), b = guid(2);
