@@ -2,6 +2,11 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <cstring>
@@ -78,6 +83,12 @@ void RateLoop::run() {
     clock_.sleepUntil(next_deadline_);
     if (stop_requested_.load(std::memory_order_relaxed)) break;
     tick(clock_.now());
+    const TimeNs now = clock_.now();
+    if (realtime_ && now >= next_deadline_) {
+      const TimeNs missed = (now - next_deadline_) / options_.period + 1;
+      overruns_ += static_cast<std::uint64_t>(missed);
+      next_deadline_ += missed * options_.period;
+    }
   }
 }
 
@@ -85,19 +96,56 @@ DurationStats RateLoop::periodStats() const {
   return durationStats(period_samples_);
 }
 
-bool requestRealtimeScheduling(int priority, const std::string& who) {
+namespace {
+
+/// The calling thread's nice value (Linux: per thread); 0 when set, else the errno.
+int setThreadNice(int nice) {
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  return ::setpriority(PRIO_PROCESS, tid, nice) == 0 ? 0 : errno;
+}
+
+}  // namespace
+
+bool requestRealtimeScheduling(int priority, const std::string& who, int fallback_nice) {
   sched_param param{};
   param.sched_priority = priority;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
   if (rc == 0) return true;
+  const int nice_rc = setThreadNice(fallback_nice);
   static std::once_flag said_once;
   std::call_once(said_once, [&] {
     spdlog::warn(
-        "{}: SCHED_FIFO priority {} not permitted ({}); running with normal scheduling "
-        "(grant CAP_SYS_NICE or an rtprio limit for real-time priority)",
-        who, priority, std::strerror(rc));
+        "{}: SCHED_FIFO priority {} not permitted ({}); {} (grant CAP_SYS_NICE or an rtprio "
+        "limit for real-time priority)",
+        who, priority, std::strerror(rc),
+        nice_rc == 0 ? "nice " + std::to_string(fallback_nice) + " instead"
+                     : "normal scheduling (nice " + std::to_string(fallback_nice) +
+                           " not permitted either: " + std::strerror(nice_rc) + ")");
   });
   return false;
+}
+
+void requestNormalScheduling(int nice) {
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER) {
+    param.sched_priority = 0;
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+  }
+  // Only ever lower the priority: a process started under `nice` keeps its niceness.
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int current = ::getpriority(PRIO_PROCESS, tid);
+  if (errno == 0 && current < nice) setThreadNice(nice);
+}
+
+bool CatchUpBrake::afterStep(bool late) {
+  streak_ = late ? streak_ + 1 : 0;
+  if (streak_ < limit_) return false;
+  streak_ = 0;
+  ++pauses_;
+  clock_.sleepUntil(clock_.now() + pause_);
+  return true;
 }
 
 }  // namespace tether

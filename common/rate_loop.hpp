@@ -48,7 +48,9 @@ class RateLoop {
   bool poll();
 
   /// Real-time: sleeps on the clock to each deadline and ticks, until stop() is called.
-  /// Asks for SCHED_FIFO first when options.realtime_priority > 0 (says once if it may not).
+  /// Asks for SCHED_FIFO first when options.realtime_priority > 0 (says once if it may not). With
+  /// SCHED_FIFO it sleeps every period: a tick that overran its next deadline skips to the one
+  /// after (counted as overruns) rather than ticking back to back and starving the machine.
   void run();
   void stop() { stop_requested_.store(true, std::memory_order_relaxed); }
 
@@ -77,8 +79,37 @@ class RateLoop {
   bool realtime_ = false;
 };
 
-/// Tries to give the calling thread SCHED_FIFO at the priority; returns false (and logs once per
-/// process, naming who asked and why it failed) when the process may not.
-bool requestRealtimeScheduling(int priority, const std::string& who);
+/// Where SCHED_FIFO is not permitted, a real-time loop's thread gets this nice value instead (when
+/// the process may lower nice values), so it still preempts the normal-priority MPC workers.
+inline constexpr int kRealtimeFallbackNice = -10;
+
+/// Tries to give the calling thread SCHED_FIFO at the priority; when the process may not, sets the
+/// thread's nice value to fallback_nice instead (if allowed) and logs one line per process naming
+/// who asked, why it failed and what it got. Returns whether SCHED_FIFO was granted.
+bool requestRealtimeScheduling(int priority, const std::string& who,
+                               int fallback_nice = kRealtimeFallbackNice);
+
+/// Puts the calling thread on normal scheduling (SCHED_OTHER, in case it inherited SCHED_FIFO),
+/// at least as nice as `nice`: for work the real-time loops must preempt (the MPC's).
+void requestNormalScheduling(int nice);
+
+/// Keeps a SCHED_FIFO loop that runs behind (steps back to back to catch up) from starving the
+/// machine: after `limit` late steps in a row it sleeps one `pause` on the clock.
+class CatchUpBrake {
+ public:
+  CatchUpBrake(Clock& clock, int limit, TimeNs pause)
+      : clock_(clock), limit_(limit), pause_(pause) {}
+  /// After each step: late, when it started more than a period after its deadline. Returns true
+  /// when it paused.
+  bool afterStep(bool late);
+  std::uint64_t pauses() const { return pauses_; }
+
+ private:
+  Clock& clock_;
+  int limit_;
+  TimeNs pause_;
+  int streak_ = 0;
+  std::uint64_t pauses_ = 0;
+};
 
 }  // namespace tether

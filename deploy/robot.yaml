@@ -64,8 +64,15 @@ safety:
   max_target_speed: 1.5          # m/s
   workspace_min_robot: [-0.4, -0.8, -0.5]   # box for x_d in the robot's yaw frame (m)
   workspace_max_robot: [1.4, 0.8, 1.2]
-  state_timeout_s: 0.1           # robot state silent beyond this: damping
+  state_timeout_s: 0.1           # robot state silent beyond this: no command is sent (the server
+                                 # cannot control without it; the driver's own fallback holds)
   log_interval_s: 1.0
+  stop: safe                     # what an e-stop does: safe (the WBC holds the stance and posture;
+                                 # a legged robot stopped for lower_after_s lowers itself to rest on
+                                 # its feet and stands up again on release) | damping (no torque)
+  lower_after_s: 5.0             # safe stop: held at full height this long first
+  rest_height_fraction: 0.65     # rest: base height above the feet, of the height at the stop
+  rest_speed: 0.04               # m/s: peak vertical speed lowering and standing (minimum jerk)
 
 passivity:                       # the robot side of the two-port layer (README "Passivity")
   layer: two_port                # off | two_port (one_port acts at the operator's device only):

@@ -1,8 +1,11 @@
 #pragma once
-// The bring-up controller: joint-space PD around a reference pose plus gravity compensation from
-// the rigid-body model. For a floating base standing on its feet the compensation is
-// contact-consistent: tau = S (g(q) - J_c(q)^T f_c), with the minimum-norm foot forces f_c that
-// carry the base (J_c,b^T f_c = g_b), so the legs hold the body's weight, not only their own.
+// The bring-up controller and the drive's fallback: joint-space PD around a reference pose plus
+// gravity compensation from the rigid-body model. As the fallback when commands stop it freezes at
+// the measured posture (freeze()), as a real drive does: it never pulls towards a nominal pose, so
+// it pushes no harder into a contact than gravity compensation alone. For a floating base standing
+// on its feet the compensation is contact-consistent: tau = S (g(q) - J_c(q)^T f_c), with the
+// minimum-norm foot forces f_c that carry the base (J_c,b^T f_c = g_b), so the legs hold the body's
+// weight, not only their own.
 
 #include <string>
 #include <vector>
@@ -32,6 +35,9 @@ class HoldController {
   /// The model's nominal root pose (floating base; identity for a fixed base).
   Transform nominalBasePose() const;
   void setReference(const Eigen::VectorXd& joint_position) { reference_ = joint_position; }
+  /// Holds the measured joint positions from now on (the moment the fallback engages).
+  void freeze(const SimState& measured) { reference_ = measured.joint_position; }
+  const Eigen::VectorXd& reference() const { return reference_; }
 
   /// Gravity compensation at the measured state (simulator order). Allocates nothing.
   const Eigen::VectorXd& gravityCompensation(const SimState& state);

@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/rate_loop.hpp"
 #include "protocol/validation.hpp"
 #include "sim_robot/realtime_pacer.hpp"
 #include "sim_robot/robot_state_conversion.hpp"
@@ -96,10 +97,13 @@ void InProcessRobot::physicsStep() {
   const TimedCommand& newest = commands_.read();
   const SimState& measured = world_.measurement();
   if (have_command_ && clock_.now() - newest.received <= options_.command_timeout) {
+    in_fallback_ = false;
     commandTorque(newest.command, measured.joint_position, measured.joint_velocity, tau_);
     world_.step(tau_);
   } else {
     fallback_steps_.fetch_add(1, std::memory_order_relaxed);
+    if (!in_fallback_) hold_.freeze(measured);
+    in_fallback_ = true;
     world_.step(options_.fallback == CommandFallback::kHold ? hold_.torque(measured) : zero_);
   }
   steps_.fetch_add(1, std::memory_order_relaxed);
@@ -144,9 +148,15 @@ void InProcessRobot::runRealtime() {
   const TimeNs period = secondsToNs(world_.timeStep());
   const int max_catch_up = static_cast<int>(std::max<TimeNs>(1, options_.max_catch_up / period));
   RealtimePacer pacer(clock_, period, max_catch_up);
+  const bool fifo =
+      options_.realtime_priority > 0 &&
+      requestRealtimeScheduling(options_.realtime_priority, "in-process simulator physics");
+  CatchUpBrake brake(clock_, max_catch_up, 5 * period);  // busy 50 ms behind: 5 ms off
   pacer.run([&] {
     physicsStep();
-    late_steps_.store(pacer.stats().late, std::memory_order_relaxed);
+    const std::uint64_t late = pacer.stats().late;
+    if (fifo) brake.afterStep(late != late_steps_.load(std::memory_order_relaxed));
+    late_steps_.store(late, std::memory_order_relaxed);
     dropped_steps_.store(pacer.stats().dropped, std::memory_order_relaxed);
     return !stop_requested_.load(std::memory_order_acquire);
   });

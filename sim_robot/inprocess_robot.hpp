@@ -26,7 +26,8 @@
 namespace tether {
 
 /// What the joints get while no command is fresh: what sim_robot does without --hold (zero
-/// torque) or with it (the hold controller around the nominal pose).
+/// torque) or with it (the hold controller frozen at the posture measured when the fallback
+/// engaged: PD + gravity compensation, as a drive does).
 enum class CommandFallback { kZeroTorque, kHold };
 
 struct InProcessRobotOptions {
@@ -36,6 +37,9 @@ struct InProcessRobotOptions {
   /// Real-time: steps run back to back after a late wake-up up to this long behind, then
   /// deadlines are dropped (as sim_robot: 50 ms).
   TimeNs max_catch_up = 50'000'000;
+  /// Real time: the physics thread's SCHED_FIFO priority (0: normal scheduling), above the WBC's
+  /// (80) like a robot's own drives; without the permission, a nice value instead (one log line).
+  int realtime_priority = 85;
 };
 
 class InProcessRobot final : public RobotInterface {
@@ -117,6 +121,7 @@ class InProcessRobot final : public RobotInterface {
   TripleBuffer<TimedCommand> commands_;     // caller -> physics
   TripleBuffer<tether_RobotState> states_;  // physics -> caller
   bool have_command_ = false;               // physics-owned
+  bool in_fallback_ = false;                // physics-owned: frozen at the posture it had then
   std::uint64_t state_seq_ = 0;             // physics-owned
   LogThrottle reject_log_{kNsPerSecond};    // caller-owned
 

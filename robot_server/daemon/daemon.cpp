@@ -104,8 +104,11 @@ void finalReport(const TeleopServer& server, const DdsServerLink& link, const Ra
         "  wire          version %u; refused %llu peer topics of another version (logged)\n",
         kWireVersion, ull(refused));
   }
-  std::printf("  safety        %llu holds, %llu posture holds, %llu dampings, %llu qp fallbacks\n",
-              ull(c.holds), ull(c.posture_holds), ull(c.dampings), ull(c.qp_failures));
+  std::printf(
+      "  safety        %llu holds, %llu posture holds, %llu dampings, %llu qp fallbacks, %llu safe "
+      "stops, %llu state losses\n",
+      ull(c.holds), ull(c.posture_holds), ull(c.dampings), ull(c.qp_failures), ull(c.safe_stops),
+      ull(c.state_losses));
   std::printf("  shutdown      robot on hold: %s\n",
               server.lastTick().hold_reason == HoldReason::kShutdown ? "yes" : "no");  // joined
 }
@@ -139,7 +142,9 @@ int runDaemon(const DaemonOptions& o, const InProcessRobotFactory& in_process) {
   if (robot.start) robot.start();
   server.start();
 
-  // The WBC on its own thread at its rate; the status, control and reports on this one.
+  // The WBC on its own thread at its rate (SCHED_FIFO 80: above the MPC's threads, which stay at
+  // normal priority, and below a simulator's physics at 85); the status, control and reports on
+  // this one.
   std::atomic<bool> wbc_stop{false};
   RateLoop* wbc_ptr = nullptr;
   RateLoop wbc(clock, {.name = "wbc", .period = server.tickPeriod(), .realtime_priority = 80},

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/rate_loop.hpp"
+
 namespace tether {
 namespace {
 
@@ -55,6 +57,8 @@ void MpcRunner::stop() {
 }
 
 void MpcRunner::threadLoop() {
+  // Below the real-time loops (the WBC, a simulator's physics), whoever started this thread.
+  requestNormalScheduling(0);
   while (running_.load(std::memory_order_acquire)) {
     if (!observations_.update()) {
       std::unique_lock<std::mutex> lock(wake_mutex_);

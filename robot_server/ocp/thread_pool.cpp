@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/rate_loop.hpp"
+
 namespace tether {
 
 ThreadPool::ThreadPool(int num_threads) : num_threads_(num_threads) {
@@ -50,6 +52,8 @@ void ThreadPool::parallelFor(int count, const std::function<void(int, int, int)>
 }
 
 void ThreadPool::workerLoop(int worker) {
+  // The MPC's workers stay below the real-time loops (the WBC, a simulator's physics).
+  requestNormalScheduling(0);
   std::uint64_t seen = 0;
   for (;;) {
     {

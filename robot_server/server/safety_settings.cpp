@@ -1,6 +1,19 @@
 #include "robot_server/server/safety_settings.hpp"
 
+#include <stdexcept>
+
 namespace tether {
+
+StopBehaviour parseStopBehaviour(const std::string& name) {
+  if (name == "safe") return StopBehaviour::kSafe;
+  if (name == "damping") return StopBehaviour::kDamping;
+  throw std::invalid_argument("must be one of safe, damping (got '" + name + "')");
+}
+
+const char* stopBehaviourName(StopBehaviour behaviour) {
+  return behaviour == StopBehaviour::kSafe ? "safe" : "damping";
+}
+
 namespace {
 
 using S = SafetySettings;
@@ -15,6 +28,10 @@ constexpr SettingsField<SafetySettings> kFields[] = {
     {"workspace_max_robot", &S::workspace_max_robot},
     {"state_timeout_s", &S::state_timeout_s, Bound::positive()},
     {"log_interval_s", &S::log_interval_s, Bound::positive()},
+    {"lower_after_s", &S::lower_after_s, Bound::nonNegative()},
+    {"rest_height_fraction", &S::rest_height_fraction,
+     Bound::within(0.3, 1.0, "must be within [0.3, 1]")},
+    {"rest_speed", &S::rest_speed, Bound::within(0.001, 0.2, "must be within [0.001, 0.2] m/s")},
 };
 
 constexpr SettingsTable<SafetySettings> kTable{"safety.", kFields};

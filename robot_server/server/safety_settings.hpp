@@ -2,11 +2,21 @@
 // What keeps the robot safe when the operator, the link or the MPC fails (deploy/robot.yaml:
 // safety), its keys and bounds declared once in table() for the loader and validate().
 
+#include <cstdint>
+#include <string>
+
 #include <Eigen/Core>
 
 #include "common/settings_table.hpp"
 
 namespace tether {
+
+/// What an e-stop does (safety.stop): the safe stop (the WBC holds the stance and posture, and a
+/// legged robot that stays stopped lowers itself to rest on its feet), or damping (no torque).
+enum class StopBehaviour : std::uint8_t { kSafe, kDamping };
+/// "safe" or "damping"; throws std::invalid_argument listing them.
+StopBehaviour parseStopBehaviour(const std::string& name);
+const char* stopBehaviourName(StopBehaviour behaviour);
 
 struct SafetySettings {
   double target_deadline_s = 0.1;  // a silent target stream beyond this puts the robot on hold
@@ -19,8 +29,15 @@ struct SafetySettings {
   /// Workspace of x_d in the robot's yaw frame F_r (origin at the base): clamped to the box.
   Eigen::Vector3d workspace_min_robot = Eigen::Vector3d(-0.4, -0.8, -0.5);
   Eigen::Vector3d workspace_max_robot = Eigen::Vector3d(1.4, 0.8, 1.2);
-  double state_timeout_s = 0.05;  // robot state silent beyond this: damping mode
+  double state_timeout_s = 0.05;  // robot state silent beyond this: no command (the driver holds)
   double log_interval_s = 1.0;    // rate limit of repeated warnings
+  StopBehaviour stop = StopBehaviour::kSafe;
+  // Safe stop of a legged robot: after lower_after_s stopped, the base goes down by
+  // (1 - rest_height_fraction) of its height above the feet, at most rest_speed (m/s) vertically
+  // on a minimum-jerk profile, feet in place; on release it stands back up the same way.
+  double lower_after_s = 5.0;
+  double rest_height_fraction = 0.65;
+  double rest_speed = 0.04;
 
   /// Every field's YAML key (in the safety map) and bound.
   static const SettingsTable<SafetySettings>& table();

@@ -48,7 +48,16 @@ ServerSettings readServerSettings(const ConfigNode& root) {
       server.getOr<double>("mpc_latency_s", s.mpc_latency_s, nonNegative, "must be >= 0");
   s.ft_sensor_link = server.getOr<std::string>("ft_sensor_link", s.ft_sensor_link);
   readValidated(root.childOr("wbc"), WbcSettings::table(), s.wbc);
-  readValidated(root.childOr("safety"), SafetySettings::table(), s.safety);
+  const ConfigNode safety = root.childOr("safety");
+  readValidated(safety, SafetySettings::table(), s.safety);
+  if (safety.has("stop")) {
+    const std::string name = safety.get<std::string>("stop");
+    try {
+      s.safety.stop = parseStopBehaviour(name);
+    } catch (const std::invalid_argument& e) {
+      safety.fail("stop", e.what());
+    }
+  }
   const ConfigNode passivity = root.childOr("passivity");
   s.passivity = readPassivityLayer(passivity);
   s.two_port = readTwoPortSettings(passivity, TwoPortEnd::kRobot, s.two_port);

@@ -20,6 +20,10 @@ const char* serverModeName(ServerMode mode) {
       return "posture hold";
     case ServerMode::kDamping:
       return "damping";
+    case ServerMode::kSafeStop:
+      return "safe stop";
+    case ServerMode::kNoState:
+      return "no robot state";
   }
   return "unknown";
 }
@@ -37,6 +41,8 @@ ServerCounters AtomicServerCounters::load(std::uint64_t injected_faults) const {
   out.holds = get(holds);
   out.posture_holds = get(posture_holds);
   out.dampings = get(dampings);
+  out.safe_stops = get(safe_stops);
+  out.state_losses = get(state_losses);
   out.non_finite = get(non_finite);
   out.qp_failures = get(qp_failures);
   out.stale_states = get(stale_states);
@@ -74,8 +80,10 @@ tether_RobotMode wireMode(ServerMode mode) {
       return tether_ROBOT_MODE_RUNNING;
     case ServerMode::kHold:
     case ServerMode::kPostureHold:
+    case ServerMode::kSafeStop:  // controlled, holding: the message says it is the e-stop's
       return tether_ROBOT_MODE_HOLD;
     case ServerMode::kDamping:
+    case ServerMode::kNoState:  // not controlled by the server
       return tether_ROBOT_MODE_FAULT;
   }
   return tether_ROBOT_MODE_FAULT;
@@ -93,7 +101,15 @@ void toPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, tether_Pose& 
 std::string statusMessage(const char* fault, const TickRecord& tick) {
   std::string message = fault;
   if (message.empty() && tick.mode == ServerMode::kPostureHold) message = "no usable MPC policy";
-  if (message.empty() && tick.mode == ServerMode::kDamping) message = "e-stop engaged";
+  if (message.empty() && tick.mode == ServerMode::kDamping) message = "e-stop engaged: damping";
+  if (message.empty() && tick.mode == ServerMode::kSafeStop) {
+    message =
+        std::string(tick.stop_phase == StopPhase::kStandingUp ? "e-stop released: " : "e-stop: ") +
+        stopPhaseName(tick.stop_phase, tick.legged);
+  }
+  if (message.empty() && tick.mode == ServerMode::kNoState) {
+    message = "the robot state is silent: its driver holds";
+  }
   if (message.empty() && !tick.have_state) message = "waiting for the robot state";
   if (message.empty()) message = holdReasonName(tick.hold_reason);
   return message;

@@ -14,10 +14,20 @@
 #include "robot_server/mpc/mpc_runner.hpp"
 #include "robot_server/server/target_governor.hpp"
 #include "robot_server/teleop/controller_mode.hpp"
+#include "robot_server/wbc/safe_stop.hpp"
 
 namespace tether {
 
-enum class ServerMode : std::uint8_t { kRunning, kHold, kPostureHold, kDamping };
+// kSafeStop: e-stop, the WBC holds the stance and posture (or lowers to rest); kNoState: the
+// robot's state is silent, no command is sent (the driver's own fallback holds the robot).
+enum class ServerMode : std::uint8_t {
+  kRunning,
+  kHold,
+  kPostureHold,
+  kDamping,
+  kSafeStop,
+  kNoState
+};
 const char* serverModeName(ServerMode mode);
 
 /// Counters since start (read on any thread).
@@ -30,6 +40,8 @@ struct ServerCounters {
   std::uint64_t holds = 0;              // entries into hold
   std::uint64_t posture_holds = 0;      // entries into posture hold
   std::uint64_t dampings = 0;           // entries into damping
+  std::uint64_t safe_stops = 0;         // entries into the safe stop
+  std::uint64_t state_losses = 0;       // entries into kNoState (the robot's state silent)
   std::uint64_t non_finite = 0;         // ticks whose state, input or torque was not finite
   std::uint64_t qp_failures = 0;      // ticks whose QP needed the unconstrained fallback or failed
   std::uint64_t stale_states = 0;     // ticks without a fresh robot state
@@ -39,8 +51,8 @@ struct ServerCounters {
 /// The same, written by the WBC and reception threads without a lock.
 struct AtomicServerCounters {
   std::atomic<std::uint64_t> ticks{0}, commands{0}, targets_accepted{0}, targets_clamped{0},
-      passivity_limited{0}, holds{0}, posture_holds{0}, dampings{0}, non_finite{0}, qp_failures{0},
-      stale_states{0};
+      passivity_limited{0}, holds{0}, posture_holds{0}, dampings{0}, safe_stops{0}, state_losses{0},
+      non_finite{0}, qp_failures{0}, stale_states{0};
   static void add(std::atomic<std::uint64_t>& counter) {
     counter.fetch_add(1, std::memory_order_relaxed);
   }
@@ -53,6 +65,8 @@ struct TickRecord {
   double t = 0.0;           // s on the server clock
   bool have_state = false;  // false until the robot's first state: the poses below mean nothing
   ServerMode mode = ServerMode::kHold;
+  StopPhase stop_phase = StopPhase::kOff;  // the safe stop's (kOff outside it)
+  bool legged = false;                     // a floating base on feet (for the stop's words)
   HoldReason hold_reason = HoldReason::kNoOperator;
   Eigen::Vector3d x_d = Eigen::Vector3d::Zero();  // applied target (F_w)
   Eigen::Vector3d v_d = Eigen::Vector3d::Zero();

@@ -21,6 +21,8 @@ const char* holdReasonName(HoldReason reason) {
       return "clutch released";
     case HoldReason::kShutdown:
       return "shutting down";
+    case HoldReason::kEstop:
+      return "e-stop";
   }
   return "unknown";
 }
@@ -50,8 +52,8 @@ EnergyPacket TargetGovernor::energyPacket() const {
   return two_port_ ? two_port_->packet() : EnergyPacket{};
 }
 
-const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
-                                            const Eigen::Vector3d& ee_position,
+const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldReason forced,
+                                            TimeNs now, const Eigen::Vector3d& ee_position,
                                             const YawFrame& frame,
                                             const Eigen::Vector3d& contact_force) {
   applied_.entered_hold = false;
@@ -64,7 +66,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, bool s
       two_port_->receive(energyPacketOf(target_.msg), now);
     }
   }
-  const HoldReason reason = holdReason(shutdown, now);
+  const HoldReason reason = holdReason(forced, now);
   if (reason != HoldReason::kNone) {
     hold(reason, now, ee_position);
     if (two_port_) two_port_->stop();
@@ -115,8 +117,8 @@ void TargetGovernor::applyPassivity(const Eigen::Vector3d& contact_force, Eigen:
   applied_.passivity_limited = tick.limited;
 }
 
-HoldReason TargetGovernor::holdReason(bool shutdown, TimeNs now) const {
-  if (shutdown) return HoldReason::kShutdown;
+HoldReason TargetGovernor::holdReason(HoldReason forced, TimeNs now) const {
+  if (forced != HoldReason::kNone) return forced;
   if (!have_target_) return HoldReason::kNoOperator;
   if (now - target_.received > secondsToNs(safety_.target_deadline_s)) {
     return HoldReason::kTargetSilent;

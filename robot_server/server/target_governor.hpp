@@ -24,6 +24,7 @@ enum class HoldReason : std::uint8_t {
   kTargetSilent,    // beyond the deadline
   kClutchReleased,  // the operator let go
   kShutdown,        // the server is stopping
+  kEstop,           // the safe stop (the WBC holds the posture; x_d frozen for the MPC)
 };
 const char* holdReasonName(HoldReason reason);
 
@@ -70,10 +71,11 @@ class TargetGovernor {
                  const Eigen::Matrix3d& rotation_ref, const TargetPassivity& passivity = {});
 
   /// This tick's target. newest: the sample received since the last call (nullptr: none new);
-  /// shutdown: the server is stopping; ee_position: the measured end-effector (F_w), where a hold
-  /// freezes x_d; frame: the robot's yaw frame, for the workspace and targets sent in it;
-  /// contact_force: the measured contact force (F_w) this tick's wrench carries.
-  const AppliedTarget& update(const ReceivedTarget* newest, bool shutdown, TimeNs now,
+  /// forced: a hold the server imposes (kShutdown, kEstop; kNone: none); ee_position: the measured
+  /// end-effector (F_w), where a hold freezes x_d; frame: the robot's yaw frame, for the workspace
+  /// and targets sent in it; contact_force: the measured contact force (F_w) this tick's wrench
+  /// carries.
+  const AppliedTarget& update(const ReceivedTarget* newest, HoldReason forced, TimeNs now,
                               const Eigen::Vector3d& ee_position, const YawFrame& frame,
                               const Eigen::Vector3d& contact_force = Eigen::Vector3d::Zero());
   const AppliedTarget& applied() const { return applied_; }
@@ -83,7 +85,7 @@ class TargetGovernor {
   EnergyPacket energyPacket() const;
 
  private:
-  HoldReason holdReason(bool shutdown, TimeNs now) const;
+  HoldReason holdReason(HoldReason forced, TimeNs now) const;
   void hold(HoldReason reason, TimeNs now, const Eigen::Vector3d& ee_position);
   /// The operator's position target inside the workspace and the speed limit (F_w).
   void clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);

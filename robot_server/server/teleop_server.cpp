@@ -63,6 +63,10 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
       reference_(ocp_, floating_ ? &legged_ : nullptr,
                  wbc_.makeReference(ocp_.model->model().nominal_configuration),
                  nsToSeconds(tick_period_)),
+      safe_stop_(
+          ocp_.model->model(), feetOf(legged_, floating_),
+          SafeStopSettings{settings_.safety.lower_after_s, settings_.safety.rest_height_fraction,
+                           settings_.safety.rest_speed}),
       governor_(
           settings_.safety, ocp_.layout.extensions.any(), ocp_.ee_rotation_ref,
           TargetPassivity{settings_.passivity, settings_.two_port, nsToSeconds(tick_period_)}),
@@ -72,9 +76,21 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
   const RobotModel& m = model();
   const int nj = jointCount(ocp_);
   command_.num_joints = static_cast<std::uint32_t>(nj);
+  last_.legged = floating_;
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,
                mode == MpcMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
+  if (settings_.safety.stop == StopBehaviour::kDamping) {
+    spdlog::info("robot_server: an e-stop damps the joints (safety.stop: damping)");
+  } else if (floating_) {
+    spdlog::info(
+        "robot_server: an e-stop holds the stance; stopped {:.1f} s, the base lowers to {:.0f} % "
+        "of its height at <= {:.3f} m/s (safety.stop: safe)",
+        settings_.safety.lower_after_s, 100.0 * settings_.safety.rest_height_fraction,
+        settings_.safety.rest_speed);
+  } else {
+    spdlog::info("robot_server: an e-stop holds the posture (safety.stop: safe)");
+  }
 }
 
 TeleopServer::~TeleopServer() {
@@ -118,7 +134,7 @@ void TeleopServer::tick() {
   const StateStatus state = estimator_.update(robot_, now);
   if (state == StateStatus::kSilent) {
     AtomicServerCounters::add(counters_.stale_states);
-    if (estimator_.haveState()) damp("the robot state is silent");
+    if (estimator_.haveState()) loseState();
     publishStatus();
     return;
   }
@@ -133,14 +149,21 @@ void TeleopServer::tick() {
     return;
   }
   const MeasuredState& measured = estimator_.state();
-  const AppliedTarget& target =
-      governor_.update(inbox_.newest(), shutdown_hold_.load(std::memory_order_acquire), now,
-                       measured.ee_position, measured.base, measured.contact_force);
+  const bool stopped = safeStopGoverns(t);
+  // Stopped, x_d is frozen at the end-effector like any hold, so the MPC's plan stays one for
+  // standing still and the operator's target blends back in after.
+  const HoldReason forced = shutdown_hold_.load(std::memory_order_acquire) ? HoldReason::kShutdown
+                            : stopped                                      ? HoldReason::kEstop
+                                                                           : HoldReason::kNone;
+  const AppliedTarget& target = governor_.update(inbox_.newest(), forced, now, measured.ee_position,
+                                                 measured.base, measured.contact_force);
   countTarget(target);
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, now, measured.x, target.state)) reference_.onNewPolicy();
   last_.mpc_time = seconds(mpc_start, WallClock::now());
-  if (followPolicy(t, target)) {
+  if (stopped) {
+    followSafeStop(t);
+  } else if (followPolicy(t, target)) {
     mode_.store(target.hold_reason == HoldReason::kNone ? ServerMode::kRunning : ServerMode::kHold,
                 std::memory_order_release);
   } else {
@@ -176,9 +199,76 @@ bool TeleopServer::faultOrStop() {
     fault_message_.clear();
     mode_.store(ServerMode::kPostureHold, std::memory_order_release);
   }
-  if (!fault_ && !estop_.load(std::memory_order_acquire)) return false;
-  damp(fault_ ? fault_message_.c_str() : "e-stop engaged");
-  return true;
+  if (fault_) {
+    damp(fault_message_.c_str());
+    return true;
+  }
+  if (settings_.safety.stop == StopBehaviour::kDamping && estop_.load(std::memory_order_acquire)) {
+    damp("e-stop engaged (safety.stop: damping)");
+    return true;
+  }
+  return false;
+}
+
+bool TeleopServer::safeStopGoverns(double t) {
+  const bool estop = estop_.load(std::memory_order_acquire);
+  const MeasuredState& measured = estimator_.state();
+  if (estop && !stop_engaged_) {
+    stop_engaged_ = true;
+    const bool resuming = safe_stop_.active();
+    safe_stop_.engage(measured.q, t);
+    AtomicServerCounters::add(counters_.safe_stops);
+    if (floating_ && safe_stop_.restDrop() > 0.0) {
+      spdlog::warn(
+          "robot_server: e-stop: safe stop, {}; lowers the base {:.3f} m to rest after {:.1f} s",
+          resuming ? "holding where it stands up" : "holding the stance", safe_stop_.restDrop(),
+          settings_.safety.lower_after_s);
+    } else {
+      spdlog::warn("robot_server: e-stop: safe stop, {}",
+                   floating_ ? "holding the stance" : "holding the posture");
+    }
+  } else if (!estop && stop_engaged_) {
+    stop_engaged_ = false;
+    safe_stop_.release(t);
+    spdlog::info("robot_server: e-stop released: {}",
+                 safe_stop_.active() ? "standing up before following" : "following again");
+  }
+  const StopPhase before = last_.stop_phase;
+  const StopPhase phase = safe_stop_.update(t);
+  last_.stop_phase = phase;
+  if (phase != before && (phase == StopPhase::kLowering || phase == StopPhase::kResting)) {
+    spdlog::info("robot_server: e-stop: {}", stopPhaseName(phase, floating_));
+  }
+  if (phase != StopPhase::kOff) return true;
+  if (before != StopPhase::kOff) {
+    reference_.releasePosture();  // the policy's reference again, or the posture hold
+    if (before == StopPhase::kStandingUp) spdlog::info("robot_server: stood up: following again");
+  }
+  return false;
+}
+
+void TeleopServer::followSafeStop(double /*t*/) {
+  reference_.followPosture(safe_stop_.q(), safe_stop_.v());
+  last_.policy_age = std::numeric_limits<double>::quiet_NaN();
+  mode_.store(ServerMode::kSafeStop, std::memory_order_release);
+}
+
+void TeleopServer::loseState() {
+  if (mode_.load(std::memory_order_acquire) != ServerMode::kNoState) {
+    AtomicServerCounters::add(counters_.state_losses);
+    spdlog::error(
+        "robot_server: the robot state is silent (> {:.0f} ms): no command; the robot's driver "
+        "holds it",
+        settings_.safety.state_timeout_s * 1e3);
+  }
+  mode_.store(ServerMode::kNoState, std::memory_order_release);
+  // What the server held was for a robot that may have moved since: start from its next state.
+  wbc_.resetExternalWrench();
+  reference_.releasePosture();
+  safe_stop_.reset();
+  stop_engaged_ = false;
+  last_.stop_phase = StopPhase::kOff;
+  policy_.drop();
 }
 
 void TeleopServer::countTarget(const AppliedTarget& target) {
@@ -242,6 +332,9 @@ void TeleopServer::damp(const char* why) {
                  model().num_base_dofs, command_);
   robot_.sendCommand(command_);
   reference_.releasePosture();
+  safe_stop_.reset();  // an e-stop still engaged stops anew from the posture the robot has then
+  stop_engaged_ = false;
+  last_.stop_phase = StopPhase::kOff;
   policy_.drop();  // the plan was made for a robot that has moved since
   AtomicServerCounters::add(counters_.commands);
 }

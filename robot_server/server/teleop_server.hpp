@@ -11,8 +11,12 @@
 //
 // Modes: running (operator's target applied), hold (target stream silent beyond its deadline, the
 // clutch released, or no operator yet: x_d frozen at the end-effector, v_d decaying to zero; the
-// MPC keeps running), posture hold (no usable policy: the WBC holds the posture it had), damping
-// (e-stop, a non-finite state or torque, a silent robot: no torque, joint damping only).
+// MPC keeps running), posture hold (no usable policy: the WBC holds the posture it had), safe stop
+// (e-stop: the WBC holds the stance and posture through its QP; a legged robot stopped beyond
+// safety.lower_after_s lowers itself to rest on its feet, and stands up again on release before it
+// follows), no robot state (the state is silent: the server cannot control without it and sends
+// nothing, so the robot's driver falls back to its own hold), damping (a non-finite state or
+// torque, a failed QP, or an e-stop with safety.stop: damping: no torque, joint damping only).
 
 #include <atomic>
 #include <cstdint>
@@ -33,6 +37,7 @@
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 #include "robot_server/wbc/policy_reference.hpp"
+#include "robot_server/wbc/safe_stop.hpp"
 #include "robot_server/wbc/whole_body_controller.hpp"
 
 namespace tether {
@@ -56,7 +61,8 @@ class TeleopServer {
   /// The operators are on another clock (DDS): judge the targets' stamps through the estimate of
   /// the operator's clock. Before the first receiveTarget().
   void judgeTargetsWithOperatorClock() { inbox_.judgeWithOperatorClock(); }
-  /// An e-stop source engaged or released; the robot damps while any source is engaged.
+  /// An e-stop source engaged or released: the safe stop while any source is engaged (damping with
+  /// safety.stop: damping).
   void setEstop(bool engaged);
   /// Leaves damping after a fault (not after an e-stop, which releases by itself).
   void clearFault();
@@ -100,6 +106,11 @@ class TeleopServer {
  private:
   void recordMeasurement(bool fresh);
   bool faultOrStop();
+  /// The safe stop's edges and phase this tick; true while it governs the WBC's reference.
+  bool safeStopGoverns(double t);
+  void followSafeStop(double t);
+  /// The robot's state is silent: no command (the driver holds), the plan and posture forgotten.
+  void loseState();
   void countTarget(const AppliedTarget& target);
   bool followPolicy(double t, const AppliedTarget& target);
   void holdPosture();
@@ -120,6 +131,7 @@ class TeleopServer {
   WholeBodyController wbc_;
   StateEstimator estimator_;
   PolicyReference reference_;
+  SafeStop safe_stop_;
   TargetGovernor governor_;
   TargetInbox inbox_;
   ServerStatus status_;
@@ -133,6 +145,7 @@ class TeleopServer {
 
   // The tick's.
   bool fault_ = false;
+  bool stop_engaged_ = false;  // the safe stop saw the e-stop engaged
   std::string fault_message_;
   Eigen::VectorXd u_;  // the WBC input from the policy
   tether_JointCommand command_{};

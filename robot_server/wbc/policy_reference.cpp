@@ -84,6 +84,18 @@ void PolicyReference::endEffectorReference() {
 
 bool PolicyReference::holdPosture(ConstVectorRef q) {
   if (have_posture_) return false;
+  enterPosture(q);
+  spdlog::warn("robot_server: no usable MPC policy: holding the posture");
+  return true;
+}
+
+void PolicyReference::followPosture(ConstVectorRef q, ConstVectorRef v) {
+  if (!have_posture_) enterPosture(q);
+  reference_.q = q;
+  reference_.v = v;
+}
+
+void PolicyReference::enterPosture(ConstVectorRef q) {
   have_posture_ = true;
   reference_.q = q;
   reference_.v.setZero();
@@ -97,8 +109,6 @@ bool PolicyReference::holdPosture(ConstVectorRef q) {
       reference_.force.col(k) = forces.segment<3>(3 * k);
     }
   }
-  spdlog::warn("robot_server: no usable MPC policy: holding the posture");
-  return true;
 }
 
 }  // namespace tether

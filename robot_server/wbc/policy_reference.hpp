@@ -33,7 +33,11 @@ class PolicyReference {
   /// Without a usable policy: the posture q the robot has now, held from the first call on (every
   /// foot down). Returns true on that first call.
   bool holdPosture(ConstVectorRef q);
-  /// Forgets the held posture (after damping): the next holdPosture() takes the robot's again.
+  /// The safe stop's posture trajectory (q, v): every foot down, contact forces carrying the
+  /// weight (those of the first call's q), no end-effector task.
+  void followPosture(ConstVectorRef q, ConstVectorRef v);
+  /// Forgets the held posture (after damping, or a safe stop ending): the next holdPosture() takes
+  /// the robot's again.
   void releasePosture() { have_posture_ = false; }
 
   const WbcReference& reference() const { return reference_; }
@@ -41,6 +45,7 @@ class PolicyReference {
  private:
   void legReference(double t, ConstVectorRef u, const Eigen::Matrix3Xd& feet);
   void endEffectorReference();
+  void enterPosture(ConstVectorRef q);
 
   const TeleopOcp& ocp_;
   const LeggedOcp* legged_;

@@ -1,7 +1,8 @@
 // sim_robot: the Bullet simulation of the robot, paced by the wall clock. With --dds it serves
 // the robot interface (publishes RobotState, applies JointCommand); with --hold the bring-up
-// controller keeps the robot at its nominal pose (and is the fallback when commands stop). Every
-// report interval it logs the real-time factor, late steps and step compute time. --snapshot
+// controller keeps the robot at its nominal pose, and is the fallback when commands stop: frozen
+// at the posture measured then (PD + gravity compensation, as a drive does), never the nominal.
+// Every report interval it logs the real-time factor, late steps and step compute time. --snapshot
 // saves the last frame.
 //
 //   sim_robot --hold --duration 10 --snapshot stand.png
@@ -56,7 +57,7 @@ struct Options {
   std::string snapshot;
   bool view = false;
   bool free_run = false;
-  int realtime_priority = 0;
+  int realtime_priority = 85;  // above robot_server's WBC (80) and far above its MPC (normal)
   bool dds = false;
   SecurityCli security;
   DdsNetworkCli network;
@@ -160,7 +161,8 @@ int run(const Options& options, bool config_given) {
                  options.domain, dds->stateTopic(), settings.publish_decimation,
                  dds->commandTopic());
   }
-  const char* fallback = options.hold ? "the hold controller" : "zero torques";
+  const char* fallback =
+      options.hold ? "the hold controller, frozen at the measured posture" : "zero torques";
   if (!options.dds && !options.hold) {
     spdlog::warn("sim_robot: neither --hold nor --dds: the joints get zero torques");
   }
@@ -183,6 +185,7 @@ int run(const Options& options, bool config_given) {
   std::uint64_t last_late = 0, last_dropped = 0;
   Eigen::VectorXd commanded = zero;
   bool commands_active = false;
+  bool in_fallback = false;
   const TimeNs command_timeout = secondsToNs(options.command_timeout_s);
   TimeNs next_view = start;
   if (options.view) {
@@ -208,8 +211,11 @@ int run(const Options& options, bool config_given) {
       dds->commandTorque(world.measurement(), commanded);
       world.step(commanded);
     } else {
+      // The fallback engages (at start or when commands stop): it holds what it measures now.
+      if (!in_fallback) hold.freeze(world.measurement());
       world.step(options.hold ? hold.torque(world.measurement()) : zero);
     }
+    in_fallback = !have_command;
     if (dds && world.state().step % static_cast<std::uint64_t>(settings.publish_decimation) == 0) {
       dds->publish(world.measurement());
     }
@@ -245,10 +251,18 @@ int run(const Options& options, bool config_given) {
     while (step()) {
     }
   } else {
-    if (options.realtime_priority > 0) {
-      requestRealtimeScheduling(options.realtime_priority, "sim_robot physics");
-    }
-    pacer.run(step);
+    const bool fifo = options.realtime_priority > 0 &&
+                      requestRealtimeScheduling(options.realtime_priority, "sim_robot physics");
+    // A SCHED_FIFO physics thread that cannot keep up pauses a step now and then.
+    CatchUpBrake brake(clock, std::max(1, static_cast<int>(0.05 * settings.rate_hz)), 5 * period);
+    std::uint64_t late_seen = 0;
+    pacer.run([&] {
+      const bool go_on = step();
+      const std::uint64_t late = pacer.stats().late;
+      if (fifo) brake.afterStep(late != late_seen);
+      late_seen = late;
+      return go_on;
+    });
   }
   const double wall = nsToSeconds(clock.now() - start);
   const double sim = world.state().time_s;
@@ -288,8 +302,10 @@ int main(int argc, char** argv) {
   app.add_option("--snapshot", options.snapshot,
                  "write orthographic views of the last frame (PNG)");
   app.add_flag("--free-run", options.free_run, "step as fast as possible instead of real time");
-  app.add_option("--rt-priority", options.realtime_priority, "SCHED_FIFO priority, 0 = normal")
-      ->check(CLI::Range(0, 99));
+  app.add_option("--rt-priority", options.realtime_priority,
+                 "SCHED_FIFO priority of the physics, 0 = normal (not permitted: nice -10)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   app.add_flag("--dds", options.dds,
                "publish tether/<robot>/state and apply tether/<robot>/command (DDS)");
   app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));

@@ -30,3 +30,16 @@ tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_c
 # domain 209.
 tether_add_test(test_server_wire_version LABEL integration TIMEOUT 30
   SOURCES test_server_wire_version.cpp DEPS tether_robot_server)
+# The safe stop in lockstep (issue 19): the quadruped stands, lowers itself to rest and stands up;
+# the arm holds its end-effector.
+tether_add_test(test_safe_stop LABEL integration TIMEOUT 600
+  SOURCES test_safe_stop.cpp DEPS tether_robot_server tether_sim_robot)
+# Real time (issue 19): two busy threads never put the in-process robot into damping; a 200 ms
+# SIGSTOP of robot_server mid-push (robot_server + sim_robot over DDS domain 217). Run under
+# `flock /tmp/tether-rt.lock` next to other real-time work.
+tether_add_test(test_safe_stop_realtime LABEL integration TIMEOUT 240
+  SOURCES test_safe_stop_realtime.cpp DEPS tether_robot_server tether_sim_robot)
+target_compile_definitions(test_safe_stop_realtime PRIVATE
+  TETHER_REAL_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
+  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>")
+add_dependencies(test_safe_stop_realtime robot_server sim_robot)

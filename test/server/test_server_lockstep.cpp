@@ -348,7 +348,10 @@ TEST(ServerLockstep, SolverFailuresKeepTheLastPolicyThenHoldThePostureAndRecover
 }
 
 TEST(ServerLockstep, ANonFiniteStateNeverReachesTheTorquesAndEstopDamps) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  settings.safety.stop = StopBehaviour::kDamping;  // the e-stop below damps (the safe stop:
+                                                   // test/server/test_safe_stop.cpp)
+  LockstepRig rig(settings);
   rig.run(0.5);
   auto commandFinite = [&] {
     const tether_JointCommand& c = rig.interface().lastCommand();

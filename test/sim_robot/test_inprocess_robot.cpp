@@ -109,7 +109,8 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   const TimeNs dt = 1'000'000;
   ASSERT_EQ(secondsToNs(settings.timeStep()), dt);
 
-  // Nothing yet: the hold controller from the first step.
+  // Nothing yet: the hold controller from the first step, frozen at the posture measured then.
+  twin.hold.freeze(twin.world.measurement());
   for (int k = 0; k < 5; ++k) {
     clock.advance(dt);
     robot.step();
@@ -120,14 +121,22 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   // Sent at t = 5 ms: applied while at most 100 ms old (steps at 6 .. 105 ms), then the fallback.
   const TimeNs sent = clock.now();
   robot.sendCommand(command);
+  Eigen::VectorXd frozen;
   for (int k = 0; k < 150; ++k) {
     clock.advance(dt);
     robot.step();
     const bool fresh = clock.now() - sent <= 100'000'000;
+    if (!fresh && frozen.size() == 0) {
+      // The fallback engages: it holds the posture the command left, not the nominal one.
+      frozen = twin.world.measurement().joint_position;
+      twin.hold.freeze(twin.world.measurement());
+    }
     twin.world.step(fresh ? driveTorque(command, twin.world.measurement())
                           : twin.hold.torque(twin.world.measurement()));
   }
   EXPECT_TRUE(sameState(robot.world().state(), twin.world.state()));
+  EXPECT_GT((frozen - twin.hold.nominalJointPosition()).cwiseAbs().maxCoeff(), 0.03);
+  EXPECT_LT((robot.world().state().joint_position - frozen).cwiseAbs().maxCoeff(), 0.01);
   EXPECT_EQ(robot.steps(), 155u);
   EXPECT_EQ(robot.commandsTaken(), 1u);
   EXPECT_EQ(robot.fallbackSteps(), 5u + 50u);
