@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "test/server/server_test_util.hpp"
 
@@ -18,18 +19,34 @@ namespace {
 using test::LockstepRig;
 using test::serverSettingsFor;
 
-std::vector<Eigen::Vector3d> footPositions(const SimWorld& world) {
-  std::vector<Eigen::Vector3d> out;
+constexpr double kFootRadius =
+    0.02;  // the feet's spheres (deploy/robots/quadruped_manipulator.urdf)
+
+struct FootPose {
+  Eigen::Vector3d position;  // of the sphere's centre
+  Eigen::Matrix3d rotation;
+};
+
+std::vector<FootPose> footPoses(const SimWorld& world) {
+  std::vector<FootPose> out;
   for (const std::string& foot : world.settings().foot_links) {
-    out.push_back(world.linkPose(foot).translation);
+    const Transform pose = world.linkPose(foot);
+    out.push_back({pose.translation, pose.rotation});
   }
   return out;
 }
 
-double maxSlip(const std::vector<Eigen::Vector3d>& feet,
-               const std::vector<Eigen::Vector3d>& feet0) {
+/// How far the feet slipped on the ground: each sphere's displacement less its rolling (a ball
+/// that rolls by the rotation vector phi without slipping moves its centre by r phi x z: folding
+/// the legs rolls the feet by up to 8 mm).
+double maxSlip(const std::vector<FootPose>& feet, const std::vector<FootPose>& feet0) {
   double slip = 0.0;
-  for (std::size_t k = 0; k < feet.size(); ++k) slip = std::max(slip, (feet[k] - feet0[k]).norm());
+  for (std::size_t k = 0; k < feet.size(); ++k) {
+    const Eigen::AngleAxisd turn(feet[k].rotation * feet0[k].rotation.transpose());
+    const Eigen::Vector3d rolled =
+        kFootRadius * (turn.angle() * turn.axis()).cross(Eigen::Vector3d::UnitZ());
+    slip = std::max(slip, (feet[k].position - feet0[k].position - rolled).norm());
+  }
   return slip;
 }
 
@@ -47,7 +64,7 @@ struct BaseTrace {
   bool left_safe_stop = false;
 };
 
-BaseTrace runStopped(LockstepRig& rig, double seconds, const std::vector<Eigen::Vector3d>& feet0,
+BaseTrace runStopped(LockstepRig& rig, double seconds, const std::vector<FootPose>& feet0,
                      bool expect_safe_stop = true) {
   BaseTrace trace;
   rig.run(seconds, {}, [&] {
@@ -55,7 +72,7 @@ BaseTrace runStopped(LockstepRig& rig, double seconds, const std::vector<Eigen::
     trace.min_z = std::min(trace.min_z, s.base_pose_world.translation.z());
     trace.max_z = std::max(trace.max_z, s.base_pose_world.translation.z());
     trace.peak_vz = std::max(trace.peak_vz, std::abs(s.base_linear_velocity_world.z()));
-    trace.max_slip = std::max(trace.max_slip, maxSlip(footPositions(rig.world()), feet0));
+    trace.max_slip = std::max(trace.max_slip, maxSlip(footPoses(rig.world()), feet0));
     if (expect_safe_stop && rig.server().mode() != ServerMode::kSafeStop) {
       trace.left_safe_stop = true;
     }
@@ -69,9 +86,9 @@ TEST(SafeStop, QuadrupedStandsFiveSecondsThenLowersGentlyToRestAndStandsUpOnRele
   ASSERT_EQ(safety.stop, StopBehaviour::kSafe);  // deploy/robot.yaml's default
   LockstepRig rig(settings);
   rig.run(1.0);  // standing, the MPC's policy followed
-  const std::vector<Eigen::Vector3d> feet0 = footPositions(rig.world());
+  const std::vector<FootPose> feet0 = footPoses(rig.world());
   double feet_z = 0.0;
-  for (const Eigen::Vector3d& p : feet0) feet_z += p.z() / static_cast<double>(feet0.size());
+  for (const FootPose& p : feet0) feet_z += p.position.z() / static_cast<double>(feet0.size());
   const double z_stand = rig.world().state().base_pose_world.translation.z();
   const double z_rest = feet_z + safety.rest_height_fraction * (z_stand - feet_z);
   const double lowering_s = 1.875 * (z_stand - z_rest) / safety.rest_speed;  // minimum jerk
@@ -94,7 +111,7 @@ TEST(SafeStop, QuadrupedStandsFiveSecondsThenLowersGentlyToRestAndStandsUpOnRele
   const ServerCounters c = rig.server().counters();
 
   std::printf(
-      "safe stop: standing %.4f m; held %.1f s: min %.4f m (%.1f %%), foot slip %.4f m; lowered "
+      "safe stop: standing %.4f m; held %.1f s: min %.4f m (%.1f %%), foot slip %.5f m; lowered "
       "over %.1f s: peak |v_z| %.4f m/s (bound %.3f), rest %.4f m (configured %.4f), foot slip "
       "%.4f m, ee at %.4f m; stood up: peak |v_z| %.4f m/s, %.4f m (%.1f %%), foot slip %.4f m\n",
       z_stand, safety.lower_after_s, hold.min_z, 100.0 * hold.min_z / z_stand, hold.max_slip,
