@@ -150,11 +150,17 @@ void TeleopServer::tick() {
   }
   const MeasuredState& measured = estimator_.state();
   const bool stopped = safeStopGoverns(t);
+  const bool resumed = resumedAfterGap(now);
   // Stopped, x_d is frozen at the end-effector like any hold, so the MPC's plan stays one for
   // standing still and the operator's target blends back in after.
-  const HoldReason forced = shutdown_hold_.load(std::memory_order_acquire) ? HoldReason::kShutdown
-                            : stopped                                      ? HoldReason::kEstop
-                                                                           : HoldReason::kNone;
+  HoldReason forced = HoldReason::kNone;
+  if (shutdown_hold_.load(std::memory_order_acquire)) {
+    forced = HoldReason::kShutdown;
+  } else if (stopped) {
+    forced = HoldReason::kEstop;
+  } else if (resumed) {
+    forced = HoldReason::kTargetSilent;  // none was read meanwhile
+  }
   const AppliedTarget& target = governor_.update(inbox_.newest(), forced, now, measured.ee_position,
                                                  measured.base, measured.contact_force);
   countTarget(target);
@@ -180,6 +186,25 @@ void TeleopServer::tick() {
   last_.hold_reason = target.hold_reason;
   last_.tick_time = seconds(start, WallClock::now());
   publishStatus();
+}
+
+bool TeleopServer::resumedAfterGap(TimeNs now) {
+  const TimeNs previous = previous_tick_;
+  previous_tick_ = now;
+  if (previous == 0 || now - previous <= secondsToNs(settings_.safety.state_timeout_s)) {
+    return false;
+  }
+  // The server itself was stopped or starved: the robot's driver has fallen back to its own hold
+  // meanwhile (frozen where it was, no push). Start again from there, not with the old plan's
+  // torques at once (a step into a contact overshoots): the posture held, the plan dropped, x_d
+  // frozen at the end-effector and the operator's target blended back in.
+  spdlog::warn(
+      "robot_server: {:.0f} ms since the last WBC tick: holding where the robot is, the "
+      "operator's target blends back in",
+      nsToSeconds(now - previous) * 1e3);
+  reference_.releasePosture();
+  policy_.drop();
+  return true;
 }
 
 void TeleopServer::recordMeasurement(bool fresh) {

@@ -220,9 +220,22 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
     kill(server.pid(), SIGCONT);
     std::this_thread::sleep_for(std::chrono::seconds(2));
     std::lock_guard<std::mutex> lock(mutex);
+    double t_peak = 0.0;
     for (const ForceSample& f : forces) {
-      if (f.t >= t_stop && f.t < t_stop + 2.0) spike = std::max(spike, std::abs(f.fz - free_fz));
+      if (f.t < t_stop || f.t >= t_stop + 2.0) continue;
+      if (std::abs(f.fz - free_fz) > spike) t_peak = f.t - t_stop;
+      spike = std::max(spike, std::abs(f.fz - free_fz));
     }
+    std::printf("  the peak %.3f s after the stop; |F_z - free| every 50 ms from 0.5 s before:",
+                t_peak);
+    for (double from = t_stop - 0.5; from < t_stop + 1.5; from += 0.05) {
+      double peak = 0.0;
+      for (const ForceSample& f : forces) {
+        if (f.t >= from && f.t < from + 0.05) peak = std::max(peak, std::abs(f.fz - free_fz));
+      }
+      std::printf(" %.1f", peak);
+    }
+    std::printf("\n");
   }
   statuses.takeLatest(status);
   const double mpc_hz = status.mpc_rate_hz;

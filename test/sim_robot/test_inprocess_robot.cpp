@@ -136,7 +136,7 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   }
   EXPECT_TRUE(sameState(robot.world().state(), twin.world.state()));
   EXPECT_GT((frozen - twin.hold.nominalJointPosition()).cwiseAbs().maxCoeff(), 0.03);
-  EXPECT_LT((robot.world().state().joint_position - frozen).cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_EQ(robot.holdController().reference(), frozen);
   EXPECT_EQ(robot.steps(), 155u);
   EXPECT_EQ(robot.commandsTaken(), 1u);
   EXPECT_EQ(robot.fallbackSteps(), 5u + 50u);
