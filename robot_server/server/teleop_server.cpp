@@ -130,6 +130,8 @@ void TeleopServer::tick() {
   const TimeNs now = clock_.now();
   const double t = nsToSeconds(now);
   last_.t = t;
+  const TimeNs gap = previous_tick_ > 0 ? now - previous_tick_ : 0;
+  previous_tick_ = now;
   AtomicServerCounters::add(counters_.ticks);
   const StateStatus state = estimator_.update(robot_, now);
   if (state == StateStatus::kSilent) {
@@ -150,7 +152,7 @@ void TeleopServer::tick() {
   }
   const MeasuredState& measured = estimator_.state();
   const bool stopped = safeStopGoverns(t);
-  const bool resumed = resumedAfterGap(now);
+  const bool resumed = resumedAfterGap(gap);
   // Stopped, x_d is frozen at the end-effector like any hold, so the MPC's plan stays one for
   // standing still and the operator's target blends back in after.
   HoldReason forced = HoldReason::kNone;
@@ -188,12 +190,8 @@ void TeleopServer::tick() {
   publishStatus();
 }
 
-bool TeleopServer::resumedAfterGap(TimeNs now) {
-  const TimeNs previous = previous_tick_;
-  previous_tick_ = now;
-  if (previous == 0 || now - previous <= secondsToNs(settings_.safety.state_timeout_s)) {
-    return false;
-  }
+bool TeleopServer::resumedAfterGap(TimeNs gap) {
+  if (gap <= secondsToNs(settings_.safety.state_timeout_s)) return false;
   // The server itself was stopped or starved: the robot's driver has fallen back to its own hold
   // meanwhile (frozen where it was, no push). Start again from there, not with the old plan's
   // torques at once (a step into a contact overshoots): the posture held, the plan dropped, x_d
@@ -201,7 +199,7 @@ bool TeleopServer::resumedAfterGap(TimeNs now) {
   spdlog::warn(
       "robot_server: {:.0f} ms since the last WBC tick: holding where the robot is, the "
       "operator's target blends back in",
-      nsToSeconds(now - previous) * 1e3);
+      nsToSeconds(gap) * 1e3);
   reference_.releasePosture();
   policy_.drop();
   return true;
