@@ -191,6 +191,10 @@ void TeleopServer::tick() {
 }
 
 bool TeleopServer::resumedAfterGap(TimeNs gap) {
+  if (restart_from_robot_) {  // after a loss of the robot's state (loseState)
+    restart_from_robot_ = false;
+    return true;
+  }
   if (gap <= secondsToNs(settings_.safety.state_timeout_s)) return false;
   // The server itself was stopped or starved: the robot's driver has fallen back to its own hold
   // meanwhile (frozen where it was, no push). Start again from there, not with the old plan's
@@ -292,6 +296,7 @@ void TeleopServer::loseState() {
   stop_engaged_ = false;
   last_.stop_phase = StopPhase::kOff;
   policy_.drop();
+  restart_from_robot_ = true;  // and the operator's target blends back in
 }
 
 void TeleopServer::countTarget(const AppliedTarget& target) {

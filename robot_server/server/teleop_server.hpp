@@ -109,8 +109,8 @@ class TeleopServer {
   /// The safe stop's edges and phase this tick; true while it governs the WBC's reference.
   bool safeStopGoverns(double t);
   void followSafeStop(double t);
-  /// Whether this tick comes long (gap > safety.state_timeout_s) after the previous one; if so,
-  /// starts again from the robot's posture.
+  /// Whether this tick comes long (gap > safety.state_timeout_s) after the previous one, or is the
+  /// first with a state after it was lost; if so, starts again from the robot's posture.
   bool resumedAfterGap(TimeNs gap);
   /// The robot's state is silent: no command (the driver holds), the plan and posture forgotten.
   void loseState();
@@ -150,6 +150,7 @@ class TeleopServer {
   bool fault_ = false;
   bool stop_engaged_ = false;  // the safe stop saw the e-stop engaged
   TimeNs previous_tick_ = 0;   // clock time of the previous tick
+  bool restart_from_robot_ = false;
   std::string fault_message_;
   Eigen::VectorXd u_;  // the WBC input from the policy
   tether_JointCommand command_{};

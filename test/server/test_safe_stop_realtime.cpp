@@ -211,7 +211,7 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
     const double now_s = secondsSince(t0);
     free_fz = force_mean(now_s - 1.0, now_s);
     const test::TargetStreamer stream(targets, pressed);
-    std::this_thread::sleep_for(std::chrono::seconds(5));
+    std::this_thread::sleep_for(std::chrono::seconds(8));  // the push settles
     const double before_stop = secondsSince(t0);
     push = force_mean(before_stop - 1.0, before_stop) - free_fz;
     t_stop = secondsSince(t0);
