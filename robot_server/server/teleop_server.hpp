@@ -11,8 +11,12 @@
 //
 // Modes: running (operator's target applied), hold (target stream silent beyond its deadline, the
 // clutch released, or no operator yet: x_d frozen at the end-effector, v_d decaying to zero; the
-// MPC keeps running), posture hold (no usable policy: the WBC holds the posture it had), damping
-// (e-stop, a non-finite state or torque, a silent robot: no torque, joint damping only).
+// MPC keeps running), posture hold (no usable policy: the WBC holds the posture it had), safe stop
+// (e-stop: the WBC holds the stance and posture through its QP; a legged robot stopped beyond
+// safety.lower_after_s lowers itself to rest on its feet, and stands up again on release before it
+// follows), no robot state (the state is silent: the server cannot control without it and sends
+// nothing, so the robot's driver falls back to its own hold), damping (a non-finite state or
+// torque, a failed QP, or an e-stop with safety.stop: damping: no torque, joint damping only).
 
 #include <atomic>
 #include <cstdint>
@@ -33,6 +37,7 @@
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 #include "robot_server/wbc/policy_reference.hpp"
+#include "robot_server/wbc/safe_stop.hpp"
 #include "robot_server/wbc/whole_body_controller.hpp"
 
 namespace tether {
@@ -59,7 +64,8 @@ class TeleopServer {
   /// Another operator holds control now (reception thread, before its first receiveTarget()):
   /// its sequence numbers and its clock are its own.
   void newTargetSender() { inbox_.newSender(); }
-  /// An e-stop source engaged or released; the robot damps while any source is engaged.
+  /// Any e-stop engaged (EstopBoard::engaged()) or none: the safe stop while one is (damping with
+  /// safety.stop: damping).
   void setEstop(bool engaged);
   /// Leaves damping after a fault (not after an e-stop, which releases by itself).
   void clearFault();
@@ -103,6 +109,14 @@ class TeleopServer {
  private:
   void recordMeasurement(bool fresh);
   bool faultOrStop();
+  /// The safe stop's edges and phase this tick; true while it governs the WBC's reference.
+  bool safeStopGoverns(double t);
+  void followSafeStop(double t);
+  /// Whether this tick comes long (gap > safety.state_timeout_s) after the previous one, or is the
+  /// first with a state after it was lost; if so, starts again from the robot's posture.
+  bool resumedAfterGap(TimeNs gap);
+  /// The robot's state is silent: no command (the driver holds), the plan and posture forgotten.
+  void loseState();
   void countTarget(const AppliedTarget& target);
   bool followPolicy(double t, const AppliedTarget& target);
   void holdPosture();
@@ -123,6 +137,7 @@ class TeleopServer {
   WholeBodyController wbc_;
   StateEstimator estimator_;
   PolicyReference reference_;
+  SafeStop safe_stop_;
   TargetGovernor governor_;
   TargetInbox inbox_;
   ServerStatus status_;
@@ -136,6 +151,9 @@ class TeleopServer {
 
   // The tick's.
   bool fault_ = false;
+  bool stop_engaged_ = false;  // the safe stop saw the e-stop engaged
+  TimeNs previous_tick_ = 0;   // clock time of the previous tick
+  bool restart_from_robot_ = false;
   std::string fault_message_;
   Eigen::VectorXd u_;  // the WBC input from the policy
   tether_JointCommand command_{};
