@@ -6,13 +6,18 @@
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 #include <openssl/x509_vfy.h>
+#include <openssl/x509v3.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "common/config.hpp"
 
@@ -207,6 +212,89 @@ std::string readText(const std::string& path) {
   return s.str();
 }
 
+/// No password prompt for an encrypted key: it just does not load.
+int noPassword(char*, int, int, void*) {
+  return -1;
+}
+
+/// "*ca*key*.pem", case-insensitive, on the file's name.
+bool caKeyName(const std::string& name) {
+  std::string n;
+  for (const char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::size_t ca = n.find("ca");
+  return n.size() > 4 && n.compare(n.size() - 4, 4, ".pem") == 0 && ca != std::string::npos &&
+         n.find("key", ca + 2) != std::string::npos;
+}
+
+/// A CA private key in a folder of the participant's files: by the key material (its public key is
+/// that of a CA certificate there), then by the name. The folders: those of the six files and the
+/// participant folders under the PKI folder (the identity CA's), so that a copied-over PKI with
+/// its CA keys is refused by whichever participant starts first.
+void checkNoCaKey(const SecurityOptions& o, X509* identity_ca, X509* permissions_ca) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> dirs;
+  auto add_dir = [&](const fs::path& d) {
+    const fs::path n = d.lexically_normal();
+    if (std::find(dirs.begin(), dirs.end(), n) == dirs.end()) dirs.push_back(n);
+  };
+  for (const std::string* f : {&o.identity_ca, &o.permissions_ca, &o.certificate, &o.private_key,
+                               &o.governance, &o.permissions}) {
+    add_dir(fs::path(*f).parent_path());
+  }
+  for (const fs::directory_entry& e :
+       fs::directory_iterator(fs::path(o.identity_ca).parent_path(), ec)) {
+    if (e.is_directory(ec)) add_dir(e.path());
+  }
+  constexpr std::uintmax_t kMaxBytes = 1 << 20;
+  std::vector<fs::path> files;
+  for (const fs::path& d : dirs) {
+    for (const fs::directory_entry& e : fs::directory_iterator(d, ec)) {
+      if (files.size() < 4096 && e.is_regular_file(ec) && e.file_size(ec) <= kMaxBytes) {
+        files.push_back(e.path());
+      }
+    }
+  }
+  // The CA certificates: the two configured and any other CA certificate lying there.
+  struct Ca {
+    std::string what;
+    X509Ptr cert;
+  };
+  std::vector<Ca> cas;
+  cas.push_back({"the identity CA " + o.identity_ca, X509Ptr(X509_dup(identity_ca))});
+  cas.push_back({"the permissions CA " + o.permissions_ca, X509Ptr(X509_dup(permissions_ca))});
+  std::vector<std::pair<fs::path, KeyPtr>> keys;
+  for (const fs::path& f : files) {
+    const std::string text = readText(f.string());
+    if (text.find("-----BEGIN ") == std::string::npos) continue;
+    BioPtr mem(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
+    if (text.find("PRIVATE KEY-----") != std::string::npos) {
+      KeyPtr key(PEM_read_bio_PrivateKey(mem.get(), nullptr, noPassword, nullptr));
+      if (key) keys.emplace_back(f, std::move(key));
+    } else if (text.find("CERTIFICATE-----") != std::string::npos) {
+      X509Ptr cert(PEM_read_bio_X509(mem.get(), nullptr, nullptr, nullptr));
+      if (cert && X509_check_ca(cert.get()) > 0)
+        cas.push_back({"the CA " + f.string(), std::move(cert)});
+    }
+    ERR_clear_error();
+  }
+  const std::string advice =
+      ": a CA's private key must not be on a participant's computer (with it anyone can be "
+      "granted anything); move it off, to the CA's private folder (make-pki.sh: <pki>-ca-private)";
+  for (const auto& [path, key] : keys) {
+    for (const Ca& ca : cas) {
+      if (EVP_PKEY_eq(key.get(), X509_get0_pubkey(ca.cert.get())) == 1) {
+        fail("private key " + path.string() + " is the key of " + ca.what + advice);
+      }
+    }
+  }
+  for (const fs::path& f : files) {
+    if (caKeyName(f.filename().string())) {
+      fail("file " + f.string() + " is named like a CA private key (*ca*key*.pem)" + advice);
+    }
+  }
+}
+
 void replaceAll(std::string& text, const std::string& key, const std::string& value,
                 const std::string& template_path) {
   const std::string token = "${" + key + "}";
@@ -273,6 +361,7 @@ SecurityOptions readSecurityOptions(const ConfigNode& security, const std::strin
 void checkSecurityFiles(const SecurityOptions& o) {
   const X509Ptr identity_ca = loadCertificate(o.identity_ca, "identity CA");
   const X509Ptr permissions_ca = loadCertificate(o.permissions_ca, "permissions CA");
+  checkNoCaKey(o, identity_ca.get(), permissions_ca.get());
   const X509Ptr cert = loadCertificate(o.certificate, "certificate");
   if (X509_verify(cert.get(), X509_get0_pubkey(identity_ca.get())) != 1) {
     fail("certificate " + o.certificate + " is not signed by the identity CA " + o.identity_ca);

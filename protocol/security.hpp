@@ -57,7 +57,10 @@ struct SecurityOptions {
 SecurityOptions readSecurityOptions(const ConfigNode& security, const std::string& participant);
 
 /// Verifies, in this order, and throws SecurityError on the first problem: every file exists and
-/// parses; the CAs and the certificate are within their validity; the certificate is signed by the
+/// parses; the CAs are within their validity; no folder of the participant's files (nor a
+/// participant folder under the PKI folder) holds a CA's private key (a PEM private key whose
+/// public key is a CA certificate's there, or a file named *ca*key*.pem: make-pki.sh keeps them in
+/// a folder of their own); the certificate is within its validity and signed by the
 /// identity CA; the private key matches the certificate; governance and permissions are signed by
 /// the permissions CA and unaltered since; the permissions grant the certificate's subject name and
 /// that grant is valid now.

@@ -2,62 +2,136 @@
 # Tether's DDS Security PKI, made with openssl only: an identity CA and a permissions CA, an
 # identity certificate and key per participant, the governance document and one permissions
 # document per participant, the documents signed by the permissions CA (S/MIME, -text, as Cyclone's
-# access-control plugin requires). Idempotent: a file that exists is kept (delete the folder to
+# access-control plugin requires). Idempotent: a file that exists is kept (delete both folders to
 # start over); the signed documents are redone when their source or the CA is newer.
-#   deploy/security/make-pki.sh [--out DIR] [--operators "operator_station operator_station_2"]
-#                               [--days 3650] [--domains MIN-MAX] [--quiet]
-# Layout under DIR (default <repo>/out/pki):
-#   identity_ca.pem identity_ca_key.pem permissions_ca.pem permissions_ca_key.pem
-#   governance.xml governance.p7s
-#   <participant>/cert.pem key.pem permissions.xml permissions.p7s
-# Participants: each operator station, robot_server, sim_robot. What each may do (topics
-# tether/<robot>/<stream>; nothing else, default DENY; target and wrench carry the wire version,
-# target_v2 and wrench_v2, protocol/streams.hpp):
-#   operator station: publish target, control_request, estop; subscribe wrench, status, control
-#   robot_server:     publish wrench, status, control, command; subscribe target, control_request, estop, state
+#   deploy/security/make-pki.sh [--out DIR] [--ca-dir CA_DIR] [--operators "operator_station ..."]
+#                               [--safety-officers "safety_officer ..."]
+#                               [--estop-by "operators safety_officers"] [--days 3650]
+#                               [--domains MIN-MAX] [--quiet]
+# Two folders, never one inside the other:
+#   DIR (default <repo>/out/pki), what the participants are given (robot, stations):
+#     identity_ca.pem permissions_ca.pem governance.xml governance.p7s
+#     <participant>/cert.pem key.pem permissions.xml permissions.p7s
+#   CA_DIR (default DIR-ca-private beside it, e.g. out/pki-ca-private), the CAs' private keys:
+#     identity_ca_key.pem permissions_ca_key.pem (and copies of the two CA certificates, serials)
+#   Whoever holds CA_DIR can grant any identity any topic: keep it on the computer that makes the
+#   PKI (offline), never on the robot or a station. Every participant refuses at start a folder
+#   that holds a CA key (protocol/security.cpp). A DIR of the old layout (CA keys inside it) has
+#   them moved to CA_DIR.
+# Participants: each operator station, each safety officer, robot_server, sim_robot. What each may
+# do (topics tether/<robot>/<stream>; nothing else, default DENY; target and wrench carry the wire
+# version, target_v2 and wrench_v2, protocol/streams.hpp):
+#   operator station: publish target, control_request (and estop if --estop-by has operators);
+#                     subscribe wrench, status, control
+#   safety officer:   publish estop (if --estop-by has safety_officers); subscribe status, control
+#   robot_server:     publish wrench, status, control, command;
+#                     subscribe target, control_request, estop, state (the only e-stop reader)
 #   sim_robot:        publish state; subscribe command
+# Who may stop (--estop-by, default "operators safety_officers"): the roles whose e-stops the robot
+# takes; "safety_officers" leaves operators without, "none" leaves only the robot's own console
+# (robot_server's process, no permission needed). Others cannot even match the e-stop reader.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 out="$root/out/pki"
+cadir=""
 operators="operator_station"
+officers="safety_officer"
+estop_by="operators safety_officers"
 days=3650
 domains="0-230"
 quiet=0
+die() { echo "make-pki.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out="${2:?--out needs a folder}"; shift 2 ;;
+    --ca-dir) cadir="${2:?--ca-dir needs a folder}"; shift 2 ;;
     --operators) operators="${2:?--operators needs names}"; shift 2 ;;
+    --safety-officers) officers="${2?--safety-officers needs names}"; shift 2 ;;
+    --estop-by) estop_by="${2:?--estop-by needs roles: operators, safety_officers or none}"; shift 2 ;;
     --days) days="${2:?--days needs a number}"; shift 2 ;;
     --domains) domains="${2:?--domains needs MIN-MAX}"; shift 2 ;;
     --quiet) quiet=1; shift ;;
-    *) echo "make-pki.sh: unknown option '$1' (use --out DIR, --operators NAMES, --days N, --domains MIN-MAX, --quiet)" >&2
-       exit 2 ;;
+    *) die "unknown option '$1' (use --out DIR, --ca-dir DIR, --operators NAMES, --safety-officers NAMES, --estop-by ROLES, --days N, --domains MIN-MAX, --quiet)" ;;
   esac
 done
 command -v openssl > /dev/null || { echo "make-pki.sh: openssl not found (apt-get install openssl)" >&2; exit 1; }
 dmin="${domains%-*}"
 dmax="${domains#*-}"
-for name in $operators; do
-  [[ "$name" =~ ^[A-Za-z0-9_]+$ ]] || { echo "make-pki.sh: operator name '$name' must hold only letters, digits and '_'" >&2; exit 2; }
+for name in $operators $officers; do
+  [[ "$name" =~ ^[A-Za-z0-9_]+$ ]] || die "participant name '$name' must hold only letters, digits and '_'"
+  case "$name" in robot_server | sim_robot) die "'$name' is a participant of its own, not an operator or safety officer" ;; esac
+done
+operators_stop=0
+officers_stop=0
+for role in $estop_by; do
+  case "$role" in
+    operators) operators_stop=1 ;;
+    safety_officers) officers_stop=1 ;;
+    none) ;;
+    *) die "--estop-by: unknown role '$role' (operators, safety_officers or none)" ;;
+  esac
 done
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
+[ -n "$cadir" ] || cadir="$out-ca-private"
+cadir="$(realpath -m "$cadir")"
+case "$cadir/" in
+  "$out/"*) die "the CA folder $cadir is inside $out, which the participants are given: put it beside (--ca-dir)" ;;
+esac
 umask 077
+mkdir -p "$cadir"
+chmod 700 "$cadir"
 
 say() { [ "$quiet" = 1 ] || echo "make-pki.sh: $*"; }
 org="/C=DE/O=Tether"
 
-# ca <name> <common name>
+# pubkey <pem> <cert|key>: the public key of a certificate or a private key, as PEM
+pubkey() {
+  if [ "$2" = cert ]; then openssl x509 -in "$1" -noout -pubkey 2> /dev/null; else openssl pkey -in "$1" -pubout 2> /dev/null; fi
+}
+
+# migrate <name>: a CA key of the old layout (inside $out) moves to $cadir
+migrate() {
+  local old="$out/$1_key.pem" new="$cadir/$1_key.pem"
+  if [ -f "$old" ]; then
+    if [ ! -f "$new" ]; then
+      mv "$old" "$new"
+      echo "make-pki.sh: moved $old to $new (CA keys no longer go in the participants' folder)" >&2
+    elif cmp -s "$old" "$new"; then
+      rm -f "$old"
+      echo "make-pki.sh: removed $old (a copy of $new)" >&2
+    else
+      die "$old and $new are two different CA keys: keep the one that signed $out/$1.pem in $cadir and delete the other"
+    fi
+  fi
+  if [ -f "$out/$1.srl" ]; then
+    [ -f "$cadir/$1.srl" ] || mv "$out/$1.srl" "$cadir/$1.srl"
+    rm -f "$out/$1.srl"
+  fi
+}
+
+# ca <name> <common name>: key in $cadir, certificate in $out (and a copy in $cadir)
 ca() {
-  if [ -f "$out/$1.pem" ] && [ -f "$out/$1_key.pem" ]; then
-    say "kept   $out/$1.pem"
+  local key="$cadir/$1_key.pem" cert="$out/$1.pem"
+  if [ -f "$key" ]; then
+    if [ ! -f "$cert" ]; then
+      [ -f "$cadir/$1.pem" ] || die "$key has no certificate ($cert, $cadir/$1.pem): delete both folders to start over"
+      cp "$cadir/$1.pem" "$cert"
+    fi
+    [ "$(pubkey "$cert" cert)" = "$(pubkey "$key" key)" ] ||
+      die "$key is not the key of $cert: give the right --ca-dir, or delete both folders to start over"
+    [ -f "$cadir/$1.pem" ] || cp "$cert" "$cadir/$1.pem"
+    say "kept   $cert (its key in $cadir)"
     return
   fi
-  openssl ecparam -name prime256v1 -genkey -noout -out "$out/$1_key.pem" 2> /dev/null
-  openssl req -x509 -new -key "$out/$1_key.pem" -sha256 -days "$days" -subj "$org/CN=$2" \
+  [ ! -f "$cert" ] ||
+    die "$cert exists but its key is not in $cadir: give --ca-dir where it is, or delete $out to start over"
+  openssl ecparam -name prime256v1 -genkey -noout -out "$key" 2> /dev/null
+  openssl req -x509 -new -key "$key" -sha256 -days "$days" -subj "$org/CN=$2" \
     -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" \
-    -out "$out/$1.pem" 2> /dev/null
-  say "wrote  $out/$1.pem (and its key $out/$1_key.pem)"
+    -out "$cert" 2> /dev/null
+  cp "$cert" "$cadir/$1.pem"
+  say "wrote  $cert (its key $key)"
 }
 
 # identity <participant>
@@ -70,8 +144,8 @@ identity() {
   fi
   openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem" 2> /dev/null
   openssl req -new -key "$dir/key.pem" -subj "$org/CN=$1" -out "$dir/cert.csr" 2> /dev/null
-  openssl x509 -req -in "$dir/cert.csr" -CA "$out/identity_ca.pem" -CAkey "$out/identity_ca_key.pem" \
-    -CAcreateserial -sha256 -days "$days" -out "$dir/cert.pem" 2> /dev/null
+  openssl x509 -req -in "$dir/cert.csr" -CA "$out/identity_ca.pem" -CAkey "$cadir/identity_ca_key.pem" \
+    -CAserial "$cadir/identity_ca.srl" -CAcreateserial -sha256 -days "$days" -out "$dir/cert.pem" 2> /dev/null
   rm -f "$dir/cert.csr"
   say "wrote  $dir/cert.pem and $dir/key.pem (identity of $1, signed by the identity CA)"
 }
@@ -83,7 +157,7 @@ sign() {
     return
   fi
   openssl smime -sign -text -in "$1" -out "$2" -signer "$out/permissions_ca.pem" \
-    -inkey "$out/permissions_ca_key.pem"
+    -inkey "$cadir/permissions_ca_key.pem"
   say "wrote  $2 (signed by the permissions CA)"
 }
 
@@ -129,18 +203,12 @@ permissions() {
         <domains>
           <id_range><min>$dmin</min><max>$dmax</max></id_range>
         </domains>
-        <publish>
 EOF
     # shellcheck disable=SC2086
-    topics $2
-    cat << EOF
-        </publish>
-        <subscribe>
-EOF
+    [ -z "$2" ] || { echo "        <publish>"; topics $2; echo "        </publish>"; }
     # shellcheck disable=SC2086
-    topics $3
+    [ -z "$3" ] || { echo "        <subscribe>"; topics $3; echo "        </subscribe>"; }
     cat << EOF
-        </subscribe>
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -151,6 +219,8 @@ EOF
   sign "$dir/permissions.xml" "$dir/permissions.p7s"
 }
 
+migrate identity_ca
+migrate permissions_ca
 ca identity_ca "Tether Identity CA"
 ca permissions_ca "Tether Permissions CA"
 
@@ -194,13 +264,25 @@ sign "$out/governance.xml" "$out/governance.p7s"
 wire_version=2
 target="target_v$wire_version"
 wrench="wrench_v$wire_version"
+operator_estop=""
+[ "$operators_stop" = 0 ] || operator_estop="estop"
+officer_estop=""
+[ "$officers_stop" = 0 ] || officer_estop="estop"
 for name in $operators; do
   identity "$name"
-  permissions "$name" "$target control_request estop" "$wrench status control"
+  permissions "$name" "$target control_request $operator_estop" "$wrench status control"
+done
+for name in $officers; do
+  identity "$name"
+  permissions "$name" "$officer_estop" "status control"
 done
 identity robot_server
 permissions robot_server "$wrench status control command" "$target control_request estop state"
 identity sim_robot
 permissions sim_robot "state" "command"
 chmod 644 "$out"/identity_ca.pem "$out"/permissions_ca.pem "$out"/*/cert.pem "$out"/*.p7s "$out"/*/*.p7s
-say "PKI in $out: pass --secure --pki $out (participant names: $operators robot_server sim_robot)"
+stoppers="$([ "$operators_stop" = 0 ] || echo -n "$operators ")$([ "$officers_stop" = 0 ] || echo -n "$officers ")"
+say "PKI in $out: pass --secure --pki $out (participant names: $operators $officers robot_server sim_robot; e-stops taken from: ${stoppers}and the robot's own console)"
+if [ "$quiet" = 0 ]; then
+  echo "make-pki.sh: WARNING: the CA private keys are in $cadir: keep that folder off the robot and the operator and officer stations (whoever holds it can grant anyone any topic); give each computer $out only (it refuses to start with a CA key in it)" >&2
+fi

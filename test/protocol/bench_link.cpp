@@ -285,6 +285,7 @@ struct TempPkiDir {
   ~TempPkiDir() {
     std::error_code ec;
     std::filesystem::remove_all(dir, ec);
+    std::filesystem::remove_all(dir + "-ca-private", ec);  // make-pki.sh's CA folder
   }
   std::string dir;
 };

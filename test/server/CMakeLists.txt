@@ -16,12 +16,13 @@ add_test(NAME robot_server_links_no_bullet
           $<TARGET_FILE:robot_server> $<TARGET_FILE:robot_server_sim>)
 set_tests_properties(robot_server_links_no_bullet PROPERTIES LABELS unit)
 tether_add_bench(bench_wbc SOURCES bench_wbc.cpp DEPS tether_robot_server tether_sim_robot)
-# robot_server in secure mode (DDS Security): domain 170.
-tether_add_test(test_server_secure LABEL integration TIMEOUT 150
+# robot_server in secure mode (DDS Security): domains 170, 221, 222.
+tether_add_test(test_server_secure LABEL integration TIMEOUT 300
   SOURCES test_server_secure.cpp DEPS tether_protocol)
 target_compile_definitions(test_server_secure PRIVATE
-  TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>" TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>")
-add_dependencies(test_server_secure robot_server_sim tether_protocol_peer)
+  TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>" TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>"
+  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>")
+add_dependencies(test_server_secure robot_server_sim tether_protocol_peer sim_robot)
 # The server's DDS robot client against the simulator's DDS side in one process on DDS domains
 # 185-187, which no other Tether test uses.
 tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_client.cpp

@@ -1,11 +1,17 @@
 // robot_server in secure mode (DDS Security, keys from deploy/security/make-pki.sh): a plain
 // participant is never matched and none of its targets is applied; an operator with valid
-// credentials acquires control and drives the end-effector to its target. DDS domain 170.
+// credentials acquires control and drives the end-effector to its target; a PKI folder with a CA
+// key in it is refused at start; the e-stop is taken only from the roles the permissions let stop.
+// DDS domains 170, 221 and 222.
 
+#include <unistd.h>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <thread>
 
@@ -96,6 +102,153 @@ TEST(ServerSecure, TamperedPermissionsAreRefusedAtStartNamingTheFile) {
   const std::string out = test::readFile(log);
   EXPECT_NE(out.find("permissions.p7s"), std::string::npos) << out;
   EXPECT_NE(out.find("does not verify"), std::string::npos) << out;
+}
+
+TEST(ServerSecure, APkiFolderWithACaKeyIsRefusedAtStartNamingTheFile) {
+  test::TempPki pki("operator_station");
+  // The old layout: the permissions CA's key beside the participants' files.
+  const std::string key = pki.path("permissions_ca_key.pem");
+  std::filesystem::copy_file(pki.caPath("permissions_ca_key.pem"), key);
+  for (const std::string exe : {TETHER_ROBOT_SERVER_EXE, TETHER_SIM_ROBOT_EXE}) {
+    const std::string name = std::filesystem::path(exe).filename().string();
+    const std::string log =
+        std::string(TETHER_SOURCE_DIR) + "/build/test-output-" + name + "_ca_key.log";
+    const std::string dds = name == "sim_robot" ? " --dds" : "";
+    ChildProcess child(
+        {"/bin/sh", "-c",
+         "exec " + exe + dds + " --secure --pki " + pki.dir() + " --domain 222 --duration 5 2>&1"},
+        false, log);
+    EXPECT_EQ(child.wait(30.0), 1) << name;
+    const std::string out = test::readFile(log);
+    EXPECT_NE(out.find("security: private key " + key + " is the key of the permissions CA " +
+                       pki.path("permissions_ca.pem") +
+                       ": a CA's private key must not be on a participant's computer"),
+              std::string::npos)
+        << name << ": " << out;
+  }
+}
+
+/// The safety officer's console of the test below, run as a child process (a second secure
+/// identity needs a process of its own): engages its e-stop, holds it 3 s, releases it.
+TEST(ServerSecureHelper, DISABLED_SafetyOfficerStops) {
+  const char* pki = std::getenv("TETHER_TEST_PKI");
+  ASSERT_NE(pki, nullptr);
+  Participant participant(221, SecurityOptions::fromPkiDir(pki, "safety_officer"));
+  Topic<tether_EmergencyStop> topic(participant, "sim");
+  Writer<tether_EmergencyStop> estops(participant, topic);
+  ASSERT_TRUE(test::waitFor([&] { return estops.matchedReaders() > 0; }, 40.0));
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // the crypto keys follow the match
+  SteadyClock clock;
+  tether_EmergencyStop stop{};
+  std::snprintf(stop.source, sizeof(stop.source), "%s", "safety_officer");
+  stop.seq = 1;
+  stop.stamp_ns = clock.now();
+  stop.engaged = true;
+  ASSERT_TRUE(estops.write(stop));
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  stop.seq = 2;
+  stop.stamp_ns = clock.now();
+  stop.engaged = false;
+  ASSERT_TRUE(estops.write(stop));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+}
+
+TEST(ServerSecure, OnlyTheRolesAllowedToStopAreHeardOnTheEstop) {
+  useTetherDdsConfig();
+  // Operators may not stop in this PKI; the safety officer may.
+  test::TempPki pki("operator_station", "--estop-by safety_officers");
+  // An operator that patched its own side: a governance without write access control on the
+  // e-stop (signed with the CA key here, as a patched plugin would skip the check anyway), so its
+  // e-stop writer is created in spite of its permissions. robot_server checks the remote writer
+  // against the operator's permissions, signed by the CA, which do not list the e-stop.
+  const std::string governance = pki.path("operator_station/own_governance.xml");
+  test::writeFile(governance, test::readFile(pki.path("governance.xml")));
+  test::replaceInFile(governance, "<topic_rule>", R"(<topic_rule>
+          <topic_expression>tether/*/estop</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>false</enable_read_access_control>
+          <enable_write_access_control>false</enable_write_access_control>
+          <metadata_protection_kind>SIGN_WITH_ORIGIN_AUTHENTICATION</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+        <topic_rule>)");
+  SecurityOptions own = SecurityOptions::fromPkiDir(pki.dir(), "operator_station");
+  own.governance = pki.path("operator_station/own_governance.p7s");
+  const std::string sign = "openssl smime -sign -text -in '" + governance + "' -out '" +
+                           own.governance + "' -signer '" + own.permissions_ca + "' -inkey '" +
+                           pki.caPath("permissions_ca_key.pem") + "'";
+  ASSERT_EQ(std::system(sign.c_str()), 0);
+
+  const std::string log =
+      std::string(TETHER_SOURCE_DIR) + "/build/test-output-robot_server_secure_estop.log";
+  ChildProcess server({TETHER_ROBOT_SERVER_EXE, "--secure", "--pki", pki.dir(), "--domain", "221",
+                       "--duration", "90", "--hold-on-exit", "0.2"},
+                      false, log);
+  Participant participant(221, own);
+  Topic<tether_RobotStatus> status_topic(participant, "sim");
+  Reader<tether_RobotStatus> statuses(participant, status_topic);
+  Topic<tether_EmergencyStop> estop_topic(participant, "sim");
+  Writer<tether_EmergencyStop> estops(participant, estop_topic);
+  tether_RobotStatus status{};
+  ASSERT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.seq > 0 && status.mode == tether_ROBOT_MODE_HOLD;
+      },
+      40.0))
+      << test::readFile(log);
+
+  // The operator's e-stops for 4 s: never matched, never taken.
+  SteadyClock clock;
+  tether_EmergencyStop stop{};
+  std::snprintf(stop.source, sizeof(stop.source), "%s", "operator_station");
+  stop.engaged = true;
+  int faults = 0;
+  const TimeNs until = clock.now() + secondsToNs(4.0);
+  while (clock.now() < until) {
+    ++stop.seq;
+    stop.stamp_ns = clock.now();
+    estops.write(stop);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (statuses.takeLatest(status) && status.mode == tether_ROBOT_MODE_FAULT) ++faults;
+  }
+  std::printf("e-stop without permission: %llu written, %u readers matched, %d statuses in FAULT\n",
+              static_cast<unsigned long long>(stop.seq), estops.matchedReaders(), faults);
+  EXPECT_EQ(estops.matchedReaders(), 0u);
+  EXPECT_EQ(faults, 0);
+  statuses.takeLatest(status);
+  EXPECT_EQ(status.mode, tether_ROBOT_MODE_HOLD);
+
+  // The safety officer's e-stop, from its own process: taken (FAULT), then released (HOLD).
+  char self[4096] = {};
+  ASSERT_GT(readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
+  setenv("TETHER_TEST_PKI", pki.dir().c_str(), 1);
+  const std::string officer_log =
+      std::string(TETHER_SOURCE_DIR) + "/build/test-output-safety_officer_estop.log";
+  ChildProcess officer({self, "--gtest_filter=ServerSecureHelper.DISABLED_SafetyOfficerStops",
+                        "--gtest_also_run_disabled_tests"},
+                       false, officer_log);
+  EXPECT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.mode == tether_ROBOT_MODE_FAULT;
+      },
+      45.0))
+      << test::readFile(officer_log) << test::readFile(log);
+  EXPECT_TRUE(test::waitFor(
+      [&] {
+        statuses.takeLatest(status);
+        return status.mode == tether_ROBOT_MODE_HOLD;
+      },
+      10.0))
+      << test::readFile(log);
+  EXPECT_EQ(officer.wait(20.0), 0) << test::readFile(officer_log);
+  server.terminate();
+  EXPECT_EQ(server.wait(15.0), 0) << test::readFile(log);
+  const std::string out = test::readFile(log);
+  EXPECT_NE(out.find("e-stop engaged by 'safety_officer'"), std::string::npos) << out;
+  EXPECT_EQ(out.find("e-stop engaged by 'operator_station'"), std::string::npos) << out;
 }
 
 }  // namespace
