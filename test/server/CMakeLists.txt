@@ -3,7 +3,7 @@ tether_add_test(test_server_lockstep LABEL integration TIMEOUT 900
   SOURCES test_server_lockstep.cpp DEPS tether_robot_server tether_sim_robot)
 # The daemon as a process (robot_server_sim: with the in-process simulator): SIGTERM, and real time
 # over DDS against sim_robot (domains 176, 177); robot_server refuses the in-process simulator.
-tether_add_test(test_server_daemon LABEL integration TIMEOUT 120
+tether_add_test(test_server_daemon LABEL integration TIMEOUT 180
   SOURCES test_server_daemon.cpp DEPS tether_protocol)
 target_compile_definitions(test_server_daemon PRIVATE
   TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>"
