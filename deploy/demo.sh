@@ -101,10 +101,9 @@ cd "$root"
 
 secure_args=()
 if [ "$secure" = 1 ]; then
-  if [ ! -d "$root/out/pki" ]; then
-    echo "demo: making the DDS Security PKI in out/pki (deploy/security/make-pki.sh)"
-    bash "$root/deploy/security/make-pki.sh" --quiet
-  fi
+  # Idempotent: makes out/pki (CA keys in out/pki-ca-private), or moves an old layout's CA keys.
+  [ -d "$root/out/pki" ] || echo "demo: making the DDS Security PKI in out/pki (deploy/security/make-pki.sh)"
+  bash "$root/deploy/security/make-pki.sh" --quiet
   secure_args=(--secure --pki "$root/out/pki")
 fi
 sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain" --rt-priority 60
