@@ -16,7 +16,7 @@ add_test(NAME robot_server_links_no_bullet
           $<TARGET_FILE:robot_server> $<TARGET_FILE:robot_server_sim>)
 set_tests_properties(robot_server_links_no_bullet PROPERTIES LABELS unit)
 tether_add_bench(bench_wbc SOURCES bench_wbc.cpp DEPS tether_robot_server tether_sim_robot)
-# robot_server in secure mode (DDS Security): domains 170, 221, 222.
+# robot_server in secure mode (DDS Security): domains 170, 221-223.
 tether_add_test(test_server_secure LABEL integration TIMEOUT 300
   SOURCES test_server_secure.cpp DEPS tether_protocol)
 target_compile_definitions(test_server_secure PRIVATE

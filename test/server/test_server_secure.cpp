@@ -2,7 +2,7 @@
 // participant is never matched and none of its targets is applied; an operator with valid
 // credentials acquires control and drives the end-effector to its target; a PKI folder with a CA
 // key in it is refused at start; the e-stop is taken only from the roles the permissions let stop.
-// DDS domains 170, 221 and 222.
+// DDS domains 170, 221, 222 and 223.
 
 #include <unistd.h>
 #include <atomic>
@@ -166,10 +166,22 @@ TEST(ServerSecure, OnlyTheRolesAllowedToStopAreHeardOnTheEstop) {
   useTetherDdsConfig();
   // Operators may not stop in this PKI; the safety officer may.
   test::TempPki pki("operator_station", "--estop-by safety_officers");
-  // An operator that patched its own side: a governance without write access control on the
-  // e-stop (signed with the CA key here, as a patched plugin would skip the check anyway), so its
-  // e-stop writer is created in spite of its permissions. robot_server checks the remote writer
-  // against the operator's permissions, signed by the CA, which do not list the e-stop.
+  // The operator's signed permissions do not list the e-stop: Cyclone refuses its e-stop topic
+  // and writer (a domain of its own: one secure identity per process and domain).
+  {
+    Participant plain_operator(223, SecurityOptions::fromPkiDir(pki.dir(), "operator_station"));
+    EXPECT_THROW(
+        {
+          Topic<tether_EmergencyStop> topic(plain_operator, "sim");
+          Writer<tether_EmergencyStop> writer(plain_operator, topic);
+        },
+        DdsError);
+  }
+  // An operator that patched its own side: a governance without access control on the e-stop
+  // (signed with the CA key here, as a patched plugin would skip the check anyway), so its e-stop
+  // writer is created in spite of its permissions. robot_server's e-stop reader never matches it
+  // (Cyclone 0.10.2 refuses it on the security attributes, which differ from the reader's, before
+  // it would check the writer against the operator's permissions).
   const std::string governance = pki.path("operator_station/own_governance.xml");
   test::writeFile(governance, test::readFile(pki.path("governance.xml")));
   test::replaceInFile(governance, "<topic_rule>", R"(<topic_rule>
