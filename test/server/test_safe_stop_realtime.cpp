@@ -213,18 +213,28 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
     const test::TargetStreamer stream(targets, pressed);
     std::this_thread::sleep_for(std::chrono::seconds(8));  // the push settles
     const double before_stop = secondsSince(t0);
-    push = force_mean(before_stop - 1.0, before_stop) - free_fz;
+    // The steady push: its mean over the last 3 s (it wanders by a few newtons as the MPC tracks).
+    push = force_mean(before_stop - 3.0, before_stop) - free_fz;
     t_stop = secondsSince(t0);
     kill(server.pid(), SIGSTOP);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     kill(server.pid(), SIGCONT);
     std::this_thread::sleep_for(std::chrono::seconds(2));
     std::lock_guard<std::mutex> lock(mutex);
+    // The spike is judged on the force's 20 ms mean, as a force/torque sensor's filter sees it:
+    // the soft contact's step-to-step chatter at 1 kHz averages out, a pull to another posture
+    // lasts far longer (the 118 N of issue 19 lasted over 100 ms).
     double t_peak = 0.0;
-    for (const ForceSample& f : forces) {
+    std::size_t first = 0;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+      sum += forces[i].fz;
+      while (forces[first].t < forces[i].t - 0.02) sum -= forces[first++].fz;
+      const ForceSample& f = forces[i];
       if (f.t < t_stop || f.t >= t_stop + 2.0) continue;
-      if (std::abs(f.fz - free_fz) > spike) t_peak = f.t - t_stop;
-      spike = std::max(spike, std::abs(f.fz - free_fz));
+      const double excess = std::abs(sum / static_cast<double>(i - first + 1) - free_fz);
+      if (excess > spike) t_peak = f.t - t_stop;
+      spike = std::max(spike, excess);
     }
     std::printf("  the peak %.3f s after the stop; |F_z - free| every 50 ms from 0.5 s before:",
                 t_peak);

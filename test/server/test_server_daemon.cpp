@@ -120,7 +120,8 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
   statuses.takeLatest(status);
   EXPECT_EQ(status.mode, tether_ROBOT_MODE_HOLD);
 
-  // An e-stop from anyone on the domain: damping (FAULT) until released.
+  // An e-stop from anyone on the (plain) domain: the safe stop until released (the robot is still
+  // controlled: HOLD, and the status says why).
   Topic<tether_EmergencyStop> estop_topic(participant, "sim");
   Writer<tether_EmergencyStop> estops(participant, estop_topic);
   tether_EmergencyStop stop_msg{};
@@ -133,9 +134,11 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
   EXPECT_TRUE(test::waitFor(
       [&] {
         statuses.takeLatest(status);
-        return status.mode == tether_ROBOT_MODE_FAULT;
+        return status.mode == tether_ROBOT_MODE_HOLD &&
+               std::string(status.message).rfind("e-stop:", 0) == 0;
       },
-      5.0));
+      5.0))
+      << status.message;
   stop_msg.seq = 2;
   stop_msg.stamp_ns = clock.now();
   stop_msg.engaged = false;
@@ -143,15 +146,18 @@ TEST(ServerDaemon, DrivesSimRobotOverDdsInRealTime) {
   EXPECT_TRUE(test::waitFor(
       [&] {
         statuses.takeLatest(status);
-        return status.mode == tether_ROBOT_MODE_HOLD;
+        return status.mode == tether_ROBOT_MODE_HOLD &&
+               std::string(status.message).find("e-stop") == std::string::npos;
       },
-      5.0));
+      5.0))
+      << status.message;
   server.terminate();
   EXPECT_EQ(server.wait(15.0), 0) << test::logText(server_log);
   sim.terminate();
   EXPECT_EQ(sim.wait(10.0), 0) << test::logText(sim_log);
   const std::string out = test::logText(server_log);
-  EXPECT_NE(out.find("1 dampings"), std::string::npos) << out;  // the e-stop's
+  EXPECT_NE(out.find("0 dampings"), std::string::npos) << out;  // a stop is no damping
+  EXPECT_NE(out.find("1 safe stops"), std::string::npos) << out;
   EXPECT_NE(out.find("e-stop engaged by 'test_safety_officer'"), std::string::npos) << out;
   if (!judged) {
     GTEST_SKIP() << "the machine reached MPC " << mpc_hz << " Hz, this test needs "

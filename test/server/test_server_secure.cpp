@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -32,6 +33,11 @@ namespace tether {
 namespace {
 
 using test::ChildProcess;
+
+/// The robot is in its safe stop: HOLD, and the status says "e-stop: ...".
+bool stopped(const tether_RobotStatus& s) {
+  return s.mode == tether_ROBOT_MODE_HOLD && std::strncmp(s.message, "e-stop:", 7) == 0;
+}
 
 TEST(ServerSecure, PlainIntruderIsNotMatchedAndACredentialedOperatorDrives) {
   useTetherDdsConfig();
@@ -232,16 +238,16 @@ TEST(ServerSecure, OnlyTheRolesAllowedToStopAreHeardOnTheEstop) {
     stop.stamp_ns = clock.now();
     estops.write(stop);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (statuses.takeLatest(status) && status.mode == tether_ROBOT_MODE_FAULT) ++faults;
+    if (statuses.takeLatest(status) && stopped(status)) ++faults;
   }
-  std::printf("e-stop without permission: %llu written, %u readers matched, %d statuses in FAULT\n",
+  std::printf("e-stop without permission: %llu written, %u readers matched, %d statuses stopped\n",
               static_cast<unsigned long long>(stop.seq), estops.matchedReaders(), faults);
   EXPECT_EQ(estops.matchedReaders(), 0u);
   EXPECT_EQ(faults, 0);
   statuses.takeLatest(status);
   EXPECT_EQ(status.mode, tether_ROBOT_MODE_HOLD);
 
-  // The safety officer's e-stop, from its own process: taken (FAULT), then released (HOLD).
+  // The safety officer's e-stop, from its own process: taken (the safe stop), then released.
   char self[4096] = {};
   ASSERT_GT(readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
   setenv("TETHER_TEST_PKI", pki.dir().c_str(), 1);
@@ -253,14 +259,14 @@ TEST(ServerSecure, OnlyTheRolesAllowedToStopAreHeardOnTheEstop) {
   EXPECT_TRUE(test::waitFor(
       [&] {
         statuses.takeLatest(status);
-        return status.mode == tether_ROBOT_MODE_FAULT;
+        return stopped(status);
       },
       45.0))
       << test::readFile(officer_log) << test::readFile(log);
   EXPECT_TRUE(test::waitFor(
       [&] {
         statuses.takeLatest(status);
-        return status.mode == tether_ROBOT_MODE_HOLD;
+        return status.mode == tether_ROBOT_MODE_HOLD && !stopped(status);
       },
       10.0))
       << test::readFile(log);
