@@ -380,13 +380,13 @@ void ControlServer::logEvents(const ControlState& s) {
         e.previous[0] != '\0' || !e.previous_participant.isNil()
             ? fmt::format("'{}' (participant {})", e.previous, e.previous_participant.str())
             : std::string("nobody");
-    const std::string after =
-        e.held ? fmt::format("'{}' (participant {})", e.holder, e.participant.str())
-               : std::string("nobody");
+    const std::string now_held =
+        e.held ? fmt::format(" by '{}' (participant {})", e.holder, e.participant.str())
+               : std::string(", nobody holds it");
     spdlog::info(
-        "robot_server: control {}: {} -> {}; {} requests denied, {} throttled, targets "
-        "{} accepted, {} rejected",
-        controlChangeName(e.change), before, after, s.denied_requests, s.throttled_requests,
+        "robot_server: control {}{}; before: {}; {} requests denied, {} throttled, targets {} "
+        "accepted, {} rejected",
+        controlChangeName(e.change), now_held, before, s.denied_requests, s.throttled_requests,
         s.accepted_targets, s.rejected_targets);
   }
   if (const std::uint64_t lost = authority_.eventsLost(); lost != said_events_lost_) {
