@@ -106,7 +106,7 @@ if [ "$secure" = 1 ]; then
   bash "$root/deploy/security/make-pki.sh" --quiet
   secure_args=(--secure --pki "$root/out/pki")
 fi
-sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain" --rt-priority 60
+sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain"
           --snapshot "$out/sim_robot.png")
 server_args=(--sim dds --mode "$mode" --robot "$robot" --robot-name sim --domain "$domain"
              --record "$out/robot.csv")
