@@ -124,7 +124,7 @@ TEST(AdversarialStreams, RejectedStatesNeverDisplaceTheRealStream) {
   ASSERT_TRUE(waitFor(
       [&] {
         client.latestState(s);
-        return client.statesRejected() == hostile_sent;
+        return client.wrongJointCount() + client.foreignStates() == hostile_sent;
       },
       2));
   std::printf(
@@ -137,7 +137,9 @@ TEST(AdversarialStreams, RejectedStatesNeverDisplaceTheRealStream) {
       static_cast<unsigned long long>(client.statesAccepted() - accepted_before),
       nsToSeconds(max_age) * 1e3, silent_episodes);
   EXPECT_EQ(hostile_sent, 4000u);
-  EXPECT_EQ(client.statesRejected(), hostile_sent);  // local delivery: nothing lost on the way
+  // Local delivery: nothing lost on the way. The real stream's own rejects (stale on a machine
+  // too slow to take it in time, e.g. a sanitizer build) come on top.
+  EXPECT_GE(client.statesRejected(), hostile_sent);
   EXPECT_EQ(client.wrongJointCount(), 2000u);
   EXPECT_EQ(client.foreignStates(), 2000u);
   EXPECT_EQ(silent_episodes, 0);
