@@ -281,7 +281,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"dds", "loopback"}));
   app.add_option("--robot", o.robot,
                  "robot name in the topics tether/<robot>/<stream> (--link dds)");
-  app.add_option("--domain", o.domain, "DDS domain (--link dds)")->check(CLI::Range(0, 230));
+  app.add_option("--domain", o.domain, "DDS domain (--link dds)")->check(CLI::Range(0, 232));
   addImpairmentOptions(app, o.impair);
   addSecurityOptions(app, o.security);
   addDdsNetworkOptions(app, o.network);

@@ -202,7 +202,7 @@ int daemonMain(int argc, char** argv, const char* description,
   app.add_option("--robot", o.robot, "quadruped_manipulator or arm_fixed_base");
   app.add_option("--sim", o.sim, "robot interface: inprocess or dds");
   app.add_option("--robot-name", o.robot_name, "DDS topics tether/<name>/...");
-  app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 230));
+  app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--duration", o.duration_s, "seconds to run (0: until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--hold-on-exit", o.hold_on_exit_s, "seconds on hold before stopping")
