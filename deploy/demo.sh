@@ -8,7 +8,10 @@
 # (PNG) go to out/demo/. With --two-hosts, as on two computers: the robot side and the operator
 # station each in a network namespace of their own, joined by a veth pair, the operator station
 # also in a time namespace (its CLOCK_MONOTONIC an hour ahead); removed again however the demo ends.
-#   deploy/demo.sh [--duration S] [--mode MODE] [--robot ROBOT] [--impair SPEC] [--gui] [--secure]
+# With --urdf FILE [--profile FILE], the same on any robot (README "Your robot"): its bring-up check
+# (tether_robot_check) first, then the session in deploy/sim.yaml's scene (or --sim-config FILE).
+#   deploy/demo.sh [--duration S] [--mode MODE] [--robot ROBOT | --urdf FILE [--profile FILE]]
+#                  [--sim-config FILE] [--impair SPEC] [--gui] [--secure]
 #                  [--domain N] [--two-hosts [--operator-clock-offset S]] [--no-build]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -21,6 +24,11 @@ deploy/demo.sh: the teleoperation demo (sim_robot + robot_server + operator_stat
   --mode MODE        robot_server controller: baseline, feedforward, augmented (default),
                      full_feedback, oracle
   --robot ROBOT      quadruped_manipulator (default) or arm_fixed_base
+  --urdf FILE        any robot (a fixed-base arm or a legged robot, with or without an arm)
+  --profile FILE     its robot profile (default: <urdf stem>.profile.yaml beside the URDF, else
+                     inferred; see README "Your robot")
+  --sim-config FILE  the simulated scene for --urdf (default deploy/sim.yaml; its robot section is
+                     replaced by the robot of --urdf)
   --impair SPEC      network impairments on the operator <-> robot link, each direction impaired
                      once at its sender, e.g. delay=25ms,jitter=5ms,loss=1%,seed=1
   --gui              the operator station's window (needs a display)
@@ -40,6 +48,9 @@ EOF
 duration=31
 mode=augmented
 robot=quadruped_manipulator
+urdf=""
+profile=""
+custom_sim_config=""
 impair=""
 gui=0
 secure=0
@@ -52,6 +63,12 @@ while [ $# -gt 0 ]; do
     --duration) duration="${2:?--duration needs seconds}"; shift 2 ;;
     --mode) mode="${2:?--mode needs a controller mode}"; shift 2 ;;
     --robot) robot="${2:?--robot needs a robot}"; shift 2 ;;
+    --urdf) urdf="$(realpath -e "${2:?--urdf needs a URDF file}")" ||
+              { echo "deploy/demo.sh: --urdf '$2': no such file" >&2; exit 2; }; shift 2 ;;
+    --profile) profile="$(realpath -e "${2:?--profile needs a profile file}")" ||
+                 { echo "deploy/demo.sh: --profile '$2': no such file" >&2; exit 2; }; shift 2 ;;
+    --sim-config) custom_sim_config="$(realpath -e "${2:?--sim-config needs a file}")" ||
+                    { echo "deploy/demo.sh: --sim-config '$2': no such file" >&2; exit 2; }; shift 2 ;;
     --impair) impair="${2:?--impair needs a SPEC, e.g. delay=25ms,loss=1%}"; shift 2 ;;
     --gui) gui=1; shift ;;
     --secure) secure=1; shift ;;
@@ -67,15 +84,22 @@ case "$mode" in
   baseline|feedforward|augmented|full_feedback|oracle) ;;
   *) echo "deploy/demo.sh: --mode '$mode' is not one of baseline, feedforward, augmented, full_feedback, oracle" >&2; exit 2 ;;
 esac
-case "$robot" in
-  quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml" ;;
-  arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml" ;;
-  *) echo "deploy/demo.sh: --robot '$robot' is not quadruped_manipulator or arm_fixed_base" >&2; exit 2 ;;
-esac
+if [ -n "$urdf" ]; then
+  robot="$(basename "$urdf" .urdf)"
+  sim_config="${custom_sim_config:-$root/deploy/sim.yaml}"
+else
+  [ -z "$profile" ] || { echo "deploy/demo.sh: --profile needs --urdf" >&2; exit 2; }
+  [ -z "$custom_sim_config" ] || { echo "deploy/demo.sh: --sim-config needs --urdf" >&2; exit 2; }
+  case "$robot" in
+    quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml" ;;
+    arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml" ;;
+    *) echo "deploy/demo.sh: --robot '$robot' is not quadruped_manipulator or arm_fixed_base (any other robot: --urdf FILE)" >&2; exit 2 ;;
+  esac
+fi
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk "BEGIN{exit !($duration >= 5)}" ||
   { echo "deploy/demo.sh: --duration '$duration' must be a number of seconds, at least 5" >&2; exit 2; }
-[[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 230 ] ||
-  { echo "deploy/demo.sh: --domain '$domain' must be 0 .. 230" >&2; exit 2; }
+[[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] ||
+  { echo "deploy/demo.sh: --domain '$domain' must be 0 .. 232" >&2; exit 2; }
 [[ "$clock_offset" =~ ^[0-9]+$ ]] ||
   { echo "deploy/demo.sh: --operator-clock-offset '$clock_offset' must be whole seconds >= 0" >&2; exit 2; }
 if [ "$two_hosts" = 1 ]; then
@@ -91,7 +115,7 @@ fi
 
 if [ "$build" = 1 ]; then bash "$root/deploy/build.sh"; fi
 bin="${TETHER_BUILD_DIR:-$root/build}/bin"
-for exe in sim_robot robot_server operator_station demo_report; do
+for exe in sim_robot robot_server operator_station demo_report tether_robot_check; do
   [ -x "$bin/$exe" ] || { echo "deploy/demo.sh: $bin/$exe is missing (run deploy/build.sh, or set TETHER_BUILD_DIR)" >&2; exit 1; }
 done
 out="$root/out/demo"
@@ -108,8 +132,19 @@ if [ "$secure" = 1 ]; then
 fi
 sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain"
           --snapshot "$out/sim_robot.png")
-server_args=(--sim dds --mode "$mode" --robot "$robot" --robot-name sim --domain "$domain"
-             --record "$out/robot.csv")
+server_args=(--sim dds --mode "$mode" --robot-name sim --domain "$domain" --record "$out/robot.csv")
+if [ -n "$urdf" ]; then
+  robot_args=(--urdf "$urdf")
+  [ -n "$profile" ] && robot_args+=(--profile "$profile")
+  # The bring-up check first: what was inferred, and every problem (exit 2 on any).
+  echo "demo: bring-up check of $urdf (tether_robot_check)"
+  "$bin/tether_robot_check" "${robot_args[@]}" --snapshot "$out/robot_check.png" ||
+    { echo "demo: tether_robot_check found problems with $urdf: fix them first (README \"Your robot\")" >&2; exit 2; }
+  sim_args+=("${robot_args[@]}")
+  server_args+=("${robot_args[@]}")
+else
+  server_args+=(--robot "$robot")
+fi
 # The session's own length plus a margin: demo.sh stops the operator station itself.
 operator_args=(--link dds --robot sim --domain "$domain" --device sim
                --trajectory "$root/deploy/demo/session.csv" --duration "$(awk "BEGIN{print $duration + 30}")"

@@ -4,14 +4,15 @@
 # key is an error.
 
 server:
-  robot: quadruped_manipulator   # quadruped_manipulator | arm_fixed_base
+  urdf: deploy/robots/quadruped_manipulator.urdf   # the robot (--urdf, or --robot NAME of deploy/robots)
+  # profile: my_robot.profile.yaml   # its profile (--profile); default: <urdf stem>.profile.yaml beside
+                                 # the URDF, else inferred. See README "Your robot".
   robot_name: sim                # DDS topics tether/<robot_name>/...
   domain: 0
   sim: inprocess                 # inprocess (the simulator in this process) | dds (sim_robot or a driver)
   sim_config: deploy/sim.yaml    # the in-process simulator's settings
   status_rate_hz: 20
   mpc_latency_s: 0.014           # lockstep only: emulated MPC latency (the paper's 70 Hz)
-  ft_sensor_link: ft_sensor      # its weight and the tool's are removed from the wrench
 
 # DDS network (also --interface, --peer, which override these keys). Absent: loopback only
 # (deploy/cyclonedds.xml). peers: unicast discovery to these hosts (and localhost); interface alone:
@@ -97,9 +98,10 @@ mpc:
   augment_acceleration: false  # a_d as a further augmented state (the target's acceleration)
   augment_orientation: false   # (theta_d, omega_d): the end-effector orientation target, 6-DoF
 
+# The MPC's terms for a fixed-base robot (arm) and a floating-base one (legged_manipulator: any
+# legged robot, with or without an arm). The robot's parts (end effector, feet, friction,
+# self-collision bodies) are in its profile.
 arm:
-  urdf: deploy/robots/arm_fixed_base.urdf
-  ee_frame: ee
   ee_position_weight: [1000, 1000, 1000]   # Q_ee,p (1/m^2 s); 200 leaves ~1 cm against the posture
   ee_orientation_weight: 5.0            # Q_ee,o on ||R - R_ref||_F^2
   joint_posture_weight: 0.5             # soft nominal posture
@@ -107,27 +109,20 @@ arm:
   limit_barrier: {mu: 0.1, delta: 0.02} # joint position and velocity limits
 
 legged_manipulator:
-  urdf: deploy/robots/quadruped_manipulator.urdf
-  ee_frame: ee
   ee_position_weight: [1000, 1000, 1000]
   ee_orientation_weight: 5.0
   joint_posture_weight: 0.5
   joint_velocity_weight: 0.5
   limit_barrier: {mu: 0.1, delta: 0.02}
-  friction_coefficient: 0.7             # mu of the friction cone
   contact_force_weight: 1.0e-3          # R on f_c - f_gravity_compensation (1/N^2 s)
   base_position_weight: 50.0            # soft nominal base pose
   base_orientation_weight: 50.0
   momentum_weight: 5.0                  # on h_com (keeps the base still)
   friction_barrier: {mu: 0.1, delta: 5.0}     # on mu f_z - |f_t| (N)
   collision_barrier: {mu: 0.01, delta: 0.001} # on signed distances (m); OCS2 self-collision-like
-  collision_margin: 0.03                # m: soft buffer around the LiDAR cage and the base box
-  ee_collision_radius: 0.04             # m: sphere around the end-effector and the wrist
-  cage_radius: 0.08                     # m: the LiDAR cage cylinder around the lidar_cage frame
-  cage_height: 0.12                     # m
-  base_box_size: [0.6, 0.3, 0.15]       # m: the base box, centred on the base frame
-  gait: standing                        # standing (all four feet in contact) | trot
-  gait_period: 0.7                      # s: trot cycle (diagonal pairs LF+RH, RF+LH alternate)
+  collision_margin: 0.03                # m: soft buffer around the profile's self-collision obstacles
+  gait: standing                        # standing (every foot in contact) | trot
+  gait_period: 0.7                      # s: trot cycle (the profile's gait_groups one after another)
   gait_duty: 0.65                       # stance per foot, in [0.5, 1): 0.3 of the cycle on 4 feet
   swing_height: 0.05                    # m: swing foot apex above its lift-off height
   gait_start_time: 0.0                  # s: MPC time of the trot's phase 0 (standing before)

@@ -21,15 +21,29 @@ ExperimentWorld::ExperimentWorld(WorldConfig config)
   robot_->publishState();
 
   if (config_.record_cage) {
-    const LeggedTaskSettings& legged = config_.server.teleop.legged;
-    const Transform base = robot_->world().linkPose("base");
-    cage_.center =
-        base.inverse().transformPoint(robot_->world().linkPose("lidar_cage").translation);
-    cage_.radius = legged.cage_radius;
-    cage_.half_height = 0.5 * legged.cage_height;
-    // The points of the MPC's SelfCollisionConstraint (robot_server/teleop/legged_model.cpp).
-    sphere_links_ = {"ee", "ft_sensor", "arm_link5"};
-    sphere_radius_ = legged.ee_collision_radius;
+    // The cylinder on lidar_cage and the spheres of the robot's profile, as the MPC's
+    // SelfCollisionConstraint has them (robot_server/teleop/legged_model.cpp).
+    const RobotProfile& robot = *config_.server.robot;
+    const CollisionObstacle* cage = nullptr;
+    for (const CollisionObstacle& o : robot.collision_obstacles) {
+      if (o.link == "lidar_cage" && o.kind == CollisionObstacle::Kind::kCylinder) cage = &o;
+    }
+    if (cage == nullptr || robot.collision_spheres.empty()) {
+      throw std::invalid_argument("experiments: the robot's profile (" + robot.profile_path +
+                                  ") has no cylinder on lidar_cage or no spheres: the cage "
+                                  "experiment needs the shipped quadruped's");
+    }
+    base_link_ = robot.base_link;
+    const Transform base = robot_->world().linkPose(base_link_);
+    cage_.center = base.inverse().transformPoint(
+        (robot_->world().linkPose(cage->link) * cage->link_to_shape).translation);
+    cage_.radius = cage->size.x();
+    cage_.half_height = 0.5 * cage->size.z();
+    for (const CollisionSphere& s : robot.collision_spheres) {
+      sphere_links_.push_back(s.link);
+      sphere_radii_.push_back(s.radius);
+    }
+    sphere_radius_ = robot.collision_spheres.front().radius;  // the end effector's
   }
 
   // The robot alone first: the first policy arrives and the stance settles.
@@ -70,9 +84,9 @@ double ExperimentWorld::cageDistance() const {
   const SimWorld& world = robot_->world();
   const Transform base_inv = world.linkPose(base_link_).inverse();
   double d = std::numeric_limits<double>::infinity();
-  for (const std::string& link : sphere_links_) {
-    const Eigen::Vector3d p = base_inv.transformPoint(world.linkPose(link).translation);
-    d = std::min(d, signedDistance(cage_, p, nullptr) - sphere_radius_);
+  for (std::size_t i = 0; i < sphere_links_.size(); ++i) {
+    const Eigen::Vector3d p = base_inv.transformPoint(world.linkPose(sphere_links_[i]).translation);
+    d = std::min(d, signedDistance(cage_, p, nullptr) - sphere_radii_[i]);
   }
   return d;
 }

@@ -121,8 +121,9 @@ class ExperimentWorld {
   // Cage geometry (base frame) and the arm's sphere links.
   BaseCylinder cage_;
   std::vector<std::string> sphere_links_;
+  std::vector<double> sphere_radii_;
   std::string ee_link_ = "ee", base_link_ = "base";  // no allocation per sample
-  double sphere_radius_ = 0.0;
+  double sphere_radius_ = 0.0;  // the first sphere's (the end effector's), for a target point
 };
 
 }  // namespace tether

@@ -93,10 +93,12 @@ BaseSettings loadBaseSettings(const ExperimentOptions& options) {
   BaseSettings b;
   b.server = loadServerSettings(options.robot_config.empty() ? deployFile("robot.yaml")
                                                              : options.robot_config);
-  b.server.robot = RobotKind::kQuadrupedManipulator;
+  // The paper's experiments are on the shipped quadruped, whatever robot.yaml names.
+  b.server.selectRobot(shippedRobotUrdf("quadruped_manipulator"), "");
   b.server.teleop.mpc.threads = 1;  // deterministic and light on a shared machine
   b.server.mpc_latency_s = options.mpc_latency_s;
   b.sim = loadSimSettings(options.sim_config.empty() ? deployFile("sim.yaml") : options.sim_config);
+  useRobotProfile(b.sim, *b.server.robot);
   b.op = loadOperatorSettings(options.operator_config.empty() ? deployFile("operator.yaml")
                                                               : options.operator_config);
   return b;

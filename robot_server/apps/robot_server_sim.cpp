@@ -3,6 +3,7 @@
 //
 //   robot_server_sim                                   # deploy/robot.yaml, in-process simulator
 //   robot_server_sim --robot arm_fixed_base --duration 20 --record out/robot.csv
+//   robot_server_sim --urdf my_robot.urdf --profile my_robot.profile.yaml
 
 #include <filesystem>
 
@@ -13,9 +14,10 @@
 namespace tether {
 namespace {
 
+/// The scene of server.sim_config with the server's robot in it, whatever sim_config names.
 SimSettings inProcessSimSettings(const ServerSettings& s) {
   SimSettings sim = loadSimSettings(projectFile(s.sim_config));
-  if (s.baseType() == BaseType::kFixed) useFixedBaseRobot(sim, projectFile(s.urdf()));
+  useRobotProfile(sim, *s.robot);
   return sim;
 }
 

@@ -17,6 +17,7 @@
 #include "robot_server/server/dds_robot_client.hpp"
 #include "robot_server/server/dds_server_link.hpp"
 #include "robot_server/server/teleop_server.hpp"
+#include "common/model/robot_profile_log.hpp"
 
 namespace tether {
 namespace {
@@ -29,7 +30,15 @@ void onSignal(int) {
 ServerSettings settingsOf(const DaemonOptions& o, const InProcessRobotFactory& in_process) {
   ServerSettings settings = loadServerSettings(o.config);
   if (!o.mode.empty()) settings.teleop.mpc.mode = parseControllerMode(o.mode);
-  if (!o.robot.empty()) settings.robot = parseRobotKind(o.robot);
+  if (!o.robot.empty() && !o.urdf.empty()) {
+    throw std::invalid_argument("--robot and --urdf both name the robot: give one");
+  }
+  if (!o.robot.empty()) settings.selectRobot(shippedRobotUrdf(o.robot), o.profile);
+  if (!o.urdf.empty()) settings.selectRobot(o.urdf, o.profile);
+  if (o.robot.empty() && o.urdf.empty() && !o.profile.empty()) {
+    settings.selectRobot(settings.urdf(), o.profile);
+  }
+  logRobotProfile("robot_server", *settings.robot);
   if (!o.sim.empty()) settings.sim = parseRobotLink(o.sim);
   if (!o.robot_name.empty()) settings.robot_name = o.robot_name;
   if (o.domain >= 0) settings.domain = o.domain;
@@ -47,7 +56,7 @@ InProcessRobotHandle connectRobot(const ServerSettings& settings,
                                   const InProcessRobotFactory& in_process, DdsServerLink& link,
                                   Clock& clock) {
   if (settings.sim == RobotLink::kInProcess) return in_process(settings, clock);
-  const RobotModel model = RobotModel::fromUrdf(projectFile(settings.urdf()), settings.baseType());
+  const RobotModel model = buildProfileModel(*settings.robot);
   InProcessRobotHandle handle;
   handle.robot = std::make_unique<DdsRobotClient>(
       link.participant(), settings.robot_name, static_cast<int>(model.joint_names.size()), clock);
@@ -199,7 +208,12 @@ int daemonMain(int argc, char** argv, const char* description,
   app.add_option("--config", o.config, "robot_server settings (YAML)")->capture_default_str();
   app.add_option("--mode", o.mode,
                  "controller mode: baseline, feedforward, augmented, full_feedback, oracle");
-  app.add_option("--robot", o.robot, "quadruped_manipulator or arm_fixed_base");
+  app.add_option("--robot", o.robot,
+                 "a robot of deploy/robots: quadruped_manipulator (default) or arm_fixed_base");
+  app.add_option("--urdf", o.urdf, "any robot's URDF (instead of server.urdf)");
+  app.add_option("--profile", o.profile,
+                 "its robot profile (default: <urdf stem>.profile.yaml beside the URDF, else "
+                 "inferred)");
   app.add_option("--sim", o.sim, "robot interface: inprocess or dds");
   app.add_option("--robot-name", o.robot_name, "DDS topics tether/<name>/...");
   app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 232));

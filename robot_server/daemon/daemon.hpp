@@ -20,7 +20,9 @@ namespace tether {
 struct DaemonOptions {
   std::string config = deployFile("robot.yaml");
   std::string mode;
-  std::string robot;
+  std::string robot;    // a robot of deploy/robots by name
+  std::string urdf;     // any robot: its URDF ...
+  std::string profile;  // ... and its profile (default: <urdf stem>.profile.yaml beside it)
   std::string sim;
   std::string robot_name;
   int domain = -1;

@@ -4,11 +4,16 @@
 
 namespace tether {
 
-RobotKind parseRobotKind(const std::string& name) {
-  if (name == "quadruped_manipulator") return RobotKind::kQuadrupedManipulator;
-  if (name == "arm_fixed_base") return RobotKind::kArmFixedBase;
-  throw std::invalid_argument("must be one of quadruped_manipulator, arm_fixed_base (got '" + name +
-                              "')");
+std::string shippedRobotUrdf(const std::string& name) {
+  return "deploy/robots/" + name + ".urdf";
+}
+
+void ServerSettings::selectRobot(const std::string& urdf, const std::string& profile) {
+  for (EndEffectorTaskSettings* task : {&teleop.arm.task, &teleop.legged.task}) {
+    task->urdf = urdf;
+    task->profile = profile;
+  }
+  robot = std::make_shared<const RobotProfile>(loadTaskProfile(teleop.legged.task));
 }
 
 RobotLink parseRobotLink(const std::string& name) {
@@ -22,12 +27,19 @@ ServerSettings readServerSettings(const ConfigNode& root) {
   s.teleop = readTeleopSettings(root);
   const ConfigNode server = root.childOr("server");
   if (server.has("robot")) {
-    const std::string name = server.get<std::string>("robot");
-    try {
-      s.robot = parseRobotKind(name);
-    } catch (const std::invalid_argument& e) {
-      server.fail("robot", e.what());
-    }
+    server.fail("robot", "is gone: name the robot by server.urdf (and server.profile), e.g. urdf: " +
+                             shippedRobotUrdf(server.get<std::string>("robot")));
+  }
+  const std::string urdf = server.getOr<std::string>(
+      "urdf", shippedRobotUrdf("quadruped_manipulator"),
+      [](const std::string& v) { return !v.empty(); }, "must name a URDF file");
+  const std::string profile = server.getOr<std::string>("profile", "");
+  try {
+    s.selectRobot(urdf, profile);
+  } catch (const ProfileError& e) {
+    server.fail(server.has("profile") ? "profile" : "urdf", e.what());
+  } catch (const UrdfError& e) {
+    server.fail("urdf", e.what());
   }
   s.robot_name = server.getOr<std::string>("robot_name", s.robot_name);
   s.domain = server.getOr<int>(
@@ -46,7 +58,9 @@ ServerSettings readServerSettings(const ConfigNode& root) {
       "must be within [1, 100] Hz");
   s.mpc_latency_s =
       server.getOr<double>("mpc_latency_s", s.mpc_latency_s, nonNegative, "must be >= 0");
-  s.ft_sensor_link = server.getOr<std::string>("ft_sensor_link", s.ft_sensor_link);
+  if (server.has("ft_sensor_link")) {
+    server.fail("ft_sensor_link", "moved to the robot profile (ft_sensor)");
+  }
   readValidated(root.childOr("wbc"), WbcSettings::table(), s.wbc);
   const ConfigNode safety = root.childOr("safety");
   readValidated(safety, SafetySettings::table(), s.safety);

@@ -3,12 +3,14 @@
 // MPC's (mpc, arm, legged_manipulator), validated through common/config.hpp so every error names
 // the file, the key and the value.
 
+#include <memory>
 #include <string>
 
 #include <Eigen/Core>
 
 #include "common/config.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_profile.hpp"
 #include "protocol/dds_config.hpp"
 #include "protocol/security.hpp"
 #include "protocol/two_port_passivity.hpp"
@@ -18,24 +20,17 @@
 
 namespace tether {
 
-enum class RobotKind { kQuadrupedManipulator, kArmFixedBase };
-/// "quadruped_manipulator" or "arm_fixed_base"; throws std::invalid_argument listing them.
-RobotKind parseRobotKind(const std::string& name);
-
 enum class RobotLink { kInProcess, kDds };
 /// "inprocess" or "dds"; throws std::invalid_argument listing them.
 RobotLink parseRobotLink(const std::string& name);
 
 struct ServerSettings {
-  RobotKind robot = RobotKind::kQuadrupedManipulator;
   std::string robot_name = "sim";  // DDS topics tether/<robot_name>/...
   int domain = 0;
   RobotLink sim = RobotLink::kInProcess;
   std::string sim_config = "deploy/sim.yaml";  // the in-process simulator's settings
   double status_rate_hz = 20.0;
   double mpc_latency_s = 0.014;  // lockstep: emulated MPC latency (the paper's 70 Hz)
-  std::string ft_sensor_link =
-      "ft_sensor";            // its weight and the tool's are removed from the wrench
   SecurityOptions security;   // the `security:` map; --secure overrides it
   DdsNetworkRequest network;  // the `network:` map; --interface, --peer override it
   WbcSettings wbc;
@@ -45,14 +40,20 @@ struct ServerSettings {
   TwoPortSettings two_port;
   TeleopSettings teleop;
 
-  /// The URDF of the robot chosen by `robot`, as configured (project-relative or absolute).
-  const std::string& urdf() const {
-    return robot == RobotKind::kArmFixedBase ? teleop.arm.task.urdf : teleop.legged.task.urdf;
-  }
-  BaseType baseType() const {
-    return robot == RobotKind::kArmFixedBase ? BaseType::kFixed : BaseType::kFloating;
-  }
+  /// The robot (server.urdf, server.profile or --urdf, --profile), loaded by selectRobot.
+  std::shared_ptr<const RobotProfile> robot;
+
+  /// Loads the robot's profile (urdf project-relative or absolute; profile empty:
+  /// defaultProfilePath(urdf), else inferred) and points both task settings at it. Throws
+  /// UrdfError / ProfileError naming the file.
+  void selectRobot(const std::string& urdf, const std::string& profile);
+  /// The robot's URDF as resolved.
+  const std::string& urdf() const { return robot->urdf_path; }
+  BaseType baseType() const { return robot->base; }
 };
+
+/// The URDF of a robot shipped in deploy/robots (quadruped_manipulator, arm_fixed_base, ...).
+std::string shippedRobotUrdf(const std::string& name);
 
 /// Reads every section (the keys it reads are marked read).
 ServerSettings readServerSettings(const ConfigNode& root);

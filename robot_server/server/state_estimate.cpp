@@ -90,7 +90,12 @@ void StateEstimator::updateKinematics() {
   }
   s.base.origin = floating_ ? Eigen::Vector3d(s.q.head<3>()) : Eigen::Vector3d::Zero();
   s.base.yaw = floating_ ? s.q(3) : 0.0;
-  // The contact wrench at the sensor, F_w, without the tool's weight.
+  // The contact wrench at the sensor, F_w, without the tool's weight (none without a sensor).
+  if (ft_frame_ < 0) {
+    s.contact_force.setZero();
+    s.contact_torque.setZero();
+    return;
+  }
   s.contact_force = Eigen::Map<const Eigen::Vector3d>(msg_.ft_force_world);
   s.contact_torque = Eigen::Map<const Eigen::Vector3d>(msg_.ft_torque_world);
   tool_.compensate(data_.frame_placement[ft_frame_].rotation, m.gravity_world, s.contact_force,

@@ -20,8 +20,18 @@ double seconds(WallClock::time_point from, WallClock::time_point to) {
 }
 
 LeggedOcp maybeLegged(const ServerSettings& s) {
-  if (s.robot != RobotKind::kQuadrupedManipulator) return {};
+  if (s.baseType() != BaseType::kFloating) return {};
   return buildLeggedOcp(s.teleop.legged, s.teleop.mpc.mode);
+}
+
+/// The F/T sensor's frame, or -1 without one.
+int ftFrame(const TeleopOcp& ocp) {
+  return ocp.profile->ft_sensor ? ocp.model->model().frameIndex(*ocp.profile->ft_sensor) : -1;
+}
+
+ToolLoad toolLoad(const TeleopOcp& ocp) {
+  if (!ocp.profile->ft_sensor) return {};
+  return toolLoadFromUrdf(ocp.profile->urdf_path, *ocp.profile->ft_sensor);
 }
 
 std::vector<int> feetOf(const LeggedOcp& legged, bool floating) {
@@ -48,18 +58,16 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock
       clock_(clock),
       tick_period_(static_cast<TimeNs>(std::llround(1e9 / settings_.wbc.rate_hz))),
       legged_(maybeLegged(settings_)),
-      ocp_(settings_.robot == RobotKind::kQuadrupedManipulator
+      ocp_(settings_.baseType() == BaseType::kFloating
                ? legged_.ocp
                : buildArmOcp(settings_.teleop.arm, settings_.teleop.mpc.mode)),
-      floating_(settings_.robot == RobotKind::kQuadrupedManipulator),
+      floating_(settings_.baseType() == BaseType::kFloating),
       policy_(ocp_, settings_.teleop.mpc, secondsToNs(settings_.mpc_latency_s), clock_, mode),
       wbc_(ocp_.model->model(),
-           WbcFeet{feetOf(legged_, floating_), settings_.teleop.legged.friction_coefficient},
-           ocp_.ee_frame, settings_.wbc, ocp_.model->model().frameIndex(settings_.ft_sensor_link)),
-      estimator_(ocp_.model->model(), ocp_.ee_frame, feetOf(legged_, floating_),
-                 ocp_.model->model().frameIndex(settings_.ft_sensor_link),
-                 toolLoadFromUrdf(projectFile(settings_.urdf()), settings_.ft_sensor_link),
-                 secondsToNs(settings_.safety.state_timeout_s)),
+           WbcFeet{feetOf(legged_, floating_), ocp_.profile->friction}, ocp_.ee_frame,
+           settings_.wbc, ftFrame(ocp_)),
+      estimator_(ocp_.model->model(), ocp_.ee_frame, feetOf(legged_, floating_), ftFrame(ocp_),
+                 toolLoad(ocp_), secondsToNs(settings_.safety.state_timeout_s)),
       reference_(ocp_, floating_ ? &legged_ : nullptr,
                  wbc_.makeReference(ocp_.model->model().nominal_configuration),
                  nsToSeconds(tick_period_)),

@@ -116,11 +116,15 @@ void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int
 TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
   const EndEffectorTaskSettings& task = settings.task;
   TeleopOcp ocp;
-  ocp.model = std::make_shared<SharedRobotModel>(
-      RobotModel::fromUrdf(projectFile(task.urdf), BaseType::kFixed));
+  ocp.profile = std::make_shared<const RobotProfile>(loadTaskProfile(task));
+  if (ocp.profile->floating()) {
+    throw std::invalid_argument("teleop: " + ocp.profile->urdf_path +
+                                " has a floating base: it needs the legged problem");
+  }
+  ocp.model = std::make_shared<SharedRobotModel>(buildProfileModel(*ocp.profile));
   const RobotModel& model = ocp.model->model();
   const int n = model.nq;
-  ocp.ee_frame = model.frameIndex(task.ee_frame);
+  ocp.ee_frame = model.frameIndex(ocp.profile->end_effector);
   ocp.q_offset = 0;
   ocp.x_nominal = model.nominal_configuration;
   ocp.u_nominal = Vector::Zero(n);

@@ -34,7 +34,8 @@ class ArmKinematicSystem final : public ContinuousSystem {
 /// A teleoperation problem built for one robot and mode, with what the MPC and the WBC need.
 struct TeleopOcp {
   std::shared_ptr<OptimalControlProblem> problem;
-  std::shared_ptr<const SharedRobotModel> model;
+  std::shared_ptr<const RobotProfile> profile;  // the robot: end effector, feet, F/T link, ...
+  std::shared_ptr<const SharedRobotModel> model;  // buildProfileModel(*profile)
   TargetAugmentation layout;
   int ee_frame = -1;
   int q_offset = 0;  // where q = (q_b, q_j) or q_j starts in the state
@@ -54,7 +55,8 @@ struct TeleopOcp {
   Eigen::Vector3d orientationTarget(const Eigen::Matrix3d& rotation_d) const;
 };
 
-/// Loads settings.task.urdf (relative paths from the project root) as a fixed-base model.
+/// The fixed-base robot of settings.task (loadTaskProfile); throws std::invalid_argument for a
+/// floating-base profile.
 TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode);
 
 /// Box limits lower <= z_i <= upper on single state or input entries by the relaxed barrier,

@@ -10,14 +10,20 @@ namespace tether {
 
 CentroidalModelInfo CentroidalModelInfo::create(
     std::shared_ptr<const SharedRobotModel> model,
-    const std::array<std::string, kNumFeet>& foot_names) {
+    const std::vector<std::string>& foot_names) {
   if (!model || model->model().base_type != BaseType::kFloating) {
     throw std::invalid_argument("teleop: the centroidal model needs a floating-base robot model");
   }
   CentroidalModelInfo info;
   info.model = std::move(model);
   const RobotModel& m = info.model->model();
-  for (int i = 0; i < kNumFeet; ++i) info.foot_frames[i] = m.frameIndex(foot_names[i]);
+  const int n = static_cast<int>(foot_names.size());
+  if (n < 2 || n > kMaxFeet) {
+    throw std::invalid_argument("teleop: the centroidal model needs 2 to " +
+                                std::to_string(kMaxFeet) + " feet, not " + std::to_string(n));
+  }
+  info.num_feet = n;
+  for (const std::string& foot : foot_names) info.foot_frames.push_back(m.frameIndex(foot));
   info.num_joints = m.nq - 6;
   info.mass = m.totalMass();
   return info;
@@ -79,13 +85,14 @@ CentroidalModelCache::CentroidalModelCache(const CentroidalModelInfo& info)
       u_(Vector::Zero(nu_)),
       q_(Vector::Zero(nv_)),
       v_(Vector::Zero(nv_)),
+      foot_velocity_(Eigen::Matrix3Xd::Zero(3, info.num_feet)),
       dAv_dq_(Matrix::Zero(6, nv_)),
       dh_dot_dx_(Matrix::Zero(6, nx_)),
       dh_dot_du_(Matrix::Zero(6, nu_)),
       dv_b_dx_(Matrix::Zero(6, nx_)),
       dv_b_du_(Matrix::Zero(6, nu_)),
-      df_vel_dx_(Matrix::Zero(3 * CentroidalModelInfo::kNumFeet, nx_)),
-      df_vel_du_(Matrix::Zero(3 * CentroidalModelInfo::kNumFeet, nu_)),
+      df_vel_dx_(Matrix::Zero(3 * info.num_feet, nx_)),
+      df_vel_du_(Matrix::Zero(3 * info.num_feet, nu_)),
       Ab_inv_(Matrix::Zero(6, 6)),
       lever_jacobian_(Matrix::Zero(3, nv_)) {}
 
@@ -120,7 +127,7 @@ void CentroidalModelCache::computeValues(ConstVectorRef x, ConstVectorRef u) {
   v_.tail(nj_) = u.tail(nj_);
   h_dot_.head<3>() = info_.mass * model_.gravity_world;
   h_dot_.tail<3>().setZero();
-  for (int i = 0; i < CentroidalModelInfo::kNumFeet; ++i) {
+  for (int i = 0; i < info_.num_feet; ++i) {
     const Eigen::Vector3d f = u.segment<3>(3 * i);
     h_dot_.head<3>() += f;
     h_dot_.tail<3>() += (footPosition(i) - data_.com).cross(f);
@@ -136,12 +143,12 @@ void CentroidalModelCache::computeDerivatives(ConstVectorRef u) {
   // dq_b/dt: A_b dv_b + d(A v)/dq dq + A_j dv_j = dh.
   dv_b_dx_.leftCols<6>() = Ab_inv_;
   dv_b_dx_.rightCols(nv_).noalias() = -Ab_inv_ * dAv_dq_;
-  dv_b_du_.leftCols(12).setZero();
+  dv_b_du_.leftCols(3 * info_.num_feet).setZero();
   dv_b_du_.rightCols(nj_).noalias() = -Ab_inv_ * A.rightCols(nj_);
   // dh_com/dt: the torque of f_i about the CoM.
   dh_dot_dx_.setZero();
   dh_dot_du_.setZero();
-  for (int i = 0; i < CentroidalModelInfo::kNumFeet; ++i) {
+  for (int i = 0; i < info_.num_feet; ++i) {
     const Eigen::Vector3d f = u.segment<3>(3 * i);
     const auto& J = data_.frame_jacobian[info_.foot_frames[i]];
     lever_jacobian_ = J.topRows<3>() - data_.com_jacobian;
@@ -150,7 +157,7 @@ void CentroidalModelCache::computeDerivatives(ConstVectorRef u) {
     dh_dot_du_.block<3, 3>(3, 3 * i) = skew(Eigen::Vector3d(footPosition(i) - data_.com));
   }
   // Foot velocities J_p(q) v: through v_b, through v_j, and d(J_p v)/dq at fixed v.
-  for (int i = 0; i < CentroidalModelInfo::kNumFeet; ++i) {
+  for (int i = 0; i < info_.num_feet; ++i) {
     const int frame = info_.foot_frames[i];
     const auto Jp = data_.frame_jacobian[frame].topRows<3>();
     auto dx = df_vel_dx_.middleRows(3 * i, 3);

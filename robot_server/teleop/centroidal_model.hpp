@@ -1,15 +1,15 @@
 #pragma once
-// The paper's kinematic-centroidal model of the legged manipulator (Sec. III-A):
-//   x = (h_com, q_b, q_j), u = (f_c1..f_c4, v_j),
+// The paper's kinematic-centroidal model of a legged robot (Sec. III-A), with n_f feet:
+//   x = (h_com, q_b, q_j), u = (f_c1..f_cn_f, v_j),
 //   dh_com/dt = (sum f_ci + m g, sum (r_ci - r_com) x f_ci),
 //   dq_b/dt = A_b(q)^-1 (h_com - A_j(q) v_j),  dq_j/dt = v_j,
 // with exact analytic derivatives (no term dropped): d(A(q) v)/dq at fixed v by one recursion over
 // the tree (CentroidalModelCache). Terms that need the same quantities at the same (x, u) share a
 // per-thread cache.
 
-#include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/LU>
 
@@ -19,19 +19,22 @@
 
 namespace tether {
 
-/// Dimensions and frames of a quadruped manipulator's centroidal model.
+/// Dimensions and frames of a legged robot's centroidal model (any number of feet from 2 to
+/// kMaxFeet, with or without an arm).
 struct CentroidalModelInfo {
-  static constexpr int kNumFeet = 4;
+  static constexpr int kMaxFeet = 8;
   std::shared_ptr<const SharedRobotModel> model;  // floating base
-  std::array<int, kNumFeet> foot_frames{};
+  std::vector<int> foot_frames;                   // in the order of the force blocks of u
+  int num_feet = 0;
   int num_joints = 0;  // n_a
   int stateDim() const { return 12 + num_joints; }
-  int inputDim() const { return 3 * kNumFeet + num_joints; }
+  int inputDim() const { return 3 * num_feet + num_joints; }
   double mass = 0.0;
 
-  /// foot_names in the order of the force blocks of u.
+  /// foot_names in the order of the force blocks of u; throws std::invalid_argument for a count
+  /// outside [2, kMaxFeet] and std::out_of_range for an unknown frame.
   static CentroidalModelInfo create(std::shared_ptr<const SharedRobotModel> model,
-                                    const std::array<std::string, kNumFeet>& foot_names);
+                                    const std::vector<std::string>& foot_names);
 };
 
 /// d(A(q) v)/dq at fixed v (6 x nv, linear rows then angular about the CoM), after ccrba(q) in
@@ -77,7 +80,7 @@ class CentroidalModelCache {
   Vector q_, v_;
   Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_;
   Eigen::Matrix<double, 6, 1> h_dot_, v_b_;
-  Eigen::Matrix<double, 3, CentroidalModelInfo::kNumFeet> foot_velocity_;
+  Eigen::Matrix3Xd foot_velocity_;  // 3 x num_feet
   Matrix dAv_dq_;  // 6 x nv
   Matrix dh_dot_dx_, dh_dot_du_, dv_b_dx_, dv_b_du_, df_vel_dx_, df_vel_du_;
   Matrix Ab_inv_;          // 6 x 6

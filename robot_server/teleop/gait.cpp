@@ -1,7 +1,10 @@
 #include "robot_server/teleop/gait.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace tether {
 namespace {
@@ -64,8 +67,40 @@ double swingHeightCurvature(double height, double s) {
   return 384.0 * height * a * (b * b - a);
 }
 
-GaitSchedule::GaitSchedule(const GaitSettings& settings) : settings_(settings) {
+GaitSchedule::GaitSchedule(const GaitSettings& settings, std::vector<int> foot_group)
+    : settings_(settings), foot_group_(std::move(foot_group)) {
   settings_.validate();
+  for (const int g : foot_group_) {
+    if (g < -1) throw std::invalid_argument("gait: a foot's group must be >= -1");
+    num_groups_ = std::max(num_groups_, g + 1);
+  }
+  if (settings_.type != GaitType::kTrot) return;
+  if (num_groups_ < 2) {
+    throw std::invalid_argument(
+        "gait: a trot needs two or more gait groups of feet (the robot profile's gait_groups)");
+  }
+  if (1.0 - settings_.duty > 1.0 / num_groups_ + kPhaseTolerance) {
+    throw std::invalid_argument("gait: with " + std::to_string(num_groups_) +
+                                " gait groups the duty must be >= " +
+                                std::to_string(1.0 - 1.0 / num_groups_) +
+                                " (one group in the air at a time), not " +
+                                std::to_string(settings_.duty));
+  }
+}
+
+std::vector<int> GaitSchedule::footGroups(int num_feet,
+                                          const std::vector<std::vector<int>>& groups) {
+  std::vector<int> out(static_cast<std::size_t>(std::max(num_feet, 0)), -1);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    for (const int foot : groups[g]) {
+      if (foot < 0 || foot >= num_feet || out[static_cast<std::size_t>(foot)] != -1) {
+        throw std::invalid_argument("gait: foot " + std::to_string(foot) +
+                                    " is not a foot or is in two gait groups");
+      }
+      out[static_cast<std::size_t>(foot)] = static_cast<int>(g);
+    }
+  }
+  return out;
 }
 
 double GaitSchedule::swingDuration() const {
@@ -73,27 +108,25 @@ double GaitSchedule::swingDuration() const {
 }
 
 FootPhase GaitSchedule::footPhase(int foot, double t) const {
-  if (foot < 0 || foot >= kNumFeet) {
-    throw std::invalid_argument("gait: foot must be in [0, 4)");
-  }
+  if (foot < 0) throw std::invalid_argument("gait: foot must be >= 0");
   FootPhase out;
   if (settings_.type == GaitType::kStanding) return out;
+  if (static_cast<std::size_t>(foot) >= foot_group_.size()) {
+    throw std::invalid_argument("gait: foot " + std::to_string(foot) + " not in [0, " +
+                                std::to_string(foot_group_.size()) + ")");
+  }
+  const int group = foot_group_[static_cast<std::size_t>(foot)];
+  if (group < 0) return out;  // never swings
   const double T = settings_.period;
   if (t < settings_.start_time - kPhaseTolerance * T) return out;  // standing until the start
-  // LF + RH swing first, in [0, 1 - duty) of the cycle; RF + LH half a cycle later.
-  const double offset = (foot == kLF || foot == kRH) ? 0.0 : 0.5;
+  // Group 0 swings first, in [0, 1 - duty) of the cycle; group g a fraction g / G later.
+  const double offset = static_cast<double>(group) / num_groups_;
   const double phase = cyclePhase(t, settings_.start_time, T, offset);
   const double swing = 1.0 - settings_.duty;
   if (phase < swing - kPhaseTolerance) {
     out.contact = false;
     out.swing_phase = phase / swing;
   }
-  return out;
-}
-
-std::array<bool, GaitSchedule::kNumFeet> GaitSchedule::contactFlags(double t) const {
-  std::array<bool, kNumFeet> out{};
-  for (int i = 0; i < kNumFeet; ++i) out[i] = footPhase(i, t).contact;
   return out;
 }
 

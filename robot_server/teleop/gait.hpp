@@ -1,10 +1,11 @@
 #pragma once
-// The legged manipulator's gait schedule as a pure function of absolute time: standing (all four
-// feet in contact) or a trot (diagonal pairs LF+RH and RF+LH alternate), with a smooth swing
-// height profile for the swing feet. Foot order as the force blocks of u: LF, LH, RF, RH.
+// A legged robot's gait schedule as a pure function of absolute time: standing (every foot in
+// contact) or a trot, in which the robot profile's gait groups swing one after another (two
+// groups: the diagonal pairs of a quadruped alternate), with a smooth swing height profile for
+// the swing feet. Foot order as the force blocks of u (the profile's feet).
 
-#include <array>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -55,19 +56,21 @@ double swingHeightCurvature(double height, double s);
 
 class GaitSchedule {
  public:
-  static constexpr int kNumFeet = 4;
-  enum Foot { kLF = 0, kLH = 1, kRF = 2, kRH = 3 };
-
-  GaitSchedule() = default;  // standing
-  explicit GaitSchedule(const GaitSettings& settings);
+  GaitSchedule() = default;  // standing, any number of feet
+  /// foot_group: per foot (force-block order) its gait group in [0, G), or -1 for a foot that
+  /// never swings. Group g swings at the phase offset g / G of the cycle. A trot needs G >= 2 and
+  /// a duty >= 1 - 1/G (one group in the air at a time); throws std::invalid_argument otherwise.
+  GaitSchedule(const GaitSettings& settings, std::vector<int> foot_group);
 
   const GaitSettings& settings() const { return settings_; }
   /// Swing duration of one foot, (1 - duty) period (0 when standing).
   double swingDuration() const;
+  /// The profile's groups as foot_group entries: groups[g] lists feet by index.
+  static std::vector<int> footGroups(int num_feet, const std::vector<std::vector<int>>& groups);
 
   FootPhase footPhase(int foot, double t) const;
   bool inContact(int foot, double t) const { return footPhase(foot, t).contact; }
-  std::array<bool, kNumFeet> contactFlags(double t) const;
+  int numGroups() const { return num_groups_; }
   /// Swing foot height above its lift-off height, z_ref(s(t)) (0 in stance).
   double swingHeightReference(int foot, double t) const;
   /// d/dt of swingHeightReference: dz_ref/ds / swingDuration() (0 in stance).
@@ -83,6 +86,8 @@ class GaitSchedule {
 
  private:
   GaitSettings settings_;
+  std::vector<int> foot_group_;
+  int num_groups_ = 0;
 };
 
 }  // namespace tether

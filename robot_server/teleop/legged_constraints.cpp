@@ -10,8 +10,10 @@ namespace tether {
 
 StanceFootVelocityConstraint::StanceFootVelocityConstraint(CentroidalModelInfo info, int foot)
     : info_(std::move(info)), foot_(foot) {
-  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet) {
-    throw std::invalid_argument("teleop: StanceFootVelocityConstraint: foot must be in [0, 4)");
+  if (foot < 0 || foot >= info_.num_feet) {
+    throw std::invalid_argument("teleop: StanceFootVelocityConstraint: foot " +
+                                std::to_string(foot) + " not in [0, " +
+                                std::to_string(info_.num_feet) + ")");
   }
 }
 
@@ -36,9 +38,9 @@ void StanceFootVelocityConstraint::linearApproximation(double, ConstVectorRef x,
 
 SwingFootForceConstraint::SwingFootForceConstraint(int num_inputs, int foot)
     : force_offset_(3 * foot) {
-  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet || force_offset_ + 3 > num_inputs) {
-    throw std::invalid_argument(
-        "teleop: SwingFootForceConstraint: foot must be in [0, 4) with its force block in u");
+  if (foot < 0 || force_offset_ + 3 > num_inputs) {
+    throw std::invalid_argument("teleop: SwingFootForceConstraint: foot " + std::to_string(foot) +
+                                " has no force block in u");
   }
 }
 
@@ -63,8 +65,10 @@ SwingFootVelocityConstraint::SwingFootVelocityConstraint(CentroidalModelInfo inf
       gait_(std::move(gait)),
       ground_height_(ground_height),
       position_gain_(position_gain) {
-  if (foot < 0 || foot >= CentroidalModelInfo::kNumFeet) {
-    throw std::invalid_argument("teleop: SwingFootVelocityConstraint: foot must be in [0, 4)");
+  if (foot < 0 || foot >= info_.num_feet) {
+    throw std::invalid_argument("teleop: SwingFootVelocityConstraint: foot " +
+                                std::to_string(foot) + " not in [0, " +
+                                std::to_string(info_.num_feet) + ")");
   }
   if (!gait_) throw std::invalid_argument("teleop: SwingFootVelocityConstraint needs a gait");
   if (!(position_gain >= 0.0)) {
@@ -170,18 +174,38 @@ double signedDistance(const BaseBox& b, const Eigen::Vector3d& p, Eigen::Vector3
   return dist;
 }
 
+double signedDistance(const BaseObstacle& o, const Eigen::Vector3d& p, Eigen::Vector3d* grad) {
+  const Eigen::Vector3d& c = o.kind == BaseObstacle::Kind::kCylinder ? o.cylinder.center
+                                                                     : o.box.center;
+  const bool turned = !o.rotation.isIdentity(0.0);
+  const Eigen::Vector3d local = turned ? Eigen::Vector3d(c + o.rotation.transpose() * (p - c)) : p;
+  Eigen::Vector3d g;
+  const double d = o.kind == BaseObstacle::Kind::kCylinder ? signedDistance(o.cylinder, local, &g)
+                                                           : signedDistance(o.box, local, &g);
+  if (grad) *grad = turned ? Eigen::Vector3d(o.rotation * g) : g;
+  return d;
+}
+
 SelfCollisionConstraint::SelfCollisionConstraint(std::shared_ptr<const SharedRobotModel> model,
                                                  int q_offset, int base_frame,
-                                                 std::vector<Point> points, BaseCylinder cage,
-                                                 BaseBox box, double margin)
+                                                 std::vector<Point> points,
+                                                 std::vector<BaseObstacle> obstacles, double margin)
     : model_(std::move(model)),
       q_offset_(q_offset),
       base_frame_(base_frame),
       points_(std::move(points)),
-      cage_(cage),
-      box_(box),
+      obstacles_(std::move(obstacles)),
       margin_(margin) {
-  if (points_.empty()) throw std::invalid_argument("teleop: SelfCollisionConstraint needs points");
+  if (points_.empty() || obstacles_.empty()) {
+    throw std::invalid_argument("teleop: SelfCollisionConstraint needs points and obstacles");
+  }
+}
+
+int SelfCollisionConstraint::findObstacle(const std::string& name) const {
+  for (std::size_t j = 0; j < obstacles_.size(); ++j) {
+    if (obstacles_[j].name == name) return static_cast<int>(j);
+  }
+  return -1;
 }
 
 Eigen::Vector3d SelfCollisionConstraint::pointInBase(KinematicsCache& cache, int frame) const {
@@ -192,11 +216,13 @@ Eigen::Vector3d SelfCollisionConstraint::pointInBase(KinematicsCache& cache, int
 void SelfCollisionConstraint::value(double, ConstVectorRef x, ConstVectorRef, VectorRef g) const {
   KinematicsCache& cache = KinematicsCache::forThread(*model_);
   cache.update(x.segment(q_offset_, model_->model().nq));
+  const std::size_t no = obstacles_.size();
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const Eigen::Vector3d p = pointInBase(cache, points_[i].frame);
     const double offset = points_[i].radius + margin_;
-    g(2 * i) = signedDistance(cage_, p, nullptr) - offset;
-    g(2 * i + 1) = signedDistance(box_, p, nullptr) - offset;
+    for (std::size_t j = 0; j < no; ++j) {
+      g(static_cast<Eigen::Index>(no * i + j)) = signedDistance(obstacles_[j], p, nullptr) - offset;
+    }
   }
 }
 
@@ -216,26 +242,32 @@ void SelfCollisionConstraint::linearApproximation(double, ConstVectorRef x, Cons
     const Eigen::Vector3d r = cache.placement(frame).translation - base.translation;
     const auto& J_point = cache.jacobian(frame);
     const double offset = points_[i].radius + margin_;
-    Eigen::Vector3d grad_cage, grad_box;
-    g(2 * i) = signedDistance(cage_, p, &grad_cage) - offset;
-    g(2 * i + 1) = signedDistance(box_, p, &grad_box) - offset;
-    // dp_B/dq_k = R_B' (J_point,k - J_base,k - omega_base,k x r), as world rows then rotated.
-    const Eigen::Vector3d gc = base.rotation * grad_cage;
-    const Eigen::Vector3d gb = base.rotation * grad_box;
-    for (int k = 0; k < nq; ++k) {
-      const Eigen::Vector3d dr =
-          J_point.block<3, 1>(0, k) - J_base.block<3, 1>(0, k) - J_base.block<3, 1>(3, k).cross(r);
-      dg_dx(2 * i, q_offset_ + k) = gc.dot(dr);
-      dg_dx(2 * i + 1, q_offset_ + k) = gb.dot(dr);
+    for (std::size_t j = 0; j < obstacles_.size(); ++j) {
+      const auto row = static_cast<Eigen::Index>(obstacles_.size() * i + j);
+      Eigen::Vector3d grad;
+      g(row) = signedDistance(obstacles_[j], p, &grad) - offset;
+      // dp_B/dq_k = R_B' (J_point,k - J_base,k - omega_base,k x r), as world rows then rotated.
+      const Eigen::Vector3d gw = base.rotation * grad;
+      for (int k = 0; k < nq; ++k) {
+        const Eigen::Vector3d dr = J_point.block<3, 1>(0, k) - J_base.block<3, 1>(0, k) -
+                                   J_base.block<3, 1>(3, k).cross(r);
+        dg_dx(row, q_offset_ + k) = gw.dot(dr);
+      }
     }
   }
 }
 
-double SelfCollisionConstraint::minCageDistance(ConstVectorRef x) const {
+double SelfCollisionConstraint::minClearance(ConstVectorRef x, int obstacle) const {
+  if (obstacle < 0 || obstacle >= static_cast<int>(obstacles_.size())) {
+    throw std::out_of_range("teleop: SelfCollisionConstraint has no obstacle " +
+                            std::to_string(obstacle));
+  }
   Vector g(dim());
   value(0.0, x, Vector(), g);
   double out = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < points_.size(); ++i) out = std::min(out, g(2 * i) + margin_);
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    out = std::min(out, g(static_cast<Eigen::Index>(obstacles_.size() * i) + obstacle) + margin_);
+  }
   return out;
 }
 

@@ -97,12 +97,24 @@ struct BaseBox {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();
 };
 
+/// A cylinder or a box fixed to the base, turned by rotation (R_base_shape) about its centre.
+struct BaseObstacle {
+  enum class Kind { kCylinder, kBox };
+  Kind kind = Kind::kBox;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  BaseCylinder cylinder;  // kCylinder
+  BaseBox box;            // kBox
+  std::string name;       // the link it belongs to, for messages
+};
+
 /// Signed distance of p (base frame) to the cylinder / box and its gradient.
 double signedDistance(const BaseCylinder& c, const Eigen::Vector3d& p, Eigen::Vector3d* grad);
 double signedDistance(const BaseBox& b, const Eigen::Vector3d& p, Eigen::Vector3d* grad);
+double signedDistance(const BaseObstacle& o, const Eigen::Vector3d& p, Eigen::Vector3d* grad);
 
 /// h_ij = d(point_i, body_j) - radius_i - margin >= 0 for each arm point (a frame origin with a
-/// sphere radius) and each collision body; rows ordered point-major (cage, box per point).
+/// sphere radius) and each obstacle fixed to the base; rows ordered point-major (the obstacles in
+/// their order for each point).
 class SelfCollisionConstraint final : public StateInputConstraint {
  public:
   struct Point {
@@ -110,15 +122,18 @@ class SelfCollisionConstraint final : public StateInputConstraint {
     double radius = 0.0;
   };
   SelfCollisionConstraint(std::shared_ptr<const SharedRobotModel> model, int q_offset,
-                          int base_frame, std::vector<Point> points, BaseCylinder cage, BaseBox box,
-                          double margin);
-  int dim() const override { return 2 * static_cast<int>(points_.size()); }
+                          int base_frame, std::vector<Point> points,
+                          std::vector<BaseObstacle> obstacles, double margin);
+  int dim() const override { return static_cast<int>(points_.size() * obstacles_.size()); }
   void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
   void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
                            MatrixRef dg_dx, MatrixRef dg_du) const override;
-  /// Smallest clearance of the point spheres to the cage, d - radius (the margin not subtracted):
-  /// the paper's experiment 3 figure.
-  double minCageDistance(ConstVectorRef x) const;
+  /// Smallest clearance of the point spheres to obstacles[obstacle], d - radius (the margin not
+  /// subtracted): for the shipped quadruped's LiDAR cage, the paper's experiment 3 figure.
+  double minClearance(ConstVectorRef x, int obstacle) const;
+  const std::vector<BaseObstacle>& obstacles() const { return obstacles_; }
+  /// Index into obstacles() of the one named name (its link), or -1.
+  int findObstacle(const std::string& name) const;
 
  private:
   Eigen::Vector3d pointInBase(KinematicsCache& cache, int frame) const;
@@ -126,8 +141,7 @@ class SelfCollisionConstraint final : public StateInputConstraint {
   std::shared_ptr<const SharedRobotModel> model_;
   int q_offset_, base_frame_;
   std::vector<Point> points_;
-  BaseCylinder cage_;
-  BaseBox box_;
+  std::vector<BaseObstacle> obstacles_;
   double margin_;
 };
 

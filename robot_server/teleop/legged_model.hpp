@@ -1,11 +1,12 @@
 #pragma once
-// The legged manipulator's target-augmented teleoperation problem on the kinematic-centroidal
-// model: the gait schedule of the settings (standing by default: all four feet in contact; or a
-// trot), stance feet at zero velocity inside friction cones, swing feet at zero force with their
-// normal velocity tracking the swing height profile, end-effector position against x_d, fixed
+// A legged robot's target-augmented teleoperation problem on the kinematic-centroidal model, for
+// the feet, end effector and self-collision bodies of its profile: the gait schedule of the
+// settings (standing by default: every foot in contact; or a trot of the profile's gait groups),
+// stance feet at zero velocity inside friction cones, swing feet at zero force with their normal
+// velocity tracking the swing height profile, end-effector position against x_d, fixed
 // orientation (or the augmented orientation target, task.augment.orientation), input
 // regularization around the gravity-compensating forces, soft nominal posture, joint limits, and
-// arm self-collision against the cage and the base.
+// the arm's spheres against the obstacles fixed to the base.
 
 #include <memory>
 
@@ -19,18 +20,19 @@ namespace tether {
 struct LeggedOcp {
   TeleopOcp ocp;  // q_offset = 6
   CentroidalModelInfo info;
-  std::shared_ptr<const SelfCollisionConstraint> self_collision;
+  std::shared_ptr<const SelfCollisionConstraint> self_collision;  // null: no spheres/obstacles
   std::shared_ptr<const GaitSchedule> gait_schedule;  // never null after buildLeggedOcp
 
-  /// The contact schedule the problem's terms follow (absolute time, feet LF, LH, RF, RH).
+  /// The contact schedule the problem's terms follow (absolute time, the profile's feet).
   const GaitSchedule& gait() const { return *gait_schedule; }
 };
 
-/// Contact forces (f_c1..f_c4, vertical) that hold the robot still at configuration q: sum = -m g,
+/// Contact forces (f_c1..f_cn, vertical) that hold the robot still at configuration q: sum = -m g,
 /// no torque about the CoM, least norm.
 Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef q);
 
-/// Feet LF_FOOT, LH_FOOT, RF_FOOT, RH_FOOT in that order of the force blocks.
+/// The floating-base robot of settings.task (loadTaskProfile), its feet in the profile's order of
+/// the force blocks; throws std::invalid_argument for a fixed-base profile.
 LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode);
 
 }  // namespace tether

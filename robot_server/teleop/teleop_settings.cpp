@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/deploy_files.hpp"
+
 namespace tether {
 namespace {
 
@@ -27,9 +29,28 @@ RelaxedBarrier readBarrier(const ConfigNode& node, const std::string& key,
   return out;
 }
 
+// Keys that name parts of one robot: they moved to its profile (common/model/robot_profile.hpp).
+constexpr const char* kProfileKeys[][2] = {
+    {"urdf", "server.urdf"},
+    {"ee_frame", "end_effector"},
+    {"friction_coefficient", "friction"},
+    {"ee_collision_radius", "self_collision.spheres"},
+    {"cage_radius", "self_collision.obstacles"},
+    {"cage_height", "self_collision.obstacles"},
+    {"base_box_size", "self_collision.obstacles"},
+};
+
+void refuseProfileKeys(const ConfigNode& node) {
+  for (const auto& [key, moved] : kProfileKeys) {
+    if (node.has(key)) {
+      node.fail(key, std::string("describes the robot: it moved to the robot profile (") + moved +
+                         "; see README \"Your robot\")");
+    }
+  }
+}
+
 void readTask(const ConfigNode& node, EndEffectorTaskSettings& task) {
-  task.urdf = node.getOr<std::string>("urdf", task.urdf);
-  task.ee_frame = node.getOr<std::string>("ee_frame", task.ee_frame);
+  refuseProfileKeys(node);
   task.ee_position_weight = readWeights(node, "ee_position_weight", task.ee_position_weight);
   task.ee_orientation_weight = node.getOr<double>(
       "ee_orientation_weight", task.ee_orientation_weight, nonNegative, "must be >= 0");
@@ -88,8 +109,6 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   const ConfigNode legged = root.childOr("legged_manipulator");
   readTask(legged, s.legged.task);
   s.legged.task.augment = augment;
-  s.legged.friction_coefficient = legged.getOr<double>(
-      "friction_coefficient", s.legged.friction_coefficient, positive, "must be > 0");
   s.legged.contact_force_weight = legged.getOr<double>(
       "contact_force_weight", s.legged.contact_force_weight, positive, "must be > 0");
   s.legged.base_position_weight = legged.getOr<double>(
@@ -102,18 +121,6 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   s.legged.collision_barrier = readBarrier(legged, "collision_barrier", s.legged.collision_barrier);
   s.legged.collision_margin = legged.getOr<double>("collision_margin", s.legged.collision_margin,
                                                    nonNegative, "must be >= 0");
-  s.legged.ee_collision_radius = legged.getOr<double>(
-      "ee_collision_radius", s.legged.ee_collision_radius, nonNegative, "must be >= 0");
-  s.legged.cage_radius =
-      legged.getOr<double>("cage_radius", s.legged.cage_radius, positive, "must be > 0");
-  s.legged.cage_height =
-      legged.getOr<double>("cage_height", s.legged.cage_height, positive, "must be > 0");
-  if (legged.has("base_box_size")) {
-    s.legged.base_box_size = legged.get<Eigen::Vector3d>("base_box_size");
-    if ((s.legged.base_box_size.array() <= 0.0).any()) {
-      legged.fail("base_box_size", "must be > 0 component-wise");
-    }
-  }
   GaitSettings& gait = s.legged.gait;
   if (legged.has("gait")) {
     const std::string name = legged.get<std::string>("gait");
@@ -125,6 +132,12 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   }
   readValidated(legged, GaitSettings::table(), gait);
   return s;
+}
+
+RobotProfile loadTaskProfile(const EndEffectorTaskSettings& task) {
+  const std::string urdf = projectFile(task.urdf);
+  return loadRobotProfile(urdf,
+                          task.profile.empty() ? defaultProfilePath(urdf) : projectFile(task.profile));
 }
 
 TeleopSettings loadTeleopSettings(const std::string& path) {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "common/config.hpp"
+#include "common/model/robot_profile.hpp"
 #include "robot_server/mpc/real_time_iteration.hpp"
 #include "robot_server/ocp/relaxed_barrier.hpp"
 #include "robot_server/teleop/controller_mode.hpp"
@@ -27,10 +28,11 @@ struct TeleopMpcSettings {
   MpcSettings toMpcSettings() const;
 };
 
-/// Terms shared by both robots.
+/// Terms shared by both kinds of robot. The robot itself (its URDF and its profile: end effector,
+/// feet, F/T link, self-collision bodies, friction) is server.urdf / server.profile.
 struct EndEffectorTaskSettings {
-  std::string urdf;
-  std::string ee_frame = "ee";
+  std::string urdf;     // project-relative or absolute
+  std::string profile = "";  // empty: defaultProfilePath(urdf), else everything inferred
   Eigen::Vector3d ee_position_weight = Eigen::Vector3d::Constant(200.0);
   double ee_orientation_weight = 5.0;
   double joint_posture_weight = 0.5;
@@ -48,19 +50,14 @@ struct ArmTaskSettings {
 
 struct LeggedTaskSettings {
   EndEffectorTaskSettings task{"deploy/robots/quadruped_manipulator.urdf"};
-  double friction_coefficient = 0.7;
   double contact_force_weight = 1e-3;  // R on the forces around gravity compensation
   double base_position_weight = 50.0;  // soft nominal posture of the base
   double base_orientation_weight = 50.0;
   double momentum_weight = 5.0;
   RelaxedBarrier friction_barrier{0.1, 5.0};      // on mu f_z - |f_t| (N)
   RelaxedBarrier collision_barrier{0.01, 0.001};  // on signed distances (m), OCS2-like
-  double collision_margin = 0.03;     // m, the soft buffer around the cage and the base box
-  double ee_collision_radius = 0.04;  // m, sphere around the end-effector and the wrist
-  double cage_radius = 0.08;          // m, the LiDAR cage cylinder (centre: the lidar_cage frame)
-  double cage_height = 0.12;          // m
-  Eigen::Vector3d base_box_size = Eigen::Vector3d(0.6, 0.3, 0.15);  // m, centred on the base
-  GaitSettings gait;                                                // standing unless gait: trot
+  double collision_margin = 0.03;  // m, the soft buffer around the profile's obstacles
+  GaitSettings gait;               // standing unless gait: trot
 };
 
 struct TeleopSettings {
@@ -68,6 +65,10 @@ struct TeleopSettings {
   ArmTaskSettings arm;
   LeggedTaskSettings legged;
 };
+
+/// The task's robot profile (relative paths from the project root); throws UrdfError /
+/// ProfileError naming the file.
+RobotProfile loadTaskProfile(const EndEffectorTaskSettings& task);
 
 /// Reads mpc, arm and legged_manipulator from root (the keys it reads are marked read).
 TeleopSettings readTeleopSettings(const ConfigNode& root);

@@ -18,7 +18,11 @@ PolicyReference::PolicyReference(const TeleopOcp& ocp, const LeggedOcp* legged,
       x_bar_(Vector::Zero(ocp.layout.stateDim())),
       u_bar_(Vector::Zero(ocp.problem->dynamics().inputDim())),
       joint_offset_(Vector::Zero(nj_)) {
-  if (legged_ != nullptr) centroidal_ = std::make_unique<CentroidalModelCache>(legged_->info);
+  was_stance_.fill(true);
+  if (legged_ != nullptr) {
+    centroidal_ = std::make_unique<CentroidalModelCache>(legged_->info);
+    num_feet_ = legged_->info.num_feet;
+  }
 }
 
 bool PolicyReference::fromPolicy(const FeedbackPolicy& policy, double t, ConstVectorRef u,
@@ -53,7 +57,7 @@ void PolicyReference::legReference(double t, ConstVectorRef u, const Eigen::Matr
   // Stance feet carry the policy's forces; a swing foot steps in place along the schedule's
   // height profile, from where it lifted off back to its foothold.
   const GaitSchedule& gait = legged_->gait();
-  for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
+  for (int k = 0; k < num_feet_; ++k) {
     const bool stance = gait.inContact(k, t);
     if (!stance && was_stance_[k]) {
       liftoff_[k] = feet.col(k);
@@ -101,11 +105,11 @@ void PolicyReference::enterPosture(ConstVectorRef q) {
   reference_.v.setZero();
   reference_.ee_task = false;
   if (legged_ != nullptr) {
-    reference_.stance.assign(CentroidalModelInfo::kNumFeet, true);  // every foot down
+    reference_.stance.assign(static_cast<std::size_t>(num_feet_), true);  // every foot down
     was_stance_.fill(true);
     have_foothold_.fill(false);  // the feet may have moved: new footholds when walking resumes
     const Vector forces = gravityCompensatingForces(legged_->info, q);
-    for (int k = 0; k < CentroidalModelInfo::kNumFeet; ++k) {
+    for (int k = 0; k < num_feet_; ++k) {
       reference_.force.col(k) = forces.segment<3>(3 * k);
     }
   }

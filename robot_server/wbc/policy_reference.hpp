@@ -61,10 +61,11 @@ class PolicyReference {
   // Gait: where each swing foot lifted off, and its foothold (where it first lifted off: every
   // swing of a trot in place touches down there again, so slips and tracking errors do not add up
   // from step to step).
-  std::array<Eigen::Vector3d, CentroidalModelInfo::kNumFeet> liftoff_{};
-  std::array<Eigen::Vector3d, CentroidalModelInfo::kNumFeet> foothold_{};
-  std::array<bool, CentroidalModelInfo::kNumFeet> have_foothold_{};
-  std::array<bool, CentroidalModelInfo::kNumFeet> was_stance_{true, true, true, true};
+  int num_feet_ = 0;
+  std::array<Eigen::Vector3d, CentroidalModelInfo::kMaxFeet> liftoff_{};
+  std::array<Eigen::Vector3d, CentroidalModelInfo::kMaxFeet> foothold_{};
+  std::array<bool, CentroidalModelInfo::kMaxFeet> have_foothold_{};
+  std::array<bool, CentroidalModelInfo::kMaxFeet> was_stance_{};
 };
 
 }  // namespace tether

@@ -1,6 +1,9 @@
 # The robot server in lockstep on the in-process simulator (integration), and bench_wbc.
 tether_add_test(test_server_lockstep LABEL integration TIMEOUT 900
   SOURCES test_server_lockstep.cpp DEPS tether_robot_server tether_sim_robot)
+# Robots of test/robots from their URDF and profile: stand and track a circle (lockstep).
+tether_add_test(test_bring_your_own_robot LABEL integration TIMEOUT 900
+  SOURCES test_bring_your_own_robot.cpp DEPS tether_robot_server tether_sim_robot)
 # The daemon as a process (robot_server_sim: with the in-process simulator): SIGTERM, and real time
 # over DDS against sim_robot (domains 176, 177); robot_server refuses the in-process simulator.
 tether_add_test(test_server_daemon LABEL integration TIMEOUT 180

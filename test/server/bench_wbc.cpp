@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   // 1. Lockstep: the tick's parts.
   std::vector<double> policy_us, qp_ms, tick_ms, rest_ms;
   FeedbackPolicy policy;
-  ServerSettings settings = test::serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = test::serverSettingsFor(test::kQuadrupedUrdf);
   {
     test::LockstepRig rig(settings);
     rig.run(0.5);
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   std::vector<double> latency_ms;
   {
     SteadyClock clock;
-    InProcessRobot robot(test::simSettingsFor(RobotKind::kQuadrupedManipulator), clock);
+    InProcessRobot robot(test::simSettingsFor(test::kQuadrupedUrdf), clock);
     TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
     robot.start();
     server.start();

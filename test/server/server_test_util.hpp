@@ -17,18 +17,27 @@
 
 namespace tether::test {
 
-inline SimSettings simSettingsFor(RobotKind kind) {
+// The shipped robots (deploy/robots, each with its profile).
+inline const std::string kQuadrupedUrdf = "deploy/robots/quadruped_manipulator.urdf";
+inline const std::string kArmUrdf = "deploy/robots/arm_fixed_base.urdf";
+
+/// deploy/sim.yaml's scene with the robot of the server's settings in it.
+inline SimSettings simSettingsFor(const RobotProfile& robot) {
   SimSettings s = loadSimSettings(projectFile("deploy/sim.yaml"));
-  if (kind == RobotKind::kArmFixedBase) {
-    useFixedBaseRobot(s, projectFile("deploy/robots/arm_fixed_base.urdf"));
-  }
+  useRobotProfile(s, robot);
   return s;
 }
+inline SimSettings simSettingsFor(const std::string& urdf, const std::string& profile = "") {
+  const std::string path = projectFile(urdf);
+  return simSettingsFor(
+      loadRobotProfile(path, profile.empty() ? defaultProfilePath(path) : projectFile(profile)));
+}
 
-inline ServerSettings serverSettingsFor(RobotKind kind,
-                                        ControllerMode mode = ControllerMode::kAugmented) {
+inline ServerSettings serverSettingsFor(const std::string& urdf,
+                                        ControllerMode mode = ControllerMode::kAugmented,
+                                        const std::string& profile = "") {
   ServerSettings s = loadServerSettings(projectFile("deploy/robot.yaml"));
-  s.robot = kind;
+  s.selectRobot(urdf, profile);
   s.teleop.mpc.mode = mode;
   s.teleop.mpc.threads = 1;  // deterministic and light on a shared machine
   return s;
@@ -64,8 +73,9 @@ class LockstepRig {
  public:
   explicit LockstepRig(ServerSettings settings, SimSettings sim = {}, bool custom_sim = false)
       : clock_(kNsPerSecond),
-        robot_(custom_sim ? sim : simSettingsFor(settings.robot), clock_),
+        robot_(custom_sim ? sim : simSettingsFor(*settings.robot), clock_),
         interface_(robot_),
+        ee_link_(settings.robot->end_effector),
         server_(std::move(settings), interface_, clock_, MpcMode::kLockstep) {
     sim_period_ = static_cast<TimeNs>(std::llround(robot_.world().timeStep() * 1e9));
     next_sim_ = clock_.now() + sim_period_;
@@ -123,12 +133,13 @@ class LockstepRig {
   }
 
   /// The end-effector's true position (the simulator's ground truth).
-  Eigen::Vector3d eePosition() const { return robot_.world().linkPose("ee").translation; }
+  Eigen::Vector3d eePosition() const { return robot_.world().linkPose(ee_link_).translation; }
 
  private:
   SimClock clock_;
   InProcessRobot robot_;
   CorruptibleRobot interface_;
+  std::string ee_link_;  // the profile's end effector
   TeleopServer server_;
   TimeNs sim_period_ = 0;
   TimeNs next_sim_ = 0;

@@ -81,7 +81,7 @@ BaseTrace runStopped(LockstepRig& rig, double seconds, const std::vector<FootPos
 }
 
 TEST(SafeStop, QuadrupedStandsFiveSecondsThenLowersGentlyToRestAndStandsUpOnRelease) {
-  const ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  const ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   const SafetySettings& safety = settings.safety;
   ASSERT_EQ(safety.stop, StopBehaviour::kSafe);  // deploy/robot.yaml's default
   LockstepRig rig(settings);
@@ -149,7 +149,7 @@ TEST(SafeStop, QuadrupedStandsFiveSecondsThenLowersGentlyToRestAndStandsUpOnRele
 }
 
 TEST(SafeStop, ArmHoldsItsEndEffectorWhileTheOperatorMovesOnAndFollowsAfterRelease) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kArmFixedBase));
+  LockstepRig rig(serverSettingsFor(test::kArmUrdf));
   rig.run(0.5);
   const Eigen::Vector3d x0 = rig.eePosition();
   const Eigen::Vector3d x1 = x0 + Eigen::Vector3d(0.0, 0.05, -0.05);
@@ -184,7 +184,7 @@ TEST(SafeStop, ArmHoldsItsEndEffectorWhileTheOperatorMovesOnAndFollowsAfterRelea
 }
 
 TEST(SafeStop, AFaultDuringTheStopStillDampsAndTheStopResumesFromWhereTheRobotIs) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.5);
   rig.server().setEstop(true);
   rig.run(0.5);

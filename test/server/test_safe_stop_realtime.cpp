@@ -38,7 +38,7 @@ double secondsSince(WallClock::time_point start) {
 
 /// Median wall time of one physics step of the quadruped's world, unloaded (s).
 double medianSimStep() {
-  SimWorld world(test::simSettingsFor(RobotKind::kQuadrupedManipulator));
+  SimWorld world(test::simSettingsFor(test::kQuadrupedUrdf));
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(world.numJoints());
   std::vector<double> t;
   for (int k = 0; k < 300; ++k) {
@@ -77,10 +77,10 @@ class BusyThreads {
 TEST(RealtimeLoad, TwoBusyThreadsNeverPutTheInProcessRobotIntoDampingOrSilence) {
   // What the machine must do: a physics step well inside its 1 ms, a WBC tick inside its 2.5 ms.
   const double sim_step = medianSimStep();
-  ServerSettings settings = test::serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = test::serverSettingsFor(test::kQuadrupedUrdf);
   settings.teleop.mpc.threads = 2;  // deploy/robot.yaml's: the workers that competed
   SteadyClock clock;
-  InProcessRobot robot(test::simSettingsFor(RobotKind::kQuadrupedManipulator), clock);
+  InProcessRobot robot(test::simSettingsFor(test::kQuadrupedUrdf), clock);
   TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
   std::vector<double> tick_times;
   tick_times.reserve(20000);

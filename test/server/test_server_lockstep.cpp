@@ -26,7 +26,7 @@ std::vector<Eigen::Vector3d> footPositions(const SimWorld& world) {
 }
 
 TEST(ServerLockstep, QuadrupedStandsThirtySecondsUnderAZeroCommand) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(1.0);  // the first policy arrives, the stance settles
   const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
   const std::vector<Eigen::Vector3d> feet0 = footPositions(rig.world());
@@ -95,7 +95,7 @@ ReachResult reach(LockstepRig& rig, const Eigen::Vector3d& x, double seconds, do
 }
 
 TEST(ServerLockstep, QuadrupedReachesAStaticTargetTwentyCentimetresAway) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.5);
   const Eigen::Vector3d x = rig.eePosition() + Eigen::Vector3d(0.0, 0.12, -0.16);
   const ReachResult r = reach(rig, x, 4.0, 1.0);
@@ -108,7 +108,7 @@ TEST(ServerLockstep, QuadrupedReachesAStaticTargetTwentyCentimetresAway) {
 }
 
 TEST(ServerLockstep, ArmReachesAStaticTargetTwentyCentimetresAway) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kArmFixedBase));
+  LockstepRig rig(serverSettingsFor(test::kArmUrdf));
   rig.run(0.5);
   const Eigen::Vector3d x = rig.eePosition() + Eigen::Vector3d(0.0, 0.12, -0.16);
   const ReachResult r = reach(rig, x, 4.0, 1.0);
@@ -120,7 +120,7 @@ TEST(ServerLockstep, ArmReachesAStaticTargetTwentyCentimetresAway) {
 }
 
 TEST(ServerLockstep, QuadrupedFollowsAMovingTarget) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.5);
   const Eigen::Vector3d center = rig.eePosition();
   const double radius = 0.08, omega = 2.0 * M_PI * 0.25;
@@ -144,7 +144,7 @@ TEST(ServerLockstep, QuadrupedFollowsAMovingTarget) {
 }
 
 TEST(ServerLockstep, CutStreamHoldsWithinTheDeadlineAndThenStaysPut) {
-  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   LockstepRig rig(settings);
   rig.run(0.5);
   const Eigen::Vector3d start = rig.eePosition();
@@ -179,7 +179,7 @@ TEST(ServerLockstep, CutStreamHoldsWithinTheDeadlineAndThenStaysPut) {
 }
 
 TEST(ServerLockstep, ClutchReleaseHolds) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.5);
   const Eigen::Vector3d x0 = rig.eePosition();
   rig.run(1.0, staticTarget(rig, x0));
@@ -193,7 +193,7 @@ TEST(ServerLockstep, ClutchReleaseHolds) {
 }
 
 TEST(ServerLockstep, InvalidTargetsAreRejectedByKindAndNeverApplied) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.3);
   const Eigen::Vector3d x0 = rig.eePosition();
   rig.run(0.5, staticTarget(rig, x0));
@@ -242,7 +242,7 @@ TEST(ServerLockstep, TargetsOnAnotherClockAreJudgedThroughTheOperatorClockEstima
   // wrench as the operator would have received it.
   constexpr TimeNs kOffset = 3600 * kNsPerSecond;
   constexpr TimeNs kOneWay = 250'000;
-  LockstepRig rig(serverSettingsFor(RobotKind::kArmFixedBase));
+  LockstepRig rig(serverSettingsFor(test::kArmUrdf));
   TeleopServer& server = rig.server();
   server.judgeTargetsWithOperatorClock();
   rig.run(0.3);
@@ -294,7 +294,7 @@ TEST(ServerLockstep, TargetsOnAnotherClockAreJudgedThroughTheOperatorClockEstima
 }
 
 TEST(ServerLockstep, TargetsOutsideTheWorkspaceAreClampedAndCounted) {
-  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   settings.safety.workspace_max_robot = Eigen::Vector3d(0.9, 0.3, 1.0);
   LockstepRig rig(settings);
   rig.run(0.3);
@@ -315,7 +315,7 @@ TEST(ServerLockstep, TargetsOutsideTheWorkspaceAreClampedAndCounted) {
 }
 
 TEST(ServerLockstep, SolverFailuresKeepTheLastPolicyThenHoldThePostureAndRecover) {
-  LockstepRig rig(serverSettingsFor(RobotKind::kQuadrupedManipulator));
+  LockstepRig rig(serverSettingsFor(test::kQuadrupedUrdf));
   rig.run(0.5);
   const Eigen::Vector3d x = rig.eePosition() + Eigen::Vector3d(0.0, 0.0, -0.05);
   rig.run(1.5, staticTarget(rig, x));
@@ -348,7 +348,7 @@ TEST(ServerLockstep, SolverFailuresKeepTheLastPolicyThenHoldThePostureAndRecover
 }
 
 TEST(ServerLockstep, ANonFiniteStateNeverReachesTheTorquesAndEstopDamps) {
-  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   settings.safety.stop = StopBehaviour::kDamping;  // the e-stop below damps (the safe stop:
                                                    // test/server/test_safe_stop.cpp)
   LockstepRig rig(settings);
@@ -399,7 +399,7 @@ namespace tether {
 namespace {
 
 TEST(ServerLockstep, QuadrupedTrotsInPlaceHoldingTheEndEffector) {
-  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   settings.teleop.legged.gait.type = GaitType::kTrot;
   settings.teleop.legged.gait.start_time = 2.0;  // on the server clock (the rig starts at 1 s)
   LockstepRig rig(settings);
@@ -469,9 +469,9 @@ struct PushResult {
   double wrench_gap = 0.0;       // N, max |F_wbc - F_measured| over the last second
 };
 PushResult pushOnTheEndEffector(bool external_wrench) {
-  ServerSettings settings = serverSettingsFor(RobotKind::kQuadrupedManipulator);
+  ServerSettings settings = serverSettingsFor(test::kQuadrupedUrdf);
   settings.wbc.external_wrench = external_wrench;
-  SimSettings sim = test::simSettingsFor(RobotKind::kQuadrupedManipulator);
+  SimSettings sim = test::simSettingsFor(test::kQuadrupedUrdf);
   // The end-effector of the nominal pose (where the rig starts and settles, within 1 mm).
   const RobotModel model = RobotModel::fromUrdf(sim.urdf_path, BaseType::kFloating);
   RobotData data(model);

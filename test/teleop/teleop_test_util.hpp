@@ -42,12 +42,13 @@ inline double rolloutMinCageDistance(const DiscreteSystem& dynamics, const DdpSo
                                      const SelfCollisionConstraint& self_collision, Vector& x) {
   auto data = dynamics.createData();
   Vector x_next(x.size());
-  double min_clearance = self_collision.minCageDistance(x);
+  const int cage = self_collision.findObstacle("lidar_cage");
+  double min_clearance = self_collision.minClearance(x, cage);
   for (int n = 0; n < solver.numNodes(); ++n) {
     dynamics.step(solver.times()(n), solver.timeStep(), x, solver.inputs().col(n), data.get(),
                   x_next);
     x = x_next;
-    min_clearance = std::min(min_clearance, self_collision.minCageDistance(x));
+    min_clearance = std::min(min_clearance, self_collision.minClearance(x, cage));
   }
   return min_clearance;
 }

@@ -252,7 +252,6 @@ TEST(TeleopSettings, DeployedFileLoadsAndErrorsNameFileKeyAndValue) {
   EXPECT_DOUBLE_EQ(s.mpc.horizon, 1.0);
   EXPECT_EQ(s.mpc.numNodes(), 50);
   EXPECT_EQ(s.mpc.iterations_per_call, 1);
-  EXPECT_DOUBLE_EQ(s.legged.friction_coefficient, 0.7);
   EXPECT_EQ(s.mpc.toMpcSettings().solver.num_nodes, 50);
 
   auto error_of = [](const std::string& text) {
@@ -276,8 +275,9 @@ TEST(TeleopSettings, DeployedFileLoadsAndErrorsNameFileKeyAndValue) {
   EXPECT_NE(error_of("mpc: {mode: baseline, horizon: 1.0, node_spacing: 2.0}")
                 .find("mpc.node_spacing must be in (0, mpc.horizon] (got 2.0)"),
             std::string::npos);
-  EXPECT_NE(error_of(base + "}\nlegged_manipulator: {friction_coefficient: 0}")
-                .find("legged_manipulator.friction_coefficient must be > 0 (got 0)"),
+  EXPECT_NE(error_of(base + "}\nlegged_manipulator: {cage_radius: 0.1}")
+                .find("legged_manipulator.cage_radius describes the robot: it moved to the robot "
+                      "profile (self_collision.obstacles"),
             std::string::npos);
   EXPECT_NE(error_of(base + ", horizn: 1}").find("horizn"), std::string::npos);
   EXPECT_EQ(error_of(base + "}"), "no error");

@@ -125,6 +125,8 @@ TEST(CageBarrier, RealTimeIterationFollowsATargetThroughTheCageWithoutEnteringIt
   const double period = 0.014;  // the paper's 70 Hz
   double min_executed = std::numeric_limits<double>::infinity();
   double min_planned = min_executed;
+  const int cage = l.self_collision->findObstacle("lidar_cage");
+  ASSERT_GE(cage, 0);
   double max_merit = 0.0;
   int solves = 0;
   for (double t = 0.0; t < 3.2; t += period) {
@@ -141,14 +143,14 @@ TEST(CageBarrier, RealTimeIterationFollowsATargetThroughTheCageWithoutEnteringIt
     // The part of each plan the WBC tracks before the next one (up to two MPC periods) stays
     // outside; later nodes of a one-iteration plan may still cross while the target dives in.
     for (int n = 0; n < plan.numNodes() && plan.times()(n) <= t + 0.04; ++n) {
-      const double d = l.self_collision->minCageDistance(plan.nominalStates().col(n));
+      const double d = l.self_collision->minClearance(plan.nominalStates().col(n), cage);
       min_planned = std::min(min_planned, d);
     }
 
     // The robot follows the plan exactly until the next call.
     plan.nominalState(t + period, x_plan);
     x.head(na) = x_plan.head(na);
-    min_executed = std::min(min_executed, l.self_collision->minCageDistance(x));
+    min_executed = std::min(min_executed, l.self_collision->minClearance(x, cage));
   }
   EXPECT_GT(solves, 200);
   EXPECT_GE(min_executed, 0.0);

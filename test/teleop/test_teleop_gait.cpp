@@ -18,8 +18,9 @@
 namespace tether {
 namespace {
 
-constexpr int kLF = GaitSchedule::kLF, kLH = GaitSchedule::kLH, kRF = GaitSchedule::kRF,
-              kRH = GaitSchedule::kRH;
+// The shipped quadruped's feet in force-block order and its gait groups (LF + RH, RF + LH).
+constexpr int kLF = 0, kLH = 1, kRF = 2, kRH = 3;
+const std::vector<int> kDiagonals = {0, 1, 1, 0};
 
 GaitSettings trot(double period, double duty, double start_time) {
   GaitSettings g;
@@ -43,7 +44,7 @@ TEST(GaitSchedule, StandingKeepsEveryFootInContact) {
 }
 
 TEST(GaitSchedule, TrotAlternatesTheDiagonalPairsWithKnownPhases) {
-  const GaitSchedule gait(trot(0.6, 0.5, 0.1));
+  const GaitSchedule gait(trot(0.6, 0.5, 0.1), kDiagonals);
   // Before the start: standing.
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(gait.inContact(i, 0.05));
   // First half cycle: LF + RH swing, RF + LH stand; s = (t - 0.1) / 0.3.
@@ -65,13 +66,14 @@ TEST(GaitSchedule, TrotAlternatesTheDiagonalPairsWithKnownPhases) {
   EXPECT_TRUE(gait.inContact(kLH, 0.73));
   // Diagonal pairs share their state, exactly two feet stand at every time (duty 0.5).
   for (double t = 0.1; t < 3.0; t += 0.0137) {
-    const std::array<bool, 4> c = gait.contactFlags(t);
+    std::array<bool, 4> c{};
+    for (int i = 0; i < 4; ++i) c[i] = gait.inContact(i, t);
     EXPECT_EQ(c[kLF], c[kRH]) << t;
     EXPECT_EQ(c[kRF], c[kLH]) << t;
     EXPECT_NE(c[kLF], c[kRF]) << t;
   }
   // Duty 0.75, period 0.8: each foot swings 0.2 s, with four-foot stance between the pairs.
-  const GaitSchedule slow(trot(0.8, 0.75, 0.0));
+  const GaitSchedule slow(trot(0.8, 0.75, 0.0), kDiagonals);
   EXPECT_DOUBLE_EQ(slow.swingDuration(), 0.2);
   EXPECT_NEAR(slow.footPhase(kLF, 0.05).swing_phase, 0.25, 1e-12);
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(slow.inContact(i, 0.3)) << i;
@@ -95,7 +97,7 @@ TEST(GaitSchedule, SwingProfileAndItsRateMatchFiniteDifferences) {
     EXPECT_NEAR(swingHeightRate(h, s), fd, 1e-8) << s;
   }
   // In time: v_z,ref(t) = d z_ref / dt through the schedule (swing of 0.3 s).
-  const GaitSchedule gait(trot(0.6, 0.5, 0.1));
+  const GaitSchedule gait(trot(0.6, 0.5, 0.1), kDiagonals);
   for (double t : {0.13, 0.2, 0.31, 0.47, 0.66}) {
     for (int i = 0; i < 4; ++i) {
       if (gait.inContact(i, t)) continue;
@@ -253,7 +255,7 @@ TEST(LeggedGait, TrotPlanLiftsSwingFeetWithoutForceAndKeepsStanceFeetStill) {
   const SolverResult& result = solver.solve(0.0, x0, ocp.coldStartInputs(50));
   ASSERT_TRUE(result.policy_valid) << result.message;
   const double weight = -l.info.mass * model.gravity_world.z();
-  const double mu = LeggedTaskSettings{}.friction_coefficient;
+  const double mu = l.ocp.profile->friction;
   const GaitSchedule& gait = l.gait();
 
   KinematicsCache kin(model);

@@ -25,7 +25,7 @@ struct Turned {
 };
 
 Turned turnTheEndEffector(bool augment_orientation, double angle) {
-  ServerSettings settings = test::serverSettingsFor(RobotKind::kArmFixedBase);
+  ServerSettings settings = test::serverSettingsFor(test::kArmUrdf);
   settings.teleop.arm.task.augment.orientation = augment_orientation;
   test::LockstepRig rig(settings);
   rig.run(0.5);
@@ -69,7 +69,7 @@ TEST(TeleopLockstepExtensions, TheOrientationTargetBlendsInOnResumeAsThePosition
   // The server starts on hold (no operator yet) with the fixed orientation (theta_d = 0); the
   // first target resumes it, and over resume_blend_s the orientation target turns along the
   // geodesic with the position's smoothstep s(alpha) = alpha^2 (3 - 2 alpha), not in one step.
-  ServerSettings settings = test::serverSettingsFor(RobotKind::kArmFixedBase);
+  ServerSettings settings = test::serverSettingsFor(test::kArmUrdf);
   settings.teleop.arm.task.augment.orientation = true;
   const double blend_s = settings.safety.resume_blend_s;
   ASSERT_GT(blend_s, 0.2);

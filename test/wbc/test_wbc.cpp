@@ -46,9 +46,12 @@ std::vector<int> feetOf(const RobotModel& model) {
   return feet;
 }
 
+/// deploy/robots/quadruped_manipulator.profile.yaml's friction.
+constexpr double kFriction = 0.7;
+
 /// The feet with the MPC's friction coefficient, as the server gives them.
 WbcFeet withFriction(std::vector<int> frames) {
-  return {std::move(frames), LeggedTaskSettings{}.friction_coefficient};
+  return {std::move(frames), kFriction};
 }
 
 /// A reference that holds (q, v = 0) with the end-effector where it is.
@@ -154,7 +157,7 @@ TEST(WbcSettings, FeetNeedTheirFrictionCoefficient) {
                std::invalid_argument);
   const WholeBodyController wbc(model, withFriction(feetOf(model)), model.frameIndex("ee"),
                                 WbcSettings{});
-  EXPECT_EQ(wbc.frictionCoefficient(), LeggedTaskSettings{}.friction_coefficient);
+  EXPECT_EQ(wbc.frictionCoefficient(), kFriction);
 }
 
 TEST(WbcExternalWrench, FeetCarryTheWeightMinusThePushAndNewtonHolds) {
@@ -373,7 +376,7 @@ TEST(WbcSwingFoot, TheGaitsSwingTrajectoryMatchesFiniteDifferences) {
   g.duty = 0.6;
   g.swing_height = 0.05;
   g.start_time = 1.0;
-  const GaitSchedule gait(g);
+  const GaitSchedule gait(g, {0, 1, 1, 0});
   const Eigen::Vector3d liftoff(0.3, 0.2, 0.01), touchdown(0.32, 0.19, 0.0);
   const double T = gait.swingDuration();
   EXPECT_NEAR(T, 0.2, 1e-12);

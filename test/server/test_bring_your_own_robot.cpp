@@ -1,0 +1,99 @@
+// Robots Tether never shipped, from their URDF and a short profile (test/robots): the in-process
+// simulator stands each one and the robot server, driven by a test operator in lockstep, tracks a
+// circle with its end effector. The same seed-free lockstep gives the same numbers anywhere.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "test/server/server_test_util.hpp"
+
+namespace tether {
+namespace {
+
+struct TestRobot {
+  const char* name;
+  const char* urdf;
+};
+
+const TestRobot kRobots[] = {
+    {"unitree_style", "test/robots/unitree_style/unitree_style.urdf"},
+    {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf"},
+    {"arm7", "test/robots/arm7/arm7.urdf"},
+};
+
+class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
+
+TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
+  LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
+  const RobotProfile& robot = *rig.server().settings().robot;
+  ASSERT_EQ(rig.world().settings().urdf_path, robot.urdf_path);  // the server's robot
+  rig.run(1.0);  // the first policy arrives, the stance settles
+  const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
+  const Eigen::Vector3d ee0 = rig.eePosition();
+  double max_drift = 0.0;
+  rig.run(10.0, {}, [&] {
+    if (rig.server().counters().ticks % 40 != 0) return;
+    max_drift =
+        std::max(max_drift, (rig.world().state().base_pose_world.translation - base0).norm());
+  });
+  const double ee_moved = (rig.eePosition() - ee0).norm();
+  std::printf("%s stands 10 s: base drift %.5f m, end effector moved %.5f m, %llu MPC updates\n",
+              GetParam().name, max_drift, ee_moved,
+              static_cast<unsigned long long>(rig.server().mpc()->numPublished()));
+  if (robot.floating()) {
+    EXPECT_LT(max_drift, 0.01);
+    // Standing height: the nominal base height, not dropped through or thrown off the ground.
+    const double z_nominal = buildProfileModel(robot).nominal_configuration(2);
+    EXPECT_NEAR(rig.world().state().base_pose_world.translation.z(), z_nominal, 0.02);
+  }
+  EXPECT_LT(ee_moved, 0.01);
+  const ServerCounters c = rig.server().counters();
+  EXPECT_EQ(c.dampings, 0u);
+  EXPECT_EQ(c.qp_failures, 0u);
+  EXPECT_EQ(rig.server().mpc()->numFailures(), 0u);
+  EXPECT_GT(rig.server().mpc()->numPublished(), 500u);  // about 66 Hz for 11 s
+}
+
+TEST_P(BringYourOwnRobot, TracksACircleWithinFiveMillimetres) {
+  LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
+  rig.run(1.0);
+  const Eigen::Vector3d center = rig.eePosition();
+  // 4 cm radius in the robot's y-z plane at 0.125 Hz (3.1 cm/s): within a body's reach on its
+  // legs and an arm's anywhere near its home pose.
+  const double radius = 0.04, omega = 2.0 * M_PI * 0.125;
+  const double t0 = rig.now();
+  auto circle = [&](double t) {
+    const double s = omega * (t - t0);
+    rig.send(center + radius * Eigen::Vector3d(0.0, std::sin(s), 1.0 - std::cos(s)),
+             radius * omega * Eigen::Vector3d(0.0, std::cos(s), std::sin(s)));
+  };
+  std::vector<double> errors;
+  rig.run(10.0, circle, [&] {
+    if (rig.now() - t0 < 2.0) return;
+    errors.push_back((rig.eePosition() - rig.server().lastTick().x_d).norm());
+  });
+  ASSERT_FALSE(errors.empty());
+  std::sort(errors.begin(), errors.end());
+  const double median = errors[errors.size() / 2], max = errors.back();
+  std::printf("%s circle r = %.2f m at 0.125 Hz: tracking error median %.4f m, max %.4f m\n",
+              GetParam().name, radius, median, max);
+  EXPECT_LT(median, 0.005);
+  EXPECT_EQ(rig.server().mode(), ServerMode::kRunning);
+  const ServerCounters c = rig.server().counters();
+  EXPECT_EQ(c.dampings, 0u);
+  EXPECT_EQ(c.qp_failures, 0u);
+  EXPECT_GT(c.targets_accepted, 3000u);  // one per WBC tick for 10 s
+}
+
+INSTANTIATE_TEST_SUITE_P(TestRobots, BringYourOwnRobot, ::testing::ValuesIn(kRobots),
+                         [](const ::testing::TestParamInfo<TestRobot>& info) {
+                           return std::string(info.param.name);
+                         });
+
+}  // namespace
+}  // namespace tether
