@@ -9,6 +9,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # DDS Security file checks (libssl-dev)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
+find_package(assimp REQUIRED)  # sim_robot's mesh collision geometry (libassimp-dev)
 
 # Bullet: Debian's BulletConfig.cmake points at paths that do not exist; use the double-precision
 # build through pkg-config instead (the library Tether's simulator needs anyway).

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev
   cyclonedds-dev cyclonedds-tools
   libbullet-dev
+  libassimp-dev             # sim_robot: mesh collision geometry (STL, OBJ, DAE)
   liburdfdom-dev liburdfdom-headers-dev
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev

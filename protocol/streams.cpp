@@ -65,6 +65,8 @@ const char* streamBaseName(Stream stream) {
       return "control_request";
     case Stream::kEstop:
       return "estop";
+    case Stream::kJoints:
+      return "joints";
   }
   return "unknown";
 }
@@ -138,6 +140,7 @@ StreamQos defaultQos(Stream stream) {
     case Stream::kCommand:
       return periodicQos(1'000'000);
     case Stream::kStatus:
+    case Stream::kJoints:
       return statusQos();
     case Stream::kControl:
     case Stream::kControlRequest:

@@ -21,7 +21,8 @@ enum class Stream {
   kCommand,
   kControl,
   kControlRequest,
-  kEstop
+  kEstop,
+  kJoints
 };
 
 /// The wire protocol's version (tether.idl WIRE_VERSION).
@@ -32,7 +33,8 @@ inline constexpr std::uint32_t kWireVersion = tether_WIRE_VERSION;
 bool streamCarriesWireVersion(Stream stream);
 
 /// The stream's name without a version: "target", "wrench", "status", "state", "command",
-/// "control" (ControlGrant), "control_request" (ControlRequest), "estop" (EmergencyStop). For
+/// "control" (ControlGrant), "control_request" (ControlRequest), "estop" (EmergencyStop), "joints"
+/// (RobotJoints). For
 /// target and wrench it is the name wire version 1 used.
 const char* streamBaseName(Stream stream);
 
@@ -72,7 +74,7 @@ StreamQos statusQos();
 /// Control requests and grants: reliable, transient-local, keep-last 1 per instance.
 StreamQos controlQos();
 /// The default for each stream (target 1 kHz, wrench 400 Hz, state and command 1 kHz, status,
-/// control).
+/// control, joints: status QoS).
 StreamQos defaultQos(Stream stream);
 
 /// Compile-time link from an IDL type to its descriptor and stream.
@@ -118,6 +120,12 @@ template <>
 struct StreamTraits<tether_ControlRequest> {
   static const dds_topic_descriptor_t* descriptor() { return &tether_ControlRequest_desc; }
   static constexpr Stream kStream = Stream::kControlRequest;
+};
+
+template <>
+struct StreamTraits<tether_RobotJoints> {
+  static const dds_topic_descriptor_t* descriptor() { return &tether_RobotJoints_desc; }
+  static constexpr Stream kStream = Stream::kJoints;
 };
 
 }  // namespace tether

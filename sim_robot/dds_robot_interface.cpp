@@ -1,5 +1,6 @@
 #include "sim_robot/dds_robot_interface.hpp"
 
+#include <cstring>
 #include <stdexcept>
 
 #include "protocol/robot_interface.hpp"
@@ -14,6 +15,7 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int n
       participant_(static_cast<dds_domainid_t>(domain), security),
       state_topic_(participant_, robot),
       command_topic_(participant_, robot),
+      joints_topic_(participant_, robot),
       writer_(participant_, state_topic_),
       filter_(JointCommandLimits{}, static_cast<std::uint32_t>(num_joints), &binding_),
       reader_(participant_, command_topic_, filter_),
@@ -23,6 +25,36 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int n
     throw std::invalid_argument(
         "sim_robot: " + std::to_string(num_joints) +
         " joints do not fit the wire's MAX_JOINTS = " + std::to_string(tether_MAX_JOINTS));
+  }
+}
+
+namespace {
+
+void copyName(const std::string& name, char (&out)[64], const std::string& what) {
+  if (name.size() >= sizeof(out)) {
+    throw std::invalid_argument("sim_robot: " + what + " '" + name +
+                                "' is longer than the wire's 63 bytes");
+  }
+  std::memset(out, 0, sizeof(out));
+  std::memcpy(out, name.data(), name.size());
+}
+
+}  // namespace
+
+DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot,
+                                     const std::vector<std::string>& joint_names,
+                                     const std::string& model_name, const Clock& clock,
+                                     const SecurityOptions& security)
+    : DdsRobotInterface(domain, robot, static_cast<int>(joint_names.size()), clock, security) {
+  tether_RobotJoints joints{};
+  copyName(model_name, joints.robot, "robot name");
+  joints.num_joints = static_cast<std::uint32_t>(joint_names.size());
+  for (std::size_t j = 0; j < joint_names.size(); ++j) {
+    copyName(joint_names[j], joints.names[j], "joint name");
+  }
+  joints_writer_ = std::make_unique<Writer<tether_RobotJoints>>(participant_, joints_topic_);
+  if (!joints_writer_->write(joints)) {
+    throw std::runtime_error("sim_robot: cannot write " + joints_topic_.name());
   }
 }
 

@@ -6,9 +6,13 @@
 // participant of the first writer whose valid command arrives, kept while that writer is alive,
 // replaced only after it is lost (a restarted robot_server then drives again). Others' commands
 // are refused before they reach the reader's keep-last slot, counted and named once in the log.
+// With joint names it also publishes tether_RobotJoints ("tether/<robot>/joints", reliable,
+// transient-local) once, for the robot server to check them against its model.
 
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -25,8 +29,14 @@ class DdsRobotInterface {
  public:
   /// num_joints must fit tether::MAX_JOINTS; commands for another joint count are rejected.
   /// security: DDS Security for the participant (disabled by default).
+  /// Publishes no joint names (a driver that does not: the server then checks the count only).
   DdsRobotInterface(int domain, const std::string& robot, int num_joints, const Clock& clock,
                     const SecurityOptions& security = {});
+  /// Publishes joint_names (the order of the state's arrays) and model_name (the URDF's robot
+  /// name) on the joints topic. Throws std::invalid_argument for a name longer than 63 bytes.
+  DdsRobotInterface(int domain, const std::string& robot,
+                    const std::vector<std::string>& joint_names, const std::string& model_name,
+                    const Clock& clock, const SecurityOptions& security = {});
 
   /// Publishes the state (allocates nothing).
   void publish(const SimState& state);
@@ -56,6 +66,7 @@ class DdsRobotInterface {
   std::uint64_t restartsRefused() const { return validator_.restartsRefused(); }
   const std::string& stateTopic() const { return state_topic_.name(); }
   const std::string& commandTopic() const { return command_topic_.name(); }
+  const std::string& jointsTopic() const { return joints_topic_.name(); }
 
  private:
   const Clock& clock_;
@@ -63,7 +74,9 @@ class DdsRobotInterface {
   Participant participant_;
   Topic<tether_RobotState> state_topic_;
   Topic<tether_JointCommand> command_topic_;
+  Topic<tether_RobotJoints> joints_topic_;
   Writer<tether_RobotState> writer_;
+  std::unique_ptr<Writer<tether_RobotJoints>> joints_writer_;  // with joint names only
   WriterBinding binding_;
   ArrivalFilter<tether_JointCommand, JointCommandLimits> filter_;
   Reader<tether_JointCommand> reader_;

@@ -10,25 +10,48 @@ namespace tether {
 
 FtSensorEmulation::FtSensorEmulation(const RobotDescription& robot,
                                      const std::string& sensor_link) {
+  const int nf = static_cast<int>(robot.frames.size());
   const int n = static_cast<int>(robot.links.size());
-  distal_.assign(n, 0);
-  link_ = robot.findLink(sensor_link);
-  if (link_ >= 0) {
-    for (int i = 0; i < n; ++i) {
-      for (int j = i; j >= 0; j = robot.links[j].parent) {
-        if (j == link_) {
-          distal_[i] = 1;
-          distal_links_.push_back(i);
+  distal_.assign(nf, 0);
+  frame_ = robot.findFrame(sensor_link);
+  if (frame_ >= 0) {
+    for (int f = 0; f < nf; ++f) {
+      for (int g = f; g >= 0; g = robot.frames[g].parent_frame) {
+        if (g == frame_) {
+          distal_[f] = 1;
           break;
         }
       }
     }
+    // A body whose own link is beyond the sensor is a whole piece; the sensor's body, when links
+    // before the sensor are merged into it, contributes only its distal links.
+    const int sensor_body = robot.frames[frame_].link;
+    const int body_frame = robot.findFrame(robot.links[sensor_body].name);
+    for (int i = 0; i < n; ++i) {
+      const SimLink& link = robot.links[i];
+      const bool whole = distal_[robot.findFrame(link.name)] != 0;
+      if (whole && link.mass > 0.0) {
+        pieces_.push_back(Piece{i, link.mass, Eigen::Vector3d::Zero(),
+                                Eigen::Matrix3d(link.principal_inertia.asDiagonal())});
+      }
+    }
+    if (!distal_[body_frame]) {
+      CompositeInertia part;
+      for (int f = 0; f < nf; ++f) {
+        const SimFrame& frame = robot.frames[f];
+        if (distal_[f] && frame.link == sensor_body) {
+          part.add(frame.mass, frame.com_link, frame.inertia_link);
+        }
+      }
+      if (part.mass > 0.0) {
+        const Transform& com_to_link = robot.links[sensor_body].com_to_link;
+        const Eigen::Matrix3d& r = com_to_link.rotation;
+        pieces_.push_back(Piece{sensor_body, part.mass, com_to_link.transformPoint(part.com),
+                                r * part.inertia * r.transpose()});
+      }
+    }
   }
-  for (const int link : distal_links_) {
-    mass_.push_back(robot.links[link].mass);
-    principal_inertia_.push_back(robot.links[link].principal_inertia);
-  }
-  const std::size_t d = distal_links_.size();
+  const std::size_t d = pieces_.size();
   momentum_.assign(d, Eigen::Vector3d::Zero());
   angular_momentum_.assign(d, Eigen::Vector3d::Zero());
   momentum_rate_.assign(d, Eigen::Vector3d::Zero());
@@ -39,15 +62,16 @@ FtSensorEmulation::FtSensorEmulation(const RobotDescription& robot,
 }
 
 void FtSensorEmulation::updateMomenta(const btMultiBody& body, double dt, bool keep_previous) {
-  if (distal_links_.empty()) return;
+  if (pieces_.empty()) return;
   body.compTreeLinkVelocities(omega_local_.data(), velocity_local_.data());
-  for (std::size_t k = 0; k < distal_links_.size(); ++k) {
-    const int link = distal_links_[k];
-    const int b = RobotDescription::bulletIndex(link);
-    const btVector3 inertia = toBt(principal_inertia_[k]);
-    const Eigen::Vector3d momentum =
-        mass_[k] * toEigen(body.localDirToWorld(b, velocity_local_[link]));
-    const Eigen::Vector3d angular = toEigen(body.localDirToWorld(b, inertia * omega_local_[link]));
+  for (std::size_t k = 0; k < pieces_.size(); ++k) {
+    const Piece& piece = pieces_[k];
+    const int b = RobotDescription::bulletIndex(piece.link);
+    const Eigen::Vector3d omega = toEigen(omega_local_[piece.link]);
+    const Eigen::Vector3d velocity = toEigen(velocity_local_[piece.link]) + omega.cross(piece.com);
+    const Eigen::Vector3d momentum = piece.mass * toEigen(body.localDirToWorld(b, toBt(velocity)));
+    const Eigen::Vector3d angular =
+        toEigen(body.localDirToWorld(b, toBt(Eigen::Vector3d(piece.inertia * omega))));
     if (keep_previous) {
       momentum_rate_[k] = (momentum - momentum_[k]) / dt;
       angular_momentum_rate_[k] = (angular - angular_momentum_[k]) / dt;
@@ -57,7 +81,7 @@ void FtSensorEmulation::updateMomenta(const btMultiBody& body, double dt, bool k
     }
     momentum_[k] = momentum;
     angular_momentum_[k] = angular;
-    com_[k] = toEigen(body.localPosToWorld(b, btVector3(0, 0, 0)));
+    com_[k] = toEigen(body.localPosToWorld(b, toBt(piece.com)));
   }
 }
 
@@ -68,9 +92,9 @@ void FtSensorEmulation::beginStep(const Transform& sensor_pose_world) {
   in_contact_ = false;
 }
 
-void FtSensorEmulation::addContact(int link, int other, const Eigen::Vector3d& force_world,
+void FtSensorEmulation::addContact(int frame, int other, const Eigen::Vector3d& force_world,
                                    const Eigen::Vector3d& point_world, bool pushing) {
-  if (!distal_[link] || (other >= 0 && distal_[other])) return;
+  if (!distal_[frame] || (other >= 0 && distal_[other])) return;
   force_ += force_world;
   torque_ += (point_world - sensor_pose_world_.translation).cross(force_world);
   in_contact_ = in_contact_ || pushing;
@@ -80,9 +104,9 @@ void FtSensorEmulation::finishStep(const Eigen::Vector3d& gravity_world, SimStat
   const Transform& sensor = sensor_pose_world_;
   Eigen::Vector3d force = force_;
   Eigen::Vector3d torque = torque_;
-  for (std::size_t k = 0; k < distal_links_.size(); ++k) {
+  for (std::size_t k = 0; k < pieces_.size(); ++k) {
     const Eigen::Vector3d r = com_[k] - sensor.translation;
-    const Eigen::Vector3d net = mass_[k] * gravity_world - momentum_rate_[k];
+    const Eigen::Vector3d net = pieces_[k].mass * gravity_world - momentum_rate_[k];
     force += net;
     torque += r.cross(net) - angular_momentum_rate_[k];
   }

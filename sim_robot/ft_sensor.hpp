@@ -16,37 +16,47 @@ class btMultiBody;
 namespace tether {
 
 /// One step's reading: updateMomenta after the physics step, then beginStep, addContact for each
-/// contact point, finishStep. Allocates nothing after construction.
+/// contact point, finishStep. The sensor link may be merged into a body with links before it (a
+/// flange on a fixed joint): the part beyond the sensor is then a piece of that body with its own
+/// mass, CoM and inertia. Allocates nothing after construction.
 class FtSensorEmulation {
  public:
-  /// The links at and beyond sensor_link; no sensor (a zero wrench at the identity) when
+  /// The URDF links at and beyond sensor_link; no sensor (a zero wrench at the identity) when
   /// sensor_link is not a link of robot.
   FtSensorEmulation(const RobotDescription& robot, const std::string& sensor_link);
 
-  /// Index into robot.links of the sensor link, or -1.
-  int link() const { return link_; }
+  /// Index into robot.frames of the sensor link, or -1.
+  int frame() const { return frame_; }
+  /// Per frame of the robot: at or beyond the sensor.
+  bool distal(int frame) const { return distal_[frame] != 0; }
 
-  /// Momentum and angular momentum (about each CoM) of the links beyond the sensor; with
-  /// keep_previous, their rates over the step of dt just taken.
+  /// Momentum and angular momentum (about each piece's CoM) of the pieces beyond the sensor;
+  /// with keep_previous, their rates over the step of dt just taken.
   void updateMomenta(const btMultiBody& body, double dt, bool keep_previous);
 
   /// Starts the sum of the step's contacts, about the sensor origin.
   void beginStep(const Transform& sensor_pose_world);
-  /// A contact force on robot link `link` from `other` (a robot link, or -1): counted when it
-  /// acts across the sensor, i.e. on a link beyond it from something that is not.
-  void addContact(int link, int other, const Eigen::Vector3d& force_world,
+  /// A contact force on the robot's URDF link `frame` from `other` (a robot frame, or -1):
+  /// counted when it acts across the sensor, i.e. on a link beyond it from something that is not.
+  void addContact(int frame, int other, const Eigen::Vector3d& force_world,
                   const Eigen::Vector3d& point_world, bool pushing);
-  /// Newton-Euler of the links beyond the sensor: what they push on the arm is the contact wrench
-  /// plus their weight minus their rate of momentum. Writes state's ft_* fields.
+  /// Newton-Euler of the pieces beyond the sensor: what they push on the arm is the contact
+  /// wrench plus their weight minus their rate of momentum. Writes state's ft_* fields.
   void finishStep(const Eigen::Vector3d& gravity_world, SimState& state) const;
 
  private:
-  int link_ = -1;
-  std::vector<char> distal_;       // per robot link: beyond the sensor
-  std::vector<int> distal_links_;  // their indices into robot.links
-  std::vector<double> mass_;       // per distal link
-  std::vector<Eigen::Vector3d> principal_inertia_;
-  std::vector<Eigen::Vector3d> momentum_;  // world, per distal link
+  /// The part of one body beyond the sensor, in the body's Bullet (CoM, principal) frame.
+  struct Piece {
+    int link = -1;  // index into robot.links
+    double mass = 0.0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about com
+  };
+
+  int frame_ = -1;
+  std::vector<char> distal_;  // per robot frame
+  std::vector<Piece> pieces_;
+  std::vector<Eigen::Vector3d> momentum_;  // world, per piece
   std::vector<Eigen::Vector3d> angular_momentum_;
   std::vector<Eigen::Vector3d> momentum_rate_;
   std::vector<Eigen::Vector3d> angular_momentum_rate_;

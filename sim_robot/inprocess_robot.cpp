@@ -36,7 +36,9 @@ InProcessRobot::InProcessRobot(const SimSettings& settings, Clock& clock,
   if (options_.command_timeout < 0) {
     throw std::invalid_argument("InProcessRobot: command_timeout must be >= 0 ns");
   }
-  world_.reset(hold_.nominalJointPosition(), hold_.nominalBasePose());
+  // The profile's nominal when the settings carry it (SimWorld started there), else the URDF's.
+  if (!settings.start) world_.reset(hold_.nominalJointPosition(), hold_.nominalBasePose());
+  warnIfDropped(world_);
   publishMeasurement();
 }
 

@@ -57,8 +57,7 @@ int checkWireJointOrder(const SimWorld& world, const RobotModel& model) {
         break;
       }
     }
-    message << "), so the robot interface's joint arrays would be misread; list sibling joints "
-               "in the URDF in alphabetical order of their names";
+    message << "), so the robot interface's joint arrays would be misread";
     throw std::invalid_argument(message.str());
   }
   if (sim.empty() || sim.size() > tether_MAX_JOINTS) {

@@ -106,6 +106,14 @@ SimSettings readSettings(const ConfigFile& file, const YAML::Node& raw) {
   }
   s.foot_links = robot.getOr<std::vector<std::string>>("foot_links", s.foot_links);
   s.ft_sensor_link = robot.getOr<std::string>("ft_sensor_link", s.ft_sensor_link);
+  const std::string mesh = robot.getOr<std::string>("mesh_collision", "convex_hull");
+  if (mesh == "convex_hull") {
+    s.mesh_collision = MeshCollision::kConvexHull;
+  } else if (mesh == "bounding_box") {
+    s.mesh_collision = MeshCollision::kBoundingBox;
+  } else {
+    robot.fail("mesh_collision", "must be convex_hull or bounding_box (got " + mesh + ")");
+  }
 
   const ConfigNode physics = root.childOr("physics");
   readFields(physics, kPhysics, s);
@@ -213,7 +221,6 @@ void validateSimSettings(const SimSettings& s) {
   } catch (const std::invalid_argument& e) {
     fail(e.what());
   }
-  if (s.ft_sensor_link.empty()) fail("robot.ft_sensor_link must name a link");
   for (std::size_t i = 0; i < s.static_boxes.size(); ++i) {
     for (std::size_t j = i + 1; j < s.static_boxes.size(); ++j) {
       if (s.static_boxes[i].name == s.static_boxes[j].name) {

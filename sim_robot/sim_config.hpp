@@ -3,6 +3,7 @@
 // static boxes, sensor noise and the bring-up hold controller (deploy/sim.yaml).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,8 @@
 #include "common/config.hpp"
 #include "common/deploy_files.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_profile.hpp"
+#include "common/se3.hpp"
 #include "protocol/dds_config.hpp"
 
 namespace tether {
@@ -53,6 +56,13 @@ struct HoldSettings {
 /// millimetres (3e4 N/m, 300 N s/m).
 SimBoxSettings defaultBlock();
 
+/// Where the robot starts (the profile's nominal): joints by name, the others at 0, and the root
+/// link pose of a floating base.
+struct SimStartPose {
+  std::vector<std::pair<std::string, double>> joints;
+  Transform base_pose_world;
+};
+
 struct SimSettings {
   std::string source = "defaults";  // where the settings came from, for messages
 
@@ -60,7 +70,11 @@ struct SimSettings {
   std::string urdf_path = deployFile("robots/quadruped_manipulator.urdf");
   BaseType base_type = BaseType::kFloating;
   std::vector<std::string> foot_links = {"LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"};
-  std::string ft_sensor_link = "ft_sensor";
+  std::string ft_sensor_link = "ft_sensor";  // empty: no F/T sensor (a zero wrench)
+  MeshCollision mesh_collision = MeshCollision::kConvexHull;
+  /// Set: SimWorld starts the robot there; unset: at q = 0 with the root at the origin (callers
+  /// then reset it to the URDF's nominal, as sim_robot and InProcessRobot do).
+  std::optional<SimStartPose> start;
 
   // physics
   double rate_hz = 1000.0;  // 100 .. 4000
@@ -106,6 +120,11 @@ SimSettings loadSimSettings(const std::string& path);
 /// The same scene for a fixed-base robot (e.g. arm_fixed_base.urdf): no feet, no block to reach
 /// over, and no self-collision exclusions (they name the quadruped's links).
 void useFixedBaseRobot(SimSettings& settings, const std::string& urdf_path);
+/// The robot of a profile instead of the robot section: its URDF, base, feet, F/T link (none: a
+/// zero wrench), self-collision exclusions, mesh mode and nominal start (buildProfileModel's
+/// nominal_configuration); a fixed base also drops the block, as useFixedBaseRobot. Throws
+/// ProfileError from buildProfileModel.
+void useRobotProfile(SimSettings& settings, const RobotProfile& profile);
 /// The same from YAML text (source_name stands for the file in messages).
 SimSettings simSettingsFromString(const std::string& text, const std::string& source_name);
 /// Checks ranges that span several keys; throws ConfigError naming settings.source.

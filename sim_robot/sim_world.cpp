@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -12,6 +13,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
+#include <spdlog/spdlog.h>
 #include <Eigen/Geometry>
 
 #include "sim_robot/bullet_conversions.hpp"
@@ -29,6 +31,9 @@ namespace {
 // Box and cylinder shapes keep their outer size; Bullet's default 0.04 m margin is larger than
 // the 0.03 m half-width of the thighs, so it is set to 1 mm.
 constexpr double kShapeMargin = 0.001;
+// A convex hull's margin lies outside its points: the simulated hull is this much larger than the
+// mesh on every side.
+constexpr double kHullMargin = 1e-4;
 // Impulse bound of a joint-limit constraint per step (N m s); large enough never to bind.
 constexpr double kJointLimitMaxImpulse = 1.0e3;
 // Joint-limit constraints join the solver within this distance (plus one step at the velocity
@@ -99,6 +104,9 @@ struct SimWorld::Impl {
   void readState();
   void readContacts();
   int robotLink(const btCollisionObject* object) const;  // index into links, or -1
+  /// The URDF link (index into robot.frames) of the robot's shape `child` of object, or -1.
+  int robotFrame(const btCollisionObject* object, int child) const;
+  Transform framePose(int frame) const;  // T_world_frame
   std::string objectName(const btCollisionObject* object) const;
 
   SimSettings settings;
@@ -106,6 +114,7 @@ struct SimWorld::Impl {
   double dt;
   std::vector<std::string> joint_names;
   std::vector<int> joint_bullet_link;
+  std::vector<int> body_frame;  // per link: index into robot.frames of its own URDF link
   std::vector<double> joint_effort;
 
   btDefaultCollisionConfiguration collision_configuration;
@@ -132,7 +141,7 @@ struct SimWorld::Impl {
   double limit_margin = 0.0;
 
   // Sensing.
-  std::vector<int> foot_of_link;  // per link: index into state.feet, or -1
+  std::vector<int> foot_of_frame;  // per URDF link: index into state.feet, or -1
   FtSensorEmulation ft;
   btAlignedObjectArray<btQuaternion> world_to_local;  // forwardKinematics scratch
   btAlignedObjectArray<btVector3> local_origin;
@@ -144,7 +153,7 @@ struct SimWorld::Impl {
 
 SimWorld::Impl::Impl(const SimSettings& s)
     : settings(s),
-      robot(describeUrdf(s.urdf_path, s.base_type == BaseType::kFixed)),
+      robot(describeUrdf(s.urdf_path, s.base_type == BaseType::kFixed, s.mesh_collision)),
       dt(s.timeStep()),
       ft(robot, s.ft_sensor_link),
       noise(s.noise) {
@@ -158,19 +167,28 @@ SimWorld::Impl::Impl(const SimSettings& s)
   // Two friction directions per contact (isotropic friction) and both impulses written back to
   // the manifold points, which the contact sensing reads.
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  for (const SimLink& link : robot.links) body_frame.push_back(robot.findFrame(link.name));
   buildRobot();
   buildScene();
   excludeConfiguredPairs();
 
   const int n = static_cast<int>(robot.links.size());
-  foot_of_link.assign(n, -1);
+  const int nf = static_cast<int>(robot.frames.size());
+  foot_of_frame.assign(nf, -1);
   for (std::size_t k = 0; k < settings.foot_links.size(); ++k) {
-    const int link = robot.findLink(settings.foot_links[k]);
-    if (link < 0) {
+    const int frame = robot.findFrame(settings.foot_links[k]);
+    if (frame < 0) {
       throw SimUrdfError("sim_robot: " + settings.source + ": robot.foot_links: " +
                          settings.foot_links[k] + " is not a link of " + robot.source_path);
     }
-    foot_of_link[link] = static_cast<int>(k);
+    foot_of_frame[frame] = static_cast<int>(k);
+  }
+  // Links welded below a foot (a collision link of its own) sense for it.
+  for (int f = 0; f < nf; ++f) {
+    const int parent = robot.frames[f].parent_frame;
+    if (foot_of_frame[f] < 0 && parent >= 0 && robot.frames[parent].link == robot.frames[f].link) {
+      foot_of_frame[f] = foot_of_frame[parent];
+    }
   }
   world_to_local.resize(n);
   local_origin.resize(n);
@@ -288,8 +306,19 @@ std::unique_ptr<btCompoundShape> SimWorld::Impl::collisionShape(const SimLink& l
       case SimShapeKind::kSphere:
         primitive = std::make_unique<btSphereShape>(shape.size.x());
         break;
+      case SimShapeKind::kConvexHull: {
+        auto hull = std::make_unique<btConvexHullShape>();
+        for (const Eigen::Vector3d& p : shape.hull_points) hull->addPoint(toBt(p), false);
+        hull->recalcLocalAabb();
+        primitive = std::move(hull);
+        break;
+      }
     }
-    if (shape.kind != SimShapeKind::kSphere) primitive->setMargin(kShapeMargin);
+    if (shape.kind == SimShapeKind::kBox || shape.kind == SimShapeKind::kCylinder) {
+      primitive->setMargin(kShapeMargin);
+    } else if (shape.kind == SimShapeKind::kConvexHull) {
+      primitive->setMargin(kHullMargin);
+    }
     compound->addChildShape(toBt(link.com_to_link * shape.link_to_shape), primitive.get());
     shapes.push_back(std::move(primitive));
   }
@@ -438,6 +467,20 @@ int SimWorld::Impl::robotLink(const btCollisionObject* object) const {
   return collider->m_link + 1;
 }
 
+int SimWorld::Impl::robotFrame(const btCollisionObject* object, int child) const {
+  const int link = robotLink(object);
+  if (link < 0) return -1;
+  const std::vector<SimShape>& link_shapes = robot.links[link].shapes;
+  // Bullet names the compound's child in the contact; a shape not known falls to the body's link.
+  if (child >= 0 && child < static_cast<int>(link_shapes.size())) return link_shapes[child].frame;
+  return body_frame[link];
+}
+
+Transform SimWorld::Impl::framePose(int frame) const {
+  const SimFrame& f = robot.frames[frame];
+  return comPose(f.link) * robot.links[f.link].com_to_link * f.link_to_frame;
+}
+
 std::string SimWorld::Impl::objectName(const btCollisionObject* object) const {
   const int link = robotLink(object);
   if (link >= 0) return robot.links[link].name;
@@ -452,18 +495,17 @@ void SimWorld::Impl::readContacts() {
     foot.in_contact = false;
     foot.force_world.setZero();
   }
-  ft.beginStep(ft.link() >= 0 ? comPose(ft.link()) * robot.links[ft.link()].com_to_link
-                              : Transform::identity());
+  ft.beginStep(ft.frame() >= 0 ? framePose(ft.frame()) : Transform::identity());
 
-  const auto account = [&](int link, int other, const Eigen::Vector3d& force,
+  const auto account = [&](int frame, int other, const Eigen::Vector3d& force,
                            const Eigen::Vector3d& point, bool pushing) {
-    if (link < 0) return;
-    const int foot = foot_of_link[link];
+    if (frame < 0) return;
+    const int foot = foot_of_frame[frame];
     if (foot >= 0) {
       state.feet[foot].force_world += force;
       state.feet[foot].in_contact = state.feet[foot].in_contact || pushing;
     }
-    ft.addContact(link, other, force, point, pushing);
+    ft.addContact(frame, other, force, point, pushing);
   };
 
   const int manifolds = dispatcher.getNumManifolds();
@@ -474,14 +516,16 @@ void SimWorld::Impl::readContacts() {
     if (link_a < 0 && link_b < 0) continue;
     for (int p = 0; p < manifold->getNumContacts(); ++p) {
       const btManifoldPoint& point = manifold->getContactPoint(p);
+      const int frame_a = robotFrame(manifold->getBody0(), point.m_index0);
+      const int frame_b = robotFrame(manifold->getBody1(), point.m_index1);
       // Impulses on body A; the normal points from B to A.
       const btVector3 impulse = point.m_normalWorldOnB * point.m_appliedImpulse +
                                 point.m_lateralFrictionDir1 * point.m_appliedImpulseLateral1 +
                                 point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2;
       const Eigen::Vector3d force_on_a = toEigen(impulse) / dt;
       const bool pushing = point.m_appliedImpulse > 0.0;
-      account(link_a, link_b, force_on_a, toEigen(point.getPositionWorldOnA()), pushing);
-      account(link_b, link_a, -force_on_a, toEigen(point.getPositionWorldOnB()), pushing);
+      account(frame_a, frame_b, force_on_a, toEigen(point.getPositionWorldOnA()), pushing);
+      account(frame_b, frame_a, -force_on_a, toEigen(point.getPositionWorldOnB()), pushing);
     }
   }
   ft.finishStep(settings.gravity_world, state);
@@ -490,7 +534,22 @@ void SimWorld::Impl::readContacts() {
 // ---- SimWorld ----
 
 SimWorld::SimWorld(const SimSettings& settings) : impl_(std::make_unique<Impl>(settings)) {
-  reset(Eigen::VectorXd::Zero(numJoints()), Transform::identity());
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(numJoints());
+  Transform base = Transform::identity();
+  if (settings.start) {
+    for (const auto& [name, position] : settings.start->joints) {
+      const auto& names = impl_->joint_names;
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end()) {
+        throw std::invalid_argument("sim_robot: " + impl_->robot.source_path +
+                                    ": the start pose names joint " + name +
+                                    ", which the simulator does not have");
+      }
+      q(it - names.begin()) = position;
+    }
+    base = settings.start->base_pose_world;
+  }
+  reset(q, base);
 }
 
 SimWorld::~SimWorld() = default;
@@ -607,11 +666,11 @@ const SimState& SimWorld::measurement() const {
 }
 
 Transform SimWorld::linkPose(const std::string& link_name) const {
-  const int link = impl_->robot.findLink(link_name);
-  if (link < 0) {
+  const int frame = impl_->robot.findFrame(link_name);
+  if (frame < 0) {
     throw std::out_of_range("sim_robot: " + impl_->robot.source_path + " has no link " + link_name);
   }
-  return impl_->comPose(link) * impl_->robot.links[link].com_to_link;
+  return impl_->framePose(frame);
 }
 
 std::vector<SimContact> SimWorld::contacts() const {
@@ -642,6 +701,54 @@ std::vector<SimContact> SimWorld::contacts() const {
   return out;
 }
 
+double SimWorld::lowestPointAboveGround() const {
+  const Impl& w = *impl_;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < w.robot.links.size(); ++i) {
+    const SimLink& link = w.robot.links[i];
+    const Transform link_pose = w.comPose(static_cast<int>(i)) * link.com_to_link;
+    for (const SimShape& shape : link.shapes) {
+      const Transform pose = link_pose * shape.link_to_shape;
+      const Eigen::Vector3d up = pose.rotation.row(2).transpose();  // world z in the shape frame
+      double bottom = pose.translation.z();
+      switch (shape.kind) {
+        case SimShapeKind::kBox:
+          bottom -= 0.5 * shape.size.dot(up.cwiseAbs());
+          break;
+        case SimShapeKind::kSphere:
+          bottom -= shape.size.x();
+          break;
+        case SimShapeKind::kCylinder:
+          bottom -= shape.size.x() * std::sqrt(std::max(0.0, 1.0 - up.z() * up.z())) +
+                    0.5 * shape.size.z() * std::abs(up.z());
+          break;
+        case SimShapeKind::kConvexHull: {
+          double lowest_point = std::numeric_limits<double>::infinity();
+          for (const Eigen::Vector3d& p : shape.hull_points) {
+            lowest_point = std::min(lowest_point, up.dot(p));
+          }
+          bottom += lowest_point;
+          break;
+        }
+      }
+      lowest = std::min(lowest, bottom);
+    }
+  }
+  return lowest - w.settings.ground_height;
+}
+
+bool warnIfDropped(const SimWorld& world) {
+  if (world.settings().base_type != BaseType::kFloating) return false;
+  const double gap = world.lowestPointAboveGround();
+  if (!std::isfinite(gap) || std::abs(gap) <= kStartGroundTolerance) return false;
+  spdlog::warn(
+      "sim_robot: {}: the robot starts with its lowest point {:.3f} m {} the ground "
+      "(more than {:.0f} mm): {}",
+      world.robot().source_path, std::abs(gap), gap > 0.0 ? "above" : "below",
+      kStartGroundTolerance * 1e3, gap > 0.0 ? "it drops" : "the contacts will throw it up");
+  return true;
+}
+
 std::vector<SceneShape> SimWorld::sceneShapes() const {
   const Impl& w = *impl_;
   std::vector<SceneShape> out;
@@ -651,11 +758,21 @@ std::vector<SceneShape> SimWorld::sceneShapes() const {
     const Transform link_pose = w.comPose(static_cast<int>(i)) * link.com_to_link;
     for (const SimShape& shape : link.shapes) {
       SceneShape drawn;
-      drawn.owner = link.name;
+      drawn.owner = w.robot.frames[shape.frame].name;
       drawn.robot = true;
       drawn.kind = shape.kind;
       drawn.size = shape.size;
       drawn.pose_world = link_pose * shape.link_to_shape;
+      if (shape.kind == SimShapeKind::kConvexHull) {
+        // Drawn as the hull points' bounding box.
+        Eigen::Vector3d lo = shape.hull_points.front(), hi = lo;
+        for (const Eigen::Vector3d& p : shape.hull_points) {
+          lo = lo.cwiseMin(p);
+          hi = hi.cwiseMax(p);
+        }
+        drawn.kind = SimShapeKind::kBox;
+        drawn.pose_world.translation += drawn.pose_world.rotation * (0.5 * (lo + hi));
+      }
       out.push_back(drawn);
     }
   }

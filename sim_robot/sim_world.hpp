@@ -101,12 +101,22 @@ class SimWorld {
   Transform linkPose(const std::string& link_name) const;
   /// The contacts of the last step that involve the robot (allocates; not for the hot loop).
   std::vector<SimContact> contacts() const;
-  /// Every collision primitive of the robot and the scene, placed (allocates).
+  /// Every collision primitive of the robot and the scene, placed (allocates); a convex hull is
+  /// drawn as its bounding box.
   std::vector<SceneShape> sceneShapes() const;
+  /// Height of the robot's lowest collision point above the ground (m; negative: below it).
+  double lowestPointAboveGround() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A floating base placed more than this above or below the ground drops or is thrown (m).
+inline constexpr double kStartGroundTolerance = 0.005;
+
+/// Logs one warning line when a floating base's lowest point is more than kStartGroundTolerance
+/// from the ground; returns whether it did.
+bool warnIfDropped(const SimWorld& world);
 
 }  // namespace tether

@@ -154,7 +154,14 @@ UrdfCollision toCollision(const urdf::Collision& collision) {
       out.size = Eigen::Vector3d::Constant(sphere.radius);
       break;
     }
-    default:  // a mesh, or any other geometry urdfdom knows
+    case urdf::Geometry::MESH: {
+      const auto& mesh = static_cast<const urdf::Mesh&>(geometry);
+      out.kind = UrdfGeometryKind::kMesh;
+      out.mesh_filename = mesh.filename;
+      out.mesh_scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      break;
+    }
+    default:  // any other geometry urdfdom knows
       out.kind = UrdfGeometryKind::kMesh;
       break;
   }

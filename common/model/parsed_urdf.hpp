@@ -30,10 +30,12 @@ struct UrdfInertial {
 enum class UrdfGeometryKind { kBox, kCylinder, kSphere, kMesh };
 
 /// <collision>: box edges, cylinder (radius, radius, length along its z), sphere (radius, radius,
-/// radius); a mesh has no size here.
+/// radius); a mesh has no size here, but its filename as written and its scale.
 struct UrdfCollision {
   UrdfGeometryKind kind = UrdfGeometryKind::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  std::string mesh_filename;
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();
   Transform link_to_shape;  // T_link_shape
 };
 

@@ -1,6 +1,9 @@
 #include "robot_server/server/dds_robot_client.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <stdexcept>
+#include <string_view>
 
 #include <spdlog/spdlog.h>
 
@@ -8,27 +11,108 @@ namespace tether {
 
 DdsRobotClient::DdsRobotClient(Participant& participant, const std::string& robot, int num_joints,
                                const Clock& clock, const RobotStateLimits& limits,
-                               const FreshnessLimits& freshness, EventQueue* events)
+                               const FreshnessLimits& freshness, EventQueue* events,
+                               std::vector<std::string> joint_names)
     : clock_(clock),
       num_joints_(num_joints),
       domain_(participant.domain()),
       state_topic_(participant, robot),
       command_topic_(participant, robot),
+      joints_topic_(participant, robot),
       filter_(limits, static_cast<std::uint32_t>(num_joints), &binding_),
       reader_(participant, state_topic_, filter_, events),
       writer_(participant, command_topic_),
+      joints_reader_(participant, joints_topic_),
       validator_(state_topic_.name(), limits, freshness),
-      log_name_("robot_server: " + state_topic_.name()) {
+      log_name_("robot_server: " + state_topic_.name()),
+      joint_names_(std::move(joint_names)) {
   if (num_joints < 1 || num_joints > static_cast<int>(tether_MAX_JOINTS)) {
     throw std::invalid_argument(
         "robot_server: robot " + robot + ": " + std::to_string(num_joints) +
         " joints do not fit the wire's 1 .. MAX_JOINTS = " + std::to_string(tether_MAX_JOINTS));
   }
+  if (!joint_names_.empty()) {
+    if (static_cast<int>(joint_names_.size()) != num_joints) {
+      throw std::invalid_argument("robot_server: robot " + robot + ": " +
+                                  std::to_string(joint_names_.size()) + " joint names for " +
+                                  std::to_string(num_joints) + " joints");
+    }
+    names_check_.store(JointNamesCheck::kAwaiting, std::memory_order_release);
+  }
+}
+
+namespace {
+
+/// A bounded string of the wire, up to its terminator (never past the array).
+std::string_view wireString(const char (&text)[64]) {
+  return std::string_view(text, strnlen(text, sizeof(text)));
+}
+
+std::string quotedList(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (const std::string_view name : names) {
+    if (!out.empty()) out += ", ";
+    out += name;
+  }
+  return "[" + out + "]";
+}
+
+}  // namespace
+
+void DdsRobotClient::checkJointNames(const tether_RobotJoints& joints) {
+  const std::size_t count = std::min<std::size_t>(joints.num_joints, tether_MAX_JOINTS);
+  std::vector<std::string_view> theirs;
+  for (std::size_t j = 0; j < count; ++j) theirs.push_back(wireString(joints.names[j]));
+  std::vector<std::string_view> ours(joint_names_.begin(), joint_names_.end());
+  const std::string robot(wireString(joints.robot));
+  if (theirs == ours && joints.num_joints == joint_names_.size()) {
+    if (names_check_.exchange(JointNamesCheck::kMatch) != JointNamesCheck::kMatch) {
+      spdlog::info("robot_server: {}: the robot interface's {} joints ({}) are the model's",
+                   joints_topic_.name(), count, robot);
+    }
+    return;
+  }
+  std::string difference;
+  for (std::size_t j = 0; j < std::max(theirs.size(), ours.size()); ++j) {
+    const std::string_view a = j < theirs.size() ? theirs[j] : "(none)";
+    const std::string_view b = j < ours.size() ? ours[j] : "(none)";
+    if (a != b) {
+      difference =
+          fmt::format("first difference at index {}: robot interface '{}', model '{}'", j, a, b);
+      break;
+    }
+  }
+  names_check_.store(JointNamesCheck::kMismatch, std::memory_order_release);
+  spdlog::error(
+      "robot_server: {}: the robot interface ({}) has {} joints {}, the model {} joints {}: {}; "
+      "refusing its states (no command sent)",
+      joints_topic_.name(), robot, joints.num_joints, quotedList(theirs), ours.size(),
+      quotedList(ours), difference);
+}
+
+void DdsRobotClient::pollJointNames(TimeNs now) {
+  joints_reader_.takeEach(
+      [&](const tether_RobotJoints& sample, const dds_sample_info_t&) { checkJointNames(sample); });
+  if (names_check_.load(std::memory_order_relaxed) == JointNamesCheck::kAwaiting &&
+      first_state_ >= 0 && now - first_state_ > 2 * kNsPerSecond) {
+    names_check_.store(JointNamesCheck::kNeverPublished, std::memory_order_release);
+    spdlog::warn("robot_server: {}: driver publishes no joint names: only the count is checked",
+                 joints_topic_.name());
+  }
 }
 
 bool DdsRobotClient::latestState(tether_RobotState& out) {
   const TimeNs now = clock_.now();
+  if (!joint_names_.empty()) pollJointNames(now);
+  // Until the names are known to match (or 2 s have shown that none come), no state is taken.
+  const JointNamesCheck check = names_check_.load(std::memory_order_relaxed);
+  const bool refuse = check == JointNamesCheck::kMismatch || check == JointNamesCheck::kAwaiting;
   reader_.takeEach([&](const tether_RobotState& sample, const dds_sample_info_t& info) {
+    if (first_state_ < 0) first_state_ = now;
+    if (refuse) {
+      refused_for_names_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     // A new robot interface (the bound one was lost) numbers its states afresh.
     if (info.publication_handle != taken_from_) {
       if (taken_from_ != 0) validator_.restartSequence();
@@ -46,12 +130,21 @@ bool DdsRobotClient::latestState(tether_RobotState& out) {
   });
   filter_.rejects().report(log_name_, now);
   binding_.report(reader_.handle(), log_name_);
+  if (refuse) {
+    have_state_ = false;
+    return false;
+  }
   if (!have_state_) return false;
   out = newest_;
   return true;
 }
 
 void DdsRobotClient::sendCommand(const tether_JointCommand& command) {
+  const JointNamesCheck check = names_check_.load(std::memory_order_relaxed);
+  if (check == JointNamesCheck::kMismatch || check == JointNamesCheck::kAwaiting) {
+    commands_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   if (static_cast<int>(command.num_joints) != num_joints_) {
     commands_dropped_.fetch_add(1, std::memory_order_relaxed);
     const TimeNs now = clock_.now();

@@ -4,11 +4,16 @@
 // "tether/<robot>/command", the streams sim_robot --dds and a hardware driver serve. States are
 // judged on arrival (joint count, content, and only the bound robot interface's writer: see
 // protocol/arrival_filter.hpp), so a rejected state never displaces the newest valid one.
+// Given the model's joint names, it checks them against the robot interface's
+// ("tether/<robot>/joints"): until they match it takes no state and sends no command; on a
+// mismatch it says so in an error line naming both; a robot interface that never publishes them
+// is warned about once, 2 s after its first state, and from then only the count is checked.
 
 #include <atomic>
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "common/clock.hpp"
 #include "common/log.hpp"
@@ -24,9 +29,22 @@ class DdsRobotClient final : public RobotInterface {
   /// The participant is shared by the whole process (one secure identity per process) and must
   /// outlive the client. num_joints (1 .. tether_MAX_JOINTS): a state for another joint count is
   /// rejected. With `events`, the state reader's deadline, liveliness and match statuses go there.
+  /// joint_names: the model's actuated joints in the wire's order (empty: no names checked,
+  /// else exactly num_joints of them).
   DdsRobotClient(Participant& participant, const std::string& robot, int num_joints,
                  const Clock& clock, const RobotStateLimits& limits = {},
-                 const FreshnessLimits& freshness = {}, EventQueue* events = nullptr);
+                 const FreshnessLimits& freshness = {}, EventQueue* events = nullptr,
+                 std::vector<std::string> joint_names = {});
+
+  /// What the joints topic said of the robot interface's joints so far.
+  enum class JointNamesCheck { kNotChecked, kAwaiting, kMatch, kMismatch, kNeverPublished };
+  JointNamesCheck jointNamesCheck() const { return names_check_.load(std::memory_order_acquire); }
+  /// States refused because the robot interface's joint names are not (yet known to be) the
+  /// model's.
+  std::uint64_t statesRefusedForNames() const {
+    return refused_for_names_.load(std::memory_order_relaxed);
+  }
+  const std::string& jointsTopic() const { return joints_topic_.name(); }
 
   /// Takes the pending states (here, on the caller's thread), validates each and copies the newest
   /// accepted one so far into out. Allocates nothing.
@@ -75,10 +93,12 @@ class DdsRobotClient final : public RobotInterface {
   dds_domainid_t domain_;
   Topic<tether_RobotState> state_topic_;
   Topic<tether_JointCommand> command_topic_;
+  Topic<tether_RobotJoints> joints_topic_;
   WriterBinding binding_;
   ArrivalFilter<tether_RobotState, RobotStateLimits> filter_;
   Reader<tether_RobotState> reader_;
   Writer<tether_JointCommand> writer_;
+  Reader<tether_RobotJoints> joints_reader_;
   RobotStateValidator validator_;
   std::string log_name_;  // "robot_server: <state topic>"
   tether_RobotState newest_{};
@@ -87,6 +107,13 @@ class DdsRobotClient final : public RobotInterface {
   tether_JointCommand outgoing_{};
   std::uint64_t command_seq_ = 0;
   LogThrottle wrong_command_log_{kNsPerSecond};
+  std::vector<std::string> joint_names_;  // the model's; empty: not checked
+  TimeNs first_state_ = -1;               // when the first state (of any kind) was taken
+  std::atomic<JointNamesCheck> names_check_{JointNamesCheck::kNotChecked};
+  std::atomic<std::uint64_t> refused_for_names_{0};
+
+  void checkJointNames(const tether_RobotJoints& joints);
+  void pollJointNames(TimeNs now);
 
   std::atomic<TimeNs> newest_taken_{0};
   std::atomic<bool> any_state_{false};

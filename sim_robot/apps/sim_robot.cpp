@@ -6,7 +6,10 @@
 // saves the last frame.
 //
 //   sim_robot --hold --duration 10 --snapshot stand.png
-//   sim_robot --config deploy/sim.yaml --urdf deploy/robots/arm_fixed_base.urdf --base fixed --hold
+//   sim_robot --urdf my_robot.urdf [--profile my_robot.profile.yaml] --hold
+//
+// --urdf takes the robot from its profile (--profile, else <urdf stem>.profile.yaml next to it,
+// else everything inferred) instead of the config's robot section; the scene and physics stay.
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +29,7 @@
 #include "common/deploy_files.hpp"
 #include "common/log.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_profile.hpp"
 #include "common/rate_loop.hpp"
 #include "protocol/dds_network_cli.hpp"
 #include "protocol/security.hpp"
@@ -32,6 +37,7 @@
 #include "sim_robot/dds_robot_interface.hpp"
 #include "sim_robot/hold_controller.hpp"
 #include "sim_robot/realtime_pacer.hpp"
+#include "sim_robot/robot_state_conversion.hpp"
 #include "sim_robot/sim_config.hpp"
 #include "sim_robot/sim_world.hpp"
 #include "sim_robot/snapshot.hpp"
@@ -50,6 +56,7 @@ void onSignal(int) {
 struct Options {
   std::string config = deployFile("sim.yaml");
   std::string urdf;
+  std::string profile;
   std::string base;
   double rate_hz = 0.0;
   bool hold = false;
@@ -67,42 +74,37 @@ struct Options {
   std::string log_level = "info";
 };
 
-/// With another robot given on the command line, the configured feet and excluded pairs that are
-/// not links of it no longer apply.
-void dropLinksNotIn(SimSettings& settings) {
-  const RobotDescription robot =
-      describeUrdf(settings.urdf_path, settings.base_type == BaseType::kFixed);
-  std::vector<std::string> feet;
-  for (const std::string& foot : settings.foot_links) {
-    if (robot.findLink(foot) >= 0) {
-      feet.push_back(foot);
-    } else {
-      spdlog::warn("sim_robot: {} has no foot link {}; not sensing it", settings.urdf_path, foot);
-    }
+/// The robot of --urdf: its profile, what was inferred printed.
+RobotProfile loadProfile(const Options& options) {
+  const std::string profile_path =
+      options.profile.empty() ? defaultProfilePath(options.urdf) : options.profile;
+  RobotProfile profile = loadRobotProfile(options.urdf, profile_path);
+  spdlog::info(
+      "sim_robot: {} with {}", options.urdf,
+      profile_path.empty() ? "no profile (everything inferred)" : "profile " + profile_path);
+  for (const std::string& line : profile.inferred) spdlog::info("sim_robot: assumed {}", line);
+  if (!options.base.empty() && options.base != (profile.floating() ? "floating" : "fixed")) {
+    throw std::invalid_argument("--base " + options.base + " contradicts the profile's base (" +
+                                (profile.floating() ? "floating" : "fixed") + ")");
   }
-  settings.foot_links = feet;
-  std::vector<std::pair<std::string, std::string>> pairs;
-  for (const auto& pair : settings.self_collision_exclude) {
-    if (robot.findLink(pair.first) >= 0 && robot.findLink(pair.second) >= 0) pairs.push_back(pair);
-  }
-  settings.self_collision_exclude = pairs;
+  return profile;
 }
 
-SimSettings loadSettings(const Options& options, bool config_given) {
+SimSettings loadSettings(const Options& options, bool config_given,
+                         const std::optional<RobotProfile>& profile) {
   SimSettings settings;
   if (config_given || std::filesystem::exists(options.config)) {
     settings = loadSimSettings(options.config);
   } else {
     spdlog::info("sim_robot: no {} here; using the built-in scene", options.config);
   }
-  if (!options.urdf.empty()) settings.urdf_path = options.urdf;
+  if (profile) useRobotProfile(settings, *profile);
   if (options.base == "fixed") {
     settings.base_type = BaseType::kFixed;
   } else if (options.base == "floating") {
     settings.base_type = BaseType::kFloating;
   }
   if (options.rate_hz > 0.0) settings.rate_hz = options.rate_hz;
-  if (!options.urdf.empty()) dropLinksNotIn(settings);
   validateSimSettings(settings);
   return settings;
 }
@@ -136,15 +138,23 @@ int run(const Options& options, bool config_given) {
   if (!options.dds && !options.network.request.empty()) {
     throw std::invalid_argument("--interface and --peer apply to --dds");
   }
-  const SimSettings settings = loadSettings(options, config_given);
+  if (!options.profile.empty() && options.urdf.empty()) {
+    throw std::invalid_argument("--profile applies to --urdf");
+  }
+  std::optional<RobotProfile> profile;
+  if (!options.urdf.empty()) profile = loadProfile(options);
+  const SimSettings settings = loadSettings(options, config_given, profile);
   SteadyClock clock;
   SimWorld world(settings);
-  const RobotModel model = RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+  const RobotModel model = profile ? buildProfileModel(*profile)
+                                   : RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+  checkWireJointOrder(world, model);
   Eigen::VectorXd effort(world.numJoints());
   for (int j = 0; j < world.numJoints(); ++j) effort(j) = world.robot().joints[j].effort;
   HoldController hold(model, world.jointNames(), effort, settings.foot_links, settings.hold,
                       settings.timeStep());
-  world.reset(hold.nominalJointPosition(), hold.nominalBasePose());
+  if (!settings.start) world.reset(hold.nominalJointPosition(), hold.nominalBasePose());
+  warnIfDropped(world);
   spdlog::info("sim_robot: {} ({} joints, {:.2f} kg, {} base) at {:.0f} Hz, {} solver iterations{}",
                world.robot().name, world.numJoints(), world.totalMass(),
                settings.base_type == BaseType::kFloating ? "floating" : "fixed", settings.rate_hz,
@@ -155,11 +165,13 @@ int run(const Options& options, bool config_given) {
     const std::string robot = options.robot_name.empty() ? world.robot().name : options.robot_name;
     const SecurityOptions security = options.security.options("sim_robot");
     if (security.enabled) checkSecurityFiles(security);
-    dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.numJoints(), clock,
-                                              security);
-    spdlog::info("sim_robot: DDS domain {}: publishing {} every {} step(s), commands from {}",
-                 options.domain, dds->stateTopic(), settings.publish_decimation,
-                 dds->commandTopic());
+    dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.jointNames(),
+                                              world.robot().name, clock, security);
+    spdlog::info(
+        "sim_robot: DDS domain {}: publishing {} every {} step(s) and the joint names on {}, "
+        "commands from {}",
+        options.domain, dds->stateTopic(), settings.publish_decimation, dds->jointsTopic(),
+        dds->commandTopic());
   }
   const char* fallback =
       options.hold ? "the hold controller, frozen at the measured posture" : "zero torques";
@@ -289,7 +301,11 @@ int main(int argc, char** argv) {
   CLI::App app{"sim_robot: Bullet simulation of the robot and its surroundings, real-time paced"};
   Options options;
   app.add_option("--config", options.config, "scene and physics YAML")->capture_default_str();
-  app.add_option("--urdf", options.urdf, "robot description (overrides robot.urdf)");
+  app.add_option("--urdf", options.urdf,
+                 "robot description, with its profile (replaces the config's robot section)");
+  app.add_option("--profile", options.profile,
+                 "robot profile of --urdf (default: <urdf stem>.profile.yaml next to it, else "
+                 "inferred)");
   app.add_option("--base", options.base, "floating or fixed (overrides robot.base)")
       ->check(CLI::IsMember({"floating", "fixed"}));
   app.add_option("--rate", options.rate_hz, "physics rate in Hz (overrides physics.rate_hz)")
@@ -326,6 +342,9 @@ int main(int argc, char** argv) {
     return run(options, config_given);
   } catch (const ConfigError& e) {
     spdlog::error("sim_robot: config {}", e.what());
+    return 2;
+  } catch (const ProfileError& e) {
+    spdlog::error("{}", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
     spdlog::error("sim_robot: {}", e.what());
