@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Writes the test robots' collision meshes (small binary STL and OBJ files, in metres, in the
+link frame). Run from anywhere: python3 test/robots/make_meshes.py. The meshes are committed; this
+script only documents how they were made."""
+
+import math
+import os
+import struct
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def box(sx, sy, sz, cx=0.0, cy=0.0, cz=0.0):
+    """Vertices and outward-facing triangles of a box of edges (sx, sy, sz) centred at c."""
+    v = [(cx + dx * sx / 2, cy + dy * sy / 2, cz + dz * sz / 2)
+         for dx in (-1, 1) for dy in (-1, 1) for dz in (-1, 1)]
+    # Index = 4 * ix + 2 * iy + iz.
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    tris = []
+    for a, b, c, d in quads:
+        tris += [(a, b, c), (a, c, d)]
+    return v, tris
+
+
+def cylinder(radius, length, segments=16, cz=0.0):
+    """A prism of segments sides approximating a cylinder along z, centred at (0, 0, cz)."""
+    v = []
+    for k in range(segments):
+        a = 2 * math.pi * k / segments
+        x, y = radius * math.cos(a), radius * math.sin(a)
+        v += [(x, y, cz - length / 2), (x, y, cz + length / 2)]
+    bottom, top = len(v), len(v) + 1
+    v += [(0, 0, cz - length / 2), (0, 0, cz + length / 2)]
+    tris = []
+    for k in range(segments):
+        i0, i1 = 2 * k, 2 * ((k + 1) % segments)
+        tris += [(i0, i1, i1 + 1), (i0, i1 + 1, i0 + 1)]  # side, outward
+        tris += [(bottom, i1, i0), (top, i0 + 1, i1 + 1)]  # caps
+    return v, tris
+
+
+def normal(a, b, c):
+    u = [b[i] - a[i] for i in range(3)]
+    w = [c[i] - a[i] for i in range(3)]
+    n = (u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0])
+    length = math.sqrt(sum(x * x for x in n)) or 1.0
+    return tuple(x / length for x in n)
+
+
+def write_stl(path, mesh):
+    v, tris = mesh
+    with open(path, "wb") as f:
+        f.write(b"tether test mesh".ljust(80, b" "))
+        f.write(struct.pack("<I", len(tris)))
+        for t in tris:
+            a, b, c = (v[i] for i in t)
+            f.write(struct.pack("<12fH", *normal(a, b, c), *a, *b, *c, 0))
+
+
+def write_obj(path, mesh):
+    v, tris = mesh
+    with open(path, "w") as f:
+        f.write("# tether test mesh\n")
+        for p in v:
+            f.write("v %.6g %.6g %.6g\n" % p)
+        for t in tris:
+            f.write("f %d %d %d\n" % tuple(i + 1 for i in t))
+
+
+def out(robot, name):
+    directory = os.path.join(HERE, robot, "meshes")
+    os.makedirs(directory, exist_ok=True)
+    return os.path.join(directory, name)
+
+
+# Unitree style: the trunk and the thigh (the thigh hangs down from its joint).
+write_stl(out("unitree_style", "trunk.stl"), box(0.3762, 0.0935, 0.114))
+write_stl(out("unitree_style", "thigh.stl"), box(0.034, 0.0245, 0.213, cz=-0.1065))
+
+# ANYbotics style: the shank (STL) and the sensor cage on the back (OBJ).
+write_stl(out("anybotics_style", "shank.stl"), box(0.04, 0.04, 0.30, cz=-0.15))
+write_obj(out("anybotics_style", "sensor_cage.obj"), cylinder(0.08, 0.12))
+
+# 7-DoF arm: links 0-3 as STL, 4-7 as OBJ; each a cylinder from the link origin along its z.
+ARM = [(0.09, 0.15), (0.07, 0.19), (0.07, 0.19), (0.06, 0.20), (0.06, 0.17), (0.05, 0.20),
+       (0.05, 0.07), (0.04, 0.04)]
+for i, (r, h) in enumerate(ARM):
+    mesh = cylinder(r, h, cz=h / 2)
+    if i < 4:
+        write_stl(out("arm7", "link_%d.stl" % i), mesh)
+    else:
+        write_obj(out("arm7", "link_%d.obj" % i), mesh)
