@@ -27,6 +27,13 @@ std::string lineOf(const YAML::Node& node) {
 // Walks the document in file order and reports the first key that no visited node read.
 void checkUnread(const detail::ConfigState& state, const YAML::Node& node,
                  const std::string& path) {
+  if (node.IsSequence()) {  // elements read as maps (childList) are checked like maps
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string element_path = path + "[" + std::to_string(i) + "]";
+      if (state.read_keys.count(element_path) != 0) checkUnread(state, node[i], element_path);
+    }
+    return;
+  }
   if (!node.IsMap()) return;
   const auto visited = state.read_keys.find(path);
   for (const auto& entry : node) {
@@ -78,6 +85,25 @@ ConfigNode ConfigNode::child(const std::string& key) const {
 ConfigNode ConfigNode::childOr(const std::string& key) const {
   if (!has(key)) return ConfigNode(state_, YAML::Node(YAML::NodeType::Map), keyPath(key));
   return child(key);
+}
+
+std::vector<ConfigNode> ConfigNode::childList(const std::string& key) const {
+  const YAML::Node node = required(key);
+  if (!node.IsSequence()) fail(key, "must be a list (got " + describe(node) + ")");
+  std::vector<ConfigNode> elements;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string element = key + "[" + std::to_string(i) + "]";
+    if (!node[i].IsMap()) fail(element, "must be a map (got " + describe(node[i]) + ")");
+    elements.push_back(ConfigNode(state_, node[i], keyPath(element)));
+  }
+  return elements;
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> names;
+  if (!node_.IsMap()) return names;
+  for (const auto& entry : node_) names.push_back(entry.first.as<std::string>());
+  return names;
 }
 
 std::string ConfigNode::describe(const YAML::Node& node) {
@@ -146,6 +172,18 @@ std::vector<std::string> ConfigNode::convert<std::vector<std::string>>(
     if (!node[i].IsScalar())
       fail(key + "[" + std::to_string(i) + "]", "must be a string (got " + describe(node[i]) + ")");
     values.push_back(node[i].Scalar());
+  }
+  return values;
+}
+
+template <>
+std::vector<std::vector<std::string>> ConfigNode::convert<std::vector<std::vector<std::string>>>(
+    const std::string& key, const YAML::Node& node) const {
+  if (!node.IsSequence()) fail(key, "must be a list of lists (got " + describe(node) + ")");
+  std::vector<std::vector<std::string>> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    values.push_back(
+        convert<std::vector<std::string>>(key + "[" + std::to_string(i) + "]", node[i]));
   }
   return values;
 }

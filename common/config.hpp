@@ -63,6 +63,12 @@ class ConfigNode {
   ConfigNode child(const std::string& key) const;
   /// An optional nested map; an empty map when absent (so its getOr() defaults apply).
   ConfigNode childOr(const std::string& key) const;
+  /// A required list of maps ([{link: ee, radius: 0.04}, ...]): one node per element, whose keys
+  /// read as "key[i].name" and are checked by finish() like any other.
+  std::vector<ConfigNode> childList(const std::string& key) const;
+  /// This map's keys in file order (a map whose keys are names, e.g. joint: value); reading them
+  /// is still up to get().
+  std::vector<std::string> keys() const;
 
   /// "mpc.horizon" for key "horizon" in this node.
   std::string keyPath(const std::string& key) const;
@@ -123,6 +129,9 @@ std::vector<double> ConfigNode::convert<std::vector<double>>(const std::string& 
                                                              const YAML::Node& node) const;
 template <>
 std::vector<std::string> ConfigNode::convert<std::vector<std::string>>(
+    const std::string& key, const YAML::Node& node) const;
+template <>
+std::vector<std::vector<std::string>> ConfigNode::convert<std::vector<std::vector<std::string>>>(
     const std::string& key, const YAML::Node& node) const;
 template <>
 Eigen::Vector3d ConfigNode::convert<Eigen::Vector3d>(const std::string& key,

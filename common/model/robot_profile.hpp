@@ -11,7 +11,8 @@
 //                                       # (between the base and the end effector); inferred: none
 //   feet: [LF_FOOT, RF_FOOT, ...]       # floating base, >= 2 contact frames, in the order of the
 //                                       # force blocks; inferred: the leaf links (through fixed
-//                                       # joints) with a sphere collision, >= 2 joints from the root
+//                                       # joints) with a sphere collision, >= 2 joints from the
+//                                       root
 //   gait_groups: [[LF_FOOT, RH_FOOT], [RF_FOOT, LH_FOOT]]   # feet that swing together (trot);
 //                                       # inferred for four feet: the diagonals of the nominal pose
 //   arm_joints: [arm_joint1, ...]       # inferred: the actuated joints from the base to the
@@ -89,8 +90,8 @@ struct RobotProfile {
   BaseType base = BaseType::kFixed;
   std::string base_link;  // the URDF root link
   std::string end_effector;
-  std::optional<std::string> ft_sensor;  // nullopt: no F/T sensor (no wrench feedback)
-  std::vector<std::string> feet;         // floating base only, in force-block order
+  std::optional<std::string> ft_sensor;       // nullopt: no F/T sensor (no wrench feedback)
+  std::vector<std::string> feet;              // floating base only, in force-block order
   std::vector<std::vector<int>> gait_groups;  // indices into feet; empty: standing only
   std::vector<std::string> arm_joints;        // from the base towards the end effector
   std::optional<ProfileNominal> nominal;      // nullopt: none anywhere (refused for floating)
@@ -119,6 +120,10 @@ RobotProfile loadRobotProfile(const std::string& urdf_path, const std::string& p
 RobotProfile robotProfileFromString(const std::string& urdf_path, const std::string& yaml_text,
                                     const std::string& source_name);
 
+/// The model with the profile's nominal applied as given (nothing checked but the joint names):
+/// what checkRobotProfile looks at.
+RobotModel profileModelUnchecked(const RobotProfile& profile);
+
 /// The rigid-body model of the profile's robot with its nominal configuration applied. Throws
 /// ProfileError for a floating base without a nominal pose, or a nominal joint outside its limits
 /// (naming the joint, the value and the limits).
@@ -130,5 +135,20 @@ RobotModel buildProfileModel(const RobotProfile& profile);
 /// inertias (mass > 0 and positive definite for links that carry mass, with their real
 /// magnitudes); the end effector reachable through arm joints.
 std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model);
+
+/// The nominal pose's figures the bring-up check prints (foot data: floating base only).
+struct NominalSummary {
+  double mass = 0.0;                              // kg, the moving bodies
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  // world
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> foot_positions;  // per foot, world
+  std::vector<double> foot_lowest_z;            // the foot frame's z less its sphere's radius
+  double support_margin = 0.0;  // m: CoM to the support polygon's edge (xy), < 0 outside
+};
+NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& model);
+
+/// Signed distance of p to the boundary of the convex hull of points (> 0 inside); -infinity for
+/// fewer than 2 distinct points. Two points: the hull is a segment, p is never inside.
+double supportPolygonMargin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& p);
 
 }  // namespace tether

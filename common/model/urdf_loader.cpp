@@ -118,7 +118,12 @@ class TreeBuilder {
     const Eigen::Matrix3d& inertia_inertial = in.inertia;
     const double min_eigenvalue =
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia_inertial).eigenvalues().minCoeff();
-    if (min_eigenvalue < -1e-12) throw UrdfError(where + "<inertia> is not positive semi-definite");
+    if (min_eigenvalue < -1e-12) {
+      std::ostringstream message;  // %g-like: a tiny negative moment reads as itself
+      message << where << "<inertia> is not positive semi-definite (smallest principal moment "
+              << min_eigenvalue << " kg m^2)";
+      throw UrdfError(message.str());
+    }
     if (body < 0) return;  // welded to the world: does not move, does not count
     const Transform body_to_inertial = body_to_link * in.link_to_inertial;
     const Eigen::Matrix3d& R = body_to_inertial.rotation;

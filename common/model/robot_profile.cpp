@@ -1,0 +1,746 @@
+#include "common/model/robot_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "common/config.hpp"
+#include "common/model/kinematics.hpp"
+#include "common/rotations.hpp"
+
+namespace tether {
+namespace {
+
+constexpr double kDefaultSphereRadius = 0.04;  // m: the shipped robot's arm spheres
+constexpr double kFootOnGroundTolerance = 0.005;
+
+/// %g of a number: a tiny value reads as its magnitude (-2e-09), never as -0.000000.
+std::string num(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out.empty() ? "none" : out;
+}
+
+// ---- the URDF's tree, by link index ----
+
+class UrdfTree {
+ public:
+  explicit UrdfTree(const ParsedUrdf& urdf) : urdf_(urdf) {}
+
+  const UrdfLink& link(int i) const { return urdf_.links[i]; }
+  int parentLink(int i) const {
+    const int j = urdf_.links[i].parent_joint;
+    return j < 0 ? -1 : urdf_.joints[j].parent_link;
+  }
+  bool actuated(int joint) const { return urdf_.joints[joint].kind != UrdfJointKind::kFixed; }
+
+  /// Joints from the root down to link i (root first).
+  std::vector<int> jointsTo(int i) const {
+    std::vector<int> joints;
+    for (int l = i; urdf_.links[l].parent_joint >= 0; l = parentLink(l)) {
+      joints.push_back(urdf_.links[l].parent_joint);
+    }
+    std::reverse(joints.begin(), joints.end());
+    return joints;
+  }
+  std::vector<int> actuatedJointsTo(int i) const {
+    std::vector<int> out;
+    for (const int j : jointsTo(i)) {
+      if (actuated(j)) out.push_back(j);
+    }
+    return out;
+  }
+  /// Whether a is link b or one of its ancestors.
+  bool isAncestorOrSelf(int a, int b) const {
+    for (int l = b; l >= 0; l = parentLink(l)) {
+      if (l == a) return true;
+    }
+    return false;
+  }
+  /// No actuated joint below link i.
+  bool rigidSubtree(int i) const {
+    for (const int j : urdf_.links[i].child_joints) {
+      if (actuated(j) || !rigidSubtree(urdf_.joints[j].child_link)) return false;
+    }
+    return true;
+  }
+  bool hasSphere(int i) const { return sphereRadius(i) > 0.0; }
+  double sphereRadius(int i) const {
+    for (const UrdfCollision& c : urdf_.links[i].collisions) {
+      if (c.kind == UrdfGeometryKind::kSphere) return c.size.x();
+    }
+    return 0.0;
+  }
+  int jointIndex(const std::string& name) const {
+    for (int j = 0; j < static_cast<int>(urdf_.joints.size()); ++j) {
+      if (urdf_.joints[j].name == name) return j;
+    }
+    return -1;
+  }
+
+ private:
+  const ParsedUrdf& urdf_;
+};
+
+// ---- reading the profile ----
+
+struct Reader {
+  const ParsedUrdf& urdf;
+  const UrdfTree& tree;
+  std::string file;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw ProfileError(file + ": " + key + ": " + message);
+  }
+  int link(const std::string& key, const std::string& name) const {
+    const int i = urdf.findLink(name);
+    if (i < 0) fail(key, "no link named '" + name + "' in " + urdf.source_path);
+    return i;
+  }
+  Eigen::Vector3d vec3(const ConfigNode& node, const std::string& key) const {
+    return node.get<Eigen::Vector3d>(key);
+  }
+};
+
+std::optional<Eigen::Vector3d> parseTriple(const std::optional<std::string>& text) {
+  if (!text) return std::nullopt;
+  std::istringstream in(*text);
+  Eigen::Vector3d v;
+  if (!(in >> v(0) >> v(1) >> v(2))) return std::nullopt;  // the model's loader names it
+  return v;
+}
+
+/// The URDF's <tether:nominal> as a ProfileNominal (positions already checked by the loader).
+std::optional<ProfileNominal> urdfNominal(const ParsedUrdf& urdf) {
+  if (!urdf.nominal) return std::nullopt;
+  ProfileNominal out;
+  out.base_position = parseTriple(urdf.nominal->base_position);
+  out.base_euler_zyx = parseTriple(urdf.nominal->base_euler_zyx);
+  for (const UrdfNominal::Joint& joint : urdf.nominal->joints) {
+    if (joint.position) out.joints.emplace_back(joint.name, *joint.position);
+  }
+  out.source = "URDF " + urdf.source_path + " <tether:nominal>";
+  return out;
+}
+
+CollisionObstacle obstacleFromPrimitive(const std::string& link, const UrdfCollision& c) {
+  CollisionObstacle o;
+  o.link = link;
+  o.link_to_shape = c.link_to_shape;
+  o.kind = c.kind == UrdfGeometryKind::kBox ? CollisionObstacle::Kind::kBox
+                                            : CollisionObstacle::Kind::kCylinder;
+  o.size = c.size;
+  return o;
+}
+
+/// The link's box and cylinder collision primitives (meshes and spheres are skipped).
+std::vector<CollisionObstacle> urdfObstacles(const ParsedUrdf& urdf, int link) {
+  std::vector<CollisionObstacle> out;
+  for (const UrdfCollision& c : urdf.links[link].collisions) {
+    if (c.kind == UrdfGeometryKind::kBox || c.kind == UrdfGeometryKind::kCylinder) {
+      out.push_back(obstacleFromPrimitive(urdf.links[link].name, c));
+    }
+  }
+  return out;
+}
+
+std::string describeObstacles(const std::vector<CollisionObstacle>& obstacles) {
+  std::string out;
+  for (const CollisionObstacle& o : obstacles) {
+    out += (out.empty() ? "" : ", ") + o.link + " " +
+           (o.kind == CollisionObstacle::Kind::kBox
+                ? "box " + num(o.size.x()) + " x " + num(o.size.y()) + " x " + num(o.size.z())
+                : "cylinder r " + num(o.size.x()) + " h " + num(o.size.z()));
+  }
+  return out.empty() ? "none" : out;
+}
+
+/// Foot positions in the root link's frame at the nominal pose (for the trot diagonals).
+std::vector<Eigen::Vector3d> nominalFeetInBase(const RobotProfile& profile) {
+  RobotProfile fixed = profile;
+  fixed.base = BaseType::kFixed;  // only the joints matter; no nominal check here
+  const RobotModel model = profileModelUnchecked(fixed);
+  RobotData data(model);
+  forwardKinematics(model, data, model.nominal_configuration);
+  updateFramePlacements(model, data);
+  std::vector<Eigen::Vector3d> out;
+  for (const std::string& foot : profile.feet) {
+    out.push_back(data.frame_placement[model.frameIndex(foot)].translation);
+  }
+  return out;
+}
+
+/// The trot pairs of four feet: front-left with hind-right and front-right with hind-left, the
+/// pair of feet[0] first; empty when the feet are not one per quadrant.
+std::vector<std::vector<int>> diagonalPairs(const std::vector<Eigen::Vector3d>& p) {
+  if (p.size() != 4) return {};
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& x : p) centre += x / 4.0;
+  int quadrant[2][2] = {{-1, -1}, {-1, -1}};  // [front][left]
+  for (int i = 0; i < 4; ++i) {
+    const int front = p[i].x() > centre.x(), left = p[i].y() > centre.y();
+    if (quadrant[front][left] >= 0) return {};
+    quadrant[front][left] = i;
+  }
+  std::vector<int> a{quadrant[1][1], quadrant[0][0]}, b{quadrant[1][0], quadrant[0][1]};
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  if (std::find(a.begin(), a.end(), 0) != a.end()) return {a, b};
+  return {b, a};
+}
+
+void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root,
+                 const std::string& file) {
+  const UrdfTree tree(urdf);
+  const Reader r{urdf, tree, file};
+  const std::string root_name = urdf.links[urdf.root].name;
+
+  // Feet: given, or the rigid leaves with a sphere, >= 2 actuated joints from the root.
+  std::vector<int> foot_links;
+  if (root.has("feet")) {
+    for (const std::string& name : root.get<std::vector<std::string>>("feet")) {
+      const int l = r.link("feet", name);
+      if (std::find(foot_links.begin(), foot_links.end(), l) != foot_links.end()) {
+        r.fail("feet", "link '" + name + "' is listed twice");
+      }
+      foot_links.push_back(l);
+    }
+  } else {
+    for (int l = 0; l < static_cast<int>(urdf.links.size()); ++l) {
+      if (!tree.hasSphere(l) || !tree.rigidSubtree(l) || tree.actuatedJointsTo(l).size() < 2) {
+        continue;
+      }
+      // The deepest such link of a rigid chain (a sphere on the shank and the foot: the foot).
+      bool below = false;
+      for (int m = 0; m < static_cast<int>(urdf.links.size()); ++m) {
+        below = below || (m != l && tree.hasSphere(m) && tree.isAncestorOrSelf(l, m));
+      }
+      if (!below) foot_links.push_back(l);
+    }
+  }
+  std::vector<std::string> foot_names;
+  for (const int l : foot_links) foot_names.push_back(urdf.links[l].name);
+
+  if (root.has("base")) {
+    const std::string base = root.get<std::string>("base");
+    if (base == "fixed") {
+      p.base = BaseType::kFixed;
+    } else if (base == "floating") {
+      p.base = BaseType::kFloating;
+    } else {
+      r.fail("base", "must be fixed or floating (got '" + base + "')");
+    }
+  } else {
+    p.base = foot_links.size() >= 2 ? BaseType::kFloating : BaseType::kFixed;
+    p.inferred.push_back(
+        std::string("base: ") + (p.floating() ? "floating" : "fixed") +
+        (p.floating() ? " (" + std::to_string(foot_links.size()) + " feet found)"
+                      : " (no feet: no rigid leaf link with a sphere collision below 2 joints)"));
+  }
+  if (p.floating()) {
+    if (foot_links.size() < 2) {
+      r.fail("feet", root.has("feet") ? "a floating base needs at least 2 feet (got " +
+                                            std::to_string(foot_links.size()) + ")"
+                                      : "none found (no rigid leaf link with a sphere collision "
+                                        "below 2 joints of " +
+                                            root_name + "); name them");
+    }
+    p.feet = foot_names;
+    if (!root.has("feet")) {
+      p.inferred.push_back("feet: " + joinNames(foot_names) +
+                           " (the rigid leaf links with a sphere collision, in file order)");
+    }
+  } else if (root.has("feet")) {
+    r.fail("feet", "a fixed base has no feet");
+  }
+
+  // End effector: given, or the deepest leaf that is not a foot (first in file order).
+  int ee = -1;
+  if (root.has("end_effector")) {
+    ee = r.link("end_effector", root.get<std::string>("end_effector"));
+  } else {
+    std::size_t best_depth = 0;
+    for (int l = 0; l < static_cast<int>(urdf.links.size()); ++l) {
+      if (!urdf.links[l].child_joints.empty()) continue;
+      bool on_leg = false;
+      for (const int f : foot_links) on_leg = on_leg || tree.isAncestorOrSelf(l, f);
+      if (on_leg) continue;
+      const std::size_t depth = tree.actuatedJointsTo(l).size();
+      if (depth > best_depth) {
+        best_depth = depth;
+        ee = l;
+      }
+    }
+    if (ee < 0) {
+      r.fail("end_effector",
+             "cannot be inferred: no leaf link below an actuated joint that is "
+             "not a foot; name the frame the operator moves");
+    }
+    p.inferred.push_back("end_effector: " + urdf.links[ee].name +
+                         (p.floating() ? " (the deepest leaf link that is not a foot)"
+                                       : " (the last link of the chain)"));
+  }
+  p.end_effector = urdf.links[ee].name;
+  for (const int f : foot_links) {
+    if (p.floating() && tree.isAncestorOrSelf(ee, f)) {
+      r.fail("end_effector",
+             "link '" + p.end_effector + "' carries the foot '" + urdf.links[f].name + "'");
+    }
+  }
+
+  // Arm joints: given (each must move the end effector), or those from the base to it.
+  const std::vector<int> ee_joints = tree.actuatedJointsTo(ee);
+  if (root.has("arm_joints")) {
+    for (const std::string& name : root.get<std::vector<std::string>>("arm_joints")) {
+      const int j = tree.jointIndex(name);
+      if (j < 0) r.fail("arm_joints", "no joint named '" + name + "' in " + urdf.source_path);
+      if (std::find(ee_joints.begin(), ee_joints.end(), j) == ee_joints.end()) {
+        r.fail("arm_joints", "joint '" + name + "' is not an actuated joint between " + root_name +
+                                 " and the end effector " + p.end_effector);
+      }
+      p.arm_joints.push_back(name);
+    }
+  } else {
+    for (const int j : ee_joints) p.arm_joints.push_back(urdf.joints[j].name);
+    p.inferred.push_back("arm_joints: " + joinNames(p.arm_joints) + " (the actuated joints from " +
+                         root_name + " to " + p.end_effector + ")");
+  }
+  if (!p.floating() && p.arm_joints.empty()) {
+    r.fail("end_effector", "link '" + p.end_effector + "' is moved by no actuated joint");
+  }
+
+  // F/T sensor: on the arm (an ancestor of the end effector below the first arm joint).
+  if (root.has("ft_sensor")) {
+    const std::string name = root.get<std::string>("ft_sensor");
+    if (name != "none") {
+      r.link("ft_sensor", name);
+      p.ft_sensor = name;  // on the arm: checked by buildProfileModel and checkRobotProfile
+    }
+  } else {
+    p.inferred.push_back("ft_sensor: none (no wrench feedback; name the link to have it)");
+  }
+
+  // Gait groups.
+  if (root.has("gait_groups")) {
+    if (!p.floating()) r.fail("gait_groups", "a fixed base has no feet");
+    const auto groups = root.get<std::vector<std::vector<std::string>>>("gait_groups");
+    std::set<int> seen;
+    for (const std::vector<std::string>& names : groups) {
+      std::vector<int> group;
+      for (const std::string& name : names) {
+        const auto it = std::find(p.feet.begin(), p.feet.end(), name);
+        if (it == p.feet.end()) r.fail("gait_groups", "'" + name + "' is not one of the feet");
+        const int index = static_cast<int>(it - p.feet.begin());
+        if (!seen.insert(index).second) {
+          r.fail("gait_groups", "foot '" + name + "' is in more than one group");
+        }
+        group.push_back(index);
+      }
+      std::sort(group.begin(), group.end());
+      if (!group.empty()) p.gait_groups.push_back(group);
+    }
+  }
+
+  // Nominal: the profile's over the URDF's, per joint.
+  std::optional<ProfileNominal> nominal = urdfNominal(urdf);
+  if (root.has("nominal")) {
+    const ConfigNode n = root.child("nominal");
+    ProfileNominal merged = nominal.value_or(ProfileNominal{});
+    if (n.has("base_position") || n.has("base_euler_zyx")) {
+      if (!p.floating()) r.fail("nominal", "a fixed base has no base pose");
+    }
+    if (n.has("base_position")) merged.base_position = n.get<Eigen::Vector3d>("base_position");
+    if (n.has("base_euler_zyx")) merged.base_euler_zyx = n.get<Eigen::Vector3d>("base_euler_zyx");
+    if (n.has("joints")) {
+      const ConfigNode joints = n.child("joints");
+      for (const std::string& name : joints.keys()) {
+        const int j = tree.jointIndex(name);
+        if (j < 0 || !tree.actuated(j)) {
+          r.fail("nominal.joints", "no actuated joint named '" + name + "' in " + urdf.source_path);
+        }
+        const double value = joints.get<double>(name);
+        auto it = std::find_if(merged.joints.begin(), merged.joints.end(),
+                               [&](const auto& entry) { return entry.first == name; });
+        if (it != merged.joints.end()) {
+          it->second = value;
+        } else {
+          merged.joints.emplace_back(name, value);
+        }
+      }
+    }
+    merged.source = "profile " + file + (nominal ? " over " + nominal->source : "");
+    nominal = merged;
+  } else {
+    p.inferred.push_back(nominal ? "nominal: the URDF's <tether:nominal>"
+                                 : "nominal: none (joints at 0" +
+                                       std::string(p.floating() ? ", base at the origin)" : ")"));
+  }
+  p.nominal = nominal;
+
+  // Gait groups inferred once the nominal pose is known.
+  if (p.floating() && !root.has("gait_groups")) {
+    p.gait_groups = diagonalPairs(nominalFeetInBase(p));
+    std::string groups;
+    for (const std::vector<int>& g : p.gait_groups) {
+      std::vector<std::string> names;
+      for (const int i : g) names.push_back(p.feet[i]);
+      groups += (groups.empty() ? "" : ", ") + ("[" + joinNames(names) + "]");
+    }
+    p.inferred.push_back(p.gait_groups.empty()
+                             ? "gait_groups: none (standing only; the trot diagonals are inferred "
+                               "for four feet, one per quadrant)"
+                             : "gait_groups: " + groups + " (the diagonals of the nominal pose)");
+  }
+
+  if (root.has("friction")) {
+    p.friction = root.get<double>("friction", positive, "must be > 0");
+  } else {
+    p.inferred.push_back("friction: " + num(p.friction) + " (the default)");
+  }
+
+  // Self-collision.
+  const ConfigNode sc = root.childOr("self_collision");
+  if (sc.has("spheres")) {
+    int i = 0;
+    for (const ConfigNode& s : sc.childList("spheres")) {
+      const std::string key = "self_collision.spheres[" + std::to_string(i++) + "]";
+      CollisionSphere sphere;
+      sphere.link = urdf.links[r.link(key, s.get<std::string>("link"))].name;
+      sphere.radius = s.get<double>("radius", positive, "must be > 0");
+      p.collision_spheres.push_back(sphere);
+    }
+  } else {
+    std::vector<std::string> names;
+    if (!p.arm_joints.empty()) {
+      names.push_back(p.end_effector);
+      if (p.ft_sensor) names.push_back(*p.ft_sensor);
+      if (p.arm_joints.size() >= 2) {
+        const int j = tree.jointIndex(p.arm_joints[p.arm_joints.size() - 2]);
+        names.push_back(urdf.links[urdf.joints[j].child_link].name);
+      }
+    }
+    std::vector<std::string> unique;
+    for (const std::string& n : names) {
+      if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
+    }
+    for (const std::string& n : unique) p.collision_spheres.push_back({n, kDefaultSphereRadius});
+    p.inferred.push_back(
+        "self_collision.spheres: " + joinNames(unique) +
+        (unique.empty() ? " (no arm)"
+                        : ", radius " + num(kDefaultSphereRadius) +
+                              " (the end effector, the F/T link, the link two joints above)"));
+  }
+  if (sc.has("obstacles")) {
+    int i = 0;
+    for (const ConfigNode& o : sc.childList("obstacles")) {
+      const std::string key = "self_collision.obstacles[" + std::to_string(i++) + "]";
+      const int l = r.link(key, o.get<std::string>("link"));
+      const int shapes = o.has("box") + o.has("cylinder") + o.has("from_urdf");
+      if (shapes != 1) r.fail(key, "needs exactly one of box, cylinder, from_urdf");
+      if (o.has("from_urdf")) {
+        if (!o.get<bool>("from_urdf")) r.fail(key, "from_urdf: false means nothing; drop it");
+        const std::vector<CollisionObstacle> found = urdfObstacles(urdf, l);
+        if (found.empty()) {
+          r.fail(key, "link '" + urdf.links[l].name +
+                          "' has no box or cylinder collision in the URDF (give the shape)");
+        }
+        p.collision_obstacles.insert(p.collision_obstacles.end(), found.begin(), found.end());
+        continue;
+      }
+      CollisionObstacle obstacle;
+      obstacle.link = urdf.links[l].name;
+      obstacle.link_to_shape.translation = o.getOr<Eigen::Vector3d>("xyz", Eigen::Vector3d::Zero());
+      obstacle.link_to_shape.rotation = eulerZyxToRotation<double>(
+          o.getOr<Eigen::Vector3d>("euler_zyx", Eigen::Vector3d::Zero()));
+      if (o.has("box")) {
+        obstacle.kind = CollisionObstacle::Kind::kBox;
+        obstacle.size = o.get<Eigen::Vector3d>("box");
+        if (!(obstacle.size.minCoeff() > 0.0)) r.fail(key + ".box", "edges must be > 0");
+      } else {
+        const ConfigNode c = o.child("cylinder");
+        obstacle.kind = CollisionObstacle::Kind::kCylinder;
+        const double radius = c.get<double>("radius", positive, "must be > 0");
+        obstacle.size =
+            Eigen::Vector3d(radius, radius, c.get<double>("length", positive, "must be > 0"));
+      }
+      p.collision_obstacles.push_back(obstacle);
+    }
+  } else {
+    p.collision_obstacles = urdfObstacles(urdf, urdf.root);
+    p.inferred.push_back("self_collision.obstacles: " + describeObstacles(p.collision_obstacles) +
+                         (p.collision_obstacles.empty()
+                              ? " (" + root_name + " has no box or cylinder collision)"
+                              : " (" + root_name + "'s box and cylinder collision)"));
+  }
+  if (sc.has("exclude")) {
+    for (const std::vector<std::string>& pair :
+         sc.get<std::vector<std::vector<std::string>>>("exclude")) {
+      if (pair.size() != 2) r.fail("self_collision.exclude", "each entry is a pair of links");
+      r.link("self_collision.exclude", pair[0]);
+      r.link("self_collision.exclude", pair[1]);
+      p.collision_exclude.emplace_back(pair[0], pair[1]);
+    }
+  } else {
+    p.inferred.push_back("self_collision.exclude: none (only adjacent links never collide)");
+  }
+
+  if (root.has("mesh_collision")) {
+    const std::string mode = root.get<std::string>("mesh_collision");
+    if (mode == "convex_hull") {
+      p.mesh_collision = MeshCollision::kConvexHull;
+    } else if (mode == "bounding_box") {
+      p.mesh_collision = MeshCollision::kBoundingBox;
+    } else {
+      r.fail("mesh_collision", "must be convex_hull or bounding_box (got '" + mode + "')");
+    }
+  } else {
+    bool meshes = false;
+    for (const UrdfLink& link : urdf.links) {
+      for (const UrdfCollision& c : link.collisions)
+        meshes = meshes || c.kind == UrdfGeometryKind::kMesh;
+    }
+    if (meshes) p.inferred.push_back("mesh_collision: convex_hull (the default)");
+  }
+}
+
+/// The nominal joint values checked against the limits, one line per joint outside.
+std::vector<std::string> nominalLimitProblems(const RobotProfile& profile,
+                                              const RobotModel& model) {
+  std::vector<std::string> problems;
+  if (!profile.nominal) return problems;
+  for (const auto& [name, value] : profile.nominal->joints) {
+    const auto it = std::find(model.joint_names.begin(), model.joint_names.end(), name);
+    if (it == model.joint_names.end()) continue;
+    const JointLimits& limits = model.joint_limits[it - model.joint_names.begin()];
+    if (value < limits.lower || value > limits.upper) {
+      problems.push_back("joint '" + name + "': nominal " + num(value) +
+                         " is outside its limits [" + num(limits.lower) + ", " + num(limits.upper) +
+                         "] (" + profile.nominal->source + ")");
+    }
+  }
+  return problems;
+}
+
+std::optional<std::string> noNominalProblem(const RobotProfile& profile) {
+  if (!profile.floating() || (profile.nominal && profile.nominal->base_position)) {
+    return std::nullopt;
+  }
+  return "nominal: the floating base '" + profile.base_link + "' has no nominal pose (neither " +
+         (profile.profile_path.empty() ? "a profile" : "the profile " + profile.profile_path) +
+         " nor the URDF's <tether:nominal> gives nominal.base_position): it would start at z = 0, "
+         "legs through the ground";
+}
+
+std::optional<std::string> ftProblem(const RobotProfile& profile, const RobotModel& model) {
+  if (!profile.ft_sensor) return std::nullopt;
+  const int ft = model.findFrame(*profile.ft_sensor);
+  const int ee = model.findFrame(profile.end_effector);
+  if (ft < 0 || ee < 0) return "ft_sensor: no frame '" + *profile.ft_sensor + "'";
+  const int ft_body = model.frames[ft].body, ee_body = model.frames[ee].body;
+  std::set<int> arm_bodies;
+  for (const std::string& joint : profile.arm_joints) {
+    const auto it = std::find(model.joint_names.begin(), model.joint_names.end(), joint);
+    if (it != model.joint_names.end()) {
+      arm_bodies.insert(model.num_base_dofs + static_cast<int>(it - model.joint_names.begin()));
+    }
+  }
+  const std::vector<int>& up = ee_body >= 0 ? model.supports[ee_body] : std::vector<int>{};
+  const bool on_path = std::find(up.begin(), up.end(), ft_body) != up.end();
+  if (on_path && arm_bodies.count(ft_body) != 0) return std::nullopt;
+  return "ft_sensor: link '" + *profile.ft_sensor + "' is not on the arm (between " +
+         profile.base_link + " and the end effector " + profile.end_effector +
+         "): the operator would feel the tool's weight as a constant force";
+}
+
+}  // namespace
+
+std::string defaultProfilePath(const std::string& urdf_path) {
+  namespace fs = std::filesystem;
+  const fs::path urdf(urdf_path);
+  const fs::path candidate = urdf.parent_path() / (urdf.stem().string() + ".profile.yaml");
+  std::error_code ec;
+  return fs::exists(candidate, ec) ? candidate.string() : std::string();
+}
+
+RobotProfile loadRobotProfile(const std::string& urdf_path, const std::string& profile_path) {
+  if (profile_path.empty()) return robotProfileFromString(urdf_path, "", "");
+  std::ifstream in(profile_path);
+  if (!in) throw ProfileError(profile_path + ": cannot open the robot profile");
+  std::stringstream text;
+  text << in.rdbuf();
+  return robotProfileFromString(urdf_path, text.str(), profile_path);
+}
+
+RobotProfile robotProfileFromString(const std::string& urdf_path, const std::string& yaml_text,
+                                    const std::string& source_name) {
+  const ParsedUrdf urdf = parseUrdf(urdf_path);
+  RobotProfile p;
+  p.urdf_path = urdf_path;
+  p.profile_path = source_name;
+  p.robot_name = urdf.name;
+  p.base_link = urdf.links[urdf.root].name;
+  try {
+    const ConfigFile file =
+        ConfigFile::fromString(yaml_text, source_name.empty() ? "(no profile)" : source_name);
+    readProfile(p, urdf, file.root(), source_name.empty() ? "(no profile)" : source_name);
+    file.finish();
+  } catch (const ConfigError& e) {
+    throw ProfileError(e.what());
+  }
+  return p;
+}
+
+RobotModel profileModelUnchecked(const RobotProfile& profile) {
+  RobotModel model = RobotModel::fromUrdf(profile.urdf_path, profile.base);
+  if (!profile.nominal) return model;
+  Eigen::VectorXd& q = model.nominal_configuration;
+  if (profile.floating()) {
+    if (profile.nominal->base_position) q.head<3>() = *profile.nominal->base_position;
+    if (profile.nominal->base_euler_zyx) q.segment<3>(3) = *profile.nominal->base_euler_zyx;
+  }
+  for (const auto& [name, value] : profile.nominal->joints) {
+    const auto it = std::find(model.joint_names.begin(), model.joint_names.end(), name);
+    if (it == model.joint_names.end()) {
+      throw ProfileError(profile.nominal->source + ": nominal.joints: no actuated joint named '" +
+                         name + "'");
+    }
+    q(model.num_base_dofs + static_cast<int>(it - model.joint_names.begin())) = value;
+  }
+  return model;
+}
+
+RobotModel buildProfileModel(const RobotProfile& profile) {
+  RobotModel model = profileModelUnchecked(profile);
+  const std::string where = profile.profile_path.empty() ? profile.urdf_path : profile.profile_path;
+  if (const auto problem = noNominalProblem(profile)) throw ProfileError(where + ": " + *problem);
+  const std::vector<std::string> limits = nominalLimitProblems(profile, model);
+  if (!limits.empty()) throw ProfileError(where + ": " + limits.front());
+  if (const auto problem = ftProblem(profile, model)) throw ProfileError(where + ": " + *problem);
+  return model;
+}
+
+double supportPolygonMargin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& p) {
+  // Convex hull (Andrew's monotone chain), counter-clockwise.
+  std::vector<Eigen::Vector2d> pts = points;
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull;
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::size_t start = hull.size();
+    for (const Eigen::Vector2d& q : pts) {
+      while (hull.size() >= start + 2 && cross(hull[hull.size() - 2], hull.back(), q) <= 0) {
+        hull.pop_back();
+      }
+      hull.push_back(q);
+    }
+    hull.pop_back();
+    std::reverse(pts.begin(), pts.end());
+  }
+  if (hull.size() < 2) return -std::numeric_limits<double>::infinity();
+  double inside = std::numeric_limits<double>::infinity();   // min distance to the edges
+  double outside = std::numeric_limits<double>::infinity();  // distance to the boundary
+  bool is_inside = hull.size() >= 3;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    const Eigen::Vector2d e = b - a;
+    const double side = cross(a, b, p) / e.norm();  // > 0: left of the edge (inside)
+    if (side <= 0.0) is_inside = false;
+    inside = std::min(inside, side);
+    const double t = std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    outside = std::min(outside, (a + t * e - p).norm());
+  }
+  return is_inside ? inside : -outside;
+}
+
+NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& model) {
+  NominalSummary s;
+  RobotData data(model);
+  s.mass = model.totalMass();
+  s.com = centerOfMass(model, data, model.nominal_configuration);
+  updateFramePlacements(model, data);
+  s.ee_position = data.frame_placement[model.frameIndex(profile.end_effector)].translation;
+  if (!profile.floating()) return s;
+  const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
+  const UrdfTree tree(urdf);
+  std::vector<Eigen::Vector2d> support;
+  for (const std::string& foot : profile.feet) {
+    const Eigen::Vector3d p = data.frame_placement[model.frameIndex(foot)].translation;
+    s.foot_positions.push_back(p);
+    s.foot_lowest_z.push_back(p.z() - tree.sphereRadius(urdf.findLink(foot)));
+    support.push_back(p.head<2>());
+  }
+  s.support_margin = supportPolygonMargin(support, s.com.head<2>());
+  return s;
+}
+
+std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model) {
+  std::vector<std::string> problems;
+  if (const auto problem = noNominalProblem(profile)) problems.push_back(*problem);
+  for (const std::string& line : nominalLimitProblems(profile, model)) problems.push_back(line);
+  if (const auto problem = ftProblem(profile, model)) problems.push_back(*problem);
+
+  // Inertias of the links that carry mass, as written.
+  const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
+  for (const UrdfLink& link : urdf.links) {
+    if (!link.inertial || link.inertial->mass == 0.0) continue;
+    const double mass = link.inertial->mass;
+    const Eigen::Vector3d principal =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(link.inertial->inertia).eigenvalues();
+    if (!(mass > 0.0)) {
+      problems.push_back("link '" + link.name + "': mass " + num(mass) + " kg is negative");
+    } else if (!(principal.minCoeff() > 0.0)) {
+      problems.push_back("link '" + link.name + "': mass " + num(mass) +
+                         " kg with an inertia that is not positive definite (principal moments " +
+                         num(principal(0)) + ", " + num(principal(1)) + ", " + num(principal(2)) +
+                         " kg m^2)");
+    } else if (principal(0) + principal(1) < principal(2) * (1.0 - 1e-9)) {
+      problems.push_back(
+          "link '" + link.name + "': principal moments violate the triangle inequality (" +
+          num(principal(0)) + " + " + num(principal(1)) + " < " + num(principal(2)) + " kg m^2)");
+    }
+  }
+
+  // The end effector moved through arm joints (a floating base alone moves the body frame).
+  if (profile.arm_joints.empty() && !profile.floating()) {
+    problems.push_back("end_effector: link '" + profile.end_effector +
+                       "' is moved by no actuated joint");
+  }
+
+  if (profile.floating() && profile.nominal && profile.nominal->base_position) {
+    const NominalSummary s = summarizeNominal(profile, model);
+    for (int i = 0; i < profile.numFeet(); ++i) {
+      const double z = s.foot_lowest_z[i];
+      if (std::abs(z) > kFootOnGroundTolerance) {
+        problems.push_back("foot '" + profile.feet[i] + "': its lowest point is at z = " + num(z) +
+                           " m in the nominal pose, not on the ground (z = 0, within " +
+                           num(kFootOnGroundTolerance) + " m)");
+      }
+    }
+    if (!(s.support_margin > 0.0)) {
+      problems.push_back("CoM (" + num(s.com.x()) + ", " + num(s.com.y()) +
+                         ") is outside the feet's support polygon by " + num(-s.support_margin) +
+                         " m in the nominal pose (feet " + joinNames(profile.feet) + ")");
+    }
+  }
+  return problems;
+}
+
+}  // namespace tether

@@ -1,0 +1,249 @@
+// tether_robot_check: the bring-up check to run first on a new robot. Reads the URDF and its
+// robot profile (--profile, else <urdf stem>.profile.yaml next to the URDF, else everything
+// inferred) and prints what was inferred, the mass and CoM, the nominal pose against the joint
+// limits, for a floating base the feet on the ground and the CoM over the support polygon, and
+// every problem as one line naming the link or joint. --snapshot draws the nominal pose (the
+// simulator's renderer). Exit 2 on any problem or bad input, 0 otherwise.
+//
+//   tether_robot_check --urdf test/robots/arm7/arm7.urdf
+//   tether_robot_check --urdf my_robot.urdf --profile my_robot.profile.yaml --snapshot out/my.png
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "common/deploy_files.hpp"
+#include "common/model/robot_profile.hpp"
+#include "common/rotations.hpp"
+#include "sim_robot/sim_world.hpp"
+#include "sim_robot/snapshot.hpp"
+
+namespace tether {
+namespace {
+
+std::string num(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", value);
+  return text;
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")";
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonStrings(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + jsonString(items[i]);
+  return out + "]";
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", v);
+  return text;
+}
+
+std::string jsonVec(const Eigen::Vector3d& v) {
+  return "[" + jsonNumber(v.x()) + ", " + jsonNumber(v.y()) + ", " + jsonNumber(v.z()) + "]";
+}
+
+/// The snapshot of the nominal pose; the reason it could not be drawn otherwise.
+std::optional<std::string> drawSnapshot(const RobotProfile& profile, const RobotModel& model,
+                                        const std::string& png_path) {
+  try {
+    SimSettings settings;
+    settings.source = "tether_robot_check";
+    settings.urdf_path = profile.urdf_path;
+    settings.base_type = profile.base;
+    settings.foot_links = profile.feet;
+    settings.ft_sensor_link = profile.ft_sensor.value_or(profile.end_effector);
+    settings.self_collision_exclude = profile.collision_exclude;
+    settings.block_enabled = false;
+    SimWorld world(settings);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(world.numJoints());
+    for (int i = 0; i < world.numJoints(); ++i) {
+      const std::string& name = world.jointNames()[i];
+      for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+        if (model.joint_names[j] == name) {
+          q(i) = model.nominal_configuration(model.num_base_dofs + static_cast<int>(j));
+        }
+      }
+    }
+    Transform base = Transform::identity();
+    if (profile.floating()) {
+      const Eigen::VectorXd& qn = model.nominal_configuration;
+      base.translation = qn.head<3>();
+      base.rotation = eulerZyxToRotation<double>(Eigen::Vector3d(qn(3), qn(4), qn(5)));
+    }
+    world.reset(q, base);
+    saveSnapshot(world, png_path);
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    return std::string(e.what());
+  }
+}
+
+int run(const std::string& urdf, std::string profile_path, const std::string& snapshot, bool json) {
+  std::vector<std::string> problems;
+  std::optional<RobotProfile> profile;
+  std::optional<RobotModel> model;
+  if (profile_path.empty()) profile_path = defaultProfilePath(urdf);
+  try {
+    profile = loadRobotProfile(urdf, profile_path);
+    model = profileModelUnchecked(*profile);
+    problems = checkRobotProfile(*profile, *model);
+  } catch (const std::exception& e) {
+    problems.push_back(e.what());
+  }
+
+  NominalSummary summary;
+  try {
+    if (model) summary = summarizeNominal(*profile, *model);
+  } catch (const std::exception& e) {
+    problems.push_back(e.what());
+    model.reset();
+  }
+  std::optional<std::string> snapshot_failure;
+  if (model && !snapshot.empty()) snapshot_failure = drawSnapshot(*profile, *model, snapshot);
+
+  std::ostringstream out;
+  if (json) {
+    out << "{\n  \"urdf\": " << jsonString(urdf) << ",\n  \"profile\": " << jsonString(profile_path)
+        << ",\n";
+    if (profile) {
+      out << "  \"robot\": " << jsonString(profile->robot_name)
+          << ",\n  \"base\": " << jsonString(profile->floating() ? "floating" : "fixed")
+          << ",\n  \"end_effector\": " << jsonString(profile->end_effector)
+          << ",\n  \"ft_sensor\": "
+          << (profile->ft_sensor ? jsonString(*profile->ft_sensor) : "null")
+          << ",\n  \"feet\": " << jsonStrings(profile->feet)
+          << ",\n  \"arm_joints\": " << jsonStrings(profile->arm_joints)
+          << ",\n  \"inferred\": " << jsonStrings(profile->inferred) << ",\n";
+    }
+    if (model) {
+      out << "  \"mass\": " << jsonNumber(summary.mass) << ",\n  \"com\": " << jsonVec(summary.com)
+          << ",\n  \"ee_position\": " << jsonVec(summary.ee_position) << ",\n  \"nominal\": {";
+      for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
+        out << (j ? ", " : "") << jsonString(model->joint_names[j]) << ": "
+            << jsonNumber(model->nominal_configuration(model->num_base_dofs + static_cast<int>(j)));
+      }
+      out << "},\n";
+      if (profile->floating()) {
+        out << "  \"base_position\": " << jsonVec(model->nominal_configuration.head<3>())
+            << ",\n  \"foot_lowest_z\": [";
+        for (std::size_t i = 0; i < summary.foot_lowest_z.size(); ++i) {
+          out << (i ? ", " : "") << jsonNumber(summary.foot_lowest_z[i]);
+        }
+        out << "],\n  \"support_margin\": " << jsonNumber(summary.support_margin) << ",\n";
+      }
+    }
+    if (!snapshot.empty()) {
+      out << "  \"snapshot\": " << (snapshot_failure ? "null" : jsonString(snapshot))
+          << ",\n  \"snapshot_skipped\": "
+          << (snapshot_failure ? jsonString(*snapshot_failure) : "null") << ",\n";
+    }
+    out << "  \"problems\": " << jsonStrings(problems) << "\n}\n";
+  } else {
+    out << "robot check: " << urdf
+        << "\n  profile: " << (profile_path.empty() ? "none (everything inferred)" : profile_path)
+        << "\n";
+    if (profile) {
+      out << "  robot " << profile->robot_name << ", base " << profile->base_link << " ("
+          << (profile->floating() ? "floating" : "fixed") << "), end effector "
+          << profile->end_effector << ", F/T sensor " << profile->ft_sensor.value_or("none")
+          << "\n  inferred:" << (profile->inferred.empty() ? " nothing" : "") << "\n";
+      for (const std::string& line : profile->inferred) out << "    " << line << "\n";
+    }
+    if (model) {
+      out << "  mass " << num(summary.mass) << " kg, CoM " << vec(summary.com)
+          << " m in the nominal pose; end effector at " << vec(summary.ee_position) << " m\n";
+      out << "  nominal (" << (profile->nominal ? profile->nominal->source : "none: joints at 0")
+          << "):\n";
+      if (profile->floating()) {
+        const Eigen::VectorXd& q = model->nominal_configuration;
+        out << "    base position " << vec(q.head<3>()) << " m, yaw pitch roll "
+            << vec(q.segment<3>(3)) << " rad\n";
+      }
+      for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
+        const JointLimits& l = model->joint_limits[j];
+        const double v = model->nominal_configuration(model->num_base_dofs + static_cast<int>(j));
+        out << "    " << model->joint_names[j] << " " << num(v) << " in [" << num(l.lower) << ", "
+            << num(l.upper) << "]" << (v < l.lower || v > l.upper ? "  OUTSIDE" : "") << "\n";
+      }
+      if (profile->floating()) {
+        out << "  feet (lowest point z, m):";
+        for (int i = 0; i < profile->numFeet(); ++i) {
+          out << " " << profile->feet[i] << " " << num(summary.foot_lowest_z[i]);
+        }
+        out << "\n  CoM over the support polygon: margin " << num(summary.support_margin) << " m"
+            << (summary.support_margin > 0.0 ? "" : " (OUTSIDE)") << "\n";
+      }
+    }
+    if (!snapshot.empty()) {
+      if (snapshot_failure) {
+        out << "  snapshot: skipped (the simulator cannot load this robot: " << *snapshot_failure
+            << ")\n";
+      } else {
+        out << "  snapshot: " << snapshot << "\n";
+      }
+    }
+    if (problems.empty()) {
+      out << "  no problems\n";
+    } else {
+      out << "  problems (" << problems.size() << "):\n";
+      for (const std::string& line : problems) out << "    problem: " << line << "\n";
+    }
+  }
+  std::cout << out.str() << std::flush;
+  return problems.empty() ? 0 : 2;
+}
+
+}  // namespace
+}  // namespace tether
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "The bring-up check of a robot: its URDF and robot profile (exit 2 on any problem)."};
+  std::string urdf, profile, snapshot;
+  bool json = false;
+  app.add_option("--urdf", urdf, "robot description (URDF)")->required();
+  app.add_option("--profile", profile,
+                 "robot profile (default: <urdf stem>.profile.yaml next to the URDF, else "
+                 "everything inferred)");
+  app.add_option("--snapshot", snapshot, "draw the nominal pose to this PNG file");
+  app.add_flag("--json", json, "print the result as JSON");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  return tether::run(tether::projectFile(urdf), profile.empty() ? "" : tether::projectFile(profile),
+                     snapshot, json);
+}
