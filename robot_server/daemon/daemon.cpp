@@ -58,8 +58,11 @@ InProcessRobotHandle connectRobot(const ServerSettings& settings,
   if (settings.sim == RobotLink::kInProcess) return in_process(settings, clock);
   const RobotModel model = buildProfileModel(*settings.robot);
   InProcessRobotHandle handle;
+  // The driver's joints topic is checked against the model's joint names (a mismatch refuses
+  // its state and names both).
   handle.robot = std::make_unique<DdsRobotClient>(
-      link.participant(), settings.robot_name, static_cast<int>(model.joint_names.size()), clock);
+      link.participant(), settings.robot_name, static_cast<int>(model.joint_names.size()), clock,
+      RobotStateLimits{}, FreshnessLimits{}, nullptr, model.joint_names);
   return handle;
 }
 

@@ -29,7 +29,7 @@ const TestRobot kRobots[] = {
 class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
 
 TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
-  LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
+  test::LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
   const RobotProfile& robot = *rig.server().settings().robot;
   ASSERT_EQ(rig.world().settings().urdf_path, robot.urdf_path);  // the server's robot
   rig.run(1.0);  // the first policy arrives, the stance settles
@@ -60,7 +60,7 @@ TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
 }
 
 TEST_P(BringYourOwnRobot, TracksACircleWithinFiveMillimetres) {
-  LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
+  test::LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
   rig.run(1.0);
   const Eigen::Vector3d center = rig.eePosition();
   // 4 cm radius in the robot's y-z plane at 0.125 Hz (3.1 cm/s): within a body's reach on its
