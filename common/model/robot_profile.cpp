@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -230,6 +231,18 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
       }
       if (!below) foot_links.push_back(l);
     }
+    // The legs share one depth: a sphere-tipped tool deeper down an arm is not a foot.
+    std::map<std::size_t, int> count;
+    for (const int l : foot_links) ++count[tree.actuatedJointsTo(l).size()];
+    std::size_t leg_depth = 0;
+    int most = 0;
+    for (const auto& [depth, n] : count) {
+      if (n > most) {
+        leg_depth = depth;
+        most = n;
+      }
+    }
+    std::erase_if(foot_links, [&](int l) { return tree.actuatedJointsTo(l).size() != leg_depth; });
   }
   std::vector<std::string> foot_names;
   for (const int l : foot_links) foot_names.push_back(urdf.links[l].name);
@@ -261,10 +274,14 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
     p.feet = foot_names;
     if (!root.has("feet")) {
       p.inferred.push_back("feet: " + joinNames(foot_names) +
-                           " (the rigid leaf links with a sphere collision, in file order)");
+                           " (the rigid leaf links with a sphere collision, " +
+                           std::to_string(tree.actuatedJointsTo(foot_links[0]).size()) +
+                           " joints below " + root_name + ", in file order)");
     }
   } else if (root.has("feet")) {
     r.fail("feet", "a fixed base has no feet");
+  } else {
+    foot_links.clear();
   }
 
   // End effector: given, or the deepest leaf that is not a foot (first in file order).
@@ -407,7 +424,7 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
 
   if (root.has("friction")) {
     p.friction = root.get<double>("friction", positive, "must be > 0");
-  } else {
+  } else if (p.floating()) {
     p.inferred.push_back("friction: " + num(p.friction) + " (the default)");
   }
 
