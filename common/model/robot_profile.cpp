@@ -10,9 +10,10 @@
 #include <set>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
 
 #include "common/config.hpp"
+#include "common/model/dynamics.hpp"
 #include "common/model/kinematics.hpp"
 #include "common/rotations.hpp"
 
@@ -694,6 +695,8 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
   s.com = centerOfMass(model, data, model.nominal_configuration);
   updateFramePlacements(model, data);
   s.ee_position = data.frame_placement[model.frameIndex(profile.end_effector)].translation;
+  const Eigen::VectorXd g = computeGeneralizedGravity(model, data, model.nominal_configuration);
+  s.holding_torque = g.tail(model.nq - model.num_base_dofs);
   if (!profile.floating()) return s;
   const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
   const UrdfTree tree(urdf);
@@ -705,6 +708,22 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
     support.push_back(p.head<2>());
   }
   s.support_margin = supportPolygonMargin(support, s.com.head<2>());
+  // Vertical foot forces: sum f = m |g|, sum (p - c)_y f = sum (p - c)_x f = 0 (least norm).
+  const int n = profile.numFeet();
+  Eigen::MatrixXd M(3, n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d r = s.foot_positions[i] - s.com;
+    M.col(i) << 1.0, r.y(), r.x();
+  }
+  const Eigen::Vector3d b(-s.mass * model.gravity_world.z(), 0.0, 0.0);
+  const Eigen::VectorXd f_z = M.completeOrthogonalDecomposition().solve(b);
+  s.foot_force_z.assign(f_z.data(), f_z.data() + n);
+  computeFrameJacobians(model, data, model.nominal_configuration);
+  Eigen::VectorXd tau = g;
+  for (int i = 0; i < n; ++i) {
+    tau -= data.frame_jacobian[model.frameIndex(profile.feet[i])].row(2).transpose() * f_z(i);
+  }
+  s.holding_torque = tau.tail(model.nq - model.num_base_dofs);
   return s;
 }
 
@@ -755,6 +774,18 @@ std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const Ro
       problems.push_back("CoM (" + num(s.com.x()) + ", " + num(s.com.y()) +
                          ") is outside the feet's support polygon by " + num(-s.support_margin) +
                          " m in the nominal pose (feet " + joinNames(profile.feet) + ")");
+    }
+  }
+  // Holding the nominal pose within the effort limits (a limit of 0: not given, not checked).
+  if (!profile.floating() || (profile.nominal && profile.nominal->base_position)) {
+    const NominalSummary s = summarizeNominal(profile, model);
+    for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+      const double effort = model.joint_limits[j].effort;
+      if (effort > 0.0 && std::abs(s.holding_torque(j)) > effort) {
+        problems.push_back("joint '" + model.joint_names[j] + "': holding the nominal pose takes " +
+                           num(s.holding_torque(j)) + " N m, beyond its effort limit " +
+                           num(effort) + " N m");
+      }
     }
   }
   return problems;

@@ -144,6 +144,11 @@ struct NominalSummary {
   std::vector<Eigen::Vector3d> foot_positions;  // per foot, world
   std::vector<double> foot_lowest_z;            // the foot frame's z less its sphere's radius
   double support_margin = 0.0;  // m: CoM to the support polygon's edge (xy), < 0 outside
+  /// Joint torques that hold the nominal pose at rest (per actuated joint): g(q), less for a
+  /// floating base the feet's vertical forces (least-norm, balancing weight and tilt about the
+  /// CoM).
+  Eigen::VectorXd holding_torque;
+  std::vector<double> foot_force_z;  // N per foot, those forces
 };
 NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& model);
 

@@ -162,6 +162,11 @@ int run(const std::string& urdf, std::string profile_path, const std::string& sn
         }
         out << "],\n  \"support_margin\": " << jsonNumber(summary.support_margin) << ",\n";
       }
+      out << "  \"holding_torque\": [";
+      for (int j = 0; j < summary.holding_torque.size(); ++j) {
+        out << (j ? ", " : "") << jsonNumber(summary.holding_torque(j));
+      }
+      out << "],\n";
     }
     if (!snapshot.empty()) {
       out << "  \"snapshot\": " << (snapshot_failure ? "null" : jsonString(snapshot))
@@ -195,6 +200,22 @@ int run(const std::string& urdf, std::string profile_path, const std::string& sn
         const double v = model->nominal_configuration(model->num_base_dofs + static_cast<int>(j));
         out << "    " << model->joint_names[j] << " " << num(v) << " in [" << num(l.lower) << ", "
             << num(l.upper) << "]" << (v < l.lower || v > l.upper ? "  OUTSIDE" : "") << "\n";
+      }
+      if (summary.holding_torque.size() > 0) {
+        int worst = 0;
+        double worst_ratio = 0.0;
+        for (int j = 0; j < summary.holding_torque.size(); ++j) {
+          const double effort = model->joint_limits[j].effort;
+          const double ratio = effort > 0.0 ? std::abs(summary.holding_torque(j)) / effort : 0.0;
+          if (ratio > worst_ratio) {
+            worst_ratio = ratio;
+            worst = j;
+          }
+        }
+        out << "  holding the nominal pose: at most " << num(100.0 * worst_ratio)
+            << " % of an effort limit (" << model->joint_names[worst] << " "
+            << num(summary.holding_torque(worst)) << " of "
+            << num(model->joint_limits[worst].effort) << " N m)\n";
       }
       if (profile->floating()) {
         out << "  feet (lowest point z, m):";

@@ -116,6 +116,26 @@ TEST(RobotProfile, UnitreeStyleNominalAndSupportMarginByHand) {
   // The nearest edge of the rectangle is the left one (x edges are > 0.17 away).
   EXPECT_NEAR(s.support_margin, 0.12675 - com_y, 1e-12);
   EXPECT_TRUE(checkRobotProfile(p, model).empty());
+
+  // Holding torques: the feet carry the weight; the RL knee holds the calf, the foot and the
+  // foot's force: tau = -axis . sum (r - p_knee) x F.
+  double total = 0.0;
+  for (const double f : s.foot_force_z) total += f;
+  EXPECT_NEAR(total, 9.81 * s.mass, 1e-9);
+  RobotData data(model);
+  forwardKinematics(model, data, model.nominal_configuration);
+  updateFramePlacements(model, data);
+  const Transform calf = data.frame_placement[model.frameIndex("RL_calf")];
+  const Eigen::Vector3d knee = calf.translation;
+  const Eigen::Vector3d foot = data.frame_placement[model.frameIndex("RL_foot")].translation;
+  const Eigen::Vector3d calf_com = calf.transformPoint(Eigen::Vector3d(0.006435, 0, -0.107388));
+  const Eigen::Vector3d down(0.0, 0.0, -9.81);
+  const Eigen::Vector3d moment = (calf_com - knee).cross(0.166 * down) +
+                                 (foot - knee).cross(0.06 * down) +
+                                 (foot - knee).cross(Eigen::Vector3d(0, 0, s.foot_force_z[3]));
+  const Eigen::Vector3d axis = calf.rotation * Eigen::Vector3d::UnitY();
+  EXPECT_NEAR(s.holding_torque(11), -axis.dot(moment), 1e-9);  // RL_calf_joint
+  EXPECT_GT(std::abs(s.holding_torque(11)), 3.0);              // N m: not a trivial zero
 }
 
 TEST(RobotProfile, AnyboticsStyleInfersTheArmAndKeepsTheGivenObstacles) {

@@ -134,7 +134,7 @@
     <child link="RF_HIP"/>
     <origin rpy="0 0 0" xyz="0.277 -0.116 0"/>
     <axis xyz="1 0 0"/>
-    <limit command_effort="80" current="10" effort="80" gear_velocity="10" lower="-0.72" upper="0.49" velocity="7.5"/>
+    <limit command_effort="80" current="10" effort="80" gear_velocity="10" lower="-0.49" upper="0.72" velocity="7.5"/>
     <dynamics damping="0.0" friction="0.0"/>
   </joint>
   <link name="RF_HIP">
@@ -308,7 +308,7 @@
     <child link="RH_HIP"/>
     <origin rpy="0 0 0" xyz="-0.277 -0.116 0"/>
     <axis xyz="1 0 0"/>
-    <limit command_effort="80" current="10" effort="80" gear_velocity="10" lower="-0.72" upper="0.49" velocity="7.5"/>
+    <limit command_effort="80" current="10" effort="80" gear_velocity="10" lower="-0.49" upper="0.72" velocity="7.5"/>
     <dynamics damping="0.0" friction="0.0"/>
   </joint>
   <link name="RH_HIP">
