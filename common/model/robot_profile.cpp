@@ -101,7 +101,6 @@ class UrdfTree {
 
 struct Reader {
   const ParsedUrdf& urdf;
-  const UrdfTree& tree;
   std::string file;
 
   [[noreturn]] void fail(const std::string& key, const std::string& message) const {
@@ -111,9 +110,6 @@ struct Reader {
     const int i = urdf.findLink(name);
     if (i < 0) fail(key, "no link named '" + name + "' in " + urdf.source_path);
     return i;
-  }
-  Eigen::Vector3d vec3(const ConfigNode& node, const std::string& key) const {
-    return node.get<Eigen::Vector3d>(key);
   }
 };
 
@@ -207,7 +203,7 @@ std::vector<std::vector<int>> diagonalPairs(const std::vector<Eigen::Vector3d>& 
 void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root,
                  const std::string& file) {
   const UrdfTree tree(urdf);
-  const Reader r{urdf, tree, file};
+  const Reader r{urdf, file};
   const std::string root_name = urdf.links[urdf.root].name;
 
   // Feet: given, or the rigid leaves with a sphere, >= 2 actuated joints from the root.

@@ -12,7 +12,8 @@
 //   feet: [LF_FOOT, RF_FOOT, ...]       # floating base, >= 2 contact frames, in the order of the
 //                                       # force blocks; inferred: the leaf links (through fixed
 //                                       # joints) with a sphere collision, >= 2 joints from the
-//                                       root
+//                                       # root, at the depth most of them share (a sphere-tipped
+//                                       # arm is deeper), in file order
 //   gait_groups: [[LF_FOOT, RH_FOOT], [RF_FOOT, LH_FOOT]]   # feet that swing together (trot);
 //                                       # inferred for four feet: the diagonals of the nominal pose
 //   arm_joints: [arm_joint1, ...]       # inferred: the actuated joints from the base to the
@@ -29,7 +30,8 @@
 //     obstacles:                        # body-fixed shapes; inferred: the base link's collision
 //       - {link: base, box: [0.6, 0.3, 0.15], xyz: [0, 0, 0]}        # primitives (boxes and
 //       - {link: lidar_cage, cylinder: {radius: 0.08, length: 0.12}} # cylinders along z)
-//       - {link: base, from_urdf: true}   # that link's URDF collision primitives
+//       - {link: base, from_urdf: true}   # that link's URDF box and cylinder collisions
+//                                         # (any shape: also euler_zyx; an empty list: none)
 //     exclude: [[LF_THIGH, base], ...]  # link pairs the simulator never collides (an SRDF's
 //                                       # disable_collisions), besides adjacent links
 //   mesh_collision: convex_hull | bounding_box   # how the simulator uses mesh collision geometry
