@@ -453,9 +453,11 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
     for (const std::string& n : unique) p.collision_spheres.push_back({n, kDefaultSphereRadius});
     p.inferred.push_back(
         "self_collision.spheres: " + joinNames(unique) +
-        (unique.empty() ? " (no arm)"
-                        : ", radius " + num(kDefaultSphereRadius) +
-                              " (the end effector, the F/T link, the link two joints above)"));
+        (unique.empty()
+             ? " (no arm)"
+             : ", radius " + num(kDefaultSphereRadius) + " (the end effector" +
+                   (p.ft_sensor ? ", the F/T link" : "") +
+                   (p.arm_joints.size() >= 2 ? ", the link two joints above it)" : ")")));
   }
   if (sc.has("obstacles")) {
     int i = 0;

@@ -263,6 +263,10 @@ TEST(RobotProfile, ShippedQuadrupedProfileIsTodaysCodePath) {
   EXPECT_EQ(inferred.gait_groups, p.gait_groups);
   EXPECT_EQ(inferred.end_effector, p.end_effector);
   EXPECT_EQ(inferred.arm_joints, p.arm_joints);
+  ASSERT_EQ(inferred.collision_obstacles.size(), 1u);  // the base's URDF box
+  EXPECT_EQ(inferred.collision_obstacles[0].size, box.size);
+  ASSERT_EQ(inferred.collision_spheres.size(), 2u);  // no F/T inferred: ee and arm_link5
+  EXPECT_EQ(inferred.collision_spheres[1].link, "arm_link5");
   EXPECT_TRUE(checkRobotProfile(p, model).empty());
 }
 
