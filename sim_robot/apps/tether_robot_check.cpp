@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <optional>
@@ -102,6 +103,8 @@ std::optional<std::string> drawSnapshot(const RobotProfile& profile, const Robot
       base.rotation = eulerZyxToRotation<double>(Eigen::Vector3d(qn(3), qn(4), qn(5)));
     }
     world.reset(q, base);
+    const std::filesystem::path parent = std::filesystem::path(png_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
     saveSnapshot(world, png_path);
     return std::nullopt;
   } catch (const std::exception& e) {
