@@ -6,12 +6,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
 
 #include "common/config.hpp"
+#include "common/model/dynamics.hpp"
 #include "common/model/kinematics.hpp"
 #include "common/rotations.hpp"
 
@@ -99,7 +101,6 @@ class UrdfTree {
 
 struct Reader {
   const ParsedUrdf& urdf;
-  const UrdfTree& tree;
   std::string file;
 
   [[noreturn]] void fail(const std::string& key, const std::string& message) const {
@@ -109,9 +110,6 @@ struct Reader {
     const int i = urdf.findLink(name);
     if (i < 0) fail(key, "no link named '" + name + "' in " + urdf.source_path);
     return i;
-  }
-  Eigen::Vector3d vec3(const ConfigNode& node, const std::string& key) const {
-    return node.get<Eigen::Vector3d>(key);
   }
 };
 
@@ -205,7 +203,7 @@ std::vector<std::vector<int>> diagonalPairs(const std::vector<Eigen::Vector3d>& 
 void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root,
                  const std::string& file) {
   const UrdfTree tree(urdf);
-  const Reader r{urdf, tree, file};
+  const Reader r{urdf, file};
   const std::string root_name = urdf.links[urdf.root].name;
 
   // Feet: given, or the rigid leaves with a sphere, >= 2 actuated joints from the root.
@@ -230,6 +228,18 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
       }
       if (!below) foot_links.push_back(l);
     }
+    // The legs share one depth: a sphere-tipped tool deeper down an arm is not a foot.
+    std::map<std::size_t, int> count;
+    for (const int l : foot_links) ++count[tree.actuatedJointsTo(l).size()];
+    std::size_t leg_depth = 0;
+    int most = 0;
+    for (const auto& [depth, n] : count) {
+      if (n > most) {
+        leg_depth = depth;
+        most = n;
+      }
+    }
+    std::erase_if(foot_links, [&](int l) { return tree.actuatedJointsTo(l).size() != leg_depth; });
   }
   std::vector<std::string> foot_names;
   for (const int l : foot_links) foot_names.push_back(urdf.links[l].name);
@@ -261,10 +271,14 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
     p.feet = foot_names;
     if (!root.has("feet")) {
       p.inferred.push_back("feet: " + joinNames(foot_names) +
-                           " (the rigid leaf links with a sphere collision, in file order)");
+                           " (the rigid leaf links with a sphere collision, " +
+                           std::to_string(tree.actuatedJointsTo(foot_links[0]).size()) +
+                           " joints below " + root_name + ", in file order)");
     }
   } else if (root.has("feet")) {
     r.fail("feet", "a fixed base has no feet");
+  } else {
+    foot_links.clear();
   }
 
   // End effector: given, or the deepest leaf that is not a foot (first in file order).
@@ -407,7 +421,7 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
 
   if (root.has("friction")) {
     p.friction = root.get<double>("friction", positive, "must be > 0");
-  } else {
+  } else if (p.floating()) {
     p.inferred.push_back("friction: " + num(p.friction) + " (the default)");
   }
 
@@ -439,9 +453,11 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
     for (const std::string& n : unique) p.collision_spheres.push_back({n, kDefaultSphereRadius});
     p.inferred.push_back(
         "self_collision.spheres: " + joinNames(unique) +
-        (unique.empty() ? " (no arm)"
-                        : ", radius " + num(kDefaultSphereRadius) +
-                              " (the end effector, the F/T link, the link two joints above)"));
+        (unique.empty()
+             ? " (no arm)"
+             : ", radius " + num(kDefaultSphereRadius) + " (the end effector" +
+                   (p.ft_sensor ? ", the F/T link" : "") +
+                   (p.arm_joints.size() >= 2 ? ", the link two joints above it)" : ")")));
   }
   if (sc.has("obstacles")) {
     int i = 0;
@@ -677,6 +693,8 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
   s.com = centerOfMass(model, data, model.nominal_configuration);
   updateFramePlacements(model, data);
   s.ee_position = data.frame_placement[model.frameIndex(profile.end_effector)].translation;
+  const Eigen::VectorXd g = computeGeneralizedGravity(model, data, model.nominal_configuration);
+  s.holding_torque = g.tail(model.nq - model.num_base_dofs);
   if (!profile.floating()) return s;
   const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
   const UrdfTree tree(urdf);
@@ -688,6 +706,22 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
     support.push_back(p.head<2>());
   }
   s.support_margin = supportPolygonMargin(support, s.com.head<2>());
+  // Vertical foot forces: sum f = m |g|, sum (p - c)_y f = sum (p - c)_x f = 0 (least norm).
+  const int n = profile.numFeet();
+  Eigen::MatrixXd M(3, n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d r = s.foot_positions[i] - s.com;
+    M.col(i) << 1.0, r.y(), r.x();
+  }
+  const Eigen::Vector3d b(-s.mass * model.gravity_world.z(), 0.0, 0.0);
+  const Eigen::VectorXd f_z = M.completeOrthogonalDecomposition().solve(b);
+  s.foot_force_z.assign(f_z.data(), f_z.data() + n);
+  computeFrameJacobians(model, data, model.nominal_configuration);
+  Eigen::VectorXd tau = g;
+  for (int i = 0; i < n; ++i) {
+    tau -= data.frame_jacobian[model.frameIndex(profile.feet[i])].row(2).transpose() * f_z(i);
+  }
+  s.holding_torque = tau.tail(model.nq - model.num_base_dofs);
   return s;
 }
 
@@ -738,6 +772,18 @@ std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const Ro
       problems.push_back("CoM (" + num(s.com.x()) + ", " + num(s.com.y()) +
                          ") is outside the feet's support polygon by " + num(-s.support_margin) +
                          " m in the nominal pose (feet " + joinNames(profile.feet) + ")");
+    }
+  }
+  // Holding the nominal pose within the effort limits (a limit of 0: not given, not checked).
+  if (!profile.floating() || (profile.nominal && profile.nominal->base_position)) {
+    const NominalSummary s = summarizeNominal(profile, model);
+    for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+      const double effort = model.joint_limits[j].effort;
+      if (effort > 0.0 && std::abs(s.holding_torque(j)) > effort) {
+        problems.push_back("joint '" + model.joint_names[j] + "': holding the nominal pose takes " +
+                           num(s.holding_torque(j)) + " N m, beyond its effort limit " +
+                           num(effort) + " N m");
+      }
     }
   }
   return problems;
