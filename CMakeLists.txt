@@ -36,6 +36,7 @@ add_subdirectory(robot_server)
 add_subdirectory(operator_station)
 add_subdirectory(sim_robot)
 add_subdirectory(experiments)
+add_subdirectory(bridge)
 
 if(TETHER_BUILD_TESTS)
   enable_testing()
