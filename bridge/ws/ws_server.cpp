@@ -98,6 +98,11 @@ struct WsServer::Impl {
       }
       const int one = 1;
       ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+      // A small kernel send buffer: what a slow client has not read stays in our count
+      // (pendingBytes), where the caller bounds it, instead of megabytes in the kernel.
+      const int send_buffer = static_cast<int>(options.socket_send_buffer);
+      if (send_buffer > 0)
+        ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &send_buffer, sizeof(send_buffer));
       char ip[INET_ADDRSTRLEN] = {};
       ::inet_ntop(AF_INET, &addr.sin_addr, ip, sizeof(ip));
       auto client = std::make_unique<Client>();

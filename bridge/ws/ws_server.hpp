@@ -30,6 +30,7 @@ struct WsOptions {
   std::size_t max_clients = 16;             // open connections served; more are told why and closed
   std::size_t max_message_bytes = 1 << 20;  // a larger client message closes its connection
   double handshake_timeout_s = 5.0;         // a socket not upgraded by then is closed
+  std::size_t socket_send_buffer = 64 * 1024;  // SO_SNDBUF of each client socket (0: the kernel's)
 };
 
 struct WsHandlers {

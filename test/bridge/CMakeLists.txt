@@ -1,4 +1,5 @@
 # The bridge and its MCAP writer. Unit: the writer read back by a reader written from the spec.
+find_package(nlohmann_json 3 REQUIRED)
 tether_add_test(test_mcap_writer LABEL unit SOURCES test_mcap_writer.cpp DEPS tether_mcap)
 target_compile_definitions(test_mcap_writer PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -15,3 +16,20 @@ add_test(NAME bridge_mcap_official_reader
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(bridge_mcap_official_reader PROPERTIES LABELS unit FIXTURES_REQUIRED bridge_npm
                      ENVIRONMENT NODE_PATH=${TETHER_NPM_DIR}/node_modules TIMEOUT 60)
+
+# A real-time session judged by the official clients (domain 229, WebSocket port 18229): schemas,
+# /tf against model_info, wrench and status against the robot's own samples, rates, a stalled client,
+# bad clients, the recording. One case, so it carries the npm fixture itself (label integration).
+add_executable(test_bridge_session test_bridge_session.cpp)
+target_link_libraries(test_bridge_session PRIVATE tether_protocol nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+tether_target_options(test_bridge_session)
+target_compile_definitions(test_bridge_session PRIVATE
+  TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TETHER_BRIDGE_EXE="$<TARGET_FILE:tether_bridge_app>"
+  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>" TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
+  TETHER_OPERATOR_STATION_EXE="$<TARGET_FILE:operator_station>" TETHER_MODEL_INFO_EXE="$<TARGET_FILE:model_info>")
+add_dependencies(test_bridge_session tether_bridge_app sim_robot robot_server operator_station model_info)
+add_test(NAME bridge_session COMMAND test_bridge_session WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bridge_session PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180
+                     FIXTURES_REQUIRED bridge_npm ENVIRONMENT NODE_PATH=${TETHER_NPM_DIR}/node_modules)

@@ -1,0 +1,162 @@
+// tether_bridge: a robot's Tether topics over the Foxglove WebSocket protocol (open
+// ws://127.0.0.1:8765 in Foxglove or Lichtblick) and, with --record, as an MCAP file.
+//
+//   tether_bridge --robot-name sim --urdf deploy/robots/quadruped_manipulator.urdf --base floating
+//   tether_bridge --domain 3 --record out/session.mcap --json
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bridge/channel_hub.hpp"
+#include "bridge/robot_view.hpp"
+#include "common/deploy_files.hpp"
+#include "common/log.hpp"
+#include "protocol/dds.hpp"
+#include "protocol/dds_network_cli.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) {
+  g_stop = true;
+}
+
+std::uint64_t wallNs() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tether;
+  CLI::App app{"Serves a robot's Tether topics over the Foxglove WebSocket protocol; records MCAP.",
+               "tether_bridge"};
+  bridge::RobotViewOptions view;
+  bridge::HubOptions hub;
+  std::string record, base = "floating", log_level = "info";
+  view.urdf_path = "deploy/robots/quadruped_manipulator.urdf";
+  int domain = 0;
+  double duration = 0.0;
+  bool json_out = false;
+  DdsNetworkCli network;
+  app.add_option("--robot-name", view.robot_name, "the robot's DDS topics tether/<name>/...")
+      ->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--port", hub.ws.port, "WebSocket port (0: any free one)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--bind", hub.ws.bind, "IPv4 address to listen on (0.0.0.0: every interface)")
+      ->capture_default_str();
+  app.add_option("--max-clients", hub.ws.max_clients, "clients served at once; more are refused")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--record", record, "record every channel to this MCAP file");
+  app.add_option("--urdf", view.urdf_path, "the robot's URDF (the robot_server's)")
+      ->capture_default_str();
+  app.add_option("--base", base, "the URDF's base: fixed or floating")
+      ->check(CLI::IsMember({"fixed", "floating"}))
+      ->capture_default_str();
+  app.add_option("--ft-frame", view.ft_frame, "the frame the wrench arrow starts from")
+      ->capture_default_str();
+  app.add_option("--tf-rate", view.tf_rate_hz, "Hz of /tf and /joint_states")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--wrench-rate", view.wrench_rate_hz, "Hz of /wrench and /wrench_arrow")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--target-rate", view.target_rate_hz, "Hz of /target")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--duration", duration, "exit after this many seconds (0: on SIGINT/SIGTERM)");
+  app.add_flag("--json", json_out, "at exit, print the counts as one JSON object on stdout");
+  app.add_option("--log-level", log_level, logLevelNames())->capture_default_str();
+  addDdsNetworkOptions(app, network);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    setLogLevel(log_level);
+    view.base = base == "fixed" ? BaseType::kFixed : BaseType::kFloating;
+    view.urdf_path = projectFile(view.urdf_path);
+    network.apply("tether_bridge");
+    hub.name = "tether_bridge (" + view.robot_name + ")";
+    bridge::ChannelHub channels(hub);
+    if (!record.empty()) channels.record(record);
+    Participant participant(domain);
+    bridge::RobotView robot(participant, channels, view);
+    spdlog::info(
+        "tether_bridge: robot '{}' on DDS domain {}; open ws://{}:{} in Foxglove or "
+        "Lichtblick (Open connection > Foxglove WebSocket){}{}",
+        view.robot_name, domain, hub.ws.bind, channels.port(),
+        record.empty() ? "" : "; recording to ", record);
+    std::fflush(stderr);
+
+    signal(SIGINT, onSignal);
+    signal(SIGTERM, onSignal);
+    const auto start = std::chrono::steady_clock::now();
+    std::size_t max_clients = 0;
+    while (!g_stop) {
+      channels.poll(2);
+      robot.poll(wallNs());
+      max_clients = std::max(max_clients, channels.clients());
+      if (duration > 0.0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+              duration) {
+        break;
+      }
+    }
+    channels.closeRecording();
+
+    const bridge::HubStats& s = channels.stats();
+    const bridge::RobotViewCounts& c = robot.counts();
+    spdlog::info(
+        "tether_bridge: {} messages published, {} frames sent, {} replaced by newer ones "
+        "for slow clients, {} bad client requests; DDS samples: {} states, {} wrenches, "
+        "{} targets, {} statuses",
+        s.published, s.sent, s.replaced, s.bad_requests, c.states, c.wrenches, c.targets,
+        c.statuses);
+    if (channels.recording() != nullptr) {
+      spdlog::info("tether_bridge: recorded {} messages in {} chunks, {} bytes to {}",
+                   channels.recording()->stats().messages, channels.recording()->stats().chunks,
+                   channels.recording()->stats().bytes, record);
+    }
+    if (json_out) {
+      nlohmann::json out = {{"published", channels.publishedPerTopic()},
+                            {"messages_published", s.published},
+                            {"frames_sent", s.sent},
+                            {"replaced", s.replaced},
+                            {"bad_requests", s.bad_requests},
+                            {"max_clients", max_clients},
+                            {"dds",
+                             {{"states", c.states},
+                              {"wrenches", c.wrenches},
+                              {"targets", c.targets},
+                              {"statuses", c.statuses},
+                              {"grants", c.grants},
+                              {"estops", c.estops}}}};
+      if (channels.recording() != nullptr) {
+        out["recording"] = {{"path", record}, {"bytes", channels.recording()->stats().bytes}};
+      }
+      std::cout << out.dump() << std::endl;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tether_bridge: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

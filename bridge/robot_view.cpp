@@ -1,0 +1,375 @@
+#include "bridge/robot_view.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "common/model/kinematics.hpp"
+#include "common/rotations.hpp"
+
+namespace tether::bridge {
+namespace {
+
+using nlohmann::json;
+
+enum LogLevel { kLogInfo = 2, kLogWarning = 3, kLogError = 4 };
+
+json stamp(std::uint64_t ns) {
+  return {{"sec", ns / 1'000'000'000u}, {"nsec", ns % 1'000'000'000u}};
+}
+json vec3(const double* v) {
+  return {{"x", v[0]}, {"y", v[1]}, {"z", v[2]}};
+}
+json vec3(const Eigen::Vector3d& v) {
+  return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}};
+}
+json quat(const Eigen::Quaterniond& q) {
+  return {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
+}
+json frame(std::uint64_t ns, const std::string& child, const Eigen::Vector3d& p,
+           const Eigen::Quaterniond& q) {
+  return {{"timestamp", stamp(ns)},
+          {"parent_frame_id", "world"},
+          {"child_frame_id", child},
+          {"translation", vec3(p)},
+          {"rotation", quat(q)}};
+}
+std::string text(const char* bounded, std::size_t size) {
+  return std::string(bounded, strnlen(bounded, size));
+}
+
+const char* modeName(tether_RobotMode mode) {
+  switch (mode) {
+    case tether_ROBOT_MODE_RUNNING:
+      return "running";
+    case tether_ROBOT_MODE_HOLD:
+      return "hold";
+    case tether_ROBOT_MODE_FAULT:
+      return "fault";
+  }
+  return "unknown";
+}
+const char* controllerName(tether_ControllerMode mode) {
+  switch (mode) {
+    case tether_CONTROLLER_BASELINE:
+      return "baseline";
+    case tether_CONTROLLER_FEEDFORWARD:
+      return "feedforward";
+    case tether_CONTROLLER_AUGMENTED:
+      return "augmented";
+    case tether_CONTROLLER_FULL_FEEDBACK:
+      return "full_feedback";
+    case tether_CONTROLLER_ORACLE:
+      return "oracle";
+  }
+  return "unknown";
+}
+const char* changeName(tether_ControlChange change) {
+  switch (change) {
+    case tether_CONTROL_CHANGE_NONE:
+      return "none";
+    case tether_CONTROL_CHANGE_ACQUIRED:
+      return "acquired";
+    case tether_CONTROL_CHANGE_RELEASED:
+      return "released";
+    case tether_CONTROL_CHANGE_LINK_LOST:
+      return "link_lost";
+    case tether_CONTROL_CHANGE_GRANTED:
+      return "granted";
+    case tether_CONTROL_CHANGE_REVOKED:
+      return "revoked";
+    case tether_CONTROL_CHANGE_RESUMED:
+      return "resumed";
+  }
+  return "unknown";
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+std::uint64_t periodNs(double rate_hz) {
+  return rate_hz > 0.0 ? static_cast<std::uint64_t>(1e9 / rate_hz) : 0;
+}
+
+}  // namespace
+
+RobotView::RobotView(const Participant& participant, ChannelHub& hub, RobotViewOptions options)
+    : options_(std::move(options)),
+      hub_(hub),
+      model_(RobotModel::fromUrdf(options_.urdf_path, options_.base)),
+      data_(model_),
+      q_(model_.nominal_configuration),
+      ft_frame_(model_.findFrame(options_.ft_frame)),
+      state_topic_(participant, options_.robot_name),
+      wrench_topic_(participant, options_.robot_name),
+      target_topic_(participant, options_.robot_name),
+      status_topic_(participant, options_.robot_name),
+      control_topic_(participant, options_.robot_name),
+      estop_topic_(participant, options_.robot_name),
+      state_reader_(participant, state_topic_),
+      wrench_reader_(participant, wrench_topic_),
+      target_reader_(participant, target_topic_),
+      status_reader_(participant, status_topic_),
+      control_reader_(participant, control_topic_),
+      estop_reader_(participant, estop_topic_) {
+  ch_tf_ = hub_.addChannel("/tf", frameTransformsSchema());
+  ch_joints_ = hub_.addChannel("/joint_states", jointStateSchema());
+  ch_wrench_ = hub_.addChannel("/wrench", wrenchSchema());
+  ch_arrow_ = hub_.addChannel("/wrench_arrow", sceneUpdateSchema());
+  ch_target_ = hub_.addChannel("/target", targetSchema());
+  ch_status_ = hub_.addChannel("/status", statusSchema(), true);
+  ch_link_ = hub_.addChannel("/link_stats", linkStatsSchema(), true);
+  ch_control_ = hub_.addChannel("/control", controlSchema(), true);
+  ch_log_ = hub_.addChannel("/log", logSchema());
+  ch_description_ = hub_.addChannel("/robot_description", robotDescriptionSchema(), true);
+  hub_.publish(ch_description_, 0, json{{"data", readFile(options_.urdf_path)}}.dump());
+  if (ft_frame_ < 0) {
+    spdlog::info("tether_bridge: {} has no frame '{}': no wrench arrow", options_.urdf_path,
+                 options_.ft_frame);
+  }
+}
+
+void RobotView::poll(std::uint64_t wall_ns) {
+  counts_.states +=
+      state_reader_.takeEach([&](const tether_RobotState& s, const auto&) { onState(s); });
+  counts_.wrenches += wrench_reader_.takeEach([&](const tether_WrenchFeedback& w, const auto&) {
+    wrench_ = w;
+    have_wrench_ = new_wrench_ = true;
+  });
+  counts_.targets += target_reader_.takeEach([&](const tether_TeleopTarget& t, const auto&) {
+    target_ = t;
+    have_target_ = new_target_ = true;
+  });
+  counts_.statuses += status_reader_.takeEach(
+      [&](const tether_RobotStatus& s, const auto&) { onStatus(s, wall_ns); });
+  counts_.grants += control_reader_.takeEach(
+      [&](const tether_ControlGrant& g, const auto&) { onGrant(g, wall_ns); });
+  counts_.estops += estop_reader_.takeEach(
+      [&](const tether_EmergencyStop& e, const auto&) { onEstop(e, wall_ns); });
+  if (new_state_ && wall_ns >= next_tf_) publishTf(wall_ns);
+  if (new_wrench_ && wall_ns >= next_wrench_) publishWrench(wall_ns);
+  if (new_target_ && wall_ns >= next_target_) publishTarget(wall_ns);
+}
+
+void RobotView::onState(const tether_RobotState& s) {
+  const int nj = static_cast<int>(model_.joint_names.size());
+  if (static_cast<int>(s.num_joints) != nj) {
+    if (!warned_joints_) {
+      spdlog::error("tether_bridge: the robot reports {} joints, {} has {}: no /tf", s.num_joints,
+                    options_.urdf_path, nj);
+      warned_joints_ = true;
+    }
+    return;
+  }
+  state_ = s;
+  have_state_ = new_state_ = true;
+}
+
+void RobotView::publishTf(std::uint64_t wall_ns) {
+  new_state_ = false;
+  next_tf_ = wall_ns + periodNs(options_.tf_rate_hz);
+  const int nb = model_.num_base_dofs;
+  if (nb == 6) {
+    const tether_Pose& pose = state_.base_pose_world;
+    const Eigen::Quaterniond orientation(pose.orientation[0], pose.orientation[1],
+                                         pose.orientation[2], pose.orientation[3]);
+    q_.head<3>() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
+    q_.segment<3>(3) = quaternionToEulerZyx(orientation);
+  }
+  for (int j = 0; j + nb < model_.nq; ++j) q_(nb + j) = state_.q[j];
+  forwardKinematics(model_, data_, q_);
+  updateFramePlacements(model_, data_);
+
+  json transforms = json::array();
+  for (int k = 0; k < model_.numFrames(); ++k) {
+    const Transform& T = data_.frame_placement[k];
+    transforms.push_back(
+        frame(wall_ns, model_.frames[k].name, T.translation, Eigen::Quaterniond(T.rotation)));
+  }
+  if (have_target_) {
+    const Eigen::Vector3d x_d(target_.x_d[0], target_.x_d[1], target_.x_d[2]);
+    transforms.push_back(frame(wall_ns, "x_d", x_d, Eigen::Quaterniond::Identity()));
+    if (have_wrench_) {
+      const Eigen::Vector3d drift(wrench_.target_drift[0], wrench_.target_drift[1],
+                                  wrench_.target_drift[2]);
+      transforms.push_back(
+          frame(wall_ns, "x_d_applied", x_d - drift, Eigen::Quaterniond::Identity()));
+    }
+  }
+  hub_.publish(ch_tf_, wall_ns, json{{"transforms", std::move(transforms)}}.dump());
+  ++counts_.tf_published;
+
+  const int nj = model_.nq - nb;
+  json joints = {{"seq", state_.seq},
+                 {"stamp_ns", state_.stamp_ns},
+                 {"name", model_.joint_names},
+                 {"position", std::vector<double>(state_.q, state_.q + nj)},
+                 {"velocity", std::vector<double>(state_.dq, state_.dq + nj)},
+                 {"effort", std::vector<double>(state_.tau, state_.tau + nj)},
+                 {"q", std::vector<double>(q_.data(), q_.data() + q_.size())},
+                 {"base_position", vec3(state_.base_pose_world.position)},
+                 {"base_orientation",
+                  {{"w", state_.base_pose_world.orientation[0]},
+                   {"x", state_.base_pose_world.orientation[1]},
+                   {"y", state_.base_pose_world.orientation[2]},
+                   {"z", state_.base_pose_world.orientation[3]}}}};
+  hub_.publish(ch_joints_, wall_ns, joints.dump());
+}
+
+void RobotView::publishWrench(std::uint64_t wall_ns) {
+  new_wrench_ = false;
+  next_wrench_ = wall_ns + periodNs(options_.wrench_rate_hz);
+  const tether_WrenchFeedback& w = wrench_;
+  hub_.publish(ch_wrench_, wall_ns,
+               json{{"seq", w.seq},
+                    {"stamp_ns", w.stamp_ns},
+                    {"force", vec3(w.force_world)},
+                    {"torque", vec3(w.torque_world)},
+                    {"applied_target_seq", w.applied_target_seq},
+                    {"target_drift", vec3(w.target_drift)}}
+                   .dump());
+  ++counts_.wrench_published;
+  if (ft_frame_ < 0 || !have_state_) return;
+  // The arrow: from the F/T frame along the force, 1 cm per newton (x is the arrow's axis).
+  const Eigen::Vector3d f(w.force_world[0], w.force_world[1], w.force_world[2]);
+  const double length = std::min(0.01 * f.norm(), 1.0);
+  const Eigen::Quaterniond along =
+      f.norm() > 1e-9 ? Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), f)
+                      : Eigen::Quaterniond::Identity();
+  const json arrow = {{"pose",
+                       {{"position", vec3(data_.frame_placement[ft_frame_].translation)},
+                        {"orientation", quat(along)}}},
+                      {"shaft_length", length * 0.8},
+                      {"shaft_diameter", 0.01},
+                      {"head_length", length * 0.2},
+                      {"head_diameter", 0.025},
+                      {"color", {{"r", 1.0}, {"g", 0.3}, {"b", 0.1}, {"a", 1.0}}}};
+  const json entity = {
+      {"timestamp", stamp(wall_ns)},    {"frame_id", "world"},    {"id", "wrench"},
+      {"lifetime", stamp(0)},           {"frame_locked", false},  {"metadata", json::array()},
+      {"arrows", json::array({arrow})}, {"cubes", json::array()}, {"spheres", json::array()},
+      {"cylinders", json::array()},     {"lines", json::array()}, {"triangles", json::array()},
+      {"texts", json::array()},         {"models", json::array()}};
+  hub_.publish(ch_arrow_, wall_ns,
+               json{{"deletions", json::array()}, {"entities", json::array({entity})}}.dump());
+}
+
+void RobotView::publishTarget(std::uint64_t wall_ns) {
+  new_target_ = false;
+  next_target_ = wall_ns + periodNs(options_.target_rate_hz);
+  hub_.publish(ch_target_, wall_ns,
+               json{{"seq", target_.seq},
+                    {"stamp_ns", target_.stamp_ns},
+                    {"clutch_engaged", target_.clutch_engaged},
+                    {"x_d", vec3(target_.x_d)},
+                    {"v_d", vec3(target_.v_d)}}
+                   .dump());
+}
+
+void RobotView::onStatus(const tether_RobotStatus& s, std::uint64_t wall_ns) {
+  const std::string message = text(s.message, sizeof(s.message));
+  const std::string holder = text(s.control_holder, sizeof(s.control_holder));
+  const tether_RejectCounters& r = s.target_rejects;
+  hub_.publish(ch_status_, wall_ns,
+               json{{"seq", s.seq},
+                    {"stamp_ns", s.stamp_ns},
+                    {"mode", modeName(s.mode)},
+                    {"controller_mode", controllerName(s.controller_mode)},
+                    {"message", message},
+                    {"control_holder", holder},
+                    {"mpc_rate_hz", s.mpc_rate_hz},
+                    {"mpc_solve_time_s", s.mpc_solve_time_s},
+                    {"policy_age_s", s.policy_age_s},
+                    {"ee_position", vec3(s.ee_pose_world.position)},
+                    {"base_position", vec3(s.base_pose_world.position)},
+                    {"target_rejects",
+                     {{"not_a_number", r.not_a_number},
+                      {"infinite", r.infinite},
+                      {"out_of_bounds", r.out_of_bounds},
+                      {"stale", r.stale},
+                      {"future", r.future},
+                      {"duplicate", r.duplicate},
+                      {"reordered", r.reordered}}}}
+                   .dump());
+  const tether_LinkStats& l = s.target_link;
+  const tether_ClockSyncStats& c = s.operator_clock;
+  hub_.publish(ch_link_, wall_ns,
+               json{{"stamp_ns", s.stamp_ns},
+                    {"target_link",
+                     {{"rate_hz", l.rate_hz},
+                      {"latency_mean_s", l.latency_mean_s},
+                      {"latency_max_s", l.latency_max_s},
+                      {"rtt_mean_s", l.rtt_mean_s},
+                      {"jitter_s", l.jitter_s},
+                      {"received", l.received},
+                      {"lost", l.lost},
+                      {"reordered", l.reordered},
+                      {"duplicates", l.duplicates}}},
+                    {"operator_clock",
+                     {{"synchronized", c.synchronized},
+                      {"offset_s", c.offset_s},
+                      {"uncertainty_s", c.uncertainty_s},
+                      {"drift_ppm", c.drift_ppm},
+                      {"rtt_s", c.rtt_s},
+                      {"resets", c.resets}}}}
+                   .dump());
+  // The log: a line per change of mode or of the reason (hold, damping, e-stop, fault).
+  if (static_cast<int>(s.mode) != last_mode_ || message != last_message_) {
+    const int level = s.mode == tether_ROBOT_MODE_RUNNING ? kLogInfo
+                      : s.mode == tether_ROBOT_MODE_HOLD  ? kLogWarning
+                                                          : kLogError;
+    log(wall_ns, level,
+        std::string("robot ") + modeName(s.mode) + (message.empty() ? "" : ": " + message));
+    last_mode_ = static_cast<int>(s.mode);
+    last_message_ = message;
+  }
+}
+
+void RobotView::onGrant(const tether_ControlGrant& g, std::uint64_t wall_ns) {
+  const std::string holder = text(g.holder, sizeof(g.holder));
+  hub_.publish(ch_control_, wall_ns,
+               json{{"seq", g.seq},
+                    {"stamp_ns", g.stamp_ns},
+                    {"held", g.held},
+                    {"holder", holder},
+                    {"change", changeName(g.change)},
+                    {"denied_requests", g.denied_requests},
+                    {"rejected_targets", g.rejected_targets}}
+                   .dump());
+  if (static_cast<int>(g.change) != last_change_ || holder != last_holder_) {
+    log(wall_ns, g.change == tether_CONTROL_CHANGE_LINK_LOST ? kLogWarning : kLogInfo,
+        std::string("control ") + changeName(g.change) +
+            (holder.empty() ? ": nobody holds control" : ": held by '" + holder + "'"));
+    last_change_ = static_cast<int>(g.change);
+    last_holder_ = holder;
+  }
+  last_grant_seq_ = g.seq;
+}
+
+void RobotView::onEstop(const tether_EmergencyStop& e, std::uint64_t wall_ns) {
+  const std::string source = text(e.source, sizeof(e.source));
+  log(wall_ns, e.engaged ? kLogError : kLogInfo,
+      std::string("e-stop ") + (e.engaged ? "engaged" : "released") + " by '" + source + "'");
+}
+
+void RobotView::log(std::uint64_t wall_ns, int level, const std::string& message) {
+  hub_.publish(ch_log_, wall_ns,
+               json{{"timestamp", stamp(wall_ns)},
+                    {"level", level},
+                    {"message", message},
+                    {"name", options_.robot_name},
+                    {"file", ""},
+                    {"line", 0}}
+                   .dump());
+  ++counts_.log_published;
+}
+
+}  // namespace tether::bridge

@@ -1,0 +1,340 @@
+// tether_bridge in a real-time session (sim_robot, robot_server, operator_station over DDS on
+// domain 229), judged by clients nobody here wrote: the official @foxglove/ws-protocol client
+// (js/bridge_client.js) and the official MCAP reader @mcap/core (js/read_mcap.js). Checks: every
+// schema parses and the first message of each channel fits it; /tf equals model_info's frame
+// positions for the same joint state to 1e-9 m; wrench and status values equal what the robot
+// published (this test's own DDS readers); message rates; a client that stops reading for 5 s
+// costs the bridge a bounded memory and does not delay the other client's /tf beyond 100 ms; bad
+// clients are told why and the others are unaffected; the recording holds per channel exactly what
+// the bridge published. Label integration, RUN_SERIAL (real time).
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "protocol/dds.hpp"
+#include "test/protocol/child_process.hpp"
+
+namespace tether {
+namespace {
+
+using nlohmann::json;
+using test::ChildProcess;
+
+constexpr int kDomain = 229;
+constexpr int kPort = 18229;
+const std::string kUrdf =
+    std::string(TETHER_SOURCE_DIR) + "/deploy/robots/quadruped_manipulator.urdf";
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json readJson(const std::string& path) {
+  const std::string text = readText(path);
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) ADD_FAILURE() << path << " is not JSON: " << text.substr(0, 400);
+  return j;
+}
+
+std::string shell(const std::string& command, const std::string& out, const std::string& log) {
+  return "exec " + command + " > " + out + " 2> " + log;
+}
+
+/// Resident memory of a process [bytes] (VmRSS), 0 when it is gone.
+double rssBytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
+  }
+  return 0.0;
+}
+
+/// Runs a command and returns its standard output.
+std::string capture(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  while (std::size_t n = fread(buffer, 1, sizeof(buffer), pipe)) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+const char* modeName(tether_RobotMode mode) {
+  return mode == tether_ROBOT_MODE_RUNNING ? "running"
+         : mode == tether_ROBOT_MODE_HOLD  ? "hold"
+                                           : "fault";
+}
+
+/// What the robot published, as this test's own DDS readers received it.
+struct Published {
+  std::mutex mutex;
+  std::map<std::uint64_t, tether_WrenchFeedback> wrench;
+  std::map<std::uint64_t, tether_RobotStatus> status;
+};
+
+TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
+  const std::string dir = std::string(TETHER_SOURCE_DIR) + "/build/test-output-bridge";
+  std::filesystem::create_directories(dir);
+  const std::string mcap = dir + "/session.mcap";
+  std::filesystem::remove(mcap);
+  const std::string js = std::string(TETHER_SOURCE_DIR) + "/test/bridge/js/";
+  const std::string url = "ws://127.0.0.1:" + std::to_string(kPort);
+  const std::string domain = std::to_string(kDomain);
+
+  Participant participant(kDomain);
+  Topic<tether_WrenchFeedback> wrench_topic(participant, "sim");
+  Topic<tether_RobotStatus> status_topic(participant, "sim");
+  Reader<tether_WrenchFeedback> wrench_reader(participant, wrench_topic);
+  Reader<tether_RobotStatus> status_reader(participant, status_topic);
+  Published published;
+  ReceiveThread receive(participant);
+  receive.add(wrench_reader, [&](const tether_WrenchFeedback& w, const dds_sample_info_t&) {
+    std::lock_guard<std::mutex> lock(published.mutex);
+    published.wrench[w.seq] = w;
+  });
+  receive.add(status_reader, [&](const tether_RobotStatus& s, const dds_sample_info_t&) {
+    std::lock_guard<std::mutex> lock(published.mutex);
+    published.status[s.seq] = s;
+  });
+  receive.start();
+
+  ChildProcess sim(
+      {"/bin/sh", "-c",
+       shell(std::string(TETHER_SIM_ROBOT_EXE) + " --dds --domain " + domain + " --robot-name sim",
+             dir + "/sim_robot.out", dir + "/sim_robot.log")});
+  ChildProcess server({"/bin/sh", "-c",
+                       shell(std::string(TETHER_ROBOT_SERVER_EXE) + " --sim dds --domain " + domain,
+                             dir + "/robot_server.out", dir + "/robot_server.log")});
+  ChildProcess bridge({"/bin/sh", "-c",
+                       shell(std::string(TETHER_BRIDGE_EXE) + " --domain " + domain + " --port " +
+                                 std::to_string(kPort) + " --urdf " + kUrdf +
+                                 " --base floating --record " + mcap + " --duration 22 --json",
+                             dir + "/bridge.json", dir + "/bridge.log")});
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_TRUE(bridge.running()) << readText(dir + "/bridge.log");
+
+  // The watching client for 17 s; the stalling one from the start (stops reading 1.5 .. 6.5 s);
+  // the operator from 1 s; the bad clients from 8 s.
+  ChildProcess watch({"node", js + "bridge_client.js", "--url", url, "--out", dir + "/watch.json",
+                      "--seconds", "17", "--mode", "watch"},
+                     true, dir + "/watch.log");
+  ChildProcess stall({"node", js + "bridge_client.js", "--url", url, "--out", dir + "/stall.json",
+                      "--mode", "stall", "--stall-after", "1.5", "--stall-for", "5"},
+                     true, dir + "/stall.log");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ChildProcess op({"/bin/sh", "-c",
+                   shell(std::string(TETHER_OPERATOR_STATION_EXE) + " --link dds --domain " +
+                             domain + " --device sim --motion circle --duration 14",
+                         dir + "/operator.out", dir + "/operator.log")});
+  // The bridge's memory while the stalled client does not read (it stalls from 1.5 s to 6.5 s).
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const double rss_at_stall = rssBytes(bridge.pid());
+  double rss_max = rss_at_stall;
+  for (int i = 0; i < 50; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    rss_max = std::max(rss_max, rssBytes(bridge.pid()));
+  }
+  ChildProcess bad({"node", js + "bridge_client.js", "--url", url, "--out", dir + "/bad.json",
+                    "--mode", "bad", "--crowd", "100"},
+                   true, dir + "/bad.log");
+  EXPECT_EQ(stall.wait(30.0), 0) << readText(dir + "/stall.log");
+  EXPECT_EQ(bad.wait(40.0), 0) << readText(dir + "/bad.log");
+  EXPECT_EQ(watch.wait(30.0), 0) << readText(dir + "/watch.log");
+  EXPECT_EQ(op.wait(30.0), 0) << readText(dir + "/operator.log");
+  EXPECT_EQ(bridge.wait(30.0), 0) << readText(dir + "/bridge.log");
+  server.terminate();
+  EXPECT_EQ(server.wait(15.0), 0) << readText(dir + "/robot_server.log");
+  sim.terminate();
+  EXPECT_EQ(sim.wait(15.0), 0) << readText(dir + "/sim_robot.log");
+  receive.stop();
+
+  const json counts = readJson(dir + "/bridge.json");
+  const json w = readJson(dir + "/watch.json");
+  const json st = readJson(dir + "/stall.json");
+  const json b = readJson(dir + "/bad.json");
+  ASSERT_TRUE(w.is_object() && st.is_object() && b.is_object() && counts.is_object());
+  std::printf("bridge: %s\n", counts.dump().c_str());
+
+  // Schemas: the well-known ones by name, each parsed (by the client) and each channel's first
+  // message valid against its schema.
+  EXPECT_EQ(w["serverInfo"]["op"], "serverInfo");
+  EXPECT_EQ(w["channels"]["/tf"]["schemaName"], "foxglove.FrameTransforms");
+  EXPECT_EQ(w["channels"]["/log"]["schemaName"], "foxglove.Log");
+  EXPECT_EQ(w["channels"]["/wrench_arrow"]["schemaName"], "foxglove.SceneUpdate");
+  EXPECT_EQ(w["channels"].size(), 10u);
+  for (const char* topic : {"/tf", "/joint_states", "/wrench", "/wrench_arrow", "/target",
+                            "/status", "/link_stats", "/control", "/log", "/robot_description"}) {
+    ASSERT_TRUE(w["topics"].contains(topic)) << topic << " got no message";
+    EXPECT_EQ(w["topics"][topic]["schema_ok"], true) << topic << ": " << w["topics"][topic];
+  }
+  EXPECT_EQ(w["statuses"].size(), 0u) << w["statuses"];  // the good client was never told off
+  EXPECT_EQ(w["robot_description_bytes"], readText(kUrdf).size());
+
+  // Rates seen by the watching client over its 17 s (the bridge's defaults: 50, 100, status 20).
+  auto rate = [&](const char* topic) {
+    const json& t = w["topics"][topic];
+    return (t["count"].get<double>() - 1.0) /
+           (t["last_s"].get<double>() - t["first_s"].get<double>());
+  };
+  std::printf(
+      "rates [Hz]: /tf %.1f, /joint_states %.1f, /wrench %.1f, /target %.1f, /status %.1f\n",
+      rate("/tf"), rate("/joint_states"), rate("/wrench"), rate("/target"), rate("/status"));
+  EXPECT_GT(rate("/tf"), 30.0);
+  EXPECT_LT(rate("/tf"), 52.0);
+  EXPECT_NEAR(rate("/joint_states"), rate("/tf"), 1.0);
+  EXPECT_GT(rate("/wrench"), 50.0);
+  EXPECT_LT(rate("/wrench"), 102.0);
+  EXPECT_GT(rate("/status"), 10.0);
+  EXPECT_LT(rate("/status"), 25.0);
+
+  // /tf against model_info for the same state, every link, to 1e-9 m.
+  ASSERT_GE(w["pairs"].size(), 4u);
+  std::size_t with_target = 0;
+  for (const json& pair : w["pairs"]) {
+    std::string q;
+    for (const json& v : pair["joint_states"]["q"]) {
+      char buffer[40];
+      std::snprintf(buffer, sizeof(buffer), "%.17g", v.get<double>());
+      if (!q.empty()) q += ',';
+      q += buffer;
+    }
+    const std::string text = capture(std::string(TETHER_MODEL_INFO_EXE) + " --urdf " + kUrdf +
+                                     " --base floating --q " + q);
+    const json info = json::parse(text, nullptr, false);
+    ASSERT_FALSE(info.is_discarded()) << text.substr(0, 400);
+    std::map<std::string, json> tf;
+    for (const json& t : pair["tf"]["transforms"]) tf[t["child_frame_id"]] = t;
+    std::size_t frames = 0;
+    double worst = 0.0;
+    for (const auto& [name, frame] : info["frames"].items()) {
+      ASSERT_TRUE(tf.count(name)) << "/tf has no frame " << name;
+      const json& p = tf[name]["translation"];
+      const double d[3] = {p["x"].get<double>() - frame["position"][0].get<double>(),
+                           p["y"].get<double>() - frame["position"][1].get<double>(),
+                           p["z"].get<double>() - frame["position"][2].get<double>()};
+      for (const double e : d) worst = std::max(worst, std::abs(e));
+      EXPECT_EQ(tf[name]["parent_frame_id"], "world");
+      ++frames;
+    }
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_GT(frames, 20u);
+    with_target += tf.count("x_d");
+  }
+  EXPECT_GE(with_target, 2u) << "no /tf with the operator's target x_d";
+
+  // Wrench and status values equal what the robot published (by sequence number).
+  {
+    std::lock_guard<std::mutex> lock(published.mutex);
+    std::size_t matched = 0;
+    for (const json& m : w["wrench"]) {
+      const auto it = published.wrench.find(m["seq"].get<std::uint64_t>());
+      if (it == published.wrench.end()) continue;
+      ++matched;
+      const tether_WrenchFeedback& p = it->second;
+      EXPECT_EQ(m["force"]["x"].get<double>(), p.force_world[0]);
+      EXPECT_EQ(m["force"]["y"].get<double>(), p.force_world[1]);
+      EXPECT_EQ(m["force"]["z"].get<double>(), p.force_world[2]);
+      EXPECT_EQ(m["torque"]["z"].get<double>(), p.torque_world[2]);
+      EXPECT_EQ(m["applied_target_seq"].get<std::uint64_t>(), p.applied_target_seq);
+    }
+    std::printf("wrench: %zu messages, %zu matched to the robot's by seq\n", w["wrench"].size(),
+                matched);
+    EXPECT_GT(matched, 0.8 * w["wrench"].size());
+    std::size_t status_matched = 0;
+    for (const json& m : w["status"]) {
+      const auto it = published.status.find(m["seq"].get<std::uint64_t>());
+      if (it == published.status.end()) continue;
+      ++status_matched;
+      const tether_RobotStatus& p = it->second;
+      EXPECT_EQ(m["mode"], modeName(p.mode));
+      EXPECT_EQ(m["mpc_rate_hz"].get<double>(), p.mpc_rate_hz);
+      EXPECT_EQ(m["policy_age_s"].get<double>(), p.policy_age_s);
+      EXPECT_EQ(m["message"], std::string(p.message));
+      EXPECT_EQ(m["control_holder"], std::string(p.control_holder));
+    }
+    EXPECT_GT(status_matched, 0.9 * w["status"].size());
+  }
+  // The log told the operator's arrival: control acquired, the robot running.
+  std::string log;
+  for (const json& m : w["log"]) {
+    log += m["message"].get<std::string>();
+    log += '\n';
+  }
+  EXPECT_NE(log.find("control acquired: held by"), std::string::npos) << log;
+  EXPECT_NE(log.find("robot running"), std::string::npos) << log;
+
+  // The stalled client: nothing arrived while it did not read, everything resumed after, and the
+  // bridge's memory stayed within a bound; the other client's /tf was never late by 100 ms.
+  EXPECT_EQ(st["during"], 0);
+  EXPECT_GT(st["after"].get<int>(), 0);
+  EXPECT_EQ(st["open"], true);
+  EXPECT_GT(counts["replaced"].get<double>(), 0.0);  // its slots were overwritten, not queued
+  std::printf("bridge RSS: %.1f MB at the stall, at most %.1f MB during it\n", rss_at_stall / 1e6,
+              rss_max / 1e6);
+  EXPECT_LT(rss_max - rss_at_stall, 8e6);
+  double worst_delay = 0.0, worst_delay_in_stall = 0.0;
+  for (const json& d : w["tf"]["delays_ms"]) {
+    const double t = d[0].get<double>(), delay = d[1].get<double>();
+    worst_delay = std::max(worst_delay, delay);
+    if (t >= st["stall_start_s"].get<double>() && t <= st["stall_end_s"].get<double>()) {
+      worst_delay_in_stall = std::max(worst_delay_in_stall, delay);
+    }
+  }
+  std::printf("/tf delay: at most %.1f ms, %.1f ms while the other client stalled; gap %.1f ms\n",
+              worst_delay, worst_delay_in_stall, w["tf"]["max_gap_ms"].get<double>());
+  EXPECT_LT(worst_delay_in_stall, 100.0);
+
+  // Bad clients: each told why in a status of level error, its connection still serving.
+  const std::map<std::string, std::string> said = {
+      {"malformed JSON", "must be a JSON object"},
+      {"unknown op", "op 'launchRocket' is not supported"},
+      {"unknown channel", "channel 999999 is not advertised"},
+      {"no op", "needs a string 'op'"},
+      {"binary data", "binary frames"}};
+  ASSERT_EQ(b["cases"].size(), said.size());
+  for (const json& c : b["cases"]) {
+    const std::string name = c["name"];
+    ASSERT_EQ(c["statuses"].size(), 1u) << name << ": " << c["statuses"];
+    EXPECT_EQ(c["statuses"][0]["level"], 2) << name;
+    EXPECT_NE(c["statuses"][0]["message"].get<std::string>().find(said.at(name)), std::string::npos)
+        << name << ": " << c["statuses"][0]["message"];
+    EXPECT_EQ(c["open_after"], true) << name;
+    EXPECT_EQ(c["got_message_after"], true) << name;
+  }
+  EXPECT_EQ(b["no_subprotocol"]["status"], 400);
+  EXPECT_NE(b["no_subprotocol"]["body"].get<std::string>().find("foxglove.websocket.v1"),
+            std::string::npos);
+  EXPECT_EQ(b["sdk_subprotocol"]["protocol"], "foxglove.sdk.v1");
+  EXPECT_EQ(b["sdk_subprotocol"]["first_op"], "serverInfo");
+  // 100 at once: the watching client holds one of the 16 places; 15 served, 85 refused in words.
+  std::printf("crowd: %s\n", b["crowd"].dump().c_str());
+  EXPECT_EQ(b["crowd"]["served"], 15);
+  EXPECT_EQ(b["crowd"]["refused"], 85);
+  EXPECT_NE(b["crowd"]["refused_message"].get<std::string>().find("too many clients"),
+            std::string::npos);
+
+  // The recording, by the official reader: per channel, exactly what the bridge published.
+  const std::string reader = capture("node " + js + "read_mcap.js " + mcap + " --expect '" +
+                                     counts["published"].dump() + "'; echo rc=$?");
+  std::printf("mcap: %s", reader.c_str());
+  EXPECT_NE(reader.find("rc=0"), std::string::npos) << reader;
+  EXPECT_GT(counts["published"]["/tf"].get<int>(), 500);
+}
+
+}  // namespace
+}  // namespace tether
