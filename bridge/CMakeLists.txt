@@ -1,6 +1,6 @@
 # tether_bridge: a DDS participant serving a robot's Tether topics over the Foxglove WebSocket
-# protocol and recording them as MCAP. mcap/: the MCAP writer (no dependency but the standard
-# library, so the experiments record with it too); ws/: the WebSocket server (websocketpp over
+# protocol and recording them as MCAP. mcap/: the MCAP writer (no dependency but libzstd, so the
+# experiments record with it too); ws/: the WebSocket server (websocketpp over
 # Tether's own sockets, compiled as C++17: websocketpp 0.8 does not build as C++20); the rest: the
 # channels, their schemas and the per-client send queues; apps/: tether_bridge.
 find_package(nlohmann_json 3 REQUIRED)
@@ -9,7 +9,8 @@ if(NOT WEBSOCKETPP_INCLUDE_DIR)
   message(FATAL_ERROR "bridge: websocketpp not found (install libwebsocketpp-dev)")
 endif()
 
-tether_add_library(tether_mcap DIR ${CMAKE_CURRENT_SOURCE_DIR}/mcap)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # libzstd-dev: MCAP chunk compression
+tether_add_library(tether_mcap DIR ${CMAKE_CURRENT_SOURCE_DIR}/mcap DEPS PkgConfig::ZSTD)
 tether_add_library(tether_ws DIR ${CMAKE_CURRENT_SOURCE_DIR}/ws DEPS Threads::Threads)
 set_target_properties(tether_ws PROPERTIES CXX_STANDARD 17)
 target_include_directories(tether_ws SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR})

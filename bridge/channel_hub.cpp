@@ -72,8 +72,8 @@ ChannelHub::ChannelHub(HubOptions options) : options_(std::move(options)) {
   server_ = std::make_unique<ws::WsServer>(options_.ws, std::move(handlers));
 }
 
-void ChannelHub::record(const std::string& path) {
-  recorder_ = std::make_unique<mcap::McapWriter>(path);
+void ChannelHub::record(const std::string& path, const mcap::McapOptions& options) {
+  recorder_ = std::make_unique<mcap::McapWriter>(path, options);
   for (Channel& c : channels_) {
     const std::uint16_t schema =
         recorder_->addSchema(c.schema.name, "jsonschema", c.schema.json_schema);

@@ -42,7 +42,7 @@ class ChannelHub {
   ChannelHub& operator=(const ChannelHub&) = delete;
 
   /// Records every message published from now on (and the channels) to path. Throws McapError.
-  void record(const std::string& path);
+  void record(const std::string& path, const mcap::McapOptions& options = {});
   /// A channel; latched: its newest message goes to each new subscriber at once.
   ChannelId addChannel(const std::string& topic, const ChannelSchema& schema, bool latched = false);
 

@@ -5,11 +5,13 @@
 # operator_station (1 kHz haptic loop with the simulated device and the human-operator model
 # replaying deploy/demo/session.csv: free motion, then a steady push on the wooden block). Stops them
 # with SIGTERM (robot_server puts the robot on hold first) and prints a report; logs (CSV) and plots
-# (PNG) go to out/demo/. With --two-hosts, as on two computers: the robot side and the operator
+# (PNG) go to out/demo/. tether_bridge serves the session live to Foxglove or Lichtblick
+# (ws://127.0.0.1:8765) and records it to out/demo/session.mcap. With --two-hosts, as on two computers: the robot side and the operator
 # station each in a network namespace of their own, joined by a veth pair, the operator station
 # also in a time namespace (its CLOCK_MONOTONIC an hour ahead); removed again however the demo ends.
 #   deploy/demo.sh [--duration S] [--mode MODE] [--robot ROBOT] [--impair SPEC] [--gui] [--secure]
-#                  [--domain N] [--two-hosts [--operator-clock-offset S]] [--no-build]
+#                  [--domain N] [--two-hosts [--operator-clock-offset S]] [--bridge-port P]
+#                  [--no-build]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -33,6 +35,7 @@ deploy/demo.sh: the teleoperation demo (sim_robot + robot_server + operator_stat
   --operator-clock-offset S
                      with --two-hosts: the operator's CLOCK_MONOTONIC ahead of the robot's by S
                      seconds (default 3600; 0: one clock)
+  --bridge-port P     tether_bridge's WebSocket port (default 8765; 0: no bridge)
   --no-build         use the executables already built (skip deploy/build.sh)
 EOF
 }
@@ -47,6 +50,7 @@ domain=0
 two_hosts=0
 clock_offset=3600
 build=1
+bridge_port=8765
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs seconds}"; shift 2 ;;
@@ -59,6 +63,7 @@ while [ $# -gt 0 ]; do
     --two-hosts) two_hosts=1; shift ;;
     --operator-clock-offset) clock_offset="${2:?--operator-clock-offset needs seconds}"; shift 2 ;;
     --no-build) build=0; shift ;;
+    --bridge-port) bridge_port="${2:?--bridge-port needs a port}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "deploy/demo.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -68,14 +73,16 @@ case "$mode" in
   *) echo "deploy/demo.sh: --mode '$mode' is not one of baseline, feedforward, augmented, full_feedback, oracle" >&2; exit 2 ;;
 esac
 case "$robot" in
-  quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml" ;;
-  arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml" ;;
+  quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml"; base=floating ;;
+  arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml"; base=fixed ;;
   *) echo "deploy/demo.sh: --robot '$robot' is not quadruped_manipulator or arm_fixed_base" >&2; exit 2 ;;
 esac
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk "BEGIN{exit !($duration >= 5)}" ||
   { echo "deploy/demo.sh: --duration '$duration' must be a number of seconds, at least 5" >&2; exit 2; }
 [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 230 ] ||
   { echo "deploy/demo.sh: --domain '$domain' must be 0 .. 230" >&2; exit 2; }
+[[ "$bridge_port" =~ ^[0-9]+$ ]] && [ "$bridge_port" -le 65535 ] ||
+  { echo "deploy/demo.sh: --bridge-port '$bridge_port' must be 0 .. 65535" >&2; exit 2; }
 [[ "$clock_offset" =~ ^[0-9]+$ ]] ||
   { echo "deploy/demo.sh: --operator-clock-offset '$clock_offset' must be whole seconds >= 0" >&2; exit 2; }
 if [ "$two_hosts" = 1 ]; then
@@ -96,7 +103,7 @@ for exe in sim_robot robot_server operator_station demo_report; do
 done
 out="$root/out/demo"
 mkdir -p "$out"
-rm -f "$out"/*.csv "$out"/*.png "$out"/*.log "$out"/report.json "$out"/report.txt
+rm -f "$out"/*.csv "$out"/*.png "$out"/*.log "$out"/*.mcap "$out"/report.json "$out"/report.txt
 cd "$root"
 
 secure_args=()
@@ -121,6 +128,17 @@ if [ -n "$impair" ]; then
   server_args+=(--impair "$impair")
 fi
 [ "$gui" = 1 ] && operator_args+=(--gui)
+# tether_bridge: the robot's URDF (until the robot profile gives it) and its base.
+bridge_args=(--robot-name sim --domain "$domain" --port "$bridge_port" --bind 127.0.0.1
+             --urdf "$root/deploy/robots/$robot.urdf" --base "$base" --record "$out/session.mcap")
+if [ "$bridge_port" != 0 ] && [ "$secure" = 1 ]; then
+  echo "demo: --secure: no tether_bridge (it has no DDS Security identity yet)" >&2
+  bridge_port=0
+fi
+if [ "$bridge_port" != 0 ] && [ ! -x "$bin/tether_bridge" ]; then
+  echo "demo: $bin/tether_bridge is missing: no live view and no .mcap" >&2
+  bridge_port=0
+fi
 
 # --two-hosts: two network namespaces joined by a veth pair; each process runs behind its host's
 # prefix (the operator station also in a time namespace).
@@ -163,6 +181,7 @@ if [ "$two_hosts" = 1 ]; then
   sim_args+=(--interface "$robot_if" --peer "$operator_addr")
   server_args+=(--interface "$robot_if" --peer "$operator_addr")
   operator_args+=(--interface "$operator_if" --peer "$robot_addr")
+  bridge_args+=(--interface "$robot_if" --peer "$operator_addr")
   if [ -n "${CYCLONEDDS_URI:-}" ]; then
     echo "demo: --two-hosts: unsetting CYCLONEDDS_URI (it would override --interface/--peer)" >&2
     unset CYCLONEDDS_URI
@@ -173,7 +192,7 @@ pids=()      # the programs themselves (signalled)
 waiters=()   # what this shell waits for: the program, or the unshare in front of it
 names=()
 cleanup() {  # on an early exit: robot_server first (it holds the robot), sim_robot last
-  for want in robot_server operator_station sim_robot; do
+  for want in robot_server operator_station sim_robot tether_bridge; do
     for i in "${!pids[@]}"; do
       if [ "${names[$i]}" = "$want" ] && kill -0 "${pids[$i]}" 2>/dev/null; then
         echo "demo: stopping $want (pid ${pids[$i]})" >&2
@@ -264,6 +283,15 @@ start robot_server "${server_args[@]}" "${secure_args[@]}"
 server_pid="${pids[-1]}"
 wait_for "$server_pid" "$out/robot_server.log" "the MPC's policy is back" 30 robot_server
 wait_for "$sim_pid" "$out/sim_robot.log" "joint commands arriving" 10 "sim_robot (joint commands)"
+if [ "$bridge_port" != 0 ]; then
+  start tether_bridge "${bridge_args[@]}"
+  bridge_pid="${pids[-1]}"
+  wait_for "$bridge_pid" "$out/tether_bridge.log" "open ws://" 10 tether_bridge
+  echo "demo: watch live: in Foxglove or Lichtblick, Open connection > Foxglove WebSocket > ws://127.0.0.1:$bridge_port"
+  [ "$two_hosts" = 1 ] && echo "demo:   (--two-hosts: the bridge runs in $robot_ns; reach it from there)"
+  echo "demo:   (the 3D panel: add a URDF layer from the topic /robot_description; /tf moves it)"
+  echo "demo: recording: $out/session.mcap (open it in Foxglove or Lichtblick to replay)"
+fi
 echo "demo: starting operator_station (simulated device and operator, deploy/demo/session.csv, $duration s)"
 start operator_station "${operator_args[@]}" "${secure_args[@]}"
 operator_pid="${pids[-1]}"
@@ -281,11 +309,14 @@ while awk "BEGIN{exit !($(date +%s.%N) - $t0 < $duration)}"; do
 done
 cpu="CPU (average over each process's life, % of one core; the machine has $(nproc) cores):"
 cpu+=" sim_robot $(cpu_share "$sim_pid") %, robot_server $(cpu_share "$server_pid") %,"
-cpu+=" operator_station $(cpu_share "$operator_pid") %; load average $(cut -d' ' -f1-3 /proc/loadavg)"
+cpu+=" operator_station $(cpu_share "$operator_pid") %"
+[ "$bridge_port" != 0 ] && cpu+=", tether_bridge $(cpu_share "$bridge_pid") %"
+cpu+="; load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "demo: stopping: robot_server (it holds the robot first), operator_station, sim_robot (SIGTERM)"
 stop "$server_pid" robot_server
 stop "$operator_pid" operator_station
 stop "$sim_pid" sim_robot
+[ "$bridge_port" != 0 ] && stop "$bridge_pid" tether_bridge
 trap remove_hosts EXIT
 remove_hosts
 
@@ -317,5 +348,9 @@ fallbacks=$(grep "no valid joint command" "$out/sim_robot.log" | cut -c2-24 |
   echo "$cpu"
   echo
   echo "logs: $out/{robot.csv,operator.csv,*.log,report.json}"
+  if [ "$bridge_port" != 0 ] && [ -f "$out/session.mcap" ]; then
+    echo "recording: $out/session.mcap ($(awk -v b="$(stat -c %s "$out/session.mcap")" -v d="$duration" \
+      'BEGIN { printf "%.1f MB, %.1f MB/min", b / 1e6, b / 1e6 / (d / 60) }')); replay it in Foxglove or Lichtblick"
+  fi
   echo "plots: $out/{tracking.png,force.png,timing.png,tracking_error_box.png,operator.png,sim_robot.png}"
 } | tee "$out/report.txt"

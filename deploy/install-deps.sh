@@ -15,7 +15,13 @@ packages=(
   libalglib-dev
   openssl libssl-dev
   iproute2                  # ip netns: the two-computer tests and deploy/demo.sh --two-hosts
+  libwebsocketpp-dev nlohmann-json3-dev libzstd-dev   # tether_bridge (Foxglove WebSocket, MCAP)
 )
+# Node and npm for the bridge's tests (the official Foxglove clients, installed by npm into the
+# build tree), only when missing: a nodejs from elsewhere (NodeSource) ships its own npm, which
+# Debian's npm package conflicts with.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
                "tether_bridge"};
   bridge::RobotViewOptions view;
   bridge::HubOptions hub;
-  std::string record, base = "floating", log_level = "info";
+  std::string record, base = "floating", log_level = "info", compression = "zstd";
   view.urdf_path = "deploy/robots/quadruped_manipulator.urdf";
   int domain = 0;
   double duration = 0.0;
@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   app.add_option("--record", record, "record every channel to this MCAP file");
+  app.add_option("--record-compression", compression, "MCAP chunk compression: zstd or none")
+      ->check(CLI::IsMember({"zstd", "none"}))
+      ->capture_default_str();
   app.add_option("--urdf", view.urdf_path, "the robot's URDF (the robot_server's)")
       ->capture_default_str();
   app.add_option("--base", base, "the URDF's base: fixed or floating")
@@ -96,7 +99,12 @@ int main(int argc, char** argv) {
     network.apply("tether_bridge");
     hub.name = "tether_bridge (" + view.robot_name + ")";
     bridge::ChannelHub channels(hub);
-    if (!record.empty()) channels.record(record);
+    if (!record.empty()) {
+      mcap::McapOptions options;
+      options.compression =
+          compression == "zstd" ? mcap::McapCompression::kZstd : mcap::McapCompression::kNone;
+      channels.record(record, options);
+    }
     Participant participant(domain);
     bridge::RobotView robot(participant, channels, view);
     spdlog::info(
@@ -150,7 +158,10 @@ int main(int argc, char** argv) {
                               {"grants", c.grants},
                               {"estops", c.estops}}}};
       if (channels.recording() != nullptr) {
-        out["recording"] = {{"path", record}, {"bytes", channels.recording()->stats().bytes}};
+        out["recording"] = {
+            {"path", record},
+            {"bytes", channels.recording()->stats().bytes},
+            {"uncompressed_bytes", channels.recording()->stats().uncompressed_bytes}};
       }
       std::cout << out.dump() << std::endl;
     }

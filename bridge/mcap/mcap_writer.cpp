@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include <zstd.h>
+
 namespace tether::mcap {
 namespace {
 
@@ -209,14 +211,30 @@ void McapWriter::flushChunk() {
   index.chunk_offset = position_;
   index.records_size = chunk_records_.size();
 
+  const std::string* records = &chunk_records_;
+  index.compression = "";
+  if (options_.compression == McapCompression::kZstd) {
+    compressed_.resize(ZSTD_compressBound(chunk_records_.size()));
+    const std::size_t n =
+        ZSTD_compress(compressed_.data(), compressed_.size(), chunk_records_.data(),
+                      chunk_records_.size(), options_.zstd_level);
+    if (ZSTD_isError(n)) {
+      throw McapError("mcap: " + path_ + ": zstd: " + ZSTD_getErrorName(n));
+    }
+    compressed_.resize(n);
+    records = &compressed_;
+    index.compression = "zstd";
+  }
+  index.compressed_size = records->size();
   std::string c;
   u64(c, chunk_start_);
   u64(c, chunk_end_);
   u64(c, chunk_records_.size());  // uncompressed size
   u32(c, crc32(0, chunk_records_.data(), chunk_records_.size()));
-  str(c, "");  // no compression
-  u64(c, chunk_records_.size());
-  c.append(chunk_records_);
+  str(c, index.compression);
+  u64(c, records->size());
+  c.append(*records);
+  stats_.uncompressed_bytes += chunk_records_.size();
   const std::string chunk = record(kChunk, c);
   index.chunk_length = chunk.size();
   writeFile(chunk, true);
@@ -278,8 +296,8 @@ void McapWriter::close() {
     }
     str(c, map);
     u64(c, ci.index_length);
-    str(c, "");
-    u64(c, ci.records_size);  // compressed size: the records, uncompressed
+    str(c, ci.compression);
+    u64(c, ci.compressed_size);
     u64(c, ci.records_size);
     chunk_indexes += record(kChunkIndex, c);
   }

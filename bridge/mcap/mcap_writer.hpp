@@ -1,7 +1,8 @@
 #pragma once
 // An MCAP writer (https://mcap.dev/spec, major version 0): schemas and channels in the data
-// section, messages in uncompressed chunks each followed by its message indexes, and a summary
-// (schemas, channels, statistics, chunk indexes) with its summary offsets, so readers can seek.
+// section, messages in chunks (zstd-compressed or not) each followed by its message indexes, and a
+// summary (schemas, channels, statistics, chunk indexes) with its summary offsets, so readers can
+// seek.
 
 #include <cstdint>
 #include <cstdio>
@@ -19,9 +20,13 @@ class McapError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+enum class McapCompression { kNone, kZstd };
+
 struct McapOptions {
   std::size_t chunk_size = 1 << 20;  // a chunk is closed once its records exceed this [bytes]
-  std::string profile;               // Header.profile ("" : none)
+  McapCompression compression = McapCompression::kNone;
+  int zstd_level = 3;
+  std::string profile;  // Header.profile ("" : none)
   std::string library = "tether";
 };
 
@@ -29,7 +34,8 @@ struct McapOptions {
 struct McapStats {
   std::uint64_t messages = 0;
   std::uint64_t chunks = 0;
-  std::uint64_t bytes = 0;  // written to the file (the open chunk not included)
+  std::uint64_t bytes = 0;               // written to the file (the open chunk not included)
+  std::uint64_t uncompressed_bytes = 0;  // of the chunks' records written
 };
 
 /// CRC-32 (ISO-HDLC, zlib's) of data, continuing from crc (0 to start).
@@ -74,7 +80,9 @@ class McapWriter {
     std::uint64_t log_time, offset;
   };
   struct ChunkIndex {
-    std::uint64_t start_time, end_time, chunk_offset, chunk_length, index_length, records_size;
+    std::uint64_t start_time, end_time, chunk_offset, chunk_length, index_length, records_size,
+        compressed_size;
+    std::string compression;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
   };
 
@@ -95,6 +103,7 @@ class McapWriter {
   std::uint64_t start_time_ = 0, end_time_ = 0;
   // the open chunk
   std::string chunk_records_;
+  std::string compressed_;
   std::map<std::uint16_t, std::vector<IndexEntry>> chunk_index_;
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
   McapStats stats_;

@@ -10,9 +10,9 @@ add_test(NAME bridge_npm_setup
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm_setup.sh ${CMAKE_CURRENT_SOURCE_DIR}/npm ${TETHER_NPM_DIR})
 set_tests_properties(bridge_npm_setup PROPERTIES LABELS integration FIXTURES_SETUP bridge_npm TIMEOUT 300)
 
-# The unit test's file read end to end by @mcap/core (summary, indexes, CRCs, counts per channel).
+# The unit test's files (plain and zstd chunks) read end to end by @mcap/core (summary, indexes, CRCs, counts per channel).
 add_test(NAME bridge_mcap_official_reader
-         COMMAND sh -c "$<TARGET_FILE:test_mcap_writer> --gtest_filter=McapWriter.Chunks* > /dev/null && node ${CMAKE_CURRENT_SOURCE_DIR}/js/read_mcap.js ${PROJECT_SOURCE_DIR}/build/test-output-bridge/unit.mcap --expect '{\"/log\":100,\"/wrench\":200}'"
+         COMMAND sh -c "$<TARGET_FILE:test_mcap_writer> --gtest_filter=McapWriter.*ReadBackBySpec > /dev/null && for f in unit unit_zstd; do node ${CMAKE_CURRENT_SOURCE_DIR}/js/read_mcap.js ${PROJECT_SOURCE_DIR}/build/test-output-bridge/$f.mcap --expect '{\"/log\":100,\"/wrench\":200}' || exit 1; done"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(bridge_mcap_official_reader PROPERTIES LABELS unit FIXTURES_REQUIRED bridge_npm
                      ENVIRONMENT NODE_PATH=${TETHER_NPM_DIR}/node_modules TIMEOUT 60)
@@ -33,3 +33,14 @@ add_dependencies(test_bridge_session tether_bridge_app sim_robot robot_server op
 add_test(NAME bridge_session COMMAND test_bridge_session WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(bridge_session PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180
                      FIXTURES_REQUIRED bridge_npm ENVIRONMENT NODE_PATH=${TETHER_NPM_DIR}/node_modules)
+
+# bench_bridge: the bridge's CPU next to the session's and the recording rate (a real-time session
+# on domain 230; not a test).
+tether_add_bench(bench_bridge SOURCES bench_bridge.cpp DEPS nlohmann_json::nlohmann_json)
+target_include_directories(bench_bridge PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_bridge PRIVATE
+  TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TETHER_BRIDGE_EXE="$<TARGET_FILE:tether_bridge_app>"
+  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>" TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
+  TETHER_OPERATOR_STATION_EXE="$<TARGET_FILE:operator_station>")
+add_dependencies(bench_bridge tether_bridge_app sim_robot robot_server operator_station)

@@ -9,7 +9,7 @@ command -v node >/dev/null || { echo "npm_setup: node is missing (deploy/install
 command -v npm >/dev/null || { echo "npm_setup: npm is missing (deploy/install-deps.sh installs it)" >&2; exit 1; }
 mkdir -p "$dest"
 if cmp -s "$src/package-lock.json" "$dest/package-lock.json" &&
-   NODE_PATH="$dest/node_modules" node -e 'require("@foxglove/ws-protocol"); require("@mcap/core"); require("ws")' 2>/dev/null; then
+   NODE_PATH="$dest/node_modules" node -e 'require("@foxglove/ws-protocol"); require("@mcap/core"); require("ws"); require("fzstd")' 2>/dev/null; then
   exit 0
 fi
 cp "$src/package.json" "$src/package-lock.json" "$dest/"

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <zstd.h>
 
 #include "bridge/mcap/mcap_writer.hpp"
 
@@ -51,12 +52,15 @@ TEST(Crc32, MatchesTheCheckValueOfTheStandard) {
   EXPECT_EQ(crc32(crc32(0, "1234", 4), "56789", 5), 0xCBF43926u);
 }
 
-TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
+/// Writes 300 messages on two channels in chunks of 4 KiB and reads everything back by the spec.
+void writeAndReadBack(McapCompression compression, const std::string& name) {
   const std::string dir = std::string(TETHER_SOURCE_DIR) + "/build/test-output-bridge";
   std::filesystem::create_directories(dir);
-  const std::string path = dir + "/unit.mcap";
+  const std::string path = dir + "/" + name;
   McapOptions options;
   options.chunk_size = 4096;  // several chunks
+  options.compression = compression;
+  const std::string compression_name = compression == McapCompression::kZstd ? "zstd" : "";
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::string>>> sent;
   {
     McapWriter writer(path, options);
@@ -165,9 +169,13 @@ TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
       index_offsets[ch] = ci.u64();
     }
     const std::uint64_t index_length = ci.u64();
-    EXPECT_EQ(ci.str(), "");
+    EXPECT_EQ(ci.str(), compression_name);
     const std::uint64_t compressed = ci.u64(), uncompressed = ci.u64();
-    EXPECT_EQ(compressed, uncompressed);
+    if (compression == McapCompression::kNone) {
+      EXPECT_EQ(compressed, uncompressed);
+    } else {
+      EXPECT_LT(compressed, uncompressed / 2);
+    }
 
     Cursor chunk{f, offset};
     ASSERT_EQ(chunk.u8(), 0x06);
@@ -176,11 +184,17 @@ TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
     EXPECT_EQ(chunk.u64(), t1);
     EXPECT_EQ(chunk.u64(), uncompressed);
     const std::uint32_t records_crc = chunk.u32();
-    EXPECT_EQ(chunk.str(), "");
-    ASSERT_EQ(chunk.u64(), uncompressed);
-    const std::size_t records_at = chunk.at;
-    EXPECT_EQ(crc32(0, f.data() + records_at, uncompressed), records_crc);
-    EXPECT_EQ(records_at + uncompressed, offset + length);
+    EXPECT_EQ(chunk.str(), compression_name);
+    ASSERT_EQ(chunk.u64(), compressed);
+    EXPECT_EQ(chunk.at + compressed, offset + length);
+    std::string records = f.substr(chunk.at, compressed);
+    if (compression == McapCompression::kZstd) {
+      std::string plain(uncompressed, '\0');
+      ASSERT_EQ(ZSTD_decompress(plain.data(), plain.size(), records.data(), records.size()),
+                uncompressed);
+      records = plain;
+    }
+    EXPECT_EQ(crc32(0, records.data(), uncompressed), records_crc);
 
     std::uint64_t indexes_seen = 0;
     for (const auto& [ch, at] : index_offsets) {
@@ -192,7 +206,7 @@ TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
       const std::uint32_t n = mi.u32() / 16;
       for (std::uint32_t k = 0; k < n; ++k) {
         const std::uint64_t t = mi.u64(), rel = mi.u64();
-        Cursor m{f, records_at + rel};
+        Cursor m{records, rel};
         ASSERT_EQ(m.u8(), 0x05);
         const std::uint64_t len = m.u64();
         EXPECT_EQ(m.u16(), ch);
@@ -225,6 +239,14 @@ TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
   EXPECT_EQ(ch.u32(), 4u + 5 + 4 + 3);
   EXPECT_EQ(ch.str(), "robot");
   EXPECT_EQ(ch.str(), "sim");
+}
+
+TEST(McapWriter, ChunksIndexesAndSummaryReadBackBySpec) {
+  writeAndReadBack(McapCompression::kNone, "unit.mcap");
+}
+
+TEST(McapWriter, ZstdChunksReadBackBySpec) {
+  writeAndReadBack(McapCompression::kZstd, "unit_zstd.mcap");
 }
 
 TEST(McapWriter, RefusesAPathItCannotCreate) {

@@ -7,6 +7,12 @@
 "use strict";
 const fs = require("fs");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+const fzstd = require("fzstd");
+
+// zstd chunks (Node 20's zlib has no zstd): fzstd, a decompressor in plain JavaScript.
+const decompressHandlers = {
+  zstd: (buffer, size) => fzstd.decompress(buffer, new Uint8Array(Number(size))),
+};
 
 function fail(message) {
   console.error(`read_mcap: ${message}`);
@@ -26,7 +32,7 @@ async function main() {
       return new Uint8Array(buffer.buffer, buffer.byteOffset, buffer.byteLength);
     },
   };
-  const reader = await McapIndexedReader.Initialize({ readable });
+  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
   if (!reader.statistics) fail(`${path}: no statistics in the summary`);
   if (reader.chunkIndexes.length === 0) fail(`${path}: no chunk index`);
   for (const channel of reader.channelsById.values()) {
@@ -70,7 +76,7 @@ async function main() {
     }
   }
   // The linear scan: every record, every chunk CRC and the summary's, as a streaming tool reads it.
-  const stream = new McapStreamReader({ validateCrcs: true });
+  const stream = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   stream.append(new Uint8Array(fs.readFileSync(path)));
   let linear = 0;
   let footer = false;
@@ -84,6 +90,7 @@ async function main() {
   const result = {
     messages,
     chunks: reader.chunkIndexes.length,
+    compression: [...new Set(reader.chunkIndexes.map((c) => c.compression))].join(","),
     schemas: reader.schemasById.size,
     channels: counts,
     library: reader.header.library,
