@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "common/plot/plot.hpp"
+#include "experiments/results_mcap.hpp"
 
 namespace tether {
 namespace {
@@ -210,6 +211,9 @@ std::vector<std::string> writeResults(const ExperimentResults& r, const std::str
     }
     put(fmt::format("constraint_{}.csv", controllerModeName(c.mode)), csv);
   }
+  // The same traces as one MCAP file, to replay and plot in Foxglove or Lichtblick.
+  writeResultsMcap(r, (fs::path(dir) / "run.mcap").string());
+  files.push_back((fs::path(dir) / "run.mcap").string());
   writePlots(r, dir, files);
   return files;
 }

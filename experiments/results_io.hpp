@@ -23,7 +23,8 @@ std::string resultsJson(const ExperimentResults& results);
 std::string detailsJson(const ExperimentResults& results);
 /// The table printed to the terminal (and into RESULTS.md).
 std::string resultsTable(const ExperimentResults& results);
-/// Writes results.json, details.json and the CSV traces into dir (created); returns the files.
+/// Writes results.json, details.json, the CSV traces and run.mcap (the traces for Foxglove or
+/// Lichtblick) into dir (created); returns the files.
 std::vector<std::string> writeResults(const ExperimentResults& results, const std::string& dir);
 
 /// The PNG figures in the manner of the paper's (per-axis traces, error box plots, force after

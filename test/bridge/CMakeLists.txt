@@ -44,3 +44,12 @@ target_compile_definitions(bench_bridge PRIVATE
   TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>" TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
   TETHER_OPERATOR_STATION_EXE="$<TARGET_FILE:operator_station>")
 add_dependencies(bench_bridge tether_bridge_app sim_robot robot_server operator_station)
+
+# tether_experiments' run.mcap (unit), then read by @mcap/core with the counts the test expects.
+tether_add_test(test_results_mcap LABEL unit SOURCES test_results_mcap.cpp DEPS tether_experiments)
+target_compile_definitions(test_results_mcap PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME bridge_results_mcap_official_reader
+         COMMAND sh -c "$<TARGET_FILE:test_results_mcap> > /dev/null && node ${CMAKE_CURRENT_SOURCE_DIR}/js/read_mcap.js ${PROJECT_SOURCE_DIR}/build/test-output-bridge/results.mcap --expect '{\"/free_motion/baseline\":50,\"/free_motion/augmented\":50,\"/contact/augmented\":40,\"/constraint/augmented\":30,\"/tf\":130}'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bridge_results_mcap_official_reader PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED bridge_npm ENVIRONMENT NODE_PATH=${TETHER_NPM_DIR}/node_modules TIMEOUT 60)
