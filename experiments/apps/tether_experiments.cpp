@@ -183,8 +183,9 @@ int main(int argc, char** argv) {
     }
     const std::vector<std::string> files = writeResults(results, out);
     std::printf("%s", resultsTable(results).c_str());
-    std::printf("wrote %zu files to %s (results.json, details.json, CSV traces, run.mcap) in %.1f s\n",
-                files.size(), out.c_str(), since(t0));
+    std::printf(
+        "wrote %zu files to %s (results.json, details.json, CSV traces, run.mcap) in %.1f s\n",
+        files.size(), out.c_str(), since(t0));
     return 0;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "tether_experiments: config %s\n", e.what());
