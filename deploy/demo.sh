@@ -286,6 +286,7 @@ wait_for "$sim_pid" "$out/sim_robot.log" "joint commands arriving" 10 "sim_robot
 if [ "$bridge_port" != 0 ]; then
   start tether_bridge "${bridge_args[@]}"
   bridge_pid="${pids[-1]}"
+  bridge_t0=$(date +%s.%N)
   wait_for "$bridge_pid" "$out/tether_bridge.log" "open ws://" 10 tether_bridge
   echo "demo: watch live: in Foxglove or Lichtblick, Open connection > Foxglove WebSocket > ws://127.0.0.1:$bridge_port"
   [ "$two_hosts" = 1 ] && echo "demo:   (--two-hosts: the bridge runs in $robot_ns; reach it from there)"
@@ -316,7 +317,10 @@ echo "demo: stopping: robot_server (it holds the robot first), operator_station,
 stop "$server_pid" robot_server
 stop "$operator_pid" operator_station
 stop "$sim_pid" sim_robot
-[ "$bridge_port" != 0 ] && stop "$bridge_pid" tether_bridge
+if [ "$bridge_port" != 0 ]; then
+  stop "$bridge_pid" tether_bridge
+  bridge_s=$(awk "BEGIN{print $(date +%s.%N) - $bridge_t0}")
+fi
 trap remove_hosts EXIT
 remove_hosts
 
@@ -349,8 +353,8 @@ fallbacks=$(grep "no valid joint command" "$out/sim_robot.log" | cut -c2-24 |
   echo
   echo "logs: $out/{robot.csv,operator.csv,*.log,report.json}"
   if [ "$bridge_port" != 0 ] && [ -f "$out/session.mcap" ]; then
-    echo "recording: $out/session.mcap ($(awk -v b="$(stat -c %s "$out/session.mcap")" -v d="$duration" \
-      'BEGIN { printf "%.1f MB, %.1f MB/min", b / 1e6, b / 1e6 / (d / 60) }')); replay it in Foxglove or Lichtblick"
+    echo "recording: $out/session.mcap ($(awk -v b="$(stat -c %s "$out/session.mcap")" -v d="$bridge_s" \
+      'BEGIN { printf "%.1f MB over %.0f s, %.1f MB/min", b / 1e6, d, b / 1e6 / (d / 60) }')); replay it in Foxglove or Lichtblick"
   fi
   echo "plots: $out/{tracking.png,force.png,timing.png,tracking_error_box.png,operator.png,sim_robot.png}"
 } | tee "$out/report.txt"
