@@ -1,5 +1,6 @@
 #include "bridge/channel_hub.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -267,6 +268,12 @@ void ChannelHub::poll(int timeout_ms) {
 
 void ChannelHub::closeRecording() {
   if (recorder_) recorder_->close();
+}
+
+std::size_t ChannelHub::maxUnsentBytes() const {
+  std::size_t most = 0;
+  for (const auto& [id, client] : clients_) most = std::max(most, server_->pendingBytes(id));
+  return most;
 }
 
 std::map<std::string, std::uint64_t> ChannelHub::publishedPerTopic() const {

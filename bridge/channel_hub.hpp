@@ -54,6 +54,8 @@ class ChannelHub {
   void closeRecording();
 
   int port() const { return server_->port(); }
+  /// The most bytes queued for one client and not yet taken by its socket.
+  std::size_t maxUnsentBytes() const;
   std::size_t clients() const { return server_->openClients(); }
   const HubStats& stats() const { return stats_; }
   /// Messages published per channel topic (what the recording holds).

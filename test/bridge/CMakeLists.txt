@@ -2,6 +2,8 @@
 find_package(nlohmann_json 3 REQUIRED)
 tether_add_test(test_mcap_writer LABEL unit SOURCES test_mcap_writer.cpp DEPS tether_mcap)
 target_compile_definitions(test_mcap_writer PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The hub's latest-value slots against a raw WebSocket client that stops reading (unit, loopback).
+tether_add_test(test_channel_hub LABEL unit SOURCES test_channel_hub.cpp DEPS tether_bridge_lib)
 
 # The official clients, from npm into the build tree (build/npm), once per build tree: the fixture
 # of every test below.
