@@ -7,6 +7,8 @@ namespace {
 
 using nlohmann::json;
 
+// A double that is not finite (policy_age_s before the first policy) is null in the message; the
+// schema says number, one type per field as in Foxglove's own schemas.
 json number() {
   return {{"type", "number"}};
 }

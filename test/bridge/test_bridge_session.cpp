@@ -233,6 +233,8 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
       EXPECT_EQ(tf[name]["parent_frame_id"], "world");
       ++frames;
     }
+    std::printf("/tf vs model_info: %zu frames, largest position difference %.3g m\n", frames,
+                worst);
     EXPECT_LT(worst, 1e-9);
     EXPECT_GT(frames, 20u);
     with_target += tf.count("x_d");

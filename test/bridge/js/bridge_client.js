@@ -31,9 +31,14 @@ function fail(message) {
 
 // A JSON Schema check of the subset the bridge's schemas use: type, properties, required, items.
 function check(schema, value, path) {
+  if (Array.isArray(schema.type)) {
+    const errors = schema.type.map((type) => check({ ...schema, type }, value, path));
+    return errors.includes(null) ? null : errors[0];
+  }
   const type = schema.type;
   const ok =
     type === undefined ||
+    (type === "null" && value === null) ||
     (type === "object" && value !== null && typeof value === "object" && !Array.isArray(value)) ||
     (type === "array" && Array.isArray(value)) ||
     (type === "string" && typeof value === "string") ||
