@@ -13,15 +13,14 @@
 #include "bridge/channel_hub.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_profile.hpp"
 #include "protocol/dds.hpp"
 
 namespace tether::bridge {
 
 struct RobotViewOptions {
   std::string robot_name = "sim";
-  std::string urdf_path;
-  BaseType base = BaseType::kFloating;
-  std::string ft_frame = "ft_sensor";  // where the wrench arrow starts (absent: no arrow)
+  RobotProfile robot;  // the robot_server's (URDF and profile): the model, the F/T frame
   double tf_rate_hz = 50.0;            // /tf and /joint_states: the newest state at this rate
   double wrench_rate_hz = 100.0;       // /wrench and its arrow: the newest wrench at this rate
   double target_rate_hz = 100.0;       // /target likewise

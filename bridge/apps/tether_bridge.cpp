@@ -1,7 +1,7 @@
 // tether_bridge: a robot's Tether topics over the Foxglove WebSocket protocol (open
 // ws://127.0.0.1:8765 in Foxglove or Lichtblick) and, with --record, as an MCAP file.
 //
-//   tether_bridge --robot-name sim --urdf deploy/robots/quadruped_manipulator.urdf --base floating
+//   tether_bridge --robot-name sim --urdf deploy/robots/quadruped_manipulator.urdf
 //   tether_bridge --domain 3 --record out/session.mcap --json
 
 #include <signal.h>
@@ -19,6 +19,7 @@
 #include "bridge/robot_view.hpp"
 #include "common/deploy_files.hpp"
 #include "common/log.hpp"
+#include "common/model/robot_profile_log.hpp"
 #include "protocol/dds.hpp"
 #include "protocol/dds_network_cli.hpp"
 
@@ -43,8 +44,8 @@ int main(int argc, char** argv) {
                "tether_bridge"};
   bridge::RobotViewOptions view;
   bridge::HubOptions hub;
-  std::string record, base = "floating", log_level = "info", compression = "zstd";
-  view.urdf_path = "deploy/robots/quadruped_manipulator.urdf";
+  std::string record, log_level = "info", compression = "zstd";
+  std::string urdf = "deploy/robots/quadruped_manipulator.urdf", profile;
   int domain = 0;
   double duration = 0.0;
   bool json_out = false;
@@ -66,13 +67,10 @@ int main(int argc, char** argv) {
   app.add_option("--record-compression", compression, "MCAP chunk compression: zstd or none")
       ->check(CLI::IsMember({"zstd", "none"}))
       ->capture_default_str();
-  app.add_option("--urdf", view.urdf_path, "the robot's URDF (the robot_server's)")
-      ->capture_default_str();
-  app.add_option("--base", base, "the URDF's base: fixed or floating")
-      ->check(CLI::IsMember({"fixed", "floating"}))
-      ->capture_default_str();
-  app.add_option("--ft-frame", view.ft_frame, "the frame the wrench arrow starts from")
-      ->capture_default_str();
+  app.add_option("--urdf", urdf, "the robot's URDF (the robot_server's)")->capture_default_str();
+  app.add_option("--profile", profile,
+                 "its robot profile (default: <urdf stem>.profile.yaml beside the URDF, else "
+                 "inferred)");
   app.add_option("--tf-rate", view.tf_rate_hz, "Hz of /tf and /joint_states")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
@@ -94,8 +92,9 @@ int main(int argc, char** argv) {
 
   try {
     setLogLevel(log_level);
-    view.base = base == "fixed" ? BaseType::kFixed : BaseType::kFloating;
-    view.urdf_path = projectFile(view.urdf_path);
+    urdf = projectFile(urdf);
+    view.robot = loadRobotProfile(urdf, profile.empty() ? defaultProfilePath(urdf) : profile);
+    logRobotProfile("tether_bridge", view.robot);
     network.apply("tether_bridge");
     hub.name = "tether_bridge (" + view.robot_name + ")";
     bridge::ChannelHub channels(hub);

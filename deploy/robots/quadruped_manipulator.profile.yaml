@@ -13,7 +13,8 @@ self_collision:
     - {link: ft_sensor, radius: 0.04}
     - {link: arm_link5, radius: 0.04}
   obstacles:
-    - {link: base, box: [0.6, 0.3, 0.15], xyz: [0, 0, 0]}           # the base box
+    # In the order of the MPC's constraint rows before profiles (cage, then box, per sphere).
     - {link: lidar_cage, cylinder: {radius: 0.08, length: 0.12}}    # the LiDAR cage
+    - {link: base, box: [0.6, 0.3, 0.15], xyz: [0, 0, 0]}           # the base box
   # The thighs are flush with the base sides: they would rub whenever a thigh swings over the base.
   exclude: [[LF_THIGH, base], [LH_THIGH, base], [RF_THIGH, base], [RH_THIGH, base]]

@@ -125,7 +125,7 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
   ChildProcess bridge({"/bin/sh", "-c",
                        shell(std::string(TETHER_BRIDGE_EXE) + " --domain " + domain + " --port " +
                                  std::to_string(kPort) + " --urdf " + kUrdf +
-                                 " --base floating --record " + mcap + " --duration 22 --json",
+                                 " --record " + mcap + " --duration 22 --json",
                              dir + "/bridge.json", dir + "/bridge.log")});
   std::this_thread::sleep_for(std::chrono::seconds(3));
   ASSERT_TRUE(bridge.running()) << readText(dir + "/bridge.log");

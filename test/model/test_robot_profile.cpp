@@ -210,11 +210,11 @@ TEST(RobotProfile, ShippedQuadrupedProfileIsTodaysCodePath) {
   EXPECT_EQ(p.end_effector, "ee");
   EXPECT_EQ(p.ft_sensor.value_or(""), "ft_sensor");
 
-  // deploy/robot.yaml's legged_manipulator keys and deploy/sim.yaml's exclusions.
-  const ConfigFile robot = ConfigFile::load(source("deploy/robot.yaml"));
-  const ConfigNode legged = robot.root().child("legged_manipulator");
-  EXPECT_EQ(p.friction, legged.get<double>("friction_coefficient"));
-  const double r = legged.get<double>("ee_collision_radius");
+  // The values deploy/robot.yaml's legged_manipulator keys had before profiles
+  // (friction_coefficient, ee_collision_radius, base_box_size, cage_radius, cage_height) and
+  // deploy/sim.yaml's exclusions.
+  EXPECT_EQ(p.friction, 0.7);
+  const double r = 0.04;
   ASSERT_EQ(p.collision_spheres.size(), 3u);
   const char* spheres[] = {"ee", "ft_sensor", "arm_link5"};
   for (int i = 0; i < 3; ++i) {
@@ -222,14 +222,16 @@ TEST(RobotProfile, ShippedQuadrupedProfileIsTodaysCodePath) {
     EXPECT_EQ(p.collision_spheres[i].radius, r);
   }
   ASSERT_EQ(p.collision_obstacles.size(), 2u);
-  const CollisionObstacle& box = p.collision_obstacles[0];
-  const CollisionObstacle& cage = p.collision_obstacles[1];
+  // The cage first, then the box: the order of the MPC's constraint rows before profiles.
+  const CollisionObstacle& cage = p.collision_obstacles[0];
+  const CollisionObstacle& box = p.collision_obstacles[1];
   EXPECT_EQ(box.link, "base");
-  EXPECT_EQ(box.size, legged.get<Eigen::Vector3d>("base_box_size"));
+  EXPECT_EQ(box.size, Eigen::Vector3d(0.6, 0.3, 0.15));
   EXPECT_EQ(box.link_to_shape.translation, Eigen::Vector3d::Zero());
+  EXPECT_EQ(cage.link, "lidar_cage");
   EXPECT_EQ(cage.kind, CollisionObstacle::Kind::kCylinder);
-  EXPECT_EQ(cage.size.x(), legged.get<double>("cage_radius"));
-  EXPECT_EQ(cage.size.z(), legged.get<double>("cage_height"));
+  EXPECT_EQ(cage.size.x(), 0.08);
+  EXPECT_EQ(cage.size.z(), 0.12);
   const ConfigFile sim = ConfigFile::load(source("deploy/sim.yaml"));
   std::vector<std::pair<std::string, std::string>> exclude;
   for (const std::string& pair :
