@@ -107,7 +107,8 @@ struct SimWorld::Impl {
   /// The URDF link (index into robot.frames) of the robot's shape `child` of object, or -1.
   int robotFrame(const btCollisionObject* object, int child) const;
   Transform framePose(int frame) const;  // T_world_frame
-  std::string objectName(const btCollisionObject* object) const;
+  /// The robot's URDF link (of compound child `child`), or the static object's name.
+  std::string objectName(const btCollisionObject* object, int child) const;
 
   SimSettings settings;
   RobotDescription robot;
@@ -481,9 +482,9 @@ Transform SimWorld::Impl::framePose(int frame) const {
   return comPose(f.link) * robot.links[f.link].com_to_link * f.link_to_frame;
 }
 
-std::string SimWorld::Impl::objectName(const btCollisionObject* object) const {
-  const int link = robotLink(object);
-  if (link >= 0) return robot.links[link].name;
+std::string SimWorld::Impl::objectName(const btCollisionObject* object, int child) const {
+  const int frame = robotFrame(object, child);
+  if (frame >= 0) return robot.frames[frame].name;
   const int index = object->getUserIndex();
   if (index >= 0 && index < static_cast<int>(static_names.size())) return static_names[index];
   return "unknown";
@@ -690,8 +691,12 @@ std::vector<SimContact> SimWorld::contacts() const {
                                 point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2;
       const bool a_is_robot = link_a >= 0;
       SimContact contact;
-      contact.link = w.objectName(a_is_robot ? manifold->getBody0() : manifold->getBody1());
-      contact.other = w.objectName(a_is_robot ? manifold->getBody1() : manifold->getBody0());
+      const btCollisionObject* robot_object =
+          a_is_robot ? manifold->getBody0() : manifold->getBody1();
+      const btCollisionObject* other_object =
+          a_is_robot ? manifold->getBody1() : manifold->getBody0();
+      contact.link = w.objectName(robot_object, a_is_robot ? point.m_index0 : point.m_index1);
+      contact.other = w.objectName(other_object, a_is_robot ? point.m_index1 : point.m_index0);
       contact.position_world =
           toEigen(a_is_robot ? point.getPositionWorldOnA() : point.getPositionWorldOnB());
       contact.force_world = (a_is_robot ? 1.0 : -1.0) * toEigen(impulse) / w.dt;

@@ -13,3 +13,11 @@ tether_add_test(test_sim_robot_interface LABEL unit SOURCES test_sim_robot_inter
 tether_add_test(test_inprocess_robot LABEL integration SOURCES test_inprocess_robot.cpp
   DEPS tether_sim_robot)
 tether_add_bench(bench_sim SOURCES bench_sim.cpp DEPS tether_sim_robot)
+# A user's robot: fixed-joint merging, sibling order by name, mesh collision, the profile's nominal
+# start (test/robots/ and data/).
+tether_add_test(test_sim_own_robot LABEL integration SOURCES test_sim_own_robot.cpp
+  DEPS tether_sim_robot)
+# The joint names on tether/<robot>/joints between DdsRobotInterface and the server's
+# DdsRobotClient, in one process on DDS domain 228 (no other Tether test uses it).
+tether_add_test(test_sim_joints_topic LABEL integration SOURCES test_sim_joints_topic.cpp
+  DEPS tether_sim_robot tether_robot_server)

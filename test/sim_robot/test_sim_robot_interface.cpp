@@ -34,24 +34,33 @@ TEST(JointOrder, SimulatorListsTheFixedBaseArmsJointsAsTheModel) {
   expectSimulatorOrderIsTheModels(sim_test::armSettings(), 6);
 }
 
-TEST(JointOrder, InProcessRobotRefusesAUrdfWhoseOrdersDiffer) {
+// Siblings whose document order is not alphabetical (urdfdom's child order): the simulator lists
+// them as the model does, depth first in document order.
+TEST(JointOrder, SiblingsOutOfAlphabeticalOrderKeepTheModelsOrder) {
   SimSettings settings = sim_test::armSettings();
   settings.urdf_path = std::string(TETHER_TEST_DATA_DIR) + "/siblings_out_of_order.urdf";
-  // The premise: the two orders really differ for this file.
-  {
-    const SimWorld world(settings);
-    const RobotModel model = RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
-    ASSERT_EQ(model.joint_names, (std::vector<std::string>{"z_joint", "a_joint"}));
-    ASSERT_EQ(world.jointNames(), (std::vector<std::string>{"a_joint", "z_joint"}));
-  }
+  const SimWorld world(settings);
+  const RobotModel model = RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+  ASSERT_EQ(model.joint_names, (std::vector<std::string>{"z_joint", "a_joint"}));
+  EXPECT_EQ(world.jointNames(), model.joint_names);
   SimClock clock;
+  InProcessRobot robot(settings, clock);
+  EXPECT_EQ(robot.numJoints(), 2);
+}
+
+// A model of another robot: the error names the file and both joints at the first difference.
+TEST(JointOrder, AModelWithOtherJointsIsAnErrorNamingBoth) {
+  const SimWorld world(sim_test::armSettings());
+  const RobotModel model = RobotModel::fromUrdf(
+      sim_test::projectPath("deploy/robots/quadruped_manipulator.urdf"), BaseType::kFloating);
   try {
-    InProcessRobot robot(settings, clock);
-    FAIL() << "no error for " << settings.urdf_path;
+    checkWireJointOrder(world, model);
+    FAIL() << "the arm simulator was accepted for the quadruped's model";
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find(settings.urdf_path), std::string::npos) << what;
-    EXPECT_NE(what.find("index 0: simulator 'a_joint', model 'z_joint'"), std::string::npos)
+    EXPECT_NE(what.find("arm_fixed_base.urdf"), std::string::npos) << what;
+    EXPECT_NE(what.find("6 vs 18 joints"), std::string::npos) << what;
+    EXPECT_NE(what.find("index 0: simulator 'arm_joint1', model 'LF_HAA'"), std::string::npos)
         << what;
   }
 }

@@ -25,9 +25,13 @@ std::string dataPath(const std::string& name) {
 TEST(SimSetup, DescribesTheQuadrupedFromItsUrdf) {
   const RobotDescription robot =
       describeUrdf(sim_test::projectPath("deploy/robots/quadruped_manipulator.urdf"), false);
-  EXPECT_EQ(robot.links.size(), 28u);  // every URDF link, fixed ones included
+  // 28 URDF links, 9 of them on fixed joints (feet, lidar cage, arm mount, F/T, tool, ee): 19
+  // bodies, every link still a frame.
+  EXPECT_EQ(robot.links.size(), 19u);
+  EXPECT_EQ(robot.frames.size(), 28u);
   EXPECT_EQ(robot.joints.size(), 18u);
   EXPECT_EQ(robot.links[0].name, "base");
+  EXPECT_EQ(robot.links[robot.findLink("LF_FOOT")].name, "LF_SHANK");
   EXPECT_NEAR(robot.totalMass(), 49.82, 1e-9);
   for (std::size_t i = 1; i < robot.links.size(); ++i) {
     EXPECT_LT(robot.links[i].parent, static_cast<int>(i)) << robot.links[i].name;
@@ -75,13 +79,15 @@ TEST(SimSetup, RotatedFullInertiasGiveTheModelsAccelerations) {
   }
 }
 
-TEST(SimSetup, RejectsMeshCollisionNamingTheLink) {
+TEST(SimSetup, AMissingMeshPackageIsAnErrorNamingTheLinkAndTheUri) {
   try {
     describeUrdf(dataPath("mesh_link.urdf"), true);
-    FAIL() << "a mesh collision was accepted";
+    FAIL() << "a mesh in a package that does not exist was accepted";
   } catch (const SimUrdfError& e) {
     EXPECT_THAT(e.what(), HasSubstr("mesh_link.urdf"));
     EXPECT_THAT(e.what(), HasSubstr("link meshy"));
+    EXPECT_THAT(e.what(), HasSubstr("package://nowhere/part.stl"));
+    EXPECT_THAT(e.what(), HasSubstr("no directory nowhere"));
   }
   EXPECT_THROW(describeUrdf(dataPath("no_such_robot.urdf"), true), SimUrdfError);
 }

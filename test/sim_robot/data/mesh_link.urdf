@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- A robot whose second link collides through a mesh, which the simulator rejects. -->
+<!-- A robot whose second link collides through a mesh in a package that does not exist. -->
 <robot name="mesh_link">
   <link name="root">
     <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>

@@ -1,8 +1,7 @@
 <?xml version="1.0"?>
 <!--
-  Two arms on one fixed base whose joints are listed in the file as z_joint, then a_joint: the model
-  orders sibling joints by file order, urdfdom (and so the simulator) by name. The in-process robot
-  must refuse it.
+  Two arms on one fixed base whose joints are listed in the file as z_joint, then a_joint: urdfdom
+  orders sibling joints by name, the model (and the simulator) in file order.
 -->
 <robot name="siblings_out_of_order">
   <link name="base">
