@@ -1,11 +1,13 @@
 # sim_robot: the simulated robot, its physics and its surroundings (Bullet 3.24, double precision).
 # Units are SI. Every key is optional; an unknown key is an error.
 
+# sim_robot --urdf FILE [--profile FILE] takes the robot from its profile instead of this section.
 robot:
   urdf: robots/quadruped_manipulator.urdf   # relative to this file
   base: floating                 # floating (quadruped) or fixed (arm_fixed_base.urdf)
   foot_links: [LF_FOOT, LH_FOOT, RF_FOOT, RH_FOOT]   # contact flags and forces per foot
-  ft_sensor_link: ft_sensor      # wrench of this link and everything beyond it, in its frame
+  ft_sensor_link: ft_sensor      # wrench of this link and everything beyond it, in its frame; "": none
+  mesh_collision: convex_hull    # mesh collision geometry as convex_hull or bounding_box
 
 physics:
   rate_hz: 1000                  # 100 .. 4000

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -24,10 +25,15 @@ Eigen::VectorXd effortLimits(const SimWorld& world) {
 
 InProcessRobot::InProcessRobot(const SimSettings& settings, Clock& clock,
                                const InProcessRobotOptions& options)
+    : InProcessRobot(settings, RobotModel::fromUrdf(settings.urdf_path, settings.base_type), clock,
+                     options) {}
+
+InProcessRobot::InProcessRobot(const SimSettings& settings, RobotModel model, Clock& clock,
+                               const InProcessRobotOptions& options)
     : clock_(clock),
       options_(options),
       world_(settings),
-      model_(RobotModel::fromUrdf(settings.urdf_path, settings.base_type)),
+      model_(std::move(model)),
       num_joints_(checkWireJointOrder(world_, model_)),
       hold_(model_, world_.jointNames(), effortLimits(world_), settings.foot_links, settings.hold,
             settings.timeStep()),

@@ -4,15 +4,18 @@
 // and a floating base started at its profile's nominal pose.
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/clock.hpp"
 #include "common/model/kinematics.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_profile.hpp"
 #include "sim_robot/hold_controller.hpp"
+#include "sim_robot/inprocess_robot.hpp"
 #include "sim_robot/sim_world.hpp"
 #include "sim_robot/urdf_description.hpp"
 #include "test/sim_robot/sim_test_util.hpp"
@@ -80,6 +83,8 @@ TEST(OwnRobot, ForceTorqueSensorOnAWeldedToolReadsTheToolsWeight) {
   const double weight = 9.81;
   const Eigen::Vector3d force = s.ft_wrench_sensor.head<3>();
   const Eigen::Vector3d torque = s.ft_wrench_sensor.tail<3>();
+  std::printf("welded tool: F/T force (%.9f, %.9f, %.9f) N, torque (%.9f, %.9f, %.9f) N m\n",
+              force.x(), force.y(), force.z(), torque.x(), torque.y(), torque.z());
   EXPECT_LT((force - Eigen::Vector3d(0, 0, -weight)).norm(), 1e-6 * weight) << force.transpose();
   EXPECT_LT((torque - Eigen::Vector3d(0, 0.05 * weight, 0)).norm(), 1e-6 * 0.05 * weight)
       << torque.transpose();
@@ -115,6 +120,30 @@ TEST(OwnRobot, AMovingLinkWithoutMassIsAnErrorNamingIt) {
     FAIL() << "a moving link without mass was accepted";
   } catch (const SimUrdfError& e) {
     EXPECT_THAT(e.what(), HasSubstr("link flap: has no mass"));
+  }
+}
+
+// izz = -2e-09 kg m^2 on lbr_link_7: the error says so (printf's %f would print -0.000000).
+TEST(OwnRobot, InertiaErrorsPrintTheirRealMagnitude) {
+  try {
+    describeUrdf(sim_test::projectPath("test/robots/broken/arm7_negative_inertia.urdf"), true);
+    FAIL() << "a negative principal moment was accepted";
+  } catch (const SimUrdfError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("link lbr_link_7"));
+    EXPECT_THAT(e.what(), HasSubstr("-2e-09"));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("0.000000")));
+  }
+}
+
+TEST(OwnRobot, TheMeshModeIsReadFromTheConfig) {
+  EXPECT_EQ(simSettingsFromString("robot: {mesh_collision: bounding_box}", "t.yaml").mesh_collision,
+            MeshCollision::kBoundingBox);
+  try {
+    simSettingsFromString("robot: {mesh_collision: hull}", "t.yaml");
+    FAIL() << "an unknown mesh mode was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("robot.mesh_collision"));
+    EXPECT_THAT(e.what(), HasSubstr("convex_hull or bounding_box (got hull)"));
   }
 }
 
@@ -205,7 +234,7 @@ TEST(OwnRobot, MeshCollisionBecomesTheBoxsConvexHullOrItsBoundingBox) {
 }
 
 // Dropped from 2 cm, the crate comes to rest on its mesh: the link origin (its bottom corner) at
-// the ground, within the hull's 0.1 mm margin and Bullet's contact slop.
+// the ground (the hull 0.1 mm higher: its margin lies outside the mesh), to 1 um.
 TEST(OwnRobot, AMeshCrateRestsOnTheGroundAtItsHeight) {
   for (const MeshCollision mode : {MeshCollision::kConvexHull, MeshCollision::kBoundingBox}) {
     for (const char* file : {"mesh_box_stl.urdf", "mesh_box_obj.urdf"}) {
@@ -224,7 +253,8 @@ TEST(OwnRobot, AMeshCrateRestsOnTheGroundAtItsHeight) {
       const Transform& pose = world.state().base_pose_world;
       const double z = pose.translation.z();
       const double margin = mode == MeshCollision::kConvexHull ? 1e-4 : 0.0;
-      EXPECT_NEAR(z, margin, 2e-4) << file << (margin > 0 ? " hull" : " box");
+      std::printf("%s %s: rests at z = %.3e m\n", file, margin > 0 ? "hull" : "box", z);
+      EXPECT_NEAR(z, margin, 1e-6) << file << (margin > 0 ? " hull" : " box");
       EXPECT_LT(std::abs(pose.rotation(2, 2) - 1.0), 1e-6) << file;  // flat on its face
       EXPECT_LT(world.state().base_linear_velocity_world.norm(), 1e-3) << file;
     }
@@ -260,7 +290,14 @@ TEST(OwnRobot, AFloatingBaseStartsAtItsProfilesNominalWithoutADrop) {
     world.step(hold.torque(world.state()));
     largest = std::max(largest, std::abs(world.state().base_pose_world.translation.z() - z0));
   }
+  double support = 0.0;
+  for (const FootContact& foot : world.state().feet) support += foot.force_world.z();
+  std::printf(
+      "unitree_style at nominal: lowest point %.6f m above ground, base moved at most %.6f m "
+      "in 2 s, feet carry %.3f N of %.3f N\n",
+      gap, largest, support, 9.81 * world.totalMass());
   EXPECT_LT(largest, kStartGroundTolerance);
+  EXPECT_NEAR(support, 9.81 * world.totalMass(), 0.01 * 9.81 * world.totalMass());
   for (std::size_t f = 0; f < settings.foot_links.size(); ++f) {
     EXPECT_TRUE(world.state().feet[f].in_contact) << settings.foot_links[f];
     EXPECT_GT(world.state().feet[f].force_world.z(), 0.1 * 9.81 * world.totalMass() / 4.0)
@@ -277,6 +314,29 @@ TEST(OwnRobot, AFloatingBaseStartsAtItsProfilesNominalWithoutADrop) {
   const auto lines = log.linesWith("above the ground", spdlog::level::warn);
   ASSERT_EQ(lines.size(), 1u);
   EXPECT_THAT(lines[0], HasSubstr(fmt::format("{:.3f} m above", gap + 0.1)));
+}
+
+// The test robots with legs, in-process through their profiles: ten seconds on the fallback hold
+// controller (no command), base drift under 1 cm.
+TEST(OwnRobot, TheInProcessSimulatorStandsEachLeggedTestRobotForTenSeconds) {
+  for (const char* name : {"unitree_style", "anybotics_style"}) {
+    const std::string urdf =
+        sim_test::projectPath(std::string("test/robots/") + name + "/" + name + ".urdf");
+    const RobotProfile profile = loadRobotProfile(urdf, defaultProfilePath(urdf));
+    SimSettings settings = sim_test::quadrupedSettings();
+    useRobotProfile(settings, profile);
+    SimClock clock;
+    InProcessRobot robot(settings, buildProfileModel(profile), clock);
+    const Eigen::Vector3d start = robot.world().state().base_pose_world.translation;
+    const TimeNs dt = secondsToNs(settings.timeStep());
+    for (int k = 0; k < 10000; ++k) {
+      clock.advance(dt);
+      robot.step();
+    }
+    const double drift = (robot.world().state().base_pose_world.translation - start).norm();
+    std::printf("%s in-process, 10 s on the hold controller: base drift %.6f m\n", name, drift);
+    EXPECT_LT(drift, 0.01) << name;
+  }
 }
 
 }  // namespace
