@@ -214,10 +214,11 @@ Aabb hullBox(const SimShape& shape) {
 }
 
 // The crate [0, 0.25] x [-0.25, 0.25] x [0, 0.125] m: an STL in millimetres (scale 0.001) found
-// through package://data/, and an OBJ in metres by a relative path.
+// through package://data/, an OBJ in metres by a relative path, and a COLLADA file in millimetres
+// by its <unit>, Z up (kept: no turn to Y up).
 TEST(OwnRobot, MeshCollisionBecomesTheBoxsConvexHullOrItsBoundingBox) {
   const Eigen::Vector3d lo(0.0, -0.25, 0.0), hi(0.25, 0.25, 0.125);
-  for (const char* file : {"mesh_box_stl.urdf", "mesh_box_obj.urdf"}) {
+  for (const char* file : {"mesh_box_stl.urdf", "mesh_box_obj.urdf", "mesh_box_dae.urdf"}) {
     const RobotDescription hull = describeUrdf(dataPath(file), false, MeshCollision::kConvexHull);
     ASSERT_EQ(hull.links[0].shapes.size(), 1u) << file;
     const SimShape& shape = hull.links[0].shapes[0];

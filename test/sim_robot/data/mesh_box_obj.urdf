@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- A 0.25 x 0.5 x 0.125 m crate whose collision is a mesh (meshes/, written by
-     make_box_meshes.py) with its corner at the link origin, and a small flap on a hinge. -->
+<!-- A 0.25 x 0.5 x 0.125 m crate whose collision is a mesh (written by
+     meshes/make_box_meshes.py) with its corner at the link origin, and a small flap on a hinge. -->
 <robot name="mesh_box_obj">
   <link name="crate">
     <inertial>
