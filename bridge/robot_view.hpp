@@ -20,10 +20,10 @@ namespace tether::bridge {
 
 struct RobotViewOptions {
   std::string robot_name = "sim";
-  RobotProfile robot;  // the robot_server's (URDF and profile): the model, the F/T frame
-  double tf_rate_hz = 50.0;            // /tf and /joint_states: the newest state at this rate
-  double wrench_rate_hz = 100.0;       // /wrench and its arrow: the newest wrench at this rate
-  double target_rate_hz = 100.0;       // /target likewise
+  RobotProfile robot;             // the robot_server's (URDF and profile): the model, the F/T frame
+  double tf_rate_hz = 50.0;       // /tf and /joint_states: the newest state at this rate
+  double wrench_rate_hz = 100.0;  // /wrench and its arrow: the newest wrench at this rate
+  double target_rate_hz = 100.0;  // /target likewise
 };
 
 /// Samples taken from DDS and messages published, per stream.

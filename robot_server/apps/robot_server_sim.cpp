@@ -22,7 +22,8 @@ SimSettings inProcessSimSettings(const ServerSettings& s) {
 }
 
 InProcessRobotHandle inProcessRobot(const ServerSettings& settings, Clock& clock) {
-  auto sim = std::make_unique<InProcessRobot>(inProcessSimSettings(settings), clock);
+  auto sim = std::make_unique<InProcessRobot>(inProcessSimSettings(settings),
+                                              buildProfileModel(*settings.robot), clock);
   InProcessRobot* raw = sim.get();
   InProcessRobotHandle handle;
   handle.robot = std::move(sim);

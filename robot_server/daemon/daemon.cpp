@@ -10,6 +10,7 @@
 
 #include "common/config.hpp"
 #include "common/log.hpp"
+#include "common/model/robot_profile_log.hpp"
 #include "common/rate_loop.hpp"
 #include "protocol/security.hpp"
 #include "robot_server/daemon/console.hpp"
@@ -17,7 +18,6 @@
 #include "robot_server/server/dds_robot_client.hpp"
 #include "robot_server/server/dds_server_link.hpp"
 #include "robot_server/server/teleop_server.hpp"
-#include "common/model/robot_profile_log.hpp"
 
 namespace tether {
 namespace {

@@ -27,8 +27,9 @@ ServerSettings readServerSettings(const ConfigNode& root) {
   s.teleop = readTeleopSettings(root);
   const ConfigNode server = root.childOr("server");
   if (server.has("robot")) {
-    server.fail("robot", "is gone: name the robot by server.urdf (and server.profile), e.g. urdf: " +
-                             shippedRobotUrdf(server.get<std::string>("robot")));
+    server.fail("robot",
+                "is gone: name the robot by server.urdf (and server.profile), e.g. urdf: " +
+                    shippedRobotUrdf(server.get<std::string>("robot")));
   }
   const std::string urdf = server.getOr<std::string>(
       "urdf", shippedRobotUrdf("quadruped_manipulator"),

@@ -31,8 +31,8 @@ struct ServerSettings {
   std::string sim_config = "deploy/sim.yaml";  // the in-process simulator's settings
   double status_rate_hz = 20.0;
   double mpc_latency_s = 0.014;  // lockstep: emulated MPC latency (the paper's 70 Hz)
-  SecurityOptions security;   // the `security:` map; --secure overrides it
-  DdsNetworkRequest network;  // the `network:` map; --interface, --peer override it
+  SecurityOptions security;      // the `security:` map; --secure overrides it
+  DdsNetworkRequest network;     // the `network:` map; --interface, --peer override it
   WbcSettings wbc;
   SafetySettings safety;
   // The `passivity:` map: the robot side of the two-port layer (layer two_port) on the target.

@@ -37,7 +37,8 @@ enum class StateStatus : std::uint8_t {
 class StateEstimator {
  public:
   /// foot_frames: empty for a fixed base; ft_frame: the F/T sensor's frame, whose tool load is
-  /// removed from the measured wrench (-1: no sensor, the contact wrench is zero); timeout: a state unchanged for longer is silent.
+  /// removed from the measured wrench (-1: no sensor, the contact wrench is zero); timeout: a state
+  /// unchanged for longer is silent.
   StateEstimator(const RobotModel& model, int ee_frame, std::vector<int> foot_frames, int ft_frame,
                  ToolLoad tool, TimeNs timeout);
 

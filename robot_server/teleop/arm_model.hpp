@@ -34,7 +34,7 @@ class ArmKinematicSystem final : public ContinuousSystem {
 /// A teleoperation problem built for one robot and mode, with what the MPC and the WBC need.
 struct TeleopOcp {
   std::shared_ptr<OptimalControlProblem> problem;
-  std::shared_ptr<const RobotProfile> profile;  // the robot: end effector, feet, F/T link, ...
+  std::shared_ptr<const RobotProfile> profile;    // the robot: end effector, feet, F/T link, ...
   std::shared_ptr<const SharedRobotModel> model;  // buildProfileModel(*profile)
   TargetAugmentation layout;
   int ee_frame = -1;

@@ -8,9 +8,8 @@
 
 namespace tether {
 
-CentroidalModelInfo CentroidalModelInfo::create(
-    std::shared_ptr<const SharedRobotModel> model,
-    const std::vector<std::string>& foot_names) {
+CentroidalModelInfo CentroidalModelInfo::create(std::shared_ptr<const SharedRobotModel> model,
+                                                const std::vector<std::string>& foot_names) {
   if (!model || model->model().base_type != BaseType::kFloating) {
     throw std::invalid_argument("teleop: the centroidal model needs a floating-base robot model");
   }

@@ -81,7 +81,7 @@ class CentroidalModelCache {
   Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_;
   Eigen::Matrix<double, 6, 1> h_dot_, v_b_;
   Eigen::Matrix3Xd foot_velocity_;  // 3 x num_feet
-  Matrix dAv_dq_;  // 6 x nv
+  Matrix dAv_dq_;                   // 6 x nv
   Matrix dh_dot_dx_, dh_dot_du_, dv_b_dx_, dv_b_du_, df_vel_dx_, df_vel_du_;
   Matrix Ab_inv_;          // 6 x 6
   Matrix lever_jacobian_;  // 3 x nv: d(r_foot - r_com)/dq

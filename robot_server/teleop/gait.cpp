@@ -80,11 +80,10 @@ GaitSchedule::GaitSchedule(const GaitSettings& settings, std::vector<int> foot_g
         "gait: a trot needs two or more gait groups of feet (the robot profile's gait_groups)");
   }
   if (1.0 - settings_.duty > 1.0 / num_groups_ + kPhaseTolerance) {
-    throw std::invalid_argument("gait: with " + std::to_string(num_groups_) +
-                                " gait groups the duty must be >= " +
-                                std::to_string(1.0 - 1.0 / num_groups_) +
-                                " (one group in the air at a time), not " +
-                                std::to_string(settings_.duty));
+    throw std::invalid_argument(
+        "gait: with " + std::to_string(num_groups_) +
+        " gait groups the duty must be >= " + std::to_string(1.0 - 1.0 / num_groups_) +
+        " (one group in the air at a time), not " + std::to_string(settings_.duty));
   }
 }
 

@@ -175,8 +175,8 @@ double signedDistance(const BaseBox& b, const Eigen::Vector3d& p, Eigen::Vector3
 }
 
 double signedDistance(const BaseObstacle& o, const Eigen::Vector3d& p, Eigen::Vector3d* grad) {
-  const Eigen::Vector3d& c = o.kind == BaseObstacle::Kind::kCylinder ? o.cylinder.center
-                                                                     : o.box.center;
+  const Eigen::Vector3d& c =
+      o.kind == BaseObstacle::Kind::kCylinder ? o.cylinder.center : o.box.center;
   const bool turned = !o.rotation.isIdentity(0.0);
   const Eigen::Vector3d local = turned ? Eigen::Vector3d(c + o.rotation.transpose() * (p - c)) : p;
   Eigen::Vector3d g;

@@ -21,9 +21,9 @@ Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef
   }
   const Eigen::Vector3d b(-info.mass * model.gravity_world.z(), 0.0, 0.0);
   // Two feet span a line: M M' is singular, the least-norm solution comes from the pseudo-inverse.
-  const Eigen::VectorXd f_z = info.num_feet >= 3
-                                  ? Eigen::VectorXd(M.transpose() * (M * M.transpose()).ldlt().solve(b))
-                                  : Eigen::VectorXd(M.completeOrthogonalDecomposition().solve(b));
+  const Eigen::VectorXd f_z =
+      info.num_feet >= 3 ? Eigen::VectorXd(M.transpose() * (M * M.transpose()).ldlt().solve(b))
+                         : Eigen::VectorXd(M.completeOrthogonalDecomposition().solve(b));
   Vector u = Vector::Zero(info.inputDim());
   for (int i = 0; i < info.num_feet; ++i) u(3 * i + 2) = f_z(i);
   return u;
@@ -71,9 +71,20 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
   addEndEffectorOrientationCost(problem, ocp, ee, task.ee_orientation_weight);
   Vector q_diag = Vector::Zero(nx);
   q_diag.head<6>().setConstant(settings.momentum_weight);
-  q_diag.segment<3>(6).setConstant(settings.base_position_weight);
+  // An end effector on the base (no arm: the operator moves the body) is the base's position
+  // task itself: a soft nominal base position would only pull against it.
+  const bool ee_on_base =
+      model.frames[static_cast<std::size_t>(ocp.ee_frame)].body ==
+      model.frames[static_cast<std::size_t>(model.frameIndex(robot.base_link))].body;
+  q_diag.segment<3>(6).setConstant(ee_on_base ? 0.0 : settings.base_position_weight);
+  // Likewise its linear momentum: moving the body at v_d is m v_d of it, which a momentum cost
+  // would make lag behind x_d in proportion to the speed.
+  if (ee_on_base) q_diag.head<3>().setZero();
+  // And the legs' posture: with every foot planted, the base pose fixes the leg joints, so a
+  // nominal posture on them is one more pull on the body.
+  q_diag.segment(12, nj).setConstant(ee_on_base ? 0.0 : task.joint_posture_weight);
   q_diag.segment<3>(9).setConstant(settings.base_orientation_weight);
-  q_diag.segment(12, nj).setConstant(task.joint_posture_weight);
+
   Vector r_diag(nu);
   r_diag.head(3 * nf).setConstant(settings.contact_force_weight);
   r_diag.tail(nj).setConstant(task.joint_velocity_weight);
@@ -136,9 +147,10 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
   for (const CollisionObstacle& o : robot.collision_obstacles) {
     const int frame = model.frameIndex(o.link);
     if (model.frames[static_cast<std::size_t>(frame)].body != base_body) {
-      throw std::invalid_argument("teleop: " + robot.profile_path + ": self_collision obstacle on '" +
-                                  o.link + "': the link must be fixed to the base '" +
-                                  robot.base_link + "' (no joint between them moves)");
+      throw std::invalid_argument("teleop: " + robot.profile_path +
+                                  ": self_collision obstacle on '" + o.link +
+                                  "': the link must be fixed to the base '" + robot.base_link +
+                                  "' (no joint between them moves)");
     }
     const Transform shape_T = nominal.placement(frame) * o.link_to_shape;
     BaseObstacle b;
@@ -158,9 +170,8 @@ LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode
   for (const CollisionSphere& sphere : robot.collision_spheres) {
     points.push_back({model.frameIndex(sphere.link), sphere.radius});
   }
-  out.self_collision =
-      std::make_shared<SelfCollisionConstraint>(ocp.model, 6, base_frame, std::move(points),
-                                                std::move(obstacles), settings.collision_margin);
+  out.self_collision = std::make_shared<SelfCollisionConstraint>(
+      ocp.model, 6, base_frame, std::move(points), std::move(obstacles), settings.collision_margin);
   problem.addInequality("self_collision", out.self_collision, settings.collision_barrier);
   return out;
 }

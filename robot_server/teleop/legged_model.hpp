@@ -21,7 +21,7 @@ struct LeggedOcp {
   TeleopOcp ocp;  // q_offset = 6
   CentroidalModelInfo info;
   std::shared_ptr<const SelfCollisionConstraint> self_collision;  // null: no spheres/obstacles
-  std::shared_ptr<const GaitSchedule> gait_schedule;  // never null after buildLeggedOcp
+  std::shared_ptr<const GaitSchedule> gait_schedule;              // never null after buildLeggedOcp
 
   /// The contact schedule the problem's terms follow (absolute time, the profile's feet).
   const GaitSchedule& gait() const { return *gait_schedule; }

@@ -136,8 +136,8 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
 
 RobotProfile loadTaskProfile(const EndEffectorTaskSettings& task) {
   const std::string urdf = projectFile(task.urdf);
-  return loadRobotProfile(urdf,
-                          task.profile.empty() ? defaultProfilePath(urdf) : projectFile(task.profile));
+  return loadRobotProfile(
+      urdf, task.profile.empty() ? defaultProfilePath(urdf) : projectFile(task.profile));
 }
 
 TeleopSettings loadTeleopSettings(const std::string& path) {

@@ -31,7 +31,7 @@ struct TeleopMpcSettings {
 /// Terms shared by both kinds of robot. The robot itself (its URDF and its profile: end effector,
 /// feet, F/T link, self-collision bodies, friction) is server.urdf / server.profile.
 struct EndEffectorTaskSettings {
-  std::string urdf;     // project-relative or absolute
+  std::string urdf;          // project-relative or absolute
   std::string profile = "";  // empty: defaultProfilePath(urdf), else everything inferred
   Eigen::Vector3d ee_position_weight = Eigen::Vector3d::Constant(200.0);
   double ee_orientation_weight = 5.0;

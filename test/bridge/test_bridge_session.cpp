@@ -124,8 +124,8 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
                              dir + "/robot_server.out", dir + "/robot_server.log")});
   ChildProcess bridge({"/bin/sh", "-c",
                        shell(std::string(TETHER_BRIDGE_EXE) + " --domain " + domain + " --port " +
-                                 std::to_string(kPort) + " --urdf " + kUrdf +
-                                 " --record " + mcap + " --duration 22 --json",
+                                 std::to_string(kPort) + " --urdf " + kUrdf + " --record " + mcap +
+                                 " --duration 22 --json",
                              dir + "/bridge.json", dir + "/bridge.log")});
   std::this_thread::sleep_for(std::chrono::seconds(3));
   ASSERT_TRUE(bridge.running()) << readText(dir + "/bridge.log");
