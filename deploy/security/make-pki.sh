@@ -25,8 +25,9 @@
 #                     subscribe wrench, status, control
 #   safety officer:   publish estop (if --estop-by has safety_officers); subscribe status, control
 #   robot_server:     publish wrench, status, control, command;
-#                     subscribe target, control_request, estop, state (the only e-stop reader)
-#   sim_robot:        publish state; subscribe command
+#                     subscribe target, control_request, estop, state, joints (the only e-stop
+#                     reader)
+#   sim_robot:        publish state, joints; subscribe command
 # Who may stop (--estop-by, default "operators safety_officers"): the roles whose e-stops the robot
 # takes; "safety_officers" leaves operators without, "none" leaves only the robot's own console
 # (robot_server's process, no permission needed). Others cannot even match the e-stop reader.
@@ -277,9 +278,9 @@ for name in $officers; do
   permissions "$name" "$officer_estop" "status control"
 done
 identity robot_server
-permissions robot_server "$wrench status control command" "$target control_request estop state"
+permissions robot_server "$wrench status control command" "$target control_request estop state joints"
 identity sim_robot
-permissions sim_robot "state" "command"
+permissions sim_robot "state joints" "command"
 chmod 644 "$out"/identity_ca.pem "$out"/permissions_ca.pem "$out"/*/cert.pem "$out"/*.p7s "$out"/*/*.p7s
 stoppers="$([ "$operators_stop" = 0 ] || echo -n "$operators ")$([ "$officers_stop" = 0 ] || echo -n "$officers ")"
 say "PKI in $out: pass --secure --pki $out (participant names: $operators $officers robot_server sim_robot; e-stops taken from: ${stoppers}and the robot's own console)"
