@@ -244,9 +244,10 @@ TEST(SecurityFiles, EstopPermissionsSayWhoMayStop) {
     EXPECT_EQ(lists(pki.path("operator_station/permissions.xml")),
               P("target_v2 control_request estop", "wrench_v2 status control"));
     EXPECT_EQ(lists(pki.path("safety_officer/permissions.xml")), P("estop", "status control"));
-    EXPECT_EQ(lists(pki.path("robot_server/permissions.xml")),
-              P("wrench_v2 status control command", "target_v2 control_request estop state"));
-    EXPECT_EQ(lists(pki.path("sim_robot/permissions.xml")), P("state", "command"));
+    EXPECT_EQ(
+        lists(pki.path("robot_server/permissions.xml")),
+        P("wrench_v2 status control command", "target_v2 control_request estop state joints"));
+    EXPECT_EQ(lists(pki.path("sim_robot/permissions.xml")), P("state joints", "command"));
     EXPECT_EQ(problem(SecurityOptions::fromPkiDir(pki.dir(), "safety_officer")), "");
   }
   {
