@@ -30,6 +30,7 @@
 #include "common/log.hpp"
 #include "common/model/robot_model.hpp"
 #include "common/model/robot_profile.hpp"
+#include "common/model/robot_profile_log.hpp"
 #include "common/rate_loop.hpp"
 #include "protocol/dds_network_cli.hpp"
 #include "protocol/security.hpp"
@@ -79,10 +80,7 @@ RobotProfile loadProfile(const Options& options) {
   const std::string profile_path =
       options.profile.empty() ? defaultProfilePath(options.urdf) : options.profile;
   RobotProfile profile = loadRobotProfile(options.urdf, profile_path);
-  spdlog::info(
-      "sim_robot: {} with {}", options.urdf,
-      profile_path.empty() ? "no profile (everything inferred)" : "profile " + profile_path);
-  for (const std::string& line : profile.inferred) spdlog::info("sim_robot: assumed {}", line);
+  logRobotProfile("sim_robot", profile);
   if (!options.base.empty() && options.base != (profile.floating() ? "floating" : "fixed")) {
     throw std::invalid_argument("--base " + options.base + " contradicts the profile's base (" +
                                 (profile.floating() ? "floating" : "fixed") + ")");
