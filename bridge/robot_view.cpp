@@ -101,13 +101,15 @@ std::uint64_t periodNs(double rate_hz) {
 
 }  // namespace
 
-RobotView::RobotView(const Participant& participant, ChannelHub& hub, RobotViewOptions options)
-    : options_(std::move(options)),
+RobotView::RobotView(const Participant& participant, ChannelHub& hub, const RobotSetup& robot,
+                     RobotViewOptions options)
+    : robot_(robot),
+      model_(robot.model()),
+      options_(std::move(options)),
       hub_(hub),
-      model_(buildProfileModel(options_.robot)),
       data_(model_),
       q_(model_.nominal_configuration),
-      ft_frame_(options_.robot.ft_sensor ? model_.frameIndex(*options_.robot.ft_sensor) : -1),
+      ft_frame_(robot.ftFrame()),
       state_topic_(participant, options_.robot_name),
       wrench_topic_(participant, options_.robot_name),
       target_topic_(participant, options_.robot_name),
@@ -130,10 +132,10 @@ RobotView::RobotView(const Participant& participant, ChannelHub& hub, RobotViewO
   ch_control_ = hub_.addChannel("/control", controlSchema(), true);
   ch_log_ = hub_.addChannel("/log", logSchema());
   ch_description_ = hub_.addChannel("/robot_description", robotDescriptionSchema(), true);
-  hub_.publish(ch_description_, 0, json{{"data", readFile(options_.robot.urdf_path)}}.dump());
+  hub_.publish(ch_description_, 0, json{{"data", readFile(robot_.profile().urdf_path)}}.dump());
   if (ft_frame_ < 0) {
     spdlog::info("tether_bridge: {}: no F/T sensor in the robot's profile: no wrench arrow",
-                 options_.robot.urdf_path);
+                 robot_.profile().urdf_path);
   }
 }
 
@@ -164,7 +166,7 @@ void RobotView::onState(const tether_RobotState& s) {
   if (static_cast<int>(s.num_joints) != nj) {
     if (!warned_joints_) {
       spdlog::error("tether_bridge: the robot reports {} joints, {} has {}: no /tf", s.num_joints,
-                    options_.robot.urdf_path, nj);
+                    robot_.profile().urdf_path, nj);
       warned_joints_ = true;
     }
     return;

@@ -13,14 +13,13 @@
 #include "bridge/channel_hub.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
-#include "common/model/robot_profile.hpp"
+#include "common/model/robot_setup.hpp"
 #include "protocol/dds.hpp"
 
 namespace tether::bridge {
 
 struct RobotViewOptions {
   std::string robot_name = "sim";
-  RobotProfile robot;             // the robot_server's (URDF and profile): the model, the F/T frame
   double tf_rate_hz = 50.0;       // /tf and /joint_states: the newest state at this rate
   double wrench_rate_hz = 100.0;  // /wrench and its arrow: the newest wrench at this rate
   double target_rate_hz = 100.0;  // /target likewise
@@ -34,14 +33,16 @@ struct RobotViewCounts {
 
 class RobotView {
  public:
-  /// Loads the model (throws UrdfError naming the file) and adds the channels to hub.
-  RobotView(const Participant& participant, ChannelHub& hub, RobotViewOptions options);
+  /// The robot_server's robot (its URDF and profile: the model, the F/T frame), which outlives the
+  /// view; adds the channels to hub.
+  RobotView(const Participant& participant, ChannelHub& hub, const RobotSetup& robot,
+            RobotViewOptions options);
 
   /// Takes what DDS received and publishes what is due at wall_ns (ns since the epoch).
   void poll(std::uint64_t wall_ns);
 
   const RobotViewCounts& counts() const { return counts_; }
-  const RobotModel& model() const { return model_; }
+  const RobotModel& model() const { return robot_.model(); }
 
  private:
   void onState(const tether_RobotState& s);
@@ -53,9 +54,10 @@ class RobotView {
   void publishTarget(std::uint64_t wall_ns);
   void log(std::uint64_t wall_ns, int level, const std::string& message);
 
+  const RobotSetup& robot_;
+  const RobotModel& model_;
   RobotViewOptions options_;
   ChannelHub& hub_;
-  RobotModel model_;
   RobotData data_;
   Eigen::VectorXd q_;
   int ft_frame_ = -1;

@@ -23,7 +23,7 @@ ExperimentWorld::ExperimentWorld(WorldConfig config)
   if (config_.record_cage) {
     // The cylinder on lidar_cage and the spheres of the robot's profile, as the MPC's
     // SelfCollisionConstraint has them (robot_server/teleop/legged_model.cpp).
-    const RobotProfile& robot = *config_.server.robot;
+    const RobotProfile& robot = config_.server.robot->profile();
     const CollisionObstacle* cage = nullptr;
     for (const CollisionObstacle& o : robot.collision_obstacles) {
       if (o.link == "lidar_cage" && o.kind == CollisionObstacle::Kind::kCylinder) cage = &o;

@@ -98,7 +98,7 @@ BaseSettings loadBaseSettings(const ExperimentOptions& options) {
   b.server.teleop.mpc.threads = 1;  // deterministic and light on a shared machine
   b.server.mpc_latency_s = options.mpc_latency_s;
   b.sim = loadSimSettings(options.sim_config.empty() ? deployFile("sim.yaml") : options.sim_config);
-  useRobotProfile(b.sim, *b.server.robot);
+  useRobotSetup(b.sim, *b.server.robot);
   b.op = loadOperatorSettings(options.operator_config.empty() ? deployFile("operator.yaml")
                                                               : options.operator_config);
   return b;

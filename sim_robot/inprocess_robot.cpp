@@ -21,12 +21,21 @@ Eigen::VectorXd effortLimits(const SimWorld& world) {
   return effort;
 }
 
+SimSettings withRobot(SimSettings scene, const RobotSetup& robot) {
+  useRobotSetup(scene, robot);
+  return scene;
+}
+
 }  // namespace
 
 InProcessRobot::InProcessRobot(const SimSettings& settings, Clock& clock,
                                const InProcessRobotOptions& options)
     : InProcessRobot(settings, RobotModel::fromUrdf(settings.urdf_path, settings.base_type), clock,
                      options) {}
+
+InProcessRobot::InProcessRobot(SimSettings scene, const RobotSetup& robot, Clock& clock,
+                               const InProcessRobotOptions& options)
+    : InProcessRobot(withRobot(std::move(scene), robot), robot.model(), clock, options) {}
 
 InProcessRobot::InProcessRobot(const SimSettings& settings, RobotModel model, Clock& clock,
                                const InProcessRobotOptions& options)

@@ -45,14 +45,18 @@ struct InProcessRobotOptions {
 class InProcessRobot final : public RobotInterface {
  public:
   /// Builds the world and the model from the settings and places the robot at the settings'
-  /// start pose (useRobotProfile), else at the URDF's nominal pose. Throws std::invalid_argument
+  /// start pose (useRobotSetup), else at the URDF's nominal pose. Throws std::invalid_argument
   /// when the simulator's joints are not the model's (names, order, count: the wire's order,
   /// protocol/robot_interface.hpp) or the robot has more than tether_MAX_JOINTS.
   InProcessRobot(const SimSettings& settings, Clock& clock,
                  const InProcessRobotOptions& options = {});
-  /// The same with the server's model (e.g. buildProfileModel(profile)), which the hold
+  /// The same with the server's model (e.g. a RobotSetup's), which the hold
   /// controller then uses and whose joints the simulator's must be.
   InProcessRobot(const SimSettings& settings, RobotModel model, Clock& clock,
+                 const InProcessRobotOptions& options = {});
+  /// The robot of a setup in the scene of settings (useRobotSetup), with the setup's model for the
+  /// hold controller.
+  InProcessRobot(SimSettings scene, const RobotSetup& robot, Clock& clock,
                  const InProcessRobotOptions& options = {});
   ~InProcessRobot() override;
   InProcessRobot(const InProcessRobot&) = delete;

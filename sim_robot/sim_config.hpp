@@ -14,6 +14,7 @@
 #include "common/deploy_files.hpp"
 #include "common/model/robot_model.hpp"
 #include "common/model/robot_profile.hpp"
+#include "common/model/robot_setup.hpp"
 #include "common/se3.hpp"
 #include "protocol/dds_config.hpp"
 
@@ -120,11 +121,10 @@ SimSettings loadSimSettings(const std::string& path);
 /// The same scene for a fixed-base robot (e.g. arm_fixed_base.urdf): no feet, no block to reach
 /// over, and no self-collision exclusions (they name the quadruped's links).
 void useFixedBaseRobot(SimSettings& settings, const std::string& urdf_path);
-/// The robot of a profile instead of the robot section: its URDF, base, feet, F/T link (none: a
-/// zero wrench), self-collision exclusions, mesh mode and nominal start (buildProfileModel's
-/// nominal_configuration); a fixed base also drops the block, as useFixedBaseRobot. Throws
-/// ProfileError from buildProfileModel.
-void useRobotProfile(SimSettings& settings, const RobotProfile& profile);
+/// The robot of a setup instead of the robot section: its URDF, base, feet, F/T link (none: a
+/// zero wrench), self-collision exclusions, mesh mode and nominal start (the model's
+/// nominal_configuration); a fixed base also drops the block, as useFixedBaseRobot.
+void useRobotSetup(SimSettings& settings, const RobotSetup& robot);
 /// The same from YAML text (source_name stands for the file in messages).
 SimSettings simSettingsFromString(const std::string& text, const std::string& source_name);
 /// Checks ranges that span several keys; throws ConfigError naming settings.source.

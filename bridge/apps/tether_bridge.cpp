@@ -93,8 +93,8 @@ int main(int argc, char** argv) {
   try {
     setLogLevel(log_level);
     urdf = projectFile(urdf);
-    view.robot = loadRobotProfile(urdf, profile.empty() ? defaultProfilePath(urdf) : profile);
-    logRobotProfile("tether_bridge", view.robot);
+    const RobotSetup robot_setup = loadRobotSetup(urdf, profile);
+    logRobotProfile("tether_bridge", robot_setup.profile());
     network.apply("tether_bridge");
     hub.name = "tether_bridge (" + view.robot_name + ")";
     bridge::ChannelHub channels(hub);
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
       channels.record(record, options);
     }
     Participant participant(domain);
-    bridge::RobotView robot(participant, channels, view);
+    bridge::RobotView robot(participant, channels, robot_setup, view);
     spdlog::info(
         "tether_bridge: robot '{}' on DDS domain {}; open ws://{}:{} in Foxglove or "
         "Lichtblick (Open connection > Foxglove WebSocket){}{}",

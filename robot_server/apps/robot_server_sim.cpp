@@ -14,16 +14,10 @@
 namespace tether {
 namespace {
 
-/// The scene of server.sim_config with the server's robot in it, whatever sim_config names.
-SimSettings inProcessSimSettings(const ServerSettings& s) {
-  SimSettings sim = loadSimSettings(projectFile(s.sim_config));
-  useRobotProfile(sim, *s.robot);
-  return sim;
-}
-
+/// The server's robot in the scene of server.sim_config, whatever robot sim_config names.
 InProcessRobotHandle inProcessRobot(const ServerSettings& settings, Clock& clock) {
-  auto sim = std::make_unique<InProcessRobot>(inProcessSimSettings(settings),
-                                              buildProfileModel(*settings.robot), clock);
+  auto sim = std::make_unique<InProcessRobot>(loadSimSettings(projectFile(settings.sim_config)),
+                                              *settings.robot, clock);
   InProcessRobot* raw = sim.get();
   InProcessRobotHandle handle;
   handle.robot = std::move(sim);

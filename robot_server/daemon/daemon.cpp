@@ -38,7 +38,7 @@ ServerSettings settingsOf(const DaemonOptions& o, const InProcessRobotFactory& i
   if (o.robot.empty() && o.urdf.empty() && !o.profile.empty()) {
     settings.selectRobot(settings.urdf(), o.profile);
   }
-  logRobotProfile("robot_server", *settings.robot);
+  logRobotProfile("robot_server", settings.robot->profile());
   if (!o.sim.empty()) settings.sim = parseRobotLink(o.sim);
   if (!o.robot_name.empty()) settings.robot_name = o.robot_name;
   if (o.domain >= 0) settings.domain = o.domain;
@@ -56,7 +56,7 @@ InProcessRobotHandle connectRobot(const ServerSettings& settings,
                                   const InProcessRobotFactory& in_process, DdsServerLink& link,
                                   Clock& clock) {
   if (settings.sim == RobotLink::kInProcess) return in_process(settings, clock);
-  const RobotModel model = buildProfileModel(*settings.robot);
+  const RobotModel& model = settings.robot->model();
   InProcessRobotHandle handle;
   // The driver's joints topic is checked against the model's joint names (a mismatch refuses
   // its state and names both).

@@ -9,8 +9,8 @@
 
 #include "common/clock.hpp"
 #include "robot_server/mpc/mpc_runner.hpp"
-#include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/oracle_controller.hpp"
+#include "robot_server/teleop/teleop_ocp.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 

@@ -9,11 +9,7 @@ std::string shippedRobotUrdf(const std::string& name) {
 }
 
 void ServerSettings::selectRobot(const std::string& urdf, const std::string& profile) {
-  for (EndEffectorTaskSettings* task : {&teleop.arm.task, &teleop.legged.task}) {
-    task->urdf = urdf;
-    task->profile = profile;
-  }
-  robot = std::make_shared<const RobotProfile>(loadTaskProfile(teleop.legged.task));
+  robot = std::make_shared<const RobotSetup>(loadRobotSetup(urdf, profile));
 }
 
 RobotLink parseRobotLink(const std::string& name) {

@@ -9,8 +9,7 @@
 #include <Eigen/Core>
 
 #include "common/config.hpp"
-#include "common/model/robot_model.hpp"
-#include "common/model/robot_profile.hpp"
+#include "common/model/robot_setup.hpp"
 #include "protocol/dds_config.hpp"
 #include "protocol/security.hpp"
 #include "protocol/two_port_passivity.hpp"
@@ -40,16 +39,15 @@ struct ServerSettings {
   TwoPortSettings two_port;
   TeleopSettings teleop;
 
-  /// The robot (server.urdf, server.profile or --urdf, --profile), loaded by selectRobot.
-  std::shared_ptr<const RobotProfile> robot;
+  /// The robot (server.urdf, server.profile or --urdf, --profile), built once by selectRobot and
+  /// shared by every copy of the settings.
+  std::shared_ptr<const RobotSetup> robot;
 
-  /// Loads the robot's profile (urdf project-relative or absolute; profile empty:
-  /// defaultProfilePath(urdf), else inferred) and points both task settings at it. Throws
-  /// UrdfError / ProfileError naming the file.
+  /// Builds the robot's setup (loadRobotSetup: urdf project-relative or absolute; profile empty:
+  /// defaultProfilePath(urdf), else inferred). Throws UrdfError / ProfileError naming the file.
   void selectRobot(const std::string& urdf, const std::string& profile);
   /// The robot's URDF as resolved.
-  const std::string& urdf() const { return robot->urdf_path; }
-  BaseType baseType() const { return robot->base; }
+  const std::string& urdf() const { return robot->profile().urdf_path; }
 };
 
 /// The URDF of a robot shipped in deploy/robots (quadruped_manipulator, arm_fixed_base, ...).

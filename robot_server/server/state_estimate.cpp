@@ -25,6 +25,10 @@ StateEstimator::StateEstimator(const RobotModel& model, int ee_frame, std::vecto
   state_.feet.setZero(3, static_cast<Eigen::Index>(foot_frames_.size()));
 }
 
+StateEstimator::StateEstimator(const RobotSetup& robot, TimeNs timeout)
+    : StateEstimator(robot.model(), robot.eeFrame(), robot.footFrames(), robot.ftFrame(),
+                     robot.toolLoad(), timeout) {}
+
 StateStatus StateEstimator::update(RobotInterface& robot, TimeNs now) {
   if (!robot.latestState(msg_)) return StateStatus::kSilent;
   if (msg_.seq != last_seq_ || !have_state_) {

@@ -10,10 +10,11 @@
 #include "common/clock.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_setup.hpp"
+#include "common/model/tool_load.hpp"
 #include "protocol/idl/tether.h"
 #include "protocol/robot_interface.hpp"
 #include "robot_server/server/target_governor.hpp"
-#include "robot_server/server/tool_load.hpp"
 
 namespace tether {
 
@@ -41,6 +42,9 @@ class StateEstimator {
   /// unchanged for longer is silent.
   StateEstimator(const RobotModel& model, int ee_frame, std::vector<int> foot_frames, int ft_frame,
                  ToolLoad tool, TimeNs timeout);
+  /// The robot of a setup (which outlives the estimator): its end effector, feet, F/T sensor and
+  /// tool load.
+  StateEstimator(const RobotSetup& robot, TimeNs timeout);
 
   /// Reads the robot's newest state and decodes it.
   StateStatus update(RobotInterface& robot, TimeNs now);

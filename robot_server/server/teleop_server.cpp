@@ -19,29 +19,13 @@ double seconds(WallClock::time_point from, WallClock::time_point to) {
   return std::chrono::duration<double>(to - from).count();
 }
 
-LeggedOcp maybeLegged(const ServerSettings& s) {
-  if (s.baseType() != BaseType::kFloating) return {};
-  return buildLeggedOcp(s.teleop.legged, s.teleop.mpc.mode);
+const RobotSetup& setupOf(const ServerSettings& s) {
+  if (!s.robot) throw std::invalid_argument("robot_server: no robot (ServerSettings::selectRobot)");
+  return *s.robot;
 }
 
-/// The F/T sensor's frame, or -1 without one.
-int ftFrame(const TeleopOcp& ocp) {
-  return ocp.profile->ft_sensor ? ocp.model->model().frameIndex(*ocp.profile->ft_sensor) : -1;
-}
-
-ToolLoad toolLoad(const TeleopOcp& ocp) {
-  if (!ocp.profile->ft_sensor) return {};
-  return toolLoadFromUrdf(ocp.profile->urdf_path, *ocp.profile->ft_sensor);
-}
-
-std::vector<int> feetOf(const LeggedOcp& legged, bool floating) {
-  if (!floating) return {};
-  return {legged.info.foot_frames.begin(), legged.info.foot_frames.end()};
-}
-
-int jointCount(const TeleopOcp& ocp) {
-  const RobotModel& m = ocp.model->model();
-  const int nj = m.nv - m.num_base_dofs;
+int jointCount(const RobotSetup& robot) {
+  const int nj = robot.numJoints();
   if (nj > static_cast<int>(tether_MAX_JOINTS)) {
     throw std::invalid_argument("robot_server: " + std::to_string(nj) +
                                 " joints do not fit the wire's MAX_JOINTS");
@@ -51,45 +35,38 @@ int jointCount(const TeleopOcp& ocp) {
 
 }  // namespace
 
-TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot, Clock& clock,
+TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interface, Clock& clock,
                            MpcMode mode)
     : settings_(std::move(settings)),
-      robot_(robot),
+      robot_(robot_interface),
       clock_(clock),
       tick_period_(static_cast<TimeNs>(std::llround(1e9 / settings_.wbc.rate_hz))),
-      legged_(maybeLegged(settings_)),
-      ocp_(settings_.baseType() == BaseType::kFloating
-               ? legged_.ocp
-               : buildArmOcp(settings_.teleop.arm, settings_.teleop.mpc.mode)),
-      floating_(settings_.baseType() == BaseType::kFloating),
-      policy_(ocp_, settings_.teleop.mpc, secondsToNs(settings_.mpc_latency_s), clock_, mode),
-      wbc_(ocp_.model->model(), WbcFeet{feetOf(legged_, floating_), ocp_.profile->friction},
-           ocp_.ee_frame, settings_.wbc, ftFrame(ocp_)),
-      estimator_(ocp_.model->model(), ocp_.ee_frame, feetOf(legged_, floating_), ftFrame(ocp_),
-                 toolLoad(ocp_), secondsToNs(settings_.safety.state_timeout_s)),
-      reference_(ocp_, floating_ ? &legged_ : nullptr,
-                 wbc_.makeReference(ocp_.model->model().nominal_configuration),
+      problem_(setupOf(settings_), settings_.teleop),
+      policy_(ocp(), settings_.teleop.mpc, secondsToNs(settings_.mpc_latency_s), clock_, mode),
+      wbc_(robot(), settings_.wbc),
+      estimator_(robot(), secondsToNs(settings_.safety.state_timeout_s)),
+      reference_(ocp(), problem_.legged(), wbc_.makeReference(model().nominal_configuration),
                  nsToSeconds(tick_period_)),
       safe_stop_(
-          ocp_.model->model(), feetOf(legged_, floating_),
+          model(), robot().footFrames(),
           SafeStopSettings{settings_.safety.lower_after_s, settings_.safety.rest_height_fraction,
                            settings_.safety.rest_speed}),
       governor_(
-          settings_.safety, ocp_.layout.extensions.any(), ocp_.ee_rotation_ref,
+          settings_.safety, ocp().layout.extensions.any(), ocp().ee_rotation_ref,
           TargetPassivity{settings_.passivity, settings_.two_port, nsToSeconds(tick_period_)}),
       inbox_(topicName(settings_.robot_name, Stream::kTarget),
              FreshnessLimits{.max_age = secondsToNs(settings_.safety.target_max_age_s)}),
-      u_(Eigen::VectorXd::Zero(ocp_.problem->dynamics().inputDim())) {
+      u_(Eigen::VectorXd::Zero(ocp().problem->dynamics().inputDim())) {
   const RobotModel& m = model();
-  const int nj = jointCount(ocp_);
+  const int nj = jointCount(robot());
   command_.num_joints = static_cast<std::uint32_t>(nj);
-  last_.legged = floating_;
+  last_.legged = robot().floating();
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,
                mode == MpcMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
   if (settings_.safety.stop == StopBehaviour::kDamping) {
     spdlog::info("robot_server: an e-stop damps the joints (safety.stop: damping)");
-  } else if (floating_) {
+  } else if (robot().floating()) {
     spdlog::info(
         "robot_server: an e-stop holds the stance; stopped {:.1f} s, the base lowers to {:.0f} % "
         "of its height at <= {:.3f} m/s (safety.stop: safe)",
@@ -252,14 +229,14 @@ bool TeleopServer::safeStopGoverns(double t) {
     const bool resuming = safe_stop_.active();
     safe_stop_.engage(measured.q, t);
     AtomicServerCounters::add(counters_.safe_stops);
-    if (floating_ && safe_stop_.restDrop() > 0.0) {
+    if (robot().floating() && safe_stop_.restDrop() > 0.0) {
       spdlog::warn(
           "robot_server: e-stop: safe stop, {}; lowers the base {:.3f} m to rest after {:.1f} s",
           resuming ? "holding where it stands up" : "holding the stance", safe_stop_.restDrop(),
           settings_.safety.lower_after_s);
     } else {
       spdlog::warn("robot_server: e-stop: safe stop, {}",
-                   floating_ ? "holding the stance" : "holding the posture");
+                   robot().floating() ? "holding the stance" : "holding the posture");
     }
   } else if (!estop && stop_engaged_) {
     stop_engaged_ = false;
@@ -271,7 +248,7 @@ bool TeleopServer::safeStopGoverns(double t) {
   const StopPhase phase = safe_stop_.update(t);
   last_.stop_phase = phase;
   if (phase != before && (phase == StopPhase::kLowering || phase == StopPhase::kResting)) {
-    spdlog::info("robot_server: e-stop: {}", stopPhaseName(phase, floating_));
+    spdlog::info("robot_server: e-stop: {}", stopPhaseName(phase, robot().floating()));
   }
   if (phase != StopPhase::kOff) return true;
   if (before != StopPhase::kOff) {
@@ -398,8 +375,9 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
 
 void TeleopServer::publishStatus() {
   last_.mode = mode_.load(std::memory_order_acquire);
-  const Eigen::Vector3d euler =
-      floating_ ? Eigen::Vector3d(estimator_.state().q.segment<3>(3)) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d euler = robot().floating()
+                                    ? Eigen::Vector3d(estimator_.state().q.segment<3>(3))
+                                    : Eigen::Vector3d::Zero();
   static const std::string kNoFault;
   status_.publish(last_, euler, fault_ ? fault_message_ : kNoFault);
 }

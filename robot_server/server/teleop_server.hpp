@@ -33,8 +33,7 @@
 #include "robot_server/server/state_estimate.hpp"
 #include "robot_server/server/target_governor.hpp"
 #include "robot_server/server/target_inbox.hpp"
-#include "robot_server/teleop/arm_model.hpp"
-#include "robot_server/teleop/legged_model.hpp"
+#include "robot_server/teleop/teleop_problem.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 #include "robot_server/wbc/policy_reference.hpp"
 #include "robot_server/wbc/safe_stop.hpp"
@@ -50,8 +49,9 @@ class TeleopServer {
   TeleopServer& operator=(const TeleopServer&) = delete;
 
   const ServerSettings& settings() const { return settings_; }
-  const TeleopOcp& ocp() const { return ocp_; }
-  const RobotModel& model() const { return ocp_.model->model(); }
+  const RobotSetup& robot() const { return *settings_.robot; }
+  const TeleopOcp& ocp() const { return problem_.ocp(); }
+  const RobotModel& model() const { return robot().model(); }
   TimeNs tickPeriod() const { return tick_period_; }
 
   // ---- reception (one thread) ----
@@ -130,9 +130,7 @@ class TeleopServer {
   RobotInterface& robot_;
   Clock& clock_;
   TimeNs tick_period_;
-  LeggedOcp legged_;  // legged_.ocp is unused for the arm
-  TeleopOcp ocp_;
-  bool floating_;
+  const TeleopProblem problem_;
   PolicySource policy_;
   WholeBodyController wbc_;
   StateEstimator estimator_;

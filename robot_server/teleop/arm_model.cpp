@@ -4,8 +4,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "common/deploy_files.hpp"
-#include "common/rotations.hpp"
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
 
@@ -21,26 +19,6 @@ void ArmKinematicSystem::linearize(double, ConstVectorRef, ConstVectorRef u, Sys
   dxdt = u;
   A.setZero();
   B.setIdentity();
-}
-
-Matrix TeleopOcp::coldStartInputs(int num_nodes) const {
-  return u_nominal.replicate(1, num_nodes);
-}
-
-Eigen::Vector3d TeleopOcp::eePosition(ConstVectorRef x) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model);
-  cache.update(x.segment(q_offset, model->model().nq));
-  return cache.placement(ee_frame).translation;
-}
-
-Eigen::Matrix3d TeleopOcp::eeRotation(ConstVectorRef x) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model);
-  cache.update(x.segment(q_offset, model->model().nq));
-  return cache.placement(ee_frame).rotation;
-}
-
-Eigen::Vector3d TeleopOcp::orientationTarget(const Eigen::Matrix3d& rotation_d) const {
-  return so3Log(rotation_d * ee_rotation_ref.transpose());
 }
 
 void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
@@ -113,18 +91,18 @@ void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int
                        std::make_shared<BoxBarrierCost>(std::move(bounds), barrier));
 }
 
-TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode) {
+TeleopOcp buildArmOcp(const RobotSetup& robot, const ArmTaskSettings& settings,
+                      ControllerMode mode) {
   const EndEffectorTaskSettings& task = settings.task;
-  TeleopOcp ocp;
-  ocp.profile = std::make_shared<const RobotProfile>(loadTaskProfile(task));
-  if (ocp.profile->floating()) {
-    throw std::invalid_argument("teleop: " + ocp.profile->urdf_path +
+  if (robot.floating()) {
+    throw std::invalid_argument("teleop: " + robot.profile().urdf_path +
                                 " has a floating base: it needs the legged problem");
   }
-  ocp.model = std::make_shared<SharedRobotModel>(buildProfileModel(*ocp.profile));
+  TeleopOcp ocp;
+  ocp.model = std::make_shared<SharedRobotModel>(robot.model());
   const RobotModel& model = ocp.model->model();
   const int n = model.nq;
-  ocp.ee_frame = model.frameIndex(ocp.profile->end_effector);
+  ocp.ee_frame = robot.eeFrame();
   ocp.q_offset = 0;
   ocp.x_nominal = model.nominal_configuration;
   ocp.u_nominal = Vector::Zero(n);

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "common/model/robot_setup.hpp"
 #include "robot_server/ocp/problem.hpp"
-#include "robot_server/ocp/target_augmentation.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
-#include "robot_server/teleop/kinematics_cache.hpp"
+#include "robot_server/teleop/teleop_ocp.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 
 namespace tether {
@@ -31,33 +31,9 @@ class ArmKinematicSystem final : public ContinuousSystem {
   int n_;
 };
 
-/// A teleoperation problem built for one robot and mode, with what the MPC and the WBC need.
-struct TeleopOcp {
-  std::shared_ptr<OptimalControlProblem> problem;
-  std::shared_ptr<const RobotProfile> profile;    // the robot: end effector, feet, F/T link, ...
-  std::shared_ptr<const SharedRobotModel> model;  // buildProfileModel(*profile)
-  TargetAugmentation layout;
-  int ee_frame = -1;
-  int q_offset = 0;  // where q = (q_b, q_j) or q_j starts in the state
-  Vector x_nominal;  // the unaugmented nominal state (standing / ready pose)
-  Vector u_nominal;  // gravity-compensating forces, zero joint velocities
-  /// The fixed end-effector orientation (at the nominal state, F_w): the orientation cost's R_ref
-  /// and, with layout.extensions.orientation, the origin of the orientation target's coordinates.
-  Eigen::Matrix3d ee_rotation_ref = Eigen::Matrix3d::Identity();
-  /// The cold-start input guess (nu x N): u_nominal at every node.
-  Matrix coldStartInputs(int num_nodes) const;
-  /// End-effector position at the unaugmented state x.
-  Eigen::Vector3d eePosition(ConstVectorRef x) const;
-  /// End-effector orientation (F_w) at the unaugmented state x.
-  Eigen::Matrix3d eeRotation(ConstVectorRef x) const;
-  /// The augmented orientation target theta_d of an orientation R_d (F_w): Log(R_d R_ref'), the
-  /// rotation vector with |theta_d| <= pi.
-  Eigen::Vector3d orientationTarget(const Eigen::Matrix3d& rotation_d) const;
-};
-
-/// The fixed-base robot of settings.task (loadTaskProfile); throws std::invalid_argument for a
-/// floating-base profile.
-TeleopOcp buildArmOcp(const ArmTaskSettings& settings, ControllerMode mode);
+/// The problem of a fixed-base robot; throws std::invalid_argument for a floating base.
+TeleopOcp buildArmOcp(const RobotSetup& robot, const ArmTaskSettings& settings,
+                      ControllerMode mode);
 
 /// Box limits lower <= z_i <= upper on single state or input entries by the relaxed barrier,
 /// sum_i B(z_i - lower_i) + B(upper_i - z_i), as a stage cost with a diagonal Hessian: the same

@@ -14,6 +14,7 @@
 #include <Eigen/LU>
 
 #include "common/model/dynamics.hpp"
+#include "common/model/robot_setup.hpp"
 #include "robot_server/ocp/system.hpp"
 #include "robot_server/teleop/kinematics_cache.hpp"
 
@@ -22,7 +23,7 @@ namespace tether {
 /// Dimensions and frames of a legged robot's centroidal model (any number of feet from 2 to
 /// kMaxFeet, with or without an arm).
 struct CentroidalModelInfo {
-  static constexpr int kMaxFeet = 8;
+  static constexpr int kMaxFeet = LeggedSetup::kMaxFeet;
   std::shared_ptr<const SharedRobotModel> model;  // floating base
   std::vector<int> foot_frames;                   // in the order of the force blocks of u
   int num_feet = 0;

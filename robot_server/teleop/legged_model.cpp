@@ -2,7 +2,6 @@
 
 #include <Eigen/Dense>
 
-#include "common/deploy_files.hpp"
 #include "robot_server/ocp/target_augmentation.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
 
@@ -29,150 +28,211 @@ Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef
   return u;
 }
 
-LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode) {
-  const EndEffectorTaskSettings& task = settings.task;
-  LeggedOcp out;
-  TeleopOcp& ocp = out.ocp;
-  ocp.profile = std::make_shared<const RobotProfile>(loadTaskProfile(task));
-  const RobotProfile& robot = *ocp.profile;
-  if (!robot.floating()) {
-    throw std::invalid_argument("teleop: " + robot.urdf_path +
-                                " has a fixed base: it needs the arm problem");
+namespace {
+
+/// What the add* steps share while one legged problem is built.
+struct LeggedBuild {
+  LeggedBuild(const RobotProfile& robot_profile, const LeggedTaskSettings& task_settings,
+              LeggedOcp& built)
+      : robot(robot_profile),
+        settings(task_settings),
+        out(built),
+        model(built.ocp.model->model()),
+        info(built.info),
+        problem(*built.ocp.problem),
+        nominal(model) {
+    nominal.update(model.nominal_configuration);
   }
-  ocp.model = std::make_shared<SharedRobotModel>(buildProfileModel(robot));
+  const RobotProfile& robot;
+  const LeggedTaskSettings& settings;
+  LeggedOcp& out;
+  const RobotModel& model;
+  const CentroidalModelInfo& info;
+  OptimalControlProblem& problem;
+  KinematicsCache nominal;  // frame placements in the nominal pose
+};
+
+/// The centroidal model of the robot and the problem's nominal state and input.
+void setUpCentroidalModel(const RobotSetup& robot, TeleopOcp& ocp, CentroidalModelInfo& info) {
+  ocp.model = std::make_shared<SharedRobotModel>(robot.model());
   const RobotModel& model = ocp.model->model();
-  out.info = CentroidalModelInfo::create(ocp.model, robot.feet);
-  const CentroidalModelInfo& info = out.info;
-  const int n = info.stateDim();
-  const int nj = info.num_joints;
-  const int nf = info.num_feet;
-  ocp.ee_frame = model.frameIndex(robot.end_effector);
+  info = CentroidalModelInfo::create(ocp.model, robot.profile().feet);
+  ocp.ee_frame = robot.eeFrame();
   ocp.q_offset = 6;
-  ocp.x_nominal = Vector::Zero(n);
+  ocp.x_nominal = Vector::Zero(info.stateDim());
   ocp.x_nominal.tail(model.nq) = model.nominal_configuration;
   ocp.u_nominal = gravityCompensatingForces(info, model.nominal_configuration);
+}
 
+/// The target-augmented system on the centroidal dynamics, and the problem with no terms yet.
+void makeAugmentedProblem(const CentroidalModelInfo& info, const EndEffectorTaskSettings& task,
+                          ControllerMode mode, TeleopOcp& ocp) {
   auto base = std::make_shared<DiscretizedSystem>(std::make_shared<CentroidalSystem>(info),
                                                   Integrator::kExplicitEuler);
   auto system =
       std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode), task.augment);
   ocp.layout = system->layout();
-  const int nx = ocp.layout.stateDim();
-  const int nu = info.inputDim();
   ocp.problem = std::make_shared<OptimalControlProblem>(system);
-  OptimalControlProblem& problem = *ocp.problem;
+}
 
+/// "ee_position" against x_d and "ee_orientation" about the nominal pose's orientation.
+void addEndEffectorCosts(LeggedBuild& b) {
+  TeleopOcp& ocp = b.out.ocp;
+  const EndEffectorTaskSettings& task = b.settings.task;
   const FrameInState ee{ocp.model, ocp.ee_frame, 6};
-  problem.addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
-                                          ee, ocp.layout.xdOffset(), task.ee_position_weight));
-  KinematicsCache nominal(model);
-  nominal.update(model.nominal_configuration);
-  ocp.ee_rotation_ref = nominal.placement(ocp.ee_frame).rotation;
-  addEndEffectorOrientationCost(problem, ocp, ee, task.ee_orientation_weight);
-  Vector q_diag = Vector::Zero(nx);
-  q_diag.head<6>().setConstant(settings.momentum_weight);
+  b.problem.addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
+                                            ee, ocp.layout.xdOffset(), task.ee_position_weight));
+  ocp.ee_rotation_ref = b.nominal.placement(ocp.ee_frame).rotation;
+  addEndEffectorOrientationCost(b.problem, ocp, ee, task.ee_orientation_weight);
+}
+
+/// The soft nominal posture's weights on the state: momentum, base position and orientation, and
+/// the joints.
+Vector postureWeights(const LeggedBuild& b) {
+  const int nj = b.info.num_joints;
+  Vector q_diag = Vector::Zero(b.out.ocp.layout.stateDim());
+  q_diag.head<6>().setConstant(b.settings.momentum_weight);
   // An end effector on the base (no arm: the operator moves the body) is the base's position
   // task itself: a soft nominal base position would only pull against it.
   const bool ee_on_base =
-      model.frames[static_cast<std::size_t>(ocp.ee_frame)].body ==
-      model.frames[static_cast<std::size_t>(model.frameIndex(robot.base_link))].body;
-  q_diag.segment<3>(6).setConstant(ee_on_base ? 0.0 : settings.base_position_weight);
+      b.model.frames[static_cast<std::size_t>(b.out.ocp.ee_frame)].body ==
+      b.model.frames[static_cast<std::size_t>(b.model.frameIndex(b.robot.base_link))].body;
+  q_diag.segment<3>(6).setConstant(ee_on_base ? 0.0 : b.settings.base_position_weight);
   // Likewise its linear momentum: moving the body at v_d is m v_d of it, which a momentum cost
   // would make lag behind x_d in proportion to the speed.
   if (ee_on_base) q_diag.head<3>().setZero();
   // And the legs' posture: with every foot planted, the base pose fixes the leg joints, so a
   // nominal posture on them is one more pull on the body.
-  q_diag.segment(12, nj).setConstant(ee_on_base ? 0.0 : task.joint_posture_weight);
-  q_diag.segment<3>(9).setConstant(settings.base_orientation_weight);
+  q_diag.segment(12, nj).setConstant(ee_on_base ? 0.0 : b.settings.task.joint_posture_weight);
+  q_diag.segment<3>(9).setConstant(b.settings.base_orientation_weight);
+  return q_diag;
+}
 
-  Vector r_diag(nu);
-  r_diag.head(3 * nf).setConstant(settings.contact_force_weight);
-  r_diag.tail(nj).setConstant(task.joint_velocity_weight);
-  Vector x_ref = Vector::Zero(nx);
-  x_ref.head(n) = ocp.x_nominal;
-  problem.addStageCost("posture_and_input",
-                       std::make_shared<QuadraticStageCost>(q_diag.asDiagonal().toDenseMatrix(),
-                                                            r_diag.asDiagonal().toDenseMatrix(),
-                                                            x_ref, ocp.u_nominal));
-  // The same posture at the end of the horizon, so the last inputs do not spend the momentum.
-  problem.addTerminalCost("posture_final", std::make_shared<QuadraticTerminalCost>(
-                                               q_diag.asDiagonal().toDenseMatrix(), x_ref));
+/// "posture_and_input" (the nominal posture, the forces around gravity compensation, the joint
+/// velocities) and "posture_final", the same posture at the end of the horizon.
+void addPostureCosts(LeggedBuild& b) {
+  const TeleopOcp& ocp = b.out.ocp;
+  const int nf = b.info.num_feet;
+  const Vector q_diag = postureWeights(b);
+  Vector r_diag(b.info.inputDim());
+  r_diag.head(3 * nf).setConstant(b.settings.contact_force_weight);
+  r_diag.tail(b.info.num_joints).setConstant(b.settings.task.joint_velocity_weight);
+  Vector x_ref = Vector::Zero(ocp.layout.stateDim());
+  x_ref.head(b.info.stateDim()) = ocp.x_nominal;
+  b.problem.addStageCost("posture_and_input",
+                         std::make_shared<QuadraticStageCost>(q_diag.asDiagonal().toDenseMatrix(),
+                                                              r_diag.asDiagonal().toDenseMatrix(),
+                                                              x_ref, ocp.u_nominal));
+  // So that the last inputs do not spend the momentum.
+  b.problem.addTerminalCost("posture_final", std::make_shared<QuadraticTerminalCost>(
+                                                 q_diag.asDiagonal().toDenseMatrix(), x_ref));
+}
 
-  // Contact-dependent terms: standing keeps them always active (and adds no swing terms); a trot
-  // switches each foot's terms by its contact state at the node's absolute time. The ground is
-  // flat (as the friction cones assume) at the feet's height in the nominal pose.
-  out.gait_schedule = std::make_shared<const GaitSchedule>(
-      settings.gait, GaitSchedule::footGroups(nf, robot.gait_groups));
-  const std::shared_ptr<const GaitSchedule> gait = out.gait_schedule;
-  const bool walking = settings.gait.type != GaitType::kStanding;
-  auto stance = [&](int foot) {
-    if (!walking) return Activity::always();
-    return Activity{[gait, foot](double t) {
-      return gait->inContact(foot, t);
-    }};
-  };
-  auto swing = [&](int foot) {
-    return Activity{[gait, foot](double t) {
-      return !gait->inContact(foot, t);
-    }};
-  };
+/// Standing keeps a foot's contact terms always active; a trot switches them by the foot's
+/// contact state at the node's absolute time.
+Activity stanceOf(const LeggedBuild& b, int foot) {
+  if (b.settings.gait.type == GaitType::kStanding) return Activity::always();
+  return Activity{[gait = b.out.gait_schedule, foot](double t) {
+    return gait->inContact(foot, t);
+  }};
+}
+
+Activity swingOf(const LeggedBuild& b, int foot) {
+  return Activity{[gait = b.out.gait_schedule, foot](double t) {
+    return !gait->inContact(foot, t);
+  }};
+}
+
+/// Per foot: "<foot>_stance_velocity" and, walking, "<foot>_swing_force" and
+/// "<foot>_swing_normal_velocity" (the ground is flat at the feet's height in the nominal pose).
+void addFootConstraints(LeggedBuild& b) {
+  const int nf = b.info.num_feet;
+  const bool walking = b.settings.gait.type != GaitType::kStanding;
   for (int i = 0; i < nf; ++i) {
-    const std::string& foot = robot.feet[static_cast<std::size_t>(i)];
-    problem.addProjectedEquality(foot + "_stance_velocity",
-                                 std::make_shared<StanceFootVelocityConstraint>(info, i),
-                                 stance(i));
+    const std::string& foot = b.robot.feet[static_cast<std::size_t>(i)];
+    b.problem.addProjectedEquality(foot + "_stance_velocity",
+                                   std::make_shared<StanceFootVelocityConstraint>(b.info, i),
+                                   stanceOf(b, i));
     if (!walking) continue;
-    problem.addProjectedEquality(foot + "_swing_force",
-                                 std::make_shared<SwingFootForceConstraint>(nu, i), swing(i));
-    problem.addProjectedEquality(
-        foot + "_swing_normal_velocity",
-        std::make_shared<SwingFootVelocityConstraint>(
-            info, i, gait, nominal.placement(info.foot_frames[i]).translation.z(),
-            settings.gait.swing_position_gain),
-        swing(i));
+    b.problem.addProjectedEquality(foot + "_swing_force",
+                                   std::make_shared<SwingFootForceConstraint>(b.info.inputDim(), i),
+                                   swingOf(b, i));
+    b.problem.addProjectedEquality(foot + "_swing_normal_velocity",
+                                   std::make_shared<SwingFootVelocityConstraint>(
+                                       b.info, i, b.out.gait_schedule,
+                                       b.nominal.placement(b.info.foot_frames[i]).translation.z(),
+                                       b.settings.gait.swing_position_gain),
+                                   swingOf(b, i));
   }
-  for (int i = 0; i < nf; ++i) {
-    problem.addInequality(robot.feet[static_cast<std::size_t>(i)] + "_friction_cone",
-                          std::make_shared<FrictionConeConstraint>(3 * i, robot.friction),
-                          settings.friction_barrier, stance(i));
-  }
-  addJointLimits(problem, model, 6, 3 * nf, task.limit_barrier);
+}
 
-  // Self-collision: the profile's spheres on the arm against its obstacles fixed to the base.
-  if (robot.collision_spheres.empty() || robot.collision_obstacles.empty()) return out;
-  const int base_frame = model.frameIndex(robot.base_link);
-  const Transform base_T = nominal.placement(base_frame);
-  const int base_body = model.frames[static_cast<std::size_t>(base_frame)].body;
+/// "<foot>_friction_cone" on each stance foot's force (the profile's friction coefficient).
+void addFrictionCones(LeggedBuild& b) {
+  for (int i = 0; i < b.info.num_feet; ++i) {
+    b.problem.addInequality(b.robot.feet[static_cast<std::size_t>(i)] + "_friction_cone",
+                            std::make_shared<FrictionConeConstraint>(3 * i, b.robot.friction),
+                            b.settings.friction_barrier, stanceOf(b, i));
+  }
+}
+
+/// A profile obstacle in the base frame (the setup checked that its link is fixed to the base).
+BaseObstacle baseObstacle(const LeggedBuild& b, const CollisionObstacle& o,
+                          const Transform& base_T) {
+  const Transform shape_T = b.nominal.placement(b.model.frameIndex(o.link)) * o.link_to_shape;
+  BaseObstacle obstacle;
+  obstacle.name = o.link;
+  obstacle.rotation = base_T.rotation.transpose() * shape_T.rotation;
+  const Eigen::Vector3d center = base_T.inverse().transformPoint(shape_T.translation);
+  if (o.kind == CollisionObstacle::Kind::kCylinder) {
+    obstacle.kind = BaseObstacle::Kind::kCylinder;
+    obstacle.cylinder = BaseCylinder{center, o.size.x(), 0.5 * o.size.z()};
+  } else {
+    obstacle.kind = BaseObstacle::Kind::kBox;
+    obstacle.box = BaseBox{center, 0.5 * o.size};
+  }
+  return obstacle;
+}
+
+/// "self_collision": the profile's spheres on the arm against its obstacles fixed to the base
+/// (none without spheres or obstacles).
+void addSelfCollision(LeggedBuild& b) {
+  if (b.robot.collision_spheres.empty() || b.robot.collision_obstacles.empty()) return;
+  const int base_frame = b.model.frameIndex(b.robot.base_link);
+  const Transform base_T = b.nominal.placement(base_frame);
   std::vector<BaseObstacle> obstacles;
-  for (const CollisionObstacle& o : robot.collision_obstacles) {
-    const int frame = model.frameIndex(o.link);
-    if (model.frames[static_cast<std::size_t>(frame)].body != base_body) {
-      throw std::invalid_argument("teleop: " + robot.profile_path +
-                                  ": self_collision obstacle on '" + o.link +
-                                  "': the link must be fixed to the base '" + robot.base_link +
-                                  "' (no joint between them moves)");
-    }
-    const Transform shape_T = nominal.placement(frame) * o.link_to_shape;
-    BaseObstacle b;
-    b.name = o.link;
-    b.rotation = base_T.rotation.transpose() * shape_T.rotation;
-    const Eigen::Vector3d center = base_T.inverse().transformPoint(shape_T.translation);
-    if (o.kind == CollisionObstacle::Kind::kCylinder) {
-      b.kind = BaseObstacle::Kind::kCylinder;
-      b.cylinder = BaseCylinder{center, o.size.x(), 0.5 * o.size.z()};
-    } else {
-      b.kind = BaseObstacle::Kind::kBox;
-      b.box = BaseBox{center, 0.5 * o.size};
-    }
-    obstacles.push_back(std::move(b));
+  for (const CollisionObstacle& o : b.robot.collision_obstacles) {
+    obstacles.push_back(baseObstacle(b, o, base_T));
   }
   std::vector<SelfCollisionConstraint::Point> points;
-  for (const CollisionSphere& sphere : robot.collision_spheres) {
-    points.push_back({model.frameIndex(sphere.link), sphere.radius});
+  for (const CollisionSphere& sphere : b.robot.collision_spheres) {
+    points.push_back({b.model.frameIndex(sphere.link), sphere.radius});
   }
-  out.self_collision = std::make_shared<SelfCollisionConstraint>(
-      ocp.model, 6, base_frame, std::move(points), std::move(obstacles), settings.collision_margin);
-  problem.addInequality("self_collision", out.self_collision, settings.collision_barrier);
+  b.out.self_collision =
+      std::make_shared<SelfCollisionConstraint>(b.out.ocp.model, 6, base_frame, std::move(points),
+                                                std::move(obstacles), b.settings.collision_margin);
+  b.problem.addInequality("self_collision", b.out.self_collision, b.settings.collision_barrier);
+}
+
+}  // namespace
+
+LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& settings,
+                         ControllerMode mode) {
+  if (!robot.floating()) {
+    throw std::invalid_argument("teleop: " + robot.profile().urdf_path +
+                                " has a fixed base: it needs the arm problem");
+  }
+  LeggedOcp out;
+  setUpCentroidalModel(robot, out.ocp, out.info);
+  makeAugmentedProblem(out.info, settings.task, mode, out.ocp);
+  out.gait_schedule = std::make_shared<const GaitSchedule>(
+      settings.gait, GaitSchedule::footGroups(out.info.num_feet, robot.profile().gait_groups));
+  LeggedBuild b(robot.profile(), settings, out);
+  addEndEffectorCosts(b);
+  addPostureCosts(b);
+  addFootConstraints(b);
+  addFrictionCones(b);
+  addJointLimits(b.problem, b.model, 6, 3 * out.info.num_feet, settings.task.limit_barrier);
+  addSelfCollision(b);
   return out;
 }
 

@@ -31,8 +31,9 @@ struct LeggedOcp {
 /// no torque about the CoM, least norm.
 Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef q);
 
-/// The floating-base robot of settings.task (loadTaskProfile), its feet in the profile's order of
-/// the force blocks; throws std::invalid_argument for a fixed-base profile.
-LeggedOcp buildLeggedOcp(const LeggedTaskSettings& settings, ControllerMode mode);
+/// The problem of a floating-base robot, its feet in the profile's order of the force blocks;
+/// throws std::invalid_argument for a fixed base.
+LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& settings,
+                         ControllerMode mode);
 
 }  // namespace tether

@@ -3,8 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "common/deploy_files.hpp"
-
 namespace tether {
 namespace {
 
@@ -132,12 +130,6 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   }
   readValidated(legged, GaitSettings::table(), gait);
   return s;
-}
-
-RobotProfile loadTaskProfile(const EndEffectorTaskSettings& task) {
-  const std::string urdf = projectFile(task.urdf);
-  return loadRobotProfile(
-      urdf, task.profile.empty() ? defaultProfilePath(urdf) : projectFile(task.profile));
 }
 
 TeleopSettings loadTeleopSettings(const std::string& path) {

@@ -29,10 +29,9 @@ struct TeleopMpcSettings {
 };
 
 /// Terms shared by both kinds of robot. The robot itself (its URDF and its profile: end effector,
-/// feet, F/T link, self-collision bodies, friction) is server.urdf / server.profile.
+/// feet, F/T link, self-collision bodies, friction) is server.urdf / server.profile, built once as
+/// a RobotSetup (common/model/robot_setup.hpp).
 struct EndEffectorTaskSettings {
-  std::string urdf;          // project-relative or absolute
-  std::string profile = "";  // empty: defaultProfilePath(urdf), else everything inferred
   Eigen::Vector3d ee_position_weight = Eigen::Vector3d::Constant(200.0);
   double ee_orientation_weight = 5.0;
   double joint_posture_weight = 0.5;
@@ -45,11 +44,11 @@ struct EndEffectorTaskSettings {
 };
 
 struct ArmTaskSettings {
-  EndEffectorTaskSettings task{"deploy/robots/arm_fixed_base.urdf"};
+  EndEffectorTaskSettings task;
 };
 
 struct LeggedTaskSettings {
-  EndEffectorTaskSettings task{"deploy/robots/quadruped_manipulator.urdf"};
+  EndEffectorTaskSettings task;
   double contact_force_weight = 1e-3;  // R on the forces around gravity compensation
   double base_position_weight = 50.0;  // soft nominal posture of the base
   double base_orientation_weight = 50.0;
@@ -65,10 +64,6 @@ struct TeleopSettings {
   ArmTaskSettings arm;
   LeggedTaskSettings legged;
 };
-
-/// The task's robot profile (relative paths from the project root); throws UrdfError /
-/// ProfileError naming the file.
-RobotProfile loadTaskProfile(const EndEffectorTaskSettings& task);
 
 /// Reads mpc, arm and legged_manipulator from root (the keys it reads are marked read).
 TeleopSettings readTeleopSettings(const ConfigNode& root);

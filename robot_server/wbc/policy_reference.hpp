@@ -11,9 +11,9 @@
 
 #include "common/model/robot_data.hpp"
 #include "robot_server/ocp/feedback_policy.hpp"
-#include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/centroidal_model.hpp"
 #include "robot_server/teleop/legged_model.hpp"
+#include "robot_server/teleop/teleop_ocp.hpp"
 #include "robot_server/wbc/whole_body_controller.hpp"
 
 namespace tether {

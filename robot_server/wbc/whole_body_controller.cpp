@@ -83,6 +83,10 @@ WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, 
   computeDriveGains();
 }
 
+WholeBodyController::WholeBodyController(const RobotSetup& robot, WbcSettings settings)
+    : WholeBodyController(robot.model(), WbcFeet{robot.footFrames(), robot.profile().friction},
+                          robot.eeFrame(), settings, robot.ftFrame()) {}
+
 void WholeBodyController::computeDriveGains() {
   // Drive gains: per N m of effort, capped at kp <= 0.5 m / dt^2, kd <= 0.5 m / dt with m the
   // joint's effective inertia at the nominal pose, 1 / (M^-1)_jj (an explicit PD at the drive's

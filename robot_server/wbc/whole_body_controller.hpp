@@ -34,6 +34,7 @@
 
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_model.hpp"
+#include "common/model/robot_setup.hpp"
 #include "robot_server/wbc/qp_solver.hpp"
 #include "robot_server/wbc/wbc_settings.hpp"
 
@@ -79,6 +80,9 @@ class WholeBodyController {
   /// wrench_frame: where the external wrench acts (the F/T sensor; -1: the end-effector).
   WholeBodyController(const RobotModel& model, WbcFeet feet, int ee_frame, WbcSettings settings,
                       int wrench_frame = -1);
+  /// The robot of a setup (which outlives the controller): its feet and their friction, its end
+  /// effector, the external wrench at its F/T sensor (the end effector without one).
+  WholeBodyController(const RobotSetup& robot, WbcSettings settings);
 
   const WbcSettings& settings() const { return settings_; }
   double frictionCoefficient() const { return friction_coefficient_; }

@@ -31,6 +31,7 @@
 #include "common/model/robot_model.hpp"
 #include "common/model/robot_profile.hpp"
 #include "common/model/robot_profile_log.hpp"
+#include "common/model/robot_setup.hpp"
 #include "common/rate_loop.hpp"
 #include "protocol/dds_network_cli.hpp"
 #include "protocol/security.hpp"
@@ -75,8 +76,8 @@ struct Options {
   std::string log_level = "info";
 };
 
-/// The robot of --urdf: its profile, what was inferred printed.
-RobotProfile loadProfile(const Options& options) {
+/// The robot of --urdf and its profile, what was inferred printed.
+RobotSetup loadRobot(const Options& options) {
   const std::string profile_path =
       options.profile.empty() ? defaultProfilePath(options.urdf) : options.profile;
   RobotProfile profile = loadRobotProfile(options.urdf, profile_path);
@@ -85,18 +86,18 @@ RobotProfile loadProfile(const Options& options) {
     throw std::invalid_argument("--base " + options.base + " contradicts the profile's base (" +
                                 (profile.floating() ? "floating" : "fixed") + ")");
   }
-  return profile;
+  return RobotSetup(std::move(profile));
 }
 
 SimSettings loadSettings(const Options& options, bool config_given,
-                         const std::optional<RobotProfile>& profile) {
+                         const std::optional<RobotSetup>& robot) {
   SimSettings settings;
   if (config_given || std::filesystem::exists(options.config)) {
     settings = loadSimSettings(options.config);
   } else {
     spdlog::info("sim_robot: no {} here; using the built-in scene", options.config);
   }
-  if (profile) useRobotProfile(settings, *profile);
+  if (robot) useRobotSetup(settings, *robot);
   if (options.base == "fixed") {
     settings.base_type = BaseType::kFixed;
   } else if (options.base == "floating") {
@@ -139,13 +140,13 @@ int run(const Options& options, bool config_given) {
   if (!options.profile.empty() && options.urdf.empty()) {
     throw std::invalid_argument("--profile applies to --urdf");
   }
-  std::optional<RobotProfile> profile;
-  if (!options.urdf.empty()) profile = loadProfile(options);
-  const SimSettings settings = loadSettings(options, config_given, profile);
+  std::optional<RobotSetup> robot;
+  if (!options.urdf.empty()) robot = loadRobot(options);
+  const SimSettings settings = loadSettings(options, config_given, robot);
   SteadyClock clock;
   SimWorld world(settings);
-  const RobotModel model = profile ? buildProfileModel(*profile)
-                                   : RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
+  const RobotModel model =
+      robot ? robot->model() : RobotModel::fromUrdf(settings.urdf_path, settings.base_type);
   checkWireJointOrder(world, model);
   Eigen::VectorXd effort(world.numJoints());
   for (int j = 0; j < world.numJoints(); ++j) effort(j) = world.robot().joints[j].effort;

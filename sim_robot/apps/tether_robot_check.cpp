@@ -23,6 +23,7 @@
 
 #include "common/deploy_files.hpp"
 #include "common/model/robot_profile.hpp"
+#include "common/model/robot_setup.hpp"
 #include "common/rotations.hpp"
 #include "sim_robot/sim_world.hpp"
 #include "sim_robot/snapshot.hpp"
@@ -120,7 +121,9 @@ int run(const std::string& urdf, std::string profile_path, const std::string& sn
   try {
     profile = loadRobotProfile(urdf, profile_path);
     model = profileModelUnchecked(*profile);
-    problems = checkRobotProfile(*profile, *model);
+    problems = checkRobotSetup(*profile, *model);
+    // The robot as robot_server, sim_robot and the bridge build it: what it refuses is a problem.
+    if (problems.empty()) static_cast<void>(RobotSetup(*profile));
   } catch (const std::exception& e) {
     problems.push_back(e.what());
   }

@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   // 2. The policy evaluation alone.
   const TeleopOcp& ocp = [&]() -> const TeleopOcp& {
     static const LeggedOcp legged =
-        buildLeggedOcp(settings.teleop.legged, ControllerMode::kAugmented);
+        buildLeggedOcp(*settings.robot, settings.teleop.legged, ControllerMode::kAugmented);
     return legged.ocp;
   }();
   TeleopPolicyEvaluator evaluator(ControllerMode::kAugmented, ocp.layout);

@@ -11,7 +11,7 @@
 #include "common/clock.hpp"
 #include "common/deploy_files.hpp"
 #include "robot_server/server/teleop_server.hpp"
-#include "robot_server/teleop/arm_model.hpp"
+#include "robot_server/teleop/teleop_ocp.hpp"
 #include "sim_robot/inprocess_robot.hpp"
 #include "sim_robot/sim_config.hpp"
 
@@ -22,15 +22,13 @@ inline const std::string kQuadrupedUrdf = "deploy/robots/quadruped_manipulator.u
 inline const std::string kArmUrdf = "deploy/robots/arm_fixed_base.urdf";
 
 /// deploy/sim.yaml's scene with the robot of the server's settings in it.
-inline SimSettings simSettingsFor(const RobotProfile& robot) {
+inline SimSettings simSettingsFor(const RobotSetup& robot) {
   SimSettings s = loadSimSettings(projectFile("deploy/sim.yaml"));
-  useRobotProfile(s, robot);
+  useRobotSetup(s, robot);
   return s;
 }
 inline SimSettings simSettingsFor(const std::string& urdf, const std::string& profile = "") {
-  const std::string path = projectFile(urdf);
-  return simSettingsFor(
-      loadRobotProfile(path, profile.empty() ? defaultProfilePath(path) : projectFile(profile)));
+  return simSettingsFor(loadRobotSetup(urdf, profile));
 }
 
 inline ServerSettings serverSettingsFor(const std::string& urdf,
@@ -75,7 +73,7 @@ class LockstepRig {
       : clock_(kNsPerSecond),
         robot_(custom_sim ? sim : simSettingsFor(*settings.robot), clock_),
         interface_(robot_),
-        ee_link_(settings.robot->end_effector),
+        ee_link_(settings.robot->profile().end_effector),
         server_(std::move(settings), interface_, clock_, MpcMode::kLockstep) {
     sim_period_ = static_cast<TimeNs>(std::llround(robot_.world().timeStep() * 1e9));
     next_sim_ = clock_.now() + sim_period_;

@@ -32,7 +32,8 @@ class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
 
 TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
   test::LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
-  const RobotProfile& robot = *rig.server().settings().robot;
+  const RobotSetup& setup = *rig.server().settings().robot;
+  const RobotProfile& robot = setup.profile();
   ASSERT_EQ(rig.world().settings().urdf_path, robot.urdf_path);  // the server's robot
   rig.run(1.0);  // the first policy arrives, the stance settles
   const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
@@ -50,7 +51,7 @@ TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
   if (robot.floating()) {
     EXPECT_LT(max_drift, 0.01);
     // Standing height: the nominal base height, not dropped through or thrown off the ground.
-    const double z_nominal = buildProfileModel(robot).nominal_configuration(2);
+    const double z_nominal = setup.model().nominal_configuration(2);
     EXPECT_NEAR(rig.world().state().base_pose_world.translation.z(), z_nominal, 0.02);
   }
   EXPECT_LT(ee_moved, 0.01);

@@ -266,9 +266,9 @@ TEST(OwnRobot, AMeshCrateRestsOnTheGroundAtItsHeight) {
 // name, base at 0.3313 m with the feet on the ground) and stands with the hold controller.
 TEST(OwnRobot, AFloatingBaseStartsAtItsProfilesNominalWithoutADrop) {
   const std::string urdf = sim_test::projectPath("test/robots/unitree_style/unitree_style.urdf");
-  const RobotProfile profile = loadRobotProfile(urdf, defaultProfilePath(urdf));
+  const RobotSetup robot(loadRobotProfile(urdf, defaultProfilePath(urdf)));
   SimSettings settings = sim_test::quadrupedSettings();
-  useRobotProfile(settings, profile);
+  useRobotSetup(settings, robot);
   ASSERT_TRUE(settings.start.has_value());
   SimWorld world(settings);
   EXPECT_NEAR(world.state().base_pose_world.translation.z(), 0.3313, 1e-12);
@@ -282,7 +282,7 @@ TEST(OwnRobot, AFloatingBaseStartsAtItsProfilesNominalWithoutADrop) {
     EXPECT_TRUE(log.linesWith("ground", spdlog::level::warn).empty());
   }
 
-  const RobotModel model = buildProfileModel(profile);
+  const RobotModel& model = robot.model();
   HoldController hold(model, world.jointNames(), sim_test::effortLimits(world), settings.foot_links,
                       settings.hold, settings.timeStep());
   const double z0 = world.state().base_pose_world.translation.z();
@@ -323,13 +323,11 @@ TEST(OwnRobot, TheInProcessSimulatorStandsEachLeggedTestRobotForTenSeconds) {
   for (const char* name : {"unitree_style", "anybotics_style"}) {
     const std::string urdf =
         sim_test::projectPath(std::string("test/robots/") + name + "/" + name + ".urdf");
-    const RobotProfile profile = loadRobotProfile(urdf, defaultProfilePath(urdf));
-    SimSettings settings = sim_test::quadrupedSettings();
-    useRobotProfile(settings, profile);
+    const RobotSetup setup(loadRobotProfile(urdf, defaultProfilePath(urdf)));
     SimClock clock;
-    InProcessRobot robot(settings, buildProfileModel(profile), clock);
+    InProcessRobot robot(sim_test::quadrupedSettings(), setup, clock);
     const Eigen::Vector3d start = robot.world().state().base_pose_world.translation;
-    const TimeNs dt = secondsToNs(settings.timeStep());
+    const TimeNs dt = secondsToNs(robot.world().timeStep());
     for (int k = 0; k < 10000; ++k) {
       clock.advance(dt);
       robot.step();

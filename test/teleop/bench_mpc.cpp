@@ -107,9 +107,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const TeleopSettings settings = loadServerSettings(config).teleop;
-  const LeggedOcp legged = buildLeggedOcp(settings.legged, settings.mpc.mode);
-  const TeleopOcp arm = buildArmOcp(settings.arm, settings.mpc.mode);
+  const ServerSettings server = loadServerSettings(config);
+  const TeleopSettings& settings = server.teleop;
+  const LeggedOcp legged = buildLeggedOcp(*server.robot, settings.legged, settings.mpc.mode);
+  const TeleopOcp arm = buildArmOcp(loadRobotSetup(shippedRobotUrdf("arm_fixed_base"), ""),
+                                    settings.arm, settings.mpc.mode);
 
   struct Case {
     const char* name;

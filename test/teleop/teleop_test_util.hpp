@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include "common/model/robot_setup.hpp"
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/ocp/cost.hpp"
 #include "robot_server/ocp/ddp_solver.hpp"
@@ -17,6 +18,16 @@
 #include "robot_server/teleop/legged_constraints.hpp"
 
 namespace tether::test {
+
+/// The shipped robots (deploy/robots, each with its profile), built once per test process.
+inline const RobotSetup& quadrupedSetup() {
+  static const RobotSetup robot = loadRobotSetup("deploy/robots/quadruped_manipulator.urdf", "");
+  return robot;
+}
+inline const RobotSetup& armSetup() {
+  static const RobotSetup robot = loadRobotSetup("deploy/robots/arm_fixed_base.urdf", "");
+  return robot;
+}
 
 /// A nonlinear 2-state system to wrap: x0' = sin(x1) u1, x1' = x0 x1 + u0.
 class Nonlinear final : public ContinuousSystem {

@@ -64,7 +64,7 @@ TEST(TargetAugmentation, StepIntegratesTheTargetAndLinearizationMatchesFiniteDif
 }
 
 TeleopOcp armOcp(ControllerMode mode) {
-  return buildArmOcp(ArmTaskSettings{}, mode);
+  return buildArmOcp(test::armSetup(), ArmTaskSettings{}, mode);
 }
 
 Vector augmentedArmState(const TeleopOcp& ocp, const Eigen::Vector3d& x_d,

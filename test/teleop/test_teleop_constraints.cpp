@@ -28,7 +28,8 @@ const TeleopSettings& deploySettings() {
 }
 
 const LeggedOcp& deployLeggedOcp() {
-  static const LeggedOcp ocp = buildLeggedOcp(deploySettings().legged, ControllerMode::kAugmented);
+  static const LeggedOcp ocp =
+      buildLeggedOcp(test::quadrupedSetup(), deploySettings().legged, ControllerMode::kAugmented);
   return ocp;
 }
 

@@ -196,7 +196,7 @@ TEST(TargetAugmentationExtensions, LinearizationMatchesFiniteDifferencesAtRandom
 TeleopOcp armOcp(ControllerMode mode, TargetExtensions ext) {
   ArmTaskSettings s;
   s.task.augment = ext;
-  return buildArmOcp(s, mode);
+  return buildArmOcp(test::armSetup(), s, mode);
 }
 
 using Target = TargetState;
@@ -632,7 +632,7 @@ const LeggedOcp& leggedOcp() {
   static const LeggedOcp ocp = [] {
     LeggedTaskSettings s;
     s.task.augment = {true, true};
-    return buildLeggedOcp(s, ControllerMode::kAugmented);
+    return buildLeggedOcp(test::quadrupedSetup(), s, ControllerMode::kAugmented);
   }();
   return ocp;
 }

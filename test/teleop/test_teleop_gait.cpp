@@ -153,13 +153,14 @@ const LeggedOcp& trotOcp() {
     LeggedTaskSettings s;
     s.gait = kTestTrot;
     s.task.ee_position_weight.setConstant(1000.0);  // as deploy/robot.yaml
-    return buildLeggedOcp(s, ControllerMode::kAugmented);
+    return buildLeggedOcp(test::quadrupedSetup(), s, ControllerMode::kAugmented);
   }();
   return ocp;
 }
 
 TEST(LeggedGait, StandingAddsNoSwingTermsAndTrotSwitchesRowsByContact) {
-  const LeggedOcp standing = buildLeggedOcp(LeggedTaskSettings{}, ControllerMode::kAugmented);
+  const LeggedOcp standing =
+      buildLeggedOcp(test::quadrupedSetup(), LeggedTaskSettings{}, ControllerMode::kAugmented);
   EXPECT_EQ(standing.ocp.problem->equalities().size(), 4u);
   EXPECT_EQ(standing.ocp.problem->projectedRows(), 12);
   EXPECT_EQ(standing.gait().settings().type, GaitType::kStanding);
@@ -255,7 +256,7 @@ TEST(LeggedGait, TrotPlanLiftsSwingFeetWithoutForceAndKeepsStanceFeetStill) {
   const SolverResult& result = solver.solve(0.0, x0, ocp.coldStartInputs(50));
   ASSERT_TRUE(result.policy_valid) << result.message;
   const double weight = -l.info.mass * model.gravity_world.z();
-  const double mu = l.ocp.profile->friction;
+  const double mu = test::quadrupedSetup().profile().friction;
   const GaitSchedule& gait = l.gait();
 
   KinematicsCache kin(model);

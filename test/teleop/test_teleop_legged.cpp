@@ -16,7 +16,8 @@ namespace tether {
 namespace {
 
 const LeggedOcp& leggedOcp() {
-  static const LeggedOcp ocp = buildLeggedOcp(LeggedTaskSettings{}, ControllerMode::kAugmented);
+  static const LeggedOcp ocp =
+      buildLeggedOcp(test::quadrupedSetup(), LeggedTaskSettings{}, ControllerMode::kAugmented);
   return ocp;
 }
 
@@ -151,7 +152,7 @@ TEST(LeggedTeleop, StandingEquilibriumHoldsThePoseWithForcesBalancingTheWeight) 
   const SolverResult& result = solver.solve(0.0, x0, ocp.coldStartInputs(50));
   ASSERT_TRUE(result.ok()) << result.message;
   const double weight = -l.info.mass * l.info.model->model().gravity_world.z();
-  const double mu = l.ocp.profile->friction;
+  const double mu = test::quadrupedSetup().profile().friction;
   for (int n = 0; n < solver.numNodes(); ++n) {
     const Vector& xn = solver.states().col(n);
     const auto un = solver.inputs().col(n);

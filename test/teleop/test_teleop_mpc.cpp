@@ -15,7 +15,9 @@ namespace tether {
 namespace {
 
 const LeggedOcp& leggedOcp() {
-  static const LeggedOcp ocp = buildLeggedOcp(LeggedTaskSettings{}, ControllerMode::kAugmented);
+  static const LeggedOcp ocp =
+      buildLeggedOcp(loadRobotSetup("deploy/robots/quadruped_manipulator.urdf", ""),
+                     LeggedTaskSettings{}, ControllerMode::kAugmented);
   return ocp;
 }
 

@@ -1,10 +1,8 @@
-#include "robot_server/server/tool_load.hpp"
+#include "common/model/tool_load.hpp"
 
 #include <stdexcept>
 
 #include <Eigen/Geometry>
-
-#include "common/model/parsed_urdf.hpp"
 
 namespace tether {
 
@@ -43,11 +41,10 @@ void ToolLoad::compensate(const Eigen::Matrix3d& R_world_sensor,
   torque_world -= (R_world_sensor * com_sensor).cross(weight);
 }
 
-ToolLoad toolLoadFromUrdf(const std::string& urdf_path, const std::string& sensor_link) {
-  const ParsedUrdf urdf = parseUrdf(urdf_path);
+ToolLoad toolLoadOf(const ParsedUrdf& urdf, const std::string& sensor_link) {
   const int link = urdf.findLink(sensor_link);
   if (link < 0) {
-    throw std::runtime_error(urdf_path + ": no link '" + sensor_link + "' (the F/T sensor)");
+    throw std::runtime_error(urdf.source_path + ": no link '" + sensor_link + "' (the F/T sensor)");
   }
   ToolLoad load;
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();

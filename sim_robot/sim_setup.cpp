@@ -1,11 +1,12 @@
-// useRobotProfile (sim_config.hpp): the simulated robot from a robot profile.
+// useRobotSetup (sim_config.hpp): the simulated robot from a robot setup.
 
 #include "sim_robot/sim_config.hpp"
 
 namespace tether {
 
-void useRobotProfile(SimSettings& settings, const RobotProfile& profile) {
-  const RobotModel model = buildProfileModel(profile);
+void useRobotSetup(SimSettings& settings, const RobotSetup& robot) {
+  const RobotProfile& profile = robot.profile();
+  const RobotModel& model = robot.model();
   settings.urdf_path = profile.urdf_path;
   settings.base_type = profile.base;
   settings.foot_links = profile.feet;

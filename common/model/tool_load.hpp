@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "common/model/parsed_urdf.hpp"
+
 namespace tether {
 
 struct ToolLoad {
@@ -20,7 +22,7 @@ struct ToolLoad {
 };
 
 /// Mass and centre of mass of sensor_link and its descendants in the URDF. Throws
-/// std::runtime_error naming the file or the link when it cannot.
-ToolLoad toolLoadFromUrdf(const std::string& urdf_path, const std::string& sensor_link);
+/// std::runtime_error naming the file and the link when there is no such link.
+ToolLoad toolLoadOf(const ParsedUrdf& urdf, const std::string& sensor_link);
 
 }  // namespace tether
