@@ -132,11 +132,4 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   return s;
 }
 
-TeleopSettings loadTeleopSettings(const std::string& path) {
-  const ConfigFile file = ConfigFile::load(path);
-  TeleopSettings s = readTeleopSettings(file.root());
-  file.finish();
-  return s;
-}
-
 }  // namespace tether

@@ -31,11 +31,13 @@ tether_add_test(test_protocol_link_emulator LABEL integration SOURCES test_link_
 target_compile_definitions(test_protocol_link_emulator PRIVATE TETHER_LINK_EMULATOR_EXE="$<TARGET_FILE:link_emulator>")
 add_dependencies(test_protocol_link_emulator link_emulator)
 
-tether_add_bench(bench_link SOURCES bench_link.cpp peer.cpp DEPS tether_protocol)
+# bench_link's quick run: real processes and ddsperf on domains 180-181, alone (label integration).
+tether_add_bench(bench_link SOURCES bench_link.cpp peer.cpp DEPS tether_protocol
+  LABEL integration SERIAL)
 # The two-clock bookkeeping per received sample (ClockSync, PeerClock, the gate with and without).
 tether_add_bench(bench_clock SOURCES bench_clock.cpp DEPS tether_protocol)
 
-# DDS Security (issue 11): the checks of the PKI files (unit, needs openssl and make-pki.sh).
+# DDS Security: the checks of the PKI files (unit, needs openssl and make-pki.sh).
 tether_add_test(test_protocol_security_files LABEL unit SOURCES test_security_files.cpp
   DEPS tether_protocol CLI11::CLI11 TIMEOUT 60)
 # DDS Security between processes (domains 190-195).
