@@ -36,134 +36,148 @@ std::uint64_t wallNs() {
                                         .count());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace tether;
-  CLI::App app{"Serves a robot's Tether topics over the Foxglove WebSocket protocol; records MCAP.",
-               "tether_bridge"};
-  bridge::RobotViewOptions view;
-  bridge::HubOptions hub;
+struct Options {
+  tether::bridge::RobotViewOptions view;
+  tether::bridge::HubOptions hub;
   std::string record, log_level = "info", compression = "zstd";
   std::string urdf = "deploy/robots/quadruped_manipulator.urdf", profile;
   int domain = 0;
   double duration = 0.0;
   bool json_out = false;
-  DdsNetworkCli network;
-  app.add_option("--robot-name", view.robot_name, "the robot's DDS topics tether/<name>/...")
+  tether::DdsNetworkCli network;
+};
+
+void addOptions(CLI::App& app, Options& o) {
+  using tether::logLevelNames;
+  app.add_option("--robot-name", o.view.robot_name, "the robot's DDS topics tether/<name>/...")
       ->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain")
+  app.add_option("--domain", o.domain, "DDS domain")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--port", hub.ws.port, "WebSocket port (0: any free one)")
+  app.add_option("--port", o.hub.ws.port, "WebSocket port (0: any free one)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  app.add_option("--bind", hub.ws.bind, "IPv4 address to listen on (0.0.0.0: every interface)")
+  app.add_option("--bind", o.hub.ws.bind, "IPv4 address to listen on (0.0.0.0: every interface)")
       ->capture_default_str();
-  app.add_option("--max-clients", hub.ws.max_clients, "clients served at once; more are refused")
+  app.add_option("--max-clients", o.hub.ws.max_clients, "clients served at once; more are refused")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  app.add_option("--record", record, "record every channel to this MCAP file");
-  app.add_option("--record-compression", compression, "MCAP chunk compression: zstd or none")
+  app.add_option("--record", o.record, "record every channel to this MCAP file");
+  app.add_option("--record-compression", o.compression, "MCAP chunk compression: zstd or none")
       ->check(CLI::IsMember({"zstd", "none"}))
       ->capture_default_str();
-  app.add_option("--urdf", urdf, "the robot's URDF (the robot_server's)")->capture_default_str();
-  app.add_option("--profile", profile,
+  app.add_option("--urdf", o.urdf, "the robot's URDF (the robot_server's)")->capture_default_str();
+  app.add_option("--profile", o.profile,
                  "its robot profile (default: <urdf stem>.profile.yaml beside the URDF, else "
                  "inferred)");
-  app.add_option("--tf-rate", view.tf_rate_hz, "Hz of /tf and /joint_states")
+  app.add_option("--tf-rate", o.view.tf_rate_hz, "Hz of /tf and /joint_states")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--wrench-rate", view.wrench_rate_hz, "Hz of /wrench and /wrench_arrow")
+  app.add_option("--wrench-rate", o.view.wrench_rate_hz, "Hz of /wrench and /wrench_arrow")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--target-rate", view.target_rate_hz, "Hz of /target")
+  app.add_option("--target-rate", o.view.target_rate_hz, "Hz of /target")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--duration", duration, "exit after this many seconds (0: on SIGINT/SIGTERM)");
-  app.add_flag("--json", json_out, "at exit, print the counts as one JSON object on stdout");
-  app.add_option("--log-level", log_level, logLevelNames())->capture_default_str();
-  addDdsNetworkOptions(app, network);
+  app.add_option("--duration", o.duration, "exit after this many seconds (0: on SIGINT/SIGTERM)");
+  app.add_flag("--json", o.json_out, "at exit, print the counts as one JSON object on stdout");
+  app.add_option("--log-level", o.log_level, logLevelNames())->capture_default_str();
+  tether::addDdsNetworkOptions(app, o.network);
+}
+
+/// The counts at exit: one line on stderr, and with --json one object on stdout.
+void reportCounts(const Options& o, const tether::bridge::ChannelHub& channels,
+                  const tether::bridge::RobotView& robot, std::size_t max_clients) {
+  const tether::bridge::HubStats& s = channels.stats();
+  const tether::bridge::RobotViewCounts& c = robot.counts();
+  spdlog::info(
+      "tether_bridge: {} messages published, {} frames sent, {} replaced by newer ones "
+      "for slow clients, {} bad client requests; DDS samples: {} states, {} wrenches, "
+      "{} targets, {} statuses",
+      s.published, s.sent, s.replaced, s.bad_requests, c.states, c.wrenches, c.targets, c.statuses);
+  if (channels.recording() != nullptr) {
+    spdlog::info("tether_bridge: recorded {} messages in {} chunks, {} bytes to {}",
+                 channels.recording()->stats().messages, channels.recording()->stats().chunks,
+                 channels.recording()->stats().bytes, o.record);
+  }
+  if (!o.json_out) return;
+  nlohmann::json out = {{"published", channels.publishedPerTopic()},
+                        {"messages_published", s.published},
+                        {"frames_sent", s.sent},
+                        {"replaced", s.replaced},
+                        {"bad_requests", s.bad_requests},
+                        {"max_clients", max_clients},
+                        {"dds",
+                         {{"states", c.states},
+                          {"wrenches", c.wrenches},
+                          {"targets", c.targets},
+                          {"statuses", c.statuses},
+                          {"grants", c.grants},
+                          {"estops", c.estops}}}};
+  if (channels.recording() != nullptr) {
+    out["recording"] = {{"path", o.record},
+                        {"bytes", channels.recording()->stats().bytes},
+                        {"uncompressed_bytes", channels.recording()->stats().uncompressed_bytes}};
+  }
+  std::cout << out.dump() << std::endl;
+}
+
+void run(Options o) {
+  using namespace tether;
+  setLogLevel(o.log_level);
+  o.urdf = projectFile(o.urdf);
+  const RobotSetup robot_setup = loadRobotSetup(o.urdf, o.profile);
+  logRobotProfile("tether_bridge", robot_setup.profile());
+  o.network.apply("tether_bridge");
+  o.hub.name = "tether_bridge (" + o.view.robot_name + ")";
+  bridge::ChannelHub channels(o.hub);
+  if (!o.record.empty()) {
+    mcap::McapOptions options;
+    options.compression =
+        o.compression == "zstd" ? mcap::McapCompression::kZstd : mcap::McapCompression::kNone;
+    channels.record(o.record, options);
+  }
+  Participant participant(o.domain);
+  bridge::RobotView robot(participant, channels, robot_setup, o.view);
+  spdlog::info(
+      "tether_bridge: robot '{}' on DDS domain {}; open ws://{}:{} in Foxglove or "
+      "Lichtblick (Open connection > Foxglove WebSocket){}{}",
+      o.view.robot_name, o.domain, o.hub.ws.bind, channels.port(),
+      o.record.empty() ? "" : "; recording to ", o.record);
+  std::fflush(stderr);
+
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t max_clients = 0;
+  while (!g_stop) {
+    channels.poll(2);
+    robot.poll(wallNs());
+    max_clients = std::max(max_clients, channels.clients());
+    if (o.duration > 0.0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+            o.duration) {
+      break;
+    }
+  }
+  channels.closeRecording();
+  reportCounts(o, channels, robot, max_clients);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Serves a robot's Tether topics over the Foxglove WebSocket protocol; records MCAP.",
+               "tether_bridge"};
+  Options o;
+  addOptions(app, o);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-
   try {
-    setLogLevel(log_level);
-    urdf = projectFile(urdf);
-    const RobotSetup robot_setup = loadRobotSetup(urdf, profile);
-    logRobotProfile("tether_bridge", robot_setup.profile());
-    network.apply("tether_bridge");
-    hub.name = "tether_bridge (" + view.robot_name + ")";
-    bridge::ChannelHub channels(hub);
-    if (!record.empty()) {
-      mcap::McapOptions options;
-      options.compression =
-          compression == "zstd" ? mcap::McapCompression::kZstd : mcap::McapCompression::kNone;
-      channels.record(record, options);
-    }
-    Participant participant(domain);
-    bridge::RobotView robot(participant, channels, robot_setup, view);
-    spdlog::info(
-        "tether_bridge: robot '{}' on DDS domain {}; open ws://{}:{} in Foxglove or "
-        "Lichtblick (Open connection > Foxglove WebSocket){}{}",
-        view.robot_name, domain, hub.ws.bind, channels.port(),
-        record.empty() ? "" : "; recording to ", record);
-    std::fflush(stderr);
-
-    signal(SIGINT, onSignal);
-    signal(SIGTERM, onSignal);
-    const auto start = std::chrono::steady_clock::now();
-    std::size_t max_clients = 0;
-    while (!g_stop) {
-      channels.poll(2);
-      robot.poll(wallNs());
-      max_clients = std::max(max_clients, channels.clients());
-      if (duration > 0.0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
-              duration) {
-        break;
-      }
-    }
-    channels.closeRecording();
-
-    const bridge::HubStats& s = channels.stats();
-    const bridge::RobotViewCounts& c = robot.counts();
-    spdlog::info(
-        "tether_bridge: {} messages published, {} frames sent, {} replaced by newer ones "
-        "for slow clients, {} bad client requests; DDS samples: {} states, {} wrenches, "
-        "{} targets, {} statuses",
-        s.published, s.sent, s.replaced, s.bad_requests, c.states, c.wrenches, c.targets,
-        c.statuses);
-    if (channels.recording() != nullptr) {
-      spdlog::info("tether_bridge: recorded {} messages in {} chunks, {} bytes to {}",
-                   channels.recording()->stats().messages, channels.recording()->stats().chunks,
-                   channels.recording()->stats().bytes, record);
-    }
-    if (json_out) {
-      nlohmann::json out = {{"published", channels.publishedPerTopic()},
-                            {"messages_published", s.published},
-                            {"frames_sent", s.sent},
-                            {"replaced", s.replaced},
-                            {"bad_requests", s.bad_requests},
-                            {"max_clients", max_clients},
-                            {"dds",
-                             {{"states", c.states},
-                              {"wrenches", c.wrenches},
-                              {"targets", c.targets},
-                              {"statuses", c.statuses},
-                              {"grants", c.grants},
-                              {"estops", c.estops}}}};
-      if (channels.recording() != nullptr) {
-        out["recording"] = {
-            {"path", record},
-            {"bytes", channels.recording()->stats().bytes},
-            {"uncompressed_bytes", channels.recording()->stats().uncompressed_bytes}};
-      }
-      std::cout << out.dump() << std::endl;
-    }
+    run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tether_bridge: %s\n", e.what());
     return 2;

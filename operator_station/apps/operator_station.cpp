@@ -130,10 +130,9 @@ void printSummary(const HapticLoop& loop, const RateLoop& rate, double elapsed_s
               toString(status.cause));
 }
 
-int run(const Options& o) {
-  setLogLevel(o.log_level);
-  OperatorSettings settings = loadOperatorSettings(o.config);
-  const LinkImpairment impairment = o.impair.parse();
+/// The options that only --link dds takes, refused with the loopback link.
+void checkLinkOptions(const Options& o, const OperatorSettings& settings,
+                      const LinkImpairment& impairment) {
   if (o.link == "loopback" && (o.security.secure || settings.security.enabled)) {
     throw std::invalid_argument("--secure (or security.enabled) applies to --link dds");
   }
@@ -145,10 +144,10 @@ int run(const Options& o) {
         "--impair, --impair-up and --impair-down apply to --link dds "
         "(the loopback peer has its own loopback.one_way_delay_s)");
   }
-  SteadyClock wall_clock;
-  SimClock sim_clock;
-  Clock& clock = o.lockstep ? static_cast<Clock&>(sim_clock) : static_cast<Clock&>(wall_clock);
+}
 
+std::unique_ptr<HapticDevice> openDevice(const Options& o, Clock& clock,
+                                         OperatorSettings& settings) {
   DeviceRequest request;
   request.spec = o.device;
   if (o.device == "sim") request.human = makeHuman(o, settings);
@@ -158,27 +157,45 @@ int run(const Options& o) {
       throw std::invalid_argument("--device replay needs --trajectory FILE.csv");
     request.replay_trajectory = loadTrajectoryCsv(o.trajectory);
   }
-  std::unique_ptr<HapticDevice> device = makeDevice(clock, settings, std::move(request));
-  std::unique_ptr<OperatorLink> link_owner;
+  return makeDevice(clock, settings, std::move(request));
+}
+
+std::unique_ptr<OperatorLink> openLink(const Options& o, Clock& clock,
+                                       const OperatorSettings& settings,
+                                       const LinkImpairment& impairment) {
   if (o.link == "dds") {
     o.network.apply("operator_station", settings.network);
-    link_owner = std::make_unique<DdsOperatorLink>(
+    return std::make_unique<DdsOperatorLink>(
         clock, DdsLinkOptions{o.domain, o.robot, impairment,
                               o.security.options("operator_station", settings.security)});
-  } else {
-    link_owner = std::make_unique<LoopbackSpringWall>(clock, settings.loopback);
   }
+  return std::make_unique<LoopbackSpringWall>(clock, settings.loopback);
+}
+
+std::unique_ptr<CsvRecorder> openRecorder(const Options& o, HapticLoop& loop) {
+  if (o.record.empty()) return nullptr;
+  const auto parent = std::filesystem::path(o.record).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  auto recorder = std::make_unique<CsvRecorder>(o.record, HapticLoop::recorderColumns(),
+                                                CsvRecorderOptions{.wait_when_full = o.lockstep});
+  loop.setRecorder(recorder.get());
+  return recorder;
+}
+
+int run(const Options& o) {
+  setLogLevel(o.log_level);
+  OperatorSettings settings = loadOperatorSettings(o.config);
+  const LinkImpairment impairment = o.impair.parse();
+  checkLinkOptions(o, settings, impairment);
+  SteadyClock wall_clock;
+  SimClock sim_clock;
+  Clock& clock = o.lockstep ? static_cast<Clock&>(sim_clock) : static_cast<Clock&>(wall_clock);
+
+  std::unique_ptr<HapticDevice> device = openDevice(o, clock, settings);
+  std::unique_ptr<OperatorLink> link_owner = openLink(o, clock, settings, impairment);
   OperatorLink& link = *link_owner;
   HapticLoop loop(clock, *device, link, settings.loop);
-
-  std::unique_ptr<CsvRecorder> recorder;
-  if (!o.record.empty()) {
-    const auto parent = std::filesystem::path(o.record).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    recorder = std::make_unique<CsvRecorder>(o.record, HapticLoop::recorderColumns(),
-                                             CsvRecorderOptions{.wait_when_full = o.lockstep});
-    loop.setRecorder(recorder.get());
-  }
+  std::unique_ptr<CsvRecorder> recorder = openRecorder(o, loop);
   OperatorViewScene scene{o.link == "loopback",
                           settings.loopback.wall_point_world,
                           settings.loopback.wall_normal_world,

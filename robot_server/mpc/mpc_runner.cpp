@@ -130,12 +130,13 @@ void MpcRunner::trigger(double t, ConstVectorRef x) {
   }
   publishDue();
   const TimeNs triggered = clock_.now();
+  solver_free_at_ = triggered + mpc_.settings().emulated_latency;
   const std::ptrdiff_t record = solveAndRecord(t, x);
   if (!mpc_.solver().result().policy_valid) return;
   // A newer solution supersedes one still in flight.
   pending_ = mpc_.plan();
   pending_record_ = record;
-  pending_due_ = triggered + mpc_.settings().emulated_latency;
+  pending_due_ = solver_free_at_;
   has_pending_ = true;
   publishDue();
 }

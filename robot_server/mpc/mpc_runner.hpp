@@ -61,10 +61,14 @@ class MpcRunner {
 
   // ---- lockstep mode (all on the caller's thread) ----
   /// Solves at (t, x) now; the policy is published once clock.now() >= now + emulated latency.
+  /// The emulated solver is busy for that long, whether the solve succeeded or not.
   void trigger(double t, ConstVectorRef x);
   /// Publishes the pending policy if its time has come; returns whether it did.
   bool publishDue();
   bool hasPending() const { return has_pending_; }
+  /// Whether a trigger now starts a solve on a free solver: nothing in flight and the emulated
+  /// latency of the last trigger passed (a failed solve took its time too).
+  bool solverFree() const { return !has_pending_ && clock_.now() >= solver_free_at_; }
 
   /// Copy of the call records so far (the first MpcSettings::max_records calls).
   std::vector<MpcCallRecord> records() const;
@@ -92,6 +96,7 @@ class MpcRunner {
   FeedbackPolicy pending_;
   bool has_pending_ = false;
   TimeNs pending_due_ = 0;
+  TimeNs solver_free_at_ = 0;  // the last trigger + the emulated latency
   std::ptrdiff_t pending_record_ = -1;
 
   // Publication bookkeeping (writer side).

@@ -28,49 +28,29 @@ void FeedbackPolicy::resize(int state_dim, int input_dim, int num_nodes) {
   K_.resize(input_dim, static_cast<Eigen::Index>(state_dim) * num_nodes);
 }
 
-void FeedbackPolicy::locate(double t, int& n, double& alpha) const {
+PolicyPoint FeedbackPolicy::locate(double t) const {
   const int last = numNodes() - 1;
-  if (last <= 0 || t <= times_(0) || std::isnan(t)) {
-    n = 0;
-    alpha = 0.0;
-    return;
-  }
-  if (t >= times_(last)) {
-    n = last;
-    alpha = 0.0;
-    return;
-  }
+  if (last <= 0 || t <= times_(0) || std::isnan(t)) return {0, 0.0};
+  if (t >= times_(last)) return {last, 0.0};
   // First node time > t; t lies in [times_(n), times_(n + 1)).
   const double* begin = times_.data();
   const int upper = static_cast<int>(std::upper_bound(begin, begin + last + 1, t) - begin);
-  n = upper - 1;
-  alpha = (t - times_(n)) / (times_(n + 1) - times_(n));
+  const int n = upper - 1;
+  return {n, (t - times_(n)) / (times_(n + 1) - times_(n))};
 }
 
-void FeedbackPolicy::interpolate(const Matrix& columns, double t, VectorRef out) const {
-  int n = 0;
-  double alpha = 0.0;
-  locate(t, n, alpha);
-  if (alpha == 0.0) {
-    out = columns.col(n);
+void FeedbackPolicy::interpolate(const Matrix& columns, const PolicyPoint& at, VectorRef out) {
+  if (at.alpha == 0.0) {
+    out = columns.col(at.node);
   } else {
-    out = (1.0 - alpha) * columns.col(n) + alpha * columns.col(n + 1);
+    out = (1.0 - at.alpha) * columns.col(at.node) + at.alpha * columns.col(at.node + 1);
   }
 }
 
-void FeedbackPolicy::nominalInput(double t, VectorRef u_out) const {
-  interpolate(u_bar_, t, u_out);
-}
-
-void FeedbackPolicy::nominalState(double t, VectorRef x_out) const {
-  interpolate(x_bar_, t, x_out);
-}
-
-void FeedbackPolicy::evaluate(double t, ConstVectorRef x, VectorRef u_out) const {
+void FeedbackPolicy::evaluate(const PolicyPoint& at, ConstVectorRef x, VectorRef u_out) const {
   assert(!empty() && x.size() == stateDim() && u_out.size() == inputDim());
-  int n = 0;
-  double alpha = 0.0;
-  locate(t, n, alpha);
+  const int n = at.node;
+  const double alpha = at.alpha;
   const Eigen::Index nx = stateDim();
   const Eigen::Index base0 = n * nx;
   if (alpha == 0.0) {
@@ -103,13 +83,12 @@ void FeedbackPolicy::evaluate(double t, ConstVectorRef x, VectorRef u_out) const
   }
 }
 
-void FeedbackPolicy::evaluateSubset(double t, std::span<const int> indices,
+void FeedbackPolicy::evaluateSubset(const PolicyPoint& at, std::span<const int> indices,
                                     ConstVectorRef x_subset_values, VectorRef u_out) const {
   assert(!empty() && x_subset_values.size() == static_cast<Eigen::Index>(indices.size()) &&
          u_out.size() == inputDim());
-  int n = 0;
-  double alpha = 0.0;
-  locate(t, n, alpha);
+  const int n = at.node;
+  const double alpha = at.alpha;
   const Eigen::Index nx = stateDim();
   const Eigen::Index base0 = n * nx;
   if (alpha == 0.0) {

@@ -12,6 +12,13 @@
 
 namespace tether {
 
+/// Where t falls in a policy's node times: the interval [node, node + 1] and the weight of node + 1
+/// (0 outside the node times). Located once, it serves every evaluation at that t.
+struct PolicyPoint {
+  int node = 0;
+  double alpha = 0.0;
+};
+
 class FeedbackPolicy {
  public:
   FeedbackPolicy() = default;
@@ -42,16 +49,32 @@ class FeedbackPolicy {
     return K_.middleCols(static_cast<Eigen::Index>(n) * stateDim(), stateDim());
   }
 
+  /// The interval containing t (the first node before the horizon or at NaN, the last after it).
+  PolicyPoint locate(double t) const;
+
   /// u_out = u_bar(t) + K(t) (x - x_bar(t)).
-  void evaluate(double t, ConstVectorRef x, VectorRef u_out) const;
+  void evaluate(const PolicyPoint& at, ConstVectorRef x, VectorRef u_out) const;
+  void evaluate(double t, ConstVectorRef x, VectorRef u_out) const {
+    evaluate(locate(t), x, u_out);
+  }
   /// Feedback on the listed state indices only: u_out = u_bar(t) + sum_i K(t)_{:,j_i} (x_i -
   /// x_bar(t)_{j_i}) with j = indices, x_subset_values(i) the value of state j_i.
+  void evaluateSubset(const PolicyPoint& at, std::span<const int> indices,
+                      ConstVectorRef x_subset_values, VectorRef u_out) const;
   void evaluateSubset(double t, std::span<const int> indices, ConstVectorRef x_subset_values,
-                      VectorRef u_out) const;
+                      VectorRef u_out) const {
+    evaluateSubset(locate(t), indices, x_subset_values, u_out);
+  }
   /// u_bar(t).
-  void nominalInput(double t, VectorRef u_out) const;
+  void nominalInput(const PolicyPoint& at, VectorRef u_out) const {
+    interpolate(u_bar_, at, u_out);
+  }
+  void nominalInput(double t, VectorRef u_out) const { nominalInput(locate(t), u_out); }
   /// x_bar(t).
-  void nominalState(double t, VectorRef x_out) const;
+  void nominalState(const PolicyPoint& at, VectorRef x_out) const {
+    interpolate(x_bar_, at, x_out);
+  }
+  void nominalState(double t, VectorRef x_out) const { nominalState(locate(t), x_out); }
 
   /// Time of the observation the policy was computed for (s) and a running id, set by the MPC.
   double stamp() const { return stamp_; }
@@ -62,10 +85,8 @@ class FeedbackPolicy {
   }
 
  private:
-  /// Interval [n, n + 1] containing t and the weight of node n + 1 (0 outside the node times).
-  void locate(double t, int& n, double& alpha) const;
-  /// Column-wise linear interpolation of node values at t, held outside the horizon.
-  void interpolate(const Matrix& columns, double t, VectorRef out) const;
+  /// Column-wise linear interpolation of node values at a point, held outside the horizon.
+  static void interpolate(const Matrix& columns, const PolicyPoint& at, VectorRef out);
 
   Vector times_;
   Matrix x_bar_;

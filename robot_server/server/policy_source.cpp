@@ -8,7 +8,6 @@ PolicySource::PolicySource(const TeleopOcp& ocp, const TeleopMpcSettings& settin
                            TimeNs emulated_latency, Clock& clock, MpcMode mode)
     : clock_(clock),
       mode_(mode),
-      emulated_latency_(emulated_latency),
       evaluator_(settings.mode, ocp.layout),
       x_aug_(Vector::Zero(ocp.layout.stateDim())) {
   const int num_nodes = settings.numNodes();
@@ -40,17 +39,15 @@ void PolicySource::corrupt() {
   injected_.fetch_add(1, std::memory_order_relaxed);
 }
 
-bool PolicySource::observe(double t, TimeNs now, ConstVectorRef x, const TargetState& target) {
+bool PolicySource::observe(double t, ConstVectorRef x, const TargetState& target) {
   evaluator_.observation(x, target, x_aug_);
   if (!mpc_) return false;  // oracle: solved in input()
   const double first = x_aug_(0);
   if (mode_ == MpcMode::kLockstep) {
     mpc_->publishDue();
-    if (!mpc_->hasPending() && now >= next_trigger_) {
+    if (mpc_->solverFree()) {
       corrupt();
       mpc_->trigger(t, x_aug_);
-      // A failed solve also took its time: the next one starts after the emulated latency.
-      next_trigger_ = now + emulated_latency_;
     }
   } else {
     corrupt();
@@ -65,20 +62,20 @@ bool PolicySource::observe(double t, TimeNs now, ConstVectorRef x, const TargetS
   return true;
 }
 
-const FeedbackPolicy* PolicySource::input(double t, ConstVectorRef x, const TargetState& target,
-                                          VectorRef u) {
+PolicySource::Input PolicySource::input(double t, VectorRef u) {
   if (oracle_) {
     // Along its own trajectory (oracle_controller.hpp): the WBC gets a plan to track, not the
     // measured posture back.
     const SolverResult& result = oracle_->input(t, x_aug_, u, OracleStart::kOwnTrajectory);
-    if (!result.policy_valid && oracle_->plan().empty()) return nullptr;
-    return &oracle_->plan();
+    if (!result.policy_valid && oracle_->plan().empty()) return {};
+    return {&oracle_->plan(), oracle_->plan().locate(t)};
   }
-  if (!have_policy_) return nullptr;
+  if (!have_policy_) return {};
   const FeedbackPolicy& policy = mpc_->policyBuffer().read();
-  if (policy.empty() || t > policy.times()(policy.numNodes() - 1)) return nullptr;
-  evaluator_.evaluate(policy, t, x, target, u);
-  return &policy;
+  if (policy.empty() || t > policy.times()(policy.numNodes() - 1)) return {};
+  const PolicyPoint at = policy.locate(t);
+  evaluator_.evaluate(policy, at, x_aug_, u);
+  return {&policy, at};
 }
 
 }  // namespace tether

@@ -25,13 +25,17 @@ class PolicySource {
   void start();  // the MPC thread (real time)
   void stop();
 
-  /// Hands the MPC its observation (t, x, target) (clock time now); an injected fault corrupts
-  /// this observation only. Returns true when a policy the WBC has not seen arrived.
-  bool observe(double t, TimeNs now, ConstVectorRef x, const TargetState& target);
-  /// The policy the WBC follows at t, with u its input for the measured state x and the target
-  /// (those of the last observe()); nullptr when there is no usable policy (none, or t beyond
-  /// it).
-  const FeedbackPolicy* input(double t, ConstVectorRef x, const TargetState& target, VectorRef u);
+  /// Hands the MPC its observation (t, x, target); an injected fault corrupts this observation
+  /// only. Returns true when a policy the WBC has not seen arrived.
+  bool observe(double t, ConstVectorRef x, const TargetState& target);
+  /// The policy the WBC follows at t, located at t once for every evaluation of this tick, with u
+  /// its input for the last observe()'s measured state and target; policy nullptr when there is no
+  /// usable policy (none, or t beyond it).
+  struct Input {
+    const FeedbackPolicy* policy = nullptr;
+    PolicyPoint at;
+  };
+  Input input(double t, VectorRef u);
   /// Forgets the policy (it was made for a robot that has moved since): none until the next.
   void drop() { have_policy_ = false; }
 
@@ -45,14 +49,12 @@ class PolicySource {
 
   Clock& clock_;
   MpcMode mode_;
-  TimeNs emulated_latency_;
   std::unique_ptr<MpcRunner> mpc_;
   std::unique_ptr<OracleController> oracle_;
   TeleopPolicyEvaluator evaluator_;
   Vector x_aug_;  // the last observation
   bool have_policy_ = false;
   std::uint64_t policy_id_ = 0;
-  TimeNs next_trigger_ = 0;
   std::atomic<int> inject_faults_{0};
   std::atomic<std::uint64_t> injected_{0};
 };

@@ -10,24 +10,6 @@
 
 namespace tether {
 
-const char* serverModeName(ServerMode mode) {
-  switch (mode) {
-    case ServerMode::kRunning:
-      return "running";
-    case ServerMode::kHold:
-      return "hold";
-    case ServerMode::kPostureHold:
-      return "posture hold";
-    case ServerMode::kDamping:
-      return "damping";
-    case ServerMode::kSafeStop:
-      return "safe stop";
-    case ServerMode::kNoState:
-      return "no robot state";
-  }
-  return "unknown";
-}
-
 ServerCounters AtomicServerCounters::load(std::uint64_t injected_faults) const {
   auto get = [](const std::atomic<std::uint64_t>& c) {
     return c.load(std::memory_order_relaxed);

@@ -12,23 +12,12 @@
 #include "common/triple_buffer.hpp"
 #include "protocol/idl/tether.h"
 #include "robot_server/mpc/mpc_runner.hpp"
+#include "robot_server/server/server_mode.hpp"
 #include "robot_server/server/target_governor.hpp"
 #include "robot_server/teleop/controller_mode.hpp"
 #include "robot_server/wbc/safe_stop.hpp"
 
 namespace tether {
-
-// kSafeStop: e-stop, the WBC holds the stance and posture (or lowers to rest); kNoState: the
-// robot's state is silent, no command is sent (the driver's own fallback holds the robot).
-enum class ServerMode : std::uint8_t {
-  kRunning,
-  kHold,
-  kPostureHold,
-  kDamping,
-  kSafeStop,
-  kNoState
-};
-const char* serverModeName(ServerMode mode);
 
 /// Counters since start (read on any thread).
 struct ServerCounters {

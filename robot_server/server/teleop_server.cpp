@@ -120,7 +120,7 @@ void TeleopServer::tick() {
   const StateStatus state = estimator_.update(robot_, now);
   if (state == StateStatus::kSilent) {
     AtomicServerCounters::add(counters_.stale_states);
-    if (estimator_.haveState()) loseState();
+    if (estimator_.haveState()) enter(ServerMode::kNoState);
     publishStatus();
     return;
   }
@@ -151,13 +151,12 @@ void TeleopServer::tick() {
                                                  measured.base, measured.contact_force);
   countTarget(target);
   const auto mpc_start = WallClock::now();
-  if (policy_.observe(t, now, measured.x, target.state)) reference_.onNewPolicy();
+  if (policy_.observe(t, measured.x, target.state)) reference_.onNewPolicy();
   last_.mpc_time = seconds(mpc_start, WallClock::now());
   if (stopped) {
     followSafeStop();
-  } else if (followPolicy(t, target)) {
-    mode_.store(target.hold_reason == HoldReason::kNone ? ServerMode::kRunning : ServerMode::kHold,
-                std::memory_order_release);
+  } else if (followPolicy(t)) {
+    enter(target.hold_reason == HoldReason::kNone ? ServerMode::kRunning : ServerMode::kHold);
   } else {
     holdPosture();
   }
@@ -175,7 +174,7 @@ void TeleopServer::tick() {
 }
 
 bool TeleopServer::resumedAfterGap(TimeNs gap) {
-  if (restart_from_robot_) {  // after a loss of the robot's state (loseState)
+  if (restart_from_robot_) {  // after a loss of the robot's state (ServerMode::kNoState)
     restart_from_robot_ = false;
     return true;
   }
@@ -208,7 +207,7 @@ bool TeleopServer::faultOrStop() {
     fault_ = false;
     spdlog::info("robot_server: fault cleared ({})", fault_message_);
     fault_message_.clear();
-    mode_.store(ServerMode::kPostureHold, std::memory_order_release);
+    enter(ServerMode::kPostureHold);
   }
   if (fault_) {
     damp(fault_message_.c_str());
@@ -261,26 +260,43 @@ bool TeleopServer::safeStopGoverns(double t) {
 void TeleopServer::followSafeStop() {
   reference_.followPosture(safe_stop_.q(), safe_stop_.v());
   last_.policy_age = std::numeric_limits<double>::quiet_NaN();
-  mode_.store(ServerMode::kSafeStop, std::memory_order_release);
+  enter(ServerMode::kSafeStop);
 }
 
-void TeleopServer::loseState() {
-  if (mode_.load(std::memory_order_acquire) != ServerMode::kNoState) {
-    AtomicServerCounters::add(counters_.state_losses);
-    spdlog::error(
-        "robot_server: the robot state is silent (> {:.0f} ms): no command; the robot's driver "
-        "holds it",
-        settings_.safety.state_timeout_s * 1e3);
+void TeleopServer::enter(ServerMode next, const char* why) {
+  const ServerMode current = mode_.load(std::memory_order_acquire);
+  mode_.store(next, std::memory_order_release);
+  if (next == current) return;
+  switch (next) {
+    case ServerMode::kNoState:
+      AtomicServerCounters::add(counters_.state_losses);
+      spdlog::error(
+          "robot_server: the robot state is silent (> {:.0f} ms): no command; the robot's driver "
+          "holds it",
+          settings_.safety.state_timeout_s * 1e3);
+      forgetPlan();
+      restart_from_robot_ = true;  // and the operator's target blends back in
+      return;
+    case ServerMode::kDamping:
+      AtomicServerCounters::add(counters_.dampings);
+      spdlog::error("robot_server: damping mode: {}", why != nullptr ? why : "");
+      forgetPlan();
+      return;
+    case ServerMode::kRunning:
+    case ServerMode::kHold:
+    case ServerMode::kPostureHold:
+    case ServerMode::kSafeStop:
+      return;
   }
-  mode_.store(ServerMode::kNoState, std::memory_order_release);
-  // What the server held was for a robot that may have moved since: start from its next state.
-  wbc_.resetExternalWrench();
+}
+
+void TeleopServer::forgetPlan() {
+  wbc_.resetExternalWrench();  // when the WBC runs again, its filter starts from a fresh sample
   reference_.releasePosture();
-  safe_stop_.reset();
+  safe_stop_.reset();  // an e-stop still engaged stops anew from the posture the robot has then
   stop_engaged_ = false;
   last_.stop_phase = StopPhase::kOff;
   policy_.drop();
-  restart_from_robot_ = true;  // and the operator's target blends back in
 }
 
 void TeleopServer::countTarget(const AppliedTarget& target) {
@@ -289,13 +305,14 @@ void TeleopServer::countTarget(const AppliedTarget& target) {
   if (target.passivity_limited) AtomicServerCounters::add(counters_.passivity_limited);
 }
 
-bool TeleopServer::followPolicy(double t, const AppliedTarget& target) {
+bool TeleopServer::followPolicy(double t) {
   const MeasuredState& measured = estimator_.state();
   const auto start = WallClock::now();
-  const FeedbackPolicy* policy = policy_.input(t, measured.x, target.state, u_);
-  if (policy == nullptr) return false;
+  const PolicySource::Input input = policy_.input(t, u_);
+  if (input.policy == nullptr) return false;
+  const FeedbackPolicy* policy = input.policy;
   last_.policy_time = seconds(start, WallClock::now());
-  if (!reference_.fromPolicy(*policy, t, u_, measured.feet)) {
+  if (!reference_.fromPolicy(*policy, input.at, t, u_, measured.feet)) {
     AtomicServerCounters::add(counters_.non_finite);
     return false;
   }
@@ -310,7 +327,7 @@ void TeleopServer::holdPosture() {
     AtomicServerCounters::add(counters_.posture_holds);
   }
   last_.policy_age = std::numeric_limits<double>::quiet_NaN();
-  mode_.store(ServerMode::kPostureHold, std::memory_order_release);
+  enter(ServerMode::kPostureHold);
 }
 
 void TeleopServer::commandTorques(const WbcOutput& out) {
@@ -334,20 +351,10 @@ void TeleopServer::commandTorques(const WbcOutput& out) {
 }
 
 void TeleopServer::damp(const char* why) {
-  if (mode_.load(std::memory_order_acquire) != ServerMode::kDamping) {
-    AtomicServerCounters::add(counters_.dampings);
-    spdlog::error("robot_server: damping mode: {}", why);
-  }
-  mode_.store(ServerMode::kDamping, std::memory_order_release);
-  wbc_.resetExternalWrench();  // when the WBC runs again, its filter starts from a fresh sample
+  enter(ServerMode::kDamping, why);
   dampingCommand(estimator_.state().q, estimator_.haveState(), wbc_.dampingKd(),
                  model().num_base_dofs, command_);
   robot_.sendCommand(command_);
-  reference_.releasePosture();
-  safe_stop_.reset();  // an e-stop still engaged stops anew from the posture the robot has then
-  stop_engaged_ = false;
-  last_.stop_phase = StopPhase::kOff;
-  policy_.drop();  // the plan was made for a robot that has moved since
   AtomicServerCounters::add(counters_.commands);
 }
 

@@ -9,10 +9,11 @@
 //   publish(server.wrench());                    // after each tick, on the same thread
 //   server.fillStatus(status);                   // status thread
 //
-// Modes: running (operator's target applied), hold (target stream silent beyond its deadline, the
-// clutch released, or no operator yet: x_d frozen at the end-effector, v_d decaying to zero; the
-// MPC keeps running), posture hold (no usable policy: the WBC holds the posture it had), safe stop
-// (e-stop: the WBC holds the stance and posture through its QP; a legged robot stopped beyond
+// Modes (server_mode.hpp lists them with their transitions and entry actions): running (operator's
+// target applied), hold (target stream silent beyond its deadline, the clutch released, or no
+// operator yet: x_d frozen at the end-effector, v_d decaying to zero; the MPC keeps running),
+// posture hold (no usable policy: the WBC holds the posture it had), safe stop (e-stop: the WBC
+// holds the stance and posture through its QP; a legged robot stopped beyond
 // safety.lower_after_s lowers itself to rest on its feet, and stands up again on release before it
 // follows), no robot state (the state is silent: the server cannot control without it and sends
 // nothing, so the robot's driver falls back to its own hold), damping (a non-finite state or
@@ -115,10 +116,16 @@ class TeleopServer {
   /// Whether this tick comes long (gap > safety.state_timeout_s) after the previous one, or is the
   /// first with a state after it was lost; if so, starts again from the robot's posture.
   bool resumedAfterGap(TimeNs gap);
-  /// The robot's state is silent: no command (the driver holds), the plan and posture forgotten.
-  void loseState();
+  /// The one place the mode changes (server_mode.hpp): runs the entry action of `next` when the
+  /// server was in another mode; why: what made it damp.
+  void enter(ServerMode next, const char* why = nullptr);
+  /// What the server held was for a robot that may have moved since: the plan, the posture, the
+  /// safe stop and the contact wrench's filter are forgotten.
+  void forgetPlan();
   void countTarget(const AppliedTarget& target);
-  bool followPolicy(double t, const AppliedTarget& target);
+  /// The policy's reference for this tick (the input from the last observation); false without a
+  /// usable policy.
+  bool followPolicy(double t);
   void holdPosture();
   void commandTorques(const WbcOutput& out);
   void damp(const char* why);

@@ -21,11 +21,7 @@ TargetExtras targetExtras(const Eigen::Matrix3d& rotation_ref, bool has_accelera
 }
 
 TeleopPolicyEvaluator::TeleopPolicyEvaluator(ControllerMode mode, TargetAugmentation layout)
-    : mode_(mode),
-      layout_(layout),
-      aug_indices_(layout.indices()),
-      x_aug_values_(Vector::Zero(layout.augmentedDim())),
-      x_full_(Vector::Zero(layout.stateDim())) {
+    : mode_(mode), layout_(layout), aug_indices_(layout.indices()) {
   if (layout_.target_dim != 3) {
     throw std::invalid_argument(
         "wbc: TeleopPolicyEvaluator: the target is an end-effector position (target_dim 3, got " +
@@ -63,28 +59,20 @@ void TeleopPolicyEvaluator::observation(ConstVectorRef x, const TargetState& tar
   }
 }
 
-void TeleopPolicyEvaluator::evaluate(const FeedbackPolicy& policy, double t, ConstVectorRef x,
-                                     const TargetState& target, VectorRef u_out) {
-  const int n = layout_.base_dim;
+void TeleopPolicyEvaluator::evaluate(const FeedbackPolicy& policy, const PolicyPoint& at,
+                                     ConstVectorRef x_aug, VectorRef u_out) const {
+  assert(x_aug.size() == layout_.stateDim());
   switch (mode_) {
     case ControllerMode::kBaseline:
     case ControllerMode::kFeedforward:
     case ControllerMode::kOracle:
-      policy.nominalInput(t, u_out);
+      policy.nominalInput(at, u_out);
       return;
     case ControllerMode::kAugmented:
-      x_aug_values_.head<3>() = target.x_d;
-      x_aug_values_.segment<3>(3) = target.v_d;
-      if (layout_.extensions.acceleration) x_aug_values_.segment<3>(6) = target.extras.a_d;
-      if (layout_.extensions.orientation) {
-        x_aug_values_.segment<3>(layout_.thetaOffset() - n) = target.extras.theta_d;
-        x_aug_values_.segment<3>(layout_.omegaOffset() - n) = target.extras.omega_d;
-      }
-      policy.evaluateSubset(t, aug_indices_, x_aug_values_, u_out);
+      policy.evaluateSubset(at, aug_indices_, x_aug.tail(layout_.augmentedDim()), u_out);
       return;
     case ControllerMode::kFullFeedback:
-      observation(x, target, x_full_);
-      policy.evaluate(t, x_full_, u_out);
+      policy.evaluate(at, x_aug, u_out);
       return;
   }
 }

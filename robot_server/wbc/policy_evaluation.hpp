@@ -55,18 +55,17 @@ class TeleopPolicyEvaluator {
   /// held).
   void observation(ConstVectorRef x, const TargetState& target, VectorRef x_aug) const;
 
-  /// The WBC input at time t with the measured state x and the newest target: baseline,
-  /// feedforward: u_bar(t); augmented: u_bar + K_aug (x_aug - x_bar_aug); full_feedback:
-  /// u_bar + K (x' - x_bar'). (oracle: see OracleController.)
-  void evaluate(const FeedbackPolicy& policy, double t, ConstVectorRef x, const TargetState& target,
-                VectorRef u_out);
+  /// The WBC input at the policy's point `at` with the tick's observation x_aug (observation()
+  /// of the measured state and the newest target): baseline, feedforward: u_bar(t); augmented:
+  /// u_bar + K_aug (x_aug - x_bar_aug) on the target's blocks; full_feedback: u_bar + K (x' -
+  /// x_bar'). (oracle: see OracleController.)
+  void evaluate(const FeedbackPolicy& policy, const PolicyPoint& at, ConstVectorRef x_aug,
+                VectorRef u_out) const;
 
  private:
   ControllerMode mode_;
   TargetAugmentation layout_;
-  std::vector<int> aug_indices_;
-  Vector x_aug_values_;  // (x_d, v_d[, a_d][, theta_d, omega_d])
-  Vector x_full_;        // (x, x_aug_values_)
+  std::vector<int> aug_indices_;  // the target's blocks in x'
 };
 
 }  // namespace tether

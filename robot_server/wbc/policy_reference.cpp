@@ -25,10 +25,10 @@ PolicyReference::PolicyReference(const TeleopOcp& ocp, const LeggedOcp* legged,
   }
 }
 
-bool PolicyReference::fromPolicy(const FeedbackPolicy& policy, double t, ConstVectorRef u,
-                                 const Eigen::Matrix3Xd& feet) {
-  policy.nominalState(t, x_bar_);
-  policy.nominalInput(t, u_bar_);
+bool PolicyReference::fromPolicy(const FeedbackPolicy& policy, const PolicyPoint& at, double t,
+                                 ConstVectorRef u, const Eigen::Matrix3Xd& feet) {
+  policy.nominalState(at, x_bar_);
+  policy.nominalInput(at, u_bar_);
   if (!u.allFinite() || !x_bar_.allFinite()) return false;
   const auto v_j = u.tail(nj_);
   joint_offset_ += dt_ * (v_j - u_bar_.tail(nj_));

@@ -26,9 +26,10 @@ class PolicyReference {
 
   /// A new policy arrived: the joint feedback integrated since the last one restarts.
   void onNewPolicy() { joint_offset_.setZero(); }
-  /// The reference from the policy at t with the WBC input u; feet: the measured foot positions
-  /// (F_w). False when the policy's nominal state or u is not finite (the reference is unchanged).
-  bool fromPolicy(const FeedbackPolicy& policy, double t, ConstVectorRef u,
+  /// The reference from the policy at t (located at `at`) with the WBC input u; feet: the
+  /// measured foot positions (F_w). False when the policy's nominal state or u is not finite (the
+  /// reference is unchanged).
+  bool fromPolicy(const FeedbackPolicy& policy, const PolicyPoint& at, double t, ConstVectorRef u,
                   const Eigen::Matrix3Xd& feet);
   /// Without a usable policy: the posture q the robot has now, held from the first call on (every
   /// foot down). Returns true on that first call.

@@ -239,113 +239,17 @@ QpStatus DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   error_.clear();
   if (!validate(H, g, A, b, C, d, z)) return QpStatus::kInvalidInput;
   const int n = static_cast<int>(H.rows());
-  const int me = static_cast<int>(A.rows());
-  const int mi = static_cast<int>(C.rows());
-  num_equalities_ = me;
-  num_inequalities_ = mi;
-  multipliers_.head(me + mi).setZero();  // stays zero unless solved
+  num_equalities_ = static_cast<int>(A.rows());
+  num_inequalities_ = static_cast<int>(C.rows());
+  multipliers_.head(num_equalities_ + num_inequalities_).setZero();  // stays zero unless solved
   if (!factorize(H, g)) return QpStatus::kInvalidInput;
-  const double tol = settings_.tolerance;
-
-  // Equalities first, each with a full step; their multipliers are free in sign, never dropped.
-  for (int i = 0; i < me; ++i) {
-    normal_.head(n) = A.row(i).transpose();
-    const double violation = normal_.head(n).dot(x_.head(n)) - b(i);
-    if (!computeStep(n)) {
-      const double scale =
-          1.0 + std::abs(b(i)) + normal_.head(n).lpNorm<1>() * x_.head(n).lpNorm<Eigen::Infinity>();
-      if (std::abs(violation) <= tol * scale) continue;  // redundant: multiplier 0
-      fail(
-          "DenseQpSolver: equality %d is linearly dependent on the previous ones and "
-          "inconsistent with them (residual %.3g)",
-          i, violation);
-      return QpStatus::kInfeasible;
-    }
-    const double t = -violation / z_step_.head(n).dot(normal_.head(n));
-    x_.head(n) += t * z_step_.head(n);
-    u_.head(q_) -= t * r_.head(q_);
-    addConstraint(n, i, t);
-  }
-
-  // Inequality rows of zero norm: 0 >= d_i either holds or the problem is infeasible.
-  for (int i = 0; i < mi; ++i) {
-    row_norm_(i) = C.row(i).norm();
-    is_active_[static_cast<std::size_t>(i)] = 0;
-    if (row_norm_(i) == 0.0 && d(i) > tol) {
-      fail("DenseQpSolver: inequality %d has a zero row and needs 0 >= %.6g", i, d(i));
-      return QpStatus::kInfeasible;
-    }
-  }
-
+  if (!addEqualities(A, b, n) || !checkZeroRows(C, d)) return QpStatus::kInfeasible;
   for (;;) {
-    // The most violated inequality, by distance to its hyperplane.
-    int p = -1;
-    double worst = -tol;
-    if (mi > 0) {
-      slack_.head(mi).noalias() = C * x_.head(n);
-      slack_.head(mi) -= d;
-    }
-    for (int i = 0; i < mi; ++i) {
-      if (is_active_[static_cast<std::size_t>(i)] || row_norm_(i) == 0.0) continue;
-      const double distance = slack_(i) / row_norm_(i);
-      if (distance < worst) {
-        worst = distance;
-        p = i;
-      }
-    }
+    const int p = mostViolated(C, d, n);
     if (p < 0) break;  // primal feasible: optimal
-
-    normal_.head(n) = C.row(p).transpose();
-    double u_p = 0.0;
-    for (;;) {
-      if (iterations_ >= settings_.max_iterations) {
-        fail("DenseQpSolver: no optimum after %d active-set changes (settings.max_iterations)",
-             iterations_);
-        return QpStatus::kMaxIterations;
-      }
-      const bool primal_step = computeStep(n);
-      // Dual step length: the first active inequality whose multiplier reaches zero.
-      double t_dual = kInfinity;
-      int blocking = -1;
-      for (int k = 0; k < q_; ++k) {
-        if (active_[static_cast<std::size_t>(k)] < me || !(r_(k) > 0.0)) continue;
-        const double ratio = u_(k) / r_(k);
-        if (ratio < t_dual) {
-          t_dual = ratio;
-          blocking = k;
-        }
-      }
-      // Primal step length: constraint p becomes satisfied.
-      double t_primal = kInfinity;
-      if (primal_step) {
-        const double violation = normal_.head(n).dot(x_.head(n)) - d(p);
-        t_primal = std::max(0.0, -violation / z_step_.head(n).dot(normal_.head(n)));
-      }
-      if (blocking < 0 && !primal_step) {
-        fail(
-            "DenseQpSolver: infeasible, inequality %d cannot be satisfied together with the "
-            "active constraints",
-            p);
-        return QpStatus::kInfeasible;
-      }
-      const double t = std::min(t_dual, t_primal);
-      if (primal_step) x_.head(n) += t * z_step_.head(n);
-      u_.head(q_) -= t * r_.head(q_);
-      for (int k = 0; k < q_; ++k) {
-        if (active_[static_cast<std::size_t>(k)] >= me) u_(k) = std::max(0.0, u_(k));
-      }
-      u_p += t;
-      ++iterations_;
-      if (primal_step && t_primal <= t_dual) {
-        addConstraint(n, me + p, u_p);
-        is_active_[static_cast<std::size_t>(p)] = 1;
-        break;
-      }
-      is_active_[static_cast<std::size_t>(active_[static_cast<std::size_t>(blocking)] - me)] = 0;
-      dropConstraint(n, blocking);
-    }
+    const QpStatus status = addInequality(C, d, n, p);
+    if (status != QpStatus::kSolved) return status;
   }
-
   if (!x_.head(n).allFinite()) {
     fail("DenseQpSolver: the iterate became non-finite (badly scaled problem?)");
     return QpStatus::kNumericalFailure;
@@ -356,6 +260,117 @@ QpStatus DenseQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   for (int k = 0; k < q_; ++k) multipliers_(active_[static_cast<std::size_t>(k)]) = u_(k);
   num_active_ = q_;
   return QpStatus::kSolved;
+}
+
+bool DenseQpSolver::addEqualities(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                  const Eigen::Ref<const Eigen::VectorXd>& b, int n) {
+  const double tol = settings_.tolerance;
+  for (int i = 0; i < static_cast<int>(A.rows()); ++i) {
+    normal_.head(n) = A.row(i).transpose();
+    const double violation = normal_.head(n).dot(x_.head(n)) - b(i);
+    if (!computeStep(n)) {
+      const double scale =
+          1.0 + std::abs(b(i)) + normal_.head(n).lpNorm<1>() * x_.head(n).lpNorm<Eigen::Infinity>();
+      if (std::abs(violation) <= tol * scale) continue;  // redundant: multiplier 0
+      fail(
+          "DenseQpSolver: equality %d is linearly dependent on the previous ones and "
+          "inconsistent with them (residual %.3g)",
+          i, violation);
+      return false;
+    }
+    const double t = -violation / z_step_.head(n).dot(normal_.head(n));
+    x_.head(n) += t * z_step_.head(n);
+    u_.head(q_) -= t * r_.head(q_);
+    addConstraint(n, i, t);
+  }
+  return true;
+}
+
+bool DenseQpSolver::checkZeroRows(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                  const Eigen::Ref<const Eigen::VectorXd>& d) {
+  for (int i = 0; i < static_cast<int>(C.rows()); ++i) {
+    row_norm_(i) = C.row(i).norm();
+    is_active_[static_cast<std::size_t>(i)] = 0;
+    if (row_norm_(i) == 0.0 && d(i) > settings_.tolerance) {
+      fail("DenseQpSolver: inequality %d has a zero row and needs 0 >= %.6g", i, d(i));
+      return false;
+    }
+  }
+  return true;
+}
+
+int DenseQpSolver::mostViolated(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                const Eigen::Ref<const Eigen::VectorXd>& d, int n) {
+  const int mi = static_cast<int>(C.rows());
+  int p = -1;
+  double worst = -settings_.tolerance;
+  if (mi > 0) {
+    slack_.head(mi).noalias() = C * x_.head(n);
+    slack_.head(mi) -= d;
+  }
+  for (int i = 0; i < mi; ++i) {
+    if (is_active_[static_cast<std::size_t>(i)] || row_norm_(i) == 0.0) continue;
+    const double distance = slack_(i) / row_norm_(i);
+    if (distance < worst) {
+      worst = distance;
+      p = i;
+    }
+  }
+  return p;
+}
+
+QpStatus DenseQpSolver::addInequality(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                      const Eigen::Ref<const Eigen::VectorXd>& d, int n, int p) {
+  const int me = num_equalities_;
+  normal_.head(n) = C.row(p).transpose();
+  double u_p = 0.0;
+  for (;;) {
+    if (iterations_ >= settings_.max_iterations) {
+      fail("DenseQpSolver: no optimum after %d active-set changes (settings.max_iterations)",
+           iterations_);
+      return QpStatus::kMaxIterations;
+    }
+    const bool primal_step = computeStep(n);
+    // Dual step length: the first active inequality whose multiplier reaches zero.
+    double t_dual = kInfinity;
+    int blocking = -1;
+    for (int k = 0; k < q_; ++k) {
+      if (active_[static_cast<std::size_t>(k)] < me || !(r_(k) > 0.0)) continue;
+      const double ratio = u_(k) / r_(k);
+      if (ratio < t_dual) {
+        t_dual = ratio;
+        blocking = k;
+      }
+    }
+    // Primal step length: constraint p becomes satisfied.
+    double t_primal = kInfinity;
+    if (primal_step) {
+      const double violation = normal_.head(n).dot(x_.head(n)) - d(p);
+      t_primal = std::max(0.0, -violation / z_step_.head(n).dot(normal_.head(n)));
+    }
+    if (blocking < 0 && !primal_step) {
+      fail(
+          "DenseQpSolver: infeasible, inequality %d cannot be satisfied together with the "
+          "active constraints",
+          p);
+      return QpStatus::kInfeasible;
+    }
+    const double t = std::min(t_dual, t_primal);
+    if (primal_step) x_.head(n) += t * z_step_.head(n);
+    u_.head(q_) -= t * r_.head(q_);
+    for (int k = 0; k < q_; ++k) {
+      if (active_[static_cast<std::size_t>(k)] >= me) u_(k) = std::max(0.0, u_(k));
+    }
+    u_p += t;
+    ++iterations_;
+    if (primal_step && t_primal <= t_dual) {
+      addConstraint(n, me + p, u_p);
+      is_active_[static_cast<std::size_t>(p)] = 1;
+      return QpStatus::kSolved;
+    }
+    is_active_[static_cast<std::size_t>(active_[static_cast<std::size_t>(blocking)] - me)] = 0;
+    dropConstraint(n, blocking);
+  }
 }
 
 }  // namespace tether

@@ -87,6 +87,20 @@ class DenseQpSolver {
   void addConstraint(int n, int id, double multiplier);
   /// Removes the active constraint at position `position` and retriangularizes R.
   void dropConstraint(int n, int position);
+  /// The equalities, each with a full step (multipliers free in sign, never dropped); false when
+  /// one is dependent on the previous ones and inconsistent with them.
+  bool addEqualities(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                     const Eigen::Ref<const Eigen::VectorXd>& b, int n);
+  /// The inequality rows' norms; false when a zero row needs 0 >= d_i > tolerance.
+  bool checkZeroRows(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                     const Eigen::Ref<const Eigen::VectorXd>& d);
+  /// The most violated inactive inequality by distance to its hyperplane; -1 when none is.
+  int mostViolated(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                   const Eigen::Ref<const Eigen::VectorXd>& d, int n);
+  /// Makes inequality p active, dropping the active inequalities whose multipliers reach zero on
+  /// the way; kSolved once it is, or why it cannot be.
+  QpStatus addInequality(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                         const Eigen::Ref<const Eigen::VectorXd>& d, int n, int p);
   void fail(const char* format, ...) __attribute__((format(printf, 2, 3)));
 
   int max_variables_, max_equalities_, max_inequalities_;

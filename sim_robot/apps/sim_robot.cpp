@@ -133,6 +133,172 @@ class StepTimes {
   TimeNs max_ = 0;
 };
 
+std::unique_ptr<DdsRobotInterface> openDds(const Options& options, const SimSettings& settings,
+                                           const SimWorld& world, Clock& clock) {
+  options.network.apply("sim_robot", settings.network);
+  const std::string robot = options.robot_name.empty() ? world.robot().name : options.robot_name;
+  const SecurityOptions security = options.security.options("sim_robot");
+  if (security.enabled) checkSecurityFiles(security);
+  auto dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.jointNames(),
+                                                 world.robot().name, clock, security);
+  spdlog::info(
+      "sim_robot: DDS domain {}: publishing {} every {} step(s) and the joint names on {}, "
+      "commands from {}",
+      options.domain, dds->stateTopic(), settings.publish_decimation, dds->jointsTopic(),
+      dds->commandTopic());
+  return dds;
+}
+
+/// One physics step after another: the robot server's command when one is fresh, the fallback
+/// otherwise; the state published, the timing reported, the window drawn.
+class PhysicsLoop {
+ public:
+  PhysicsLoop(const Options& options, const SimSettings& settings, SimWorld& world,
+              HoldController& hold, DdsRobotInterface* dds, SteadyClock& clock)
+      : options_(options),
+        settings_(settings),
+        world_(world),
+        hold_(hold),
+        dds_(dds),
+        clock_(clock),
+        period_(secondsToNs(settings.timeStep())),
+        // Catch up at most 50 ms after a late wake-up; beyond that, drop the missed deadlines.
+        pacer_(clock, period_, std::max(1, static_cast<int>(0.05 * settings.rate_hz))),
+        zero_(Eigen::VectorXd::Zero(world.numJoints())),
+        commanded_(zero_),
+        base_start_(world.state().base_pose_world.translation),
+        max_steps_(options.duration_s > 0.0
+                       ? static_cast<std::uint64_t>(options.duration_s * settings.rate_hz + 0.5)
+                       : UINT64_MAX),
+        step_times_(static_cast<std::size_t>(settings.rate_hz * settings.report_interval_s * 2)),
+        report_every_(secondsToNs(settings.report_interval_s)),
+        command_timeout_(secondsToNs(options.command_timeout_s)),
+        fallback_(options.hold ? "the hold controller, frozen at the measured posture"
+                               : "zero torques") {
+    if (options.view) {
+      if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+        throw std::invalid_argument(
+            "--view needs a display (DISPLAY is not set); use --snapshot FILE.png");
+      }
+      cv::namedWindow("tether sim_robot", cv::WINDOW_AUTOSIZE);
+    }
+  }
+
+  /// Until stopped (--duration, or a signal): as fast as it goes with --free-run, paced otherwise.
+  void run() {
+    start_ = last_report_ = next_view_ = clock_.now();
+    if (options_.free_run) {
+      while (step()) {
+      }
+      return;
+    }
+    const bool fifo = options_.realtime_priority > 0 &&
+                      requestRealtimeScheduling(options_.realtime_priority, "sim_robot physics");
+    // A SCHED_FIFO physics thread that cannot keep up pauses a step now and then.
+    CatchUpBrake brake(clock_, std::max(1, static_cast<int>(0.05 * settings_.rate_hz)),
+                       5 * period_);
+    std::uint64_t late_seen = 0;
+    pacer_.run([&] {
+      const bool go_on = step();
+      const std::uint64_t late = pacer_.stats().late;
+      if (fifo) brake.afterStep(late != late_seen);
+      late_seen = late;
+      return go_on;
+    });
+  }
+
+  void summarize() const {
+    const double wall = nsToSeconds(clock_.now() - start_);
+    const double sim = world_.state().time_s;
+    spdlog::info(
+        "sim_robot: simulated {:.3f} s in {:.3f} s: real-time factor {:.3f}, {} late steps, {} "
+        "dropped, base drift {:.4f} m",
+        sim, wall, wall > 0.0 ? sim / wall : 0.0, pacer_.stats().late, pacer_.stats().dropped,
+        (world_.state().base_pose_world.translation - base_start_).norm());
+  }
+
+ private:
+  bool step() {
+    const TimeNs t0 = clock_.now();
+    const bool have_command = dds_ && dds_->poll(command_timeout_);
+    if (have_command != commands_active_ && dds_) {
+      if (have_command) {
+        spdlog::info("sim_robot: joint commands arriving on {}", dds_->commandTopic());
+      } else {
+        spdlog::warn("sim_robot: no valid joint command for {:.0f} ms: applying {}",
+                     options_.command_timeout_s * 1e3, fallback_);
+      }
+      commands_active_ = have_command;
+    }
+    if (have_command) {
+      dds_->commandTorque(world_.measurement(), commanded_);
+      world_.step(commanded_);
+    } else {
+      // The fallback engages (at start or when commands stop): it holds what it measures now.
+      if (!in_fallback_) hold_.freeze(world_.measurement());
+      world_.step(options_.hold ? hold_.torque(world_.measurement()) : zero_);
+    }
+    in_fallback_ = !have_command;
+    if (dds_ &&
+        world_.state().step % static_cast<std::uint64_t>(settings_.publish_decimation) == 0) {
+      dds_->publish(world_.measurement());
+    }
+    const TimeNs t1 = clock_.now();
+    step_times_.add(t1 - t0);
+    if (t1 - last_report_ >= report_every_) report(t1);
+    if (options_.view && t1 >= next_view_) view(t1);
+    return !g_stop.load() && world_.state().step < max_steps_;
+  }
+
+  void report(TimeNs now) {
+    const double sim = world_.state().time_s;
+    const double wall = nsToSeconds(now - last_report_);
+    const PacerStats& stats = pacer_.stats();
+    spdlog::info(
+        "sim_robot: t = {:.1f} s, real-time factor {:.3f}, late steps {}, dropped {}, step "
+        "median {:.0f} us max {:.0f} us, base drift {:.4f} m",
+        sim, (sim - last_report_sim_) / wall, stats.late - last_late_,
+        stats.dropped - last_dropped_, step_times_.medianUs(), step_times_.maxUs(),
+        (world_.state().base_pose_world.translation - base_start_).norm());
+    last_report_ = now;
+    last_report_sim_ = sim;
+    last_late_ = stats.late;
+    last_dropped_ = stats.dropped;
+    step_times_.clear();
+  }
+
+  void view(TimeNs now) {
+    // The window refreshes at about 30 Hz of wall time; the pacer absorbs the drawing time.
+    const std::string caption =
+        fmt::format("{}  t = {:.2f} s", world_.robot().name, world_.state().time_s);
+    cv::imshow("tether sim_robot", renderOrthographicViews(world_.sceneShapes(), {}, caption));
+    cv::pollKey();
+    next_view_ = now + 33'000'000;
+  }
+
+  const Options& options_;
+  const SimSettings& settings_;
+  SimWorld& world_;
+  HoldController& hold_;
+  DdsRobotInterface* dds_;
+  SteadyClock& clock_;
+  TimeNs period_;
+  RealtimePacer pacer_;
+  const Eigen::VectorXd zero_;
+  Eigen::VectorXd commanded_;
+  const Eigen::Vector3d base_start_;
+  const std::uint64_t max_steps_;
+  StepTimes step_times_;
+  const TimeNs report_every_;
+  const TimeNs command_timeout_;
+  const char* fallback_;
+  bool commands_active_ = false;
+  bool in_fallback_ = false;
+  TimeNs start_ = 0, last_report_ = 0, next_view_ = 0;
+  double last_report_sim_ = 0.0;
+  std::uint64_t last_late_ = 0, last_dropped_ = 0;
+};
+
 int run(const Options& options, bool config_given) {
   if (!options.dds && !options.network.request.empty()) {
     throw std::invalid_argument("--interface and --peer apply to --dds");
@@ -159,129 +325,13 @@ int run(const Options& options, bool config_given) {
                settings.base_type == BaseType::kFloating ? "floating" : "fixed", settings.rate_hz,
                settings.solver_iterations, options.hold ? ", holding the nominal pose" : "");
   std::unique_ptr<DdsRobotInterface> dds;
-  if (options.dds) {
-    options.network.apply("sim_robot", settings.network);
-    const std::string robot = options.robot_name.empty() ? world.robot().name : options.robot_name;
-    const SecurityOptions security = options.security.options("sim_robot");
-    if (security.enabled) checkSecurityFiles(security);
-    dds = std::make_unique<DdsRobotInterface>(options.domain, robot, world.jointNames(),
-                                              world.robot().name, clock, security);
-    spdlog::info(
-        "sim_robot: DDS domain {}: publishing {} every {} step(s) and the joint names on {}, "
-        "commands from {}",
-        options.domain, dds->stateTopic(), settings.publish_decimation, dds->jointsTopic(),
-        dds->commandTopic());
-  }
-  const char* fallback =
-      options.hold ? "the hold controller, frozen at the measured posture" : "zero torques";
+  if (options.dds) dds = openDds(options, settings, world, clock);
   if (!options.dds && !options.hold) {
     spdlog::warn("sim_robot: neither --hold nor --dds: the joints get zero torques");
   }
-
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(world.numJoints());
-  const Eigen::Vector3d base_start = world.state().base_pose_world.translation;
-  const TimeNs period = secondsToNs(settings.timeStep());
-  const std::uint64_t max_steps =
-      options.duration_s > 0.0
-          ? static_cast<std::uint64_t>(options.duration_s * settings.rate_hz + 0.5)
-          : UINT64_MAX;
-  StepTimes step_times(static_cast<std::size_t>(settings.rate_hz * settings.report_interval_s * 2));
-  const TimeNs report_every = secondsToNs(settings.report_interval_s);
-  const TimeNs start = clock.now();
-  TimeNs last_report = start;
-  double last_report_sim = 0.0;
-
-  // Catch up at most 50 ms after a late wake-up; beyond that, drop the missed deadlines.
-  RealtimePacer pacer(clock, period, std::max(1, static_cast<int>(0.05 * settings.rate_hz)));
-  std::uint64_t last_late = 0, last_dropped = 0;
-  Eigen::VectorXd commanded = zero;
-  bool commands_active = false;
-  bool in_fallback = false;
-  const TimeNs command_timeout = secondsToNs(options.command_timeout_s);
-  TimeNs next_view = start;
-  if (options.view) {
-    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
-      throw std::invalid_argument(
-          "--view needs a display (DISPLAY is not set); use --snapshot FILE.png");
-    }
-    cv::namedWindow("tether sim_robot", cv::WINDOW_AUTOSIZE);
-  }
-  const auto step = [&]() {
-    const TimeNs t0 = clock.now();
-    const bool have_command = dds && dds->poll(command_timeout);
-    if (have_command != commands_active && dds) {
-      if (have_command) {
-        spdlog::info("sim_robot: joint commands arriving on {}", dds->commandTopic());
-      } else {
-        spdlog::warn("sim_robot: no valid joint command for {:.0f} ms: applying {}",
-                     options.command_timeout_s * 1e3, fallback);
-      }
-      commands_active = have_command;
-    }
-    if (have_command) {
-      dds->commandTorque(world.measurement(), commanded);
-      world.step(commanded);
-    } else {
-      // The fallback engages (at start or when commands stop): it holds what it measures now.
-      if (!in_fallback) hold.freeze(world.measurement());
-      world.step(options.hold ? hold.torque(world.measurement()) : zero);
-    }
-    in_fallback = !have_command;
-    if (dds && world.state().step % static_cast<std::uint64_t>(settings.publish_decimation) == 0) {
-      dds->publish(world.measurement());
-    }
-    const TimeNs t1 = clock.now();
-    step_times.add(t1 - t0);
-    if (t1 - last_report >= report_every) {
-      const double sim = world.state().time_s;
-      const double wall = nsToSeconds(t1 - last_report);
-      const PacerStats& stats = pacer.stats();
-      spdlog::info(
-          "sim_robot: t = {:.1f} s, real-time factor {:.3f}, late steps {}, dropped {}, step "
-          "median {:.0f} us max {:.0f} us, base drift {:.4f} m",
-          sim, (sim - last_report_sim) / wall, stats.late - last_late, stats.dropped - last_dropped,
-          step_times.medianUs(), step_times.maxUs(),
-          (world.state().base_pose_world.translation - base_start).norm());
-      last_report = t1;
-      last_report_sim = sim;
-      last_late = stats.late;
-      last_dropped = stats.dropped;
-      step_times.clear();
-    }
-    if (options.view && t1 >= next_view) {
-      // The window refreshes at about 30 Hz of wall time; the pacer absorbs the drawing time.
-      const std::string caption =
-          fmt::format("{}  t = {:.2f} s", world.robot().name, world.state().time_s);
-      cv::imshow("tether sim_robot", renderOrthographicViews(world.sceneShapes(), {}, caption));
-      cv::pollKey();
-      next_view = t1 + 33'000'000;
-    }
-    return !g_stop.load() && world.state().step < max_steps;
-  };
-  if (options.free_run) {
-    while (step()) {
-    }
-  } else {
-    const bool fifo = options.realtime_priority > 0 &&
-                      requestRealtimeScheduling(options.realtime_priority, "sim_robot physics");
-    // A SCHED_FIFO physics thread that cannot keep up pauses a step now and then.
-    CatchUpBrake brake(clock, std::max(1, static_cast<int>(0.05 * settings.rate_hz)), 5 * period);
-    std::uint64_t late_seen = 0;
-    pacer.run([&] {
-      const bool go_on = step();
-      const std::uint64_t late = pacer.stats().late;
-      if (fifo) brake.afterStep(late != late_seen);
-      late_seen = late;
-      return go_on;
-    });
-  }
-  const double wall = nsToSeconds(clock.now() - start);
-  const double sim = world.state().time_s;
-  spdlog::info(
-      "sim_robot: simulated {:.3f} s in {:.3f} s: real-time factor {:.3f}, {} late steps, {} "
-      "dropped, base drift {:.4f} m",
-      sim, wall, wall > 0.0 ? sim / wall : 0.0, pacer.stats().late, pacer.stats().dropped,
-      (world.state().base_pose_world.translation - base_start).norm());
+  PhysicsLoop loop(options, settings, world, hold, dds.get(), clock);
+  loop.run();
+  loop.summarize();
   if (dds) {
     spdlog::info("sim_robot: published {} states; commands accepted {}, rejected {}, wrong size {}",
                  dds->published(), dds->commandsAccepted(), dds->commandsRejected(),

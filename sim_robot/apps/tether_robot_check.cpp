@@ -113,11 +113,26 @@ std::optional<std::string> drawSnapshot(const RobotProfile& profile, const Robot
   }
 }
 
-int run(const std::string& urdf, std::string profile_path, const std::string& snapshot, bool json) {
-  std::vector<std::string> problems;
+/// What the check found: the profile and model when they load, their nominal summary, the
+/// snapshot's outcome and the problems.
+struct CheckResult {
+  std::string urdf, profile_path, snapshot;
   std::optional<RobotProfile> profile;
   std::optional<RobotModel> model;
+  NominalSummary summary;
+  std::optional<std::string> snapshot_failure;
+  std::vector<std::string> problems;
+};
+
+CheckResult check(const std::string& urdf, std::string profile_path, const std::string& snapshot) {
+  CheckResult r;
+  r.urdf = urdf;
+  r.snapshot = snapshot;
+  std::vector<std::string>& problems = r.problems;
+  std::optional<RobotProfile>& profile = r.profile;
+  std::optional<RobotModel>& model = r.model;
   if (profile_path.empty()) profile_path = defaultProfilePath(urdf);
+  r.profile_path = profile_path;
   try {
     profile = loadRobotProfile(urdf, profile_path);
     model = profileModelUnchecked(*profile);
@@ -128,127 +143,153 @@ int run(const std::string& urdf, std::string profile_path, const std::string& sn
     problems.push_back(e.what());
   }
 
-  NominalSummary summary;
   try {
-    if (model) summary = summarizeNominal(*profile, *model);
+    if (model) r.summary = summarizeNominal(*profile, *model);
   } catch (const std::exception& e) {
     problems.push_back(e.what());
     model.reset();
   }
-  std::optional<std::string> snapshot_failure;
-  if (model && !snapshot.empty()) snapshot_failure = drawSnapshot(*profile, *model, snapshot);
+  if (model && !snapshot.empty()) r.snapshot_failure = drawSnapshot(*profile, *model, snapshot);
+  return r;
+}
 
-  std::ostringstream out;
-  if (json) {
-    out << "{\n  \"urdf\": " << jsonString(urdf) << ",\n  \"profile\": " << jsonString(profile_path)
-        << ",\n";
-    if (profile) {
-      out << "  \"robot\": " << jsonString(profile->robot_name)
-          << ",\n  \"base\": " << jsonString(profile->floating() ? "floating" : "fixed")
-          << ",\n  \"end_effector\": " << jsonString(profile->end_effector)
-          << ",\n  \"ft_sensor\": "
-          << (profile->ft_sensor ? jsonString(*profile->ft_sensor) : "null")
-          << ",\n  \"feet\": " << jsonStrings(profile->feet)
-          << ",\n  \"arm_joints\": " << jsonStrings(profile->arm_joints)
-          << ",\n  \"inferred\": " << jsonStrings(profile->inferred) << ",\n";
+void writeJson(std::ostream& out, const CheckResult& r) {
+  const std::string& urdf = r.urdf;
+  const std::string& profile_path = r.profile_path;
+  const std::string& snapshot = r.snapshot;
+  const std::optional<RobotProfile>& profile = r.profile;
+  const std::optional<RobotModel>& model = r.model;
+  const NominalSummary& summary = r.summary;
+  const std::optional<std::string>& snapshot_failure = r.snapshot_failure;
+  const std::vector<std::string>& problems = r.problems;
+  out << "{\n  \"urdf\": " << jsonString(urdf) << ",\n  \"profile\": " << jsonString(profile_path)
+      << ",\n";
+  if (profile) {
+    out << "  \"robot\": " << jsonString(profile->robot_name)
+        << ",\n  \"base\": " << jsonString(profile->floating() ? "floating" : "fixed")
+        << ",\n  \"end_effector\": " << jsonString(profile->end_effector)
+        << ",\n  \"ft_sensor\": " << (profile->ft_sensor ? jsonString(*profile->ft_sensor) : "null")
+        << ",\n  \"feet\": " << jsonStrings(profile->feet)
+        << ",\n  \"arm_joints\": " << jsonStrings(profile->arm_joints)
+        << ",\n  \"inferred\": " << jsonStrings(profile->inferred) << ",\n";
+  }
+  if (model) {
+    out << "  \"mass\": " << jsonNumber(summary.mass) << ",\n  \"com\": " << jsonVec(summary.com)
+        << ",\n  \"ee_position\": " << jsonVec(summary.ee_position) << ",\n  \"nominal\": {";
+    for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
+      out << (j ? ", " : "") << jsonString(model->joint_names[j]) << ": "
+          << jsonNumber(model->nominal_configuration(model->num_base_dofs + static_cast<int>(j)));
     }
-    if (model) {
-      out << "  \"mass\": " << jsonNumber(summary.mass) << ",\n  \"com\": " << jsonVec(summary.com)
-          << ",\n  \"ee_position\": " << jsonVec(summary.ee_position) << ",\n  \"nominal\": {";
-      for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
-        out << (j ? ", " : "") << jsonString(model->joint_names[j]) << ": "
-            << jsonNumber(model->nominal_configuration(model->num_base_dofs + static_cast<int>(j)));
+    out << "},\n";
+    if (profile->floating()) {
+      out << "  \"base_position\": " << jsonVec(model->nominal_configuration.head<3>())
+          << ",\n  \"foot_lowest_z\": [";
+      for (std::size_t i = 0; i < summary.foot_lowest_z.size(); ++i) {
+        out << (i ? ", " : "") << jsonNumber(summary.foot_lowest_z[i]);
       }
-      out << "},\n";
-      if (profile->floating()) {
-        out << "  \"base_position\": " << jsonVec(model->nominal_configuration.head<3>())
-            << ",\n  \"foot_lowest_z\": [";
-        for (std::size_t i = 0; i < summary.foot_lowest_z.size(); ++i) {
-          out << (i ? ", " : "") << jsonNumber(summary.foot_lowest_z[i]);
-        }
-        out << "],\n  \"support_margin\": " << jsonNumber(summary.support_margin) << ",\n";
-      }
-      out << "  \"holding_torque\": [";
+      out << "],\n  \"support_margin\": " << jsonNumber(summary.support_margin) << ",\n";
+    }
+    out << "  \"holding_torque\": [";
+    for (int j = 0; j < summary.holding_torque.size(); ++j) {
+      out << (j ? ", " : "") << jsonNumber(summary.holding_torque(j));
+    }
+    out << "],\n";
+  }
+  if (!snapshot.empty()) {
+    out << "  \"snapshot\": " << (snapshot_failure ? "null" : jsonString(snapshot))
+        << ",\n  \"snapshot_skipped\": "
+        << (snapshot_failure ? jsonString(*snapshot_failure) : "null") << ",\n";
+  }
+  out << "  \"problems\": " << jsonStrings(problems) << "\n}\n";
+}
+
+void writeText(std::ostream& out, const CheckResult& r) {
+  const std::string& urdf = r.urdf;
+  const std::string& profile_path = r.profile_path;
+  const std::string& snapshot = r.snapshot;
+  const std::optional<RobotProfile>& profile = r.profile;
+  const std::optional<RobotModel>& model = r.model;
+  const NominalSummary& summary = r.summary;
+  const std::optional<std::string>& snapshot_failure = r.snapshot_failure;
+  const std::vector<std::string>& problems = r.problems;
+  out << "robot check: " << urdf
+      << "\n  profile: " << (profile_path.empty() ? "none (everything inferred)" : profile_path)
+      << "\n";
+  if (profile) {
+    out << "  robot " << profile->robot_name << ", base " << profile->base_link << " ("
+        << (profile->floating() ? "floating" : "fixed") << "), end effector "
+        << profile->end_effector << ", F/T sensor " << profile->ft_sensor.value_or("none")
+        << "\n  inferred:" << (profile->inferred.empty() ? " nothing" : "") << "\n";
+    for (const std::string& line : profile->inferred) out << "    " << line << "\n";
+  }
+  if (model) {
+    out << "  mass " << num(summary.mass) << " kg, CoM " << vec(summary.com)
+        << " m in the nominal pose; end effector at " << vec(summary.ee_position) << " m\n";
+    out << "  nominal (" << (profile->nominal ? profile->nominal->source : "none: joints at 0")
+        << "):\n";
+    if (profile->floating()) {
+      const Eigen::VectorXd& q = model->nominal_configuration;
+      out << "    base position " << vec(q.head<3>()) << " m, yaw pitch roll "
+          << vec(q.segment<3>(3)) << " rad\n";
+    }
+    for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
+      const JointLimits& l = model->joint_limits[j];
+      const double v = model->nominal_configuration(model->num_base_dofs + static_cast<int>(j));
+      out << "    " << model->joint_names[j] << " " << num(v) << " in [" << num(l.lower) << ", "
+          << num(l.upper) << "]" << (v < l.lower || v > l.upper ? "  OUTSIDE" : "") << "\n";
+    }
+    if (summary.holding_torque.size() > 0) {
+      int worst = 0;
+      double worst_ratio = 0.0;
       for (int j = 0; j < summary.holding_torque.size(); ++j) {
-        out << (j ? ", " : "") << jsonNumber(summary.holding_torque(j));
-      }
-      out << "],\n";
-    }
-    if (!snapshot.empty()) {
-      out << "  \"snapshot\": " << (snapshot_failure ? "null" : jsonString(snapshot))
-          << ",\n  \"snapshot_skipped\": "
-          << (snapshot_failure ? jsonString(*snapshot_failure) : "null") << ",\n";
-    }
-    out << "  \"problems\": " << jsonStrings(problems) << "\n}\n";
-  } else {
-    out << "robot check: " << urdf
-        << "\n  profile: " << (profile_path.empty() ? "none (everything inferred)" : profile_path)
-        << "\n";
-    if (profile) {
-      out << "  robot " << profile->robot_name << ", base " << profile->base_link << " ("
-          << (profile->floating() ? "floating" : "fixed") << "), end effector "
-          << profile->end_effector << ", F/T sensor " << profile->ft_sensor.value_or("none")
-          << "\n  inferred:" << (profile->inferred.empty() ? " nothing" : "") << "\n";
-      for (const std::string& line : profile->inferred) out << "    " << line << "\n";
-    }
-    if (model) {
-      out << "  mass " << num(summary.mass) << " kg, CoM " << vec(summary.com)
-          << " m in the nominal pose; end effector at " << vec(summary.ee_position) << " m\n";
-      out << "  nominal (" << (profile->nominal ? profile->nominal->source : "none: joints at 0")
-          << "):\n";
-      if (profile->floating()) {
-        const Eigen::VectorXd& q = model->nominal_configuration;
-        out << "    base position " << vec(q.head<3>()) << " m, yaw pitch roll "
-            << vec(q.segment<3>(3)) << " rad\n";
-      }
-      for (std::size_t j = 0; j < model->joint_names.size(); ++j) {
-        const JointLimits& l = model->joint_limits[j];
-        const double v = model->nominal_configuration(model->num_base_dofs + static_cast<int>(j));
-        out << "    " << model->joint_names[j] << " " << num(v) << " in [" << num(l.lower) << ", "
-            << num(l.upper) << "]" << (v < l.lower || v > l.upper ? "  OUTSIDE" : "") << "\n";
-      }
-      if (summary.holding_torque.size() > 0) {
-        int worst = 0;
-        double worst_ratio = 0.0;
-        for (int j = 0; j < summary.holding_torque.size(); ++j) {
-          const double effort = model->joint_limits[j].effort;
-          const double ratio = effort > 0.0 ? std::abs(summary.holding_torque(j)) / effort : 0.0;
-          if (ratio > worst_ratio) {
-            worst_ratio = ratio;
-            worst = j;
-          }
+        const double effort = model->joint_limits[j].effort;
+        const double ratio = effort > 0.0 ? std::abs(summary.holding_torque(j)) / effort : 0.0;
+        if (ratio > worst_ratio) {
+          worst_ratio = ratio;
+          worst = j;
         }
-        out << "  holding the nominal pose: at most " << num(100.0 * worst_ratio)
-            << " % of an effort limit (" << model->joint_names[worst] << " "
-            << num(summary.holding_torque(worst)) << " of "
-            << num(model->joint_limits[worst].effort) << " N m)\n";
       }
-      if (profile->floating()) {
-        out << "  feet (lowest point z, m):";
-        for (int i = 0; i < profile->numFeet(); ++i) {
-          out << " " << profile->feet[i] << " " << num(summary.foot_lowest_z[i]);
-        }
-        out << "\n  CoM over the support polygon: margin " << num(summary.support_margin) << " m"
-            << (summary.support_margin > 0.0 ? "" : " (OUTSIDE)") << "\n";
-      }
+      out << "  holding the nominal pose: at most " << num(100.0 * worst_ratio)
+          << " % of an effort limit (" << model->joint_names[worst] << " "
+          << num(summary.holding_torque(worst)) << " of " << num(model->joint_limits[worst].effort)
+          << " N m)\n";
     }
-    if (!snapshot.empty()) {
-      if (snapshot_failure) {
-        out << "  snapshot: skipped (the simulator cannot load this robot: " << *snapshot_failure
-            << ")\n";
-      } else {
-        out << "  snapshot: " << snapshot << "\n";
+    if (profile->floating()) {
+      out << "  feet (lowest point z, m):";
+      for (int i = 0; i < profile->numFeet(); ++i) {
+        out << " " << profile->feet[i] << " " << num(summary.foot_lowest_z[i]);
       }
-    }
-    if (problems.empty()) {
-      out << "  no problems\n";
-    } else {
-      out << "  problems (" << problems.size() << "):\n";
-      for (const std::string& line : problems) out << "    problem: " << line << "\n";
+      out << "\n  CoM over the support polygon: margin " << num(summary.support_margin) << " m"
+          << (summary.support_margin > 0.0 ? "" : " (OUTSIDE)") << "\n";
     }
   }
+  if (!snapshot.empty()) {
+    if (snapshot_failure) {
+      out << "  snapshot: skipped (the simulator cannot load this robot: " << *snapshot_failure
+          << ")\n";
+    } else {
+      out << "  snapshot: " << snapshot << "\n";
+    }
+  }
+  if (problems.empty()) {
+    out << "  no problems\n";
+  } else {
+    out << "  problems (" << problems.size() << "):\n";
+    for (const std::string& line : problems) out << "    problem: " << line << "\n";
+  }
+}
+
+int run(const std::string& urdf, const std::string& profile_path, const std::string& snapshot,
+        bool json) {
+  const CheckResult r = check(urdf, profile_path, snapshot);
+  std::ostringstream out;
+  if (json) {
+    writeJson(out, r);
+  } else {
+    writeText(out, r);
+  }
   std::cout << out.str() << std::flush;
-  return problems.empty() ? 0 : 2;
+  return r.problems.empty() ? 0 : 2;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // in evaluation or in a same-size copy through the TripleBuffer.
 
 #include <array>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +84,35 @@ TEST(FeedbackPolicy, SubsetFeedbackEqualsFullFormulaWithOtherDeviationsZero) {
     Vector u_bar(kNu);
     policy.nominalInput(t, u_bar);
     EXPECT_GT((u_subset - u_bar).cwiseAbs().maxCoeff(), 1e-3);
+  }
+}
+
+TEST(FeedbackPolicy, OneLocatedPointServesEveryEvaluationAtItsTime) {
+  const FeedbackPolicy policy = makePolicy();
+  // Node times 0, 0.1, 0.25, 0.3, 0.5: 0.15 is a third of the way from node 1 to node 2, 0.45
+  // three quarters from node 3 to node 4; before, at NaN and after: the end nodes, weight 0.
+  const std::array<std::array<double, 3>, 6> cases = {{{0.15, 1, 1.0 / 3.0},
+                                                       {0.45, 3, 0.75},
+                                                       {0.1, 1, 0.0},
+                                                       {-1.0, 0, 0.0},
+                                                       {std::nan(""), 0, 0.0},
+                                                       {2.0, 4, 0.0}}};
+  const Vector x = test::randomMatrix(kNx, 1, 26);
+  for (const auto& [t, node, alpha] : cases) {
+    const PolicyPoint at = policy.locate(t);
+    EXPECT_EQ(at.node, static_cast<int>(node)) << "t = " << t;
+    EXPECT_NEAR(at.alpha, alpha, 1e-12) << "t = " << t;
+    // Each evaluation at the point is the one at t, to the bit.
+    Vector u_at(kNu), u_t(kNu), x_at(kNx), x_t(kNx);
+    policy.evaluate(at, x, u_at);
+    policy.evaluate(t, x, u_t);
+    EXPECT_EQ(u_at, u_t);
+    policy.nominalInput(at, u_at);
+    policy.nominalInput(t, u_t);
+    EXPECT_EQ(u_at, u_t);
+    policy.nominalState(at, x_at);
+    policy.nominalState(t, x_t);
+    EXPECT_EQ(x_at, x_t);
   }
 }
 

@@ -101,12 +101,14 @@ int main(int argc, char** argv) {
   Eigen::Vector3d x_d = policy.nominalStates().col(0).segment<3>(ocp.layout.xdOffset());
   const Eigen::Vector3d v_d(0.0, 0.05, 0.0);
   const double t_mid = 0.5 * (policy.times()(0) + policy.times()(1));
+  Vector x_aug(ocp.layout.stateDim());
   std::vector<double> eval_ns;
   for (int rep = 0; rep < 200; ++rep) {
     const auto a = std::chrono::steady_clock::now();
     for (int i = 0; i < 1000; ++i) {
       x_d.y() += 1e-9;
-      evaluator.evaluate(policy, t_mid, x, {x_d, v_d}, u);
+      evaluator.observation(x, {x_d, v_d}, x_aug);  // packed once per tick, as the server does
+      evaluator.evaluate(policy, policy.locate(t_mid), x_aug, u);
     }
     const auto b = std::chrono::steady_clock::now();
     eval_ns.push_back(std::chrono::duration<double, std::nano>(b - a).count() / 1000.0);

@@ -17,6 +17,7 @@
 #include "robot_server/teleop/oracle_controller.hpp"
 #include "robot_server/teleop/teleop_policy.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
+#include "test/teleop/policy_input.hpp"
 #include "test/teleop/teleop_test_util.hpp"
 
 namespace tether {
@@ -175,7 +176,7 @@ TEST(ArmTeleop, KaugPredictsTheReSolvedFirstInputToFirstOrder) {
   for (double eps : {4e-3, 1e-3}) {
     const Eigen::Vector3d x_d_new = x_d + eps * step_xd, v_d_new = v_d + eps * step_vd;
     Vector u_pred(6);
-    evaluator.evaluate(policy, 0.0, ocp.x_nominal, {x_d_new, v_d_new}, u_pred);
+    test::policyInput(evaluator, policy, 0.0, ocp.x_nominal, {x_d_new, v_d_new}, u_pred);
     DdpSolver resolve(ocp.problem, convergedSettings());
     ASSERT_TRUE(resolve.solve(0.0, augmentedArmState(ocp, x_d_new, v_d_new), policy).ok());
     const Vector u_true = resolve.inputs().col(0);
@@ -217,7 +218,7 @@ TEST(ArmTeleop, PolicyEvaluatorAppliesFeedbackPerMode) {
   for (ControllerMode mode : {ControllerMode::kBaseline, ControllerMode::kFeedforward,
                               ControllerMode::kAugmented, ControllerMode::kFullFeedback}) {
     TeleopPolicyEvaluator evaluator(mode, ocp.layout);
-    evaluator.evaluate(policy, t, x_meas, {x_d_new, v_d_new}, u);
+    test::policyInput(evaluator, policy, t, x_meas, {x_d_new, v_d_new}, u);
     const Vector& expected = mode == ControllerMode::kAugmented      ? expected_aug
                              : mode == ControllerMode::kFullFeedback ? expected_full
                                                                      : u_bar;

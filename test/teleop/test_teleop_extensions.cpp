@@ -22,6 +22,7 @@
 #include "robot_server/teleop/teleop_policy.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
+#include "test/teleop/policy_input.hpp"
 #include "test/teleop/teleop_test_util.hpp"
 
 namespace tether {
@@ -469,7 +470,7 @@ void expectKaugPredictsResolve(const TeleopOcp& ocp, const Target& nominal,
     Target moved = nominal;
     step(moved, eps);
     Vector u_pred(nu);
-    evaluator.evaluate(policy, 0.0, ocp.x_nominal, moved, u_pred);
+    test::policyInput(evaluator, policy, 0.0, ocp.x_nominal, moved, u_pred);
     DdpSolver resolve(ocp.problem, settings);
     ASSERT_TRUE(
         resolve.solve(0.0, augmentedState(ocp, ControllerMode::kAugmented, moved), policy).ok());
@@ -578,7 +579,7 @@ TEST(ArmTeleopExtensions, BaselineHoldsEveryExtensionAndTheEvaluatorFillsTheBloc
   policy.evaluate(t_eval, x_expected, expected);
   policy.nominalInput(t_eval, u_bar);
   TeleopPolicyEvaluator evaluator(ControllerMode::kAugmented, aug.layout);
-  evaluator.evaluate(policy, t_eval, aug.x_nominal + Vector::Constant(6, 0.01), moved, u);
+  test::policyInput(evaluator, policy, t_eval, aug.x_nominal + Vector::Constant(6, 0.01), moved, u);
   EXPECT_LT((u - expected).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_GT((u - u_bar).norm(), 1e-3);
 }

@@ -52,7 +52,9 @@ TEST(LeggedTeleopMpc, KaugPredictsTheReSolvedFirstInputToFirstOrder) {
   const double eps = 2e-3;
   const Eigen::Vector3d x_d_new = x_d + eps * step_xd, v_d_new = v_d + eps * step_vd;
   Vector u_pred(ocp.problem->inputDim());
-  evaluator.evaluate(policy, 0.0, ocp.x_nominal, {x_d_new, v_d_new}, u_pred);
+  Vector x_aug(ocp.layout.stateDim());
+  evaluator.observation(ocp.x_nominal, {x_d_new, v_d_new}, x_aug);
+  evaluator.evaluate(policy, policy.locate(0.0), x_aug, u_pred);
   DdpSolver resolve(ocp.problem, convergedSettings(2));
   ASSERT_TRUE(resolve.solve(0.0, augmentedState(ocp, x_d_new, v_d_new), policy).ok());
   const Vector u_true = resolve.inputs().col(0);
@@ -82,14 +84,19 @@ TEST(LeggedTeleopMpc, RealTimeIterationAndPolicyEvaluationAllocateNothing) {
   Vector u(ocp.problem->inputDim());
   const Vector x_robot = ocp.x_nominal;
   const Eigen::Vector3d v_d(0.1, 0.0, 0.0);
+  Vector x_aug(ocp.layout.stateDim());
   const std::size_t before = test::allocationCount();
   for (int i = 2; i < 5; ++i) {
     x.segment<3>(ocp.layout.xdOffset()) = x_d0 + Eigen::Vector3d(0.0015 * i, 0.0, 0.0);
     mpc.update(0.015 * i, x);
     for (int tick = 0; tick < 4; ++tick) {
       const double t = 0.015 * i + 0.0025 * tick;
-      augmented.evaluate(mpc.plan(), t, x_robot, {x.segment<3>(ocp.layout.xdOffset()), v_d}, u);
-      full.evaluate(mpc.plan(), t, x_robot, {x.segment<3>(ocp.layout.xdOffset()), v_d}, u);
+      const TargetState target(x.segment<3>(ocp.layout.xdOffset()), v_d);
+      const PolicyPoint at = mpc.plan().locate(t);
+      augmented.observation(x_robot, target, x_aug);
+      augmented.evaluate(mpc.plan(), at, x_aug, u);
+      full.observation(x_robot, target, x_aug);
+      full.evaluate(mpc.plan(), at, x_aug, u);
     }
   }
   EXPECT_EQ(test::allocationCount() - before, 0u);

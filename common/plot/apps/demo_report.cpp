@@ -225,180 +225,204 @@ class JsonObject {
   std::vector<std::string> items_;
 };
 
-int run(const Options& o) {
-  const CsvTable robot(o.robot_csv);
-  const CsvTable op(o.operator_csv);
-  if (robot.rows() < 10) throw std::runtime_error(o.robot_csv + ": fewer than 10 rows");
-  if (op.rows() < 10) throw std::runtime_error(o.operator_csv + ": fewer than 10 rows");
-  std::filesystem::create_directories(o.out);
+/// The robot side's figures (server clock, from its first tick).
+struct RobotFigures {
+  std::vector<double> t, error, force, free_error, contact_error;
+  ContactSpan contact;
+  double t_contact = NAN, t_release = NAN, t_following = NAN, steady_from = NAN, steady_to = NAN;
+  Stats free_stats, contact_err_stats, steady_force, steady_fz, impact;
+  double base_z_at_contact = NAN;
+  Stats base_z_push;
+  // Loop timing from the logs themselves: WBC ticks, MPC policies as the WBC saw them.
+  Stats wbc_period, tick_time, policy_age;
+  int policies = 0;
+  double mpc_rate = NAN;
+};
 
-  // Robot side (server clock, from its first tick).
-  const std::vector<double> t = relativeTime(robot.column("t_s"));
+/// The operator side's figures (its own clock).
+struct OperatorFigures {
+  std::vector<double> t, device_force;
+  Stats haptic_period, device_steady, feedback_steady, feedback_age;
+  double felt = NAN;  // the device's force over the scaled force the robot measured
+};
+
+RobotFigures robotFigures(const CsvTable& robot, const Options& o) {
+  RobotFigures r;
+  const std::vector<double>& t = r.t = relativeTime(robot.column("t_s"));
   const auto& mode = robot.column("mode");
   const auto &ex = robot.column("ee_x"), &ey = robot.column("ee_y"), &ez = robot.column("ee_z");
   const auto &dx = robot.column("x_d_x"), &dy = robot.column("x_d_y"), &dz = robot.column("x_d_z");
-  std::vector<double> error(t.size());
+  r.error.resize(t.size());
   for (std::size_t i = 0; i < t.size(); ++i)
-    error[i] = norm3(ex[i] - dx[i], ey[i] - dy[i], ez[i] - dz[i]);
-  const std::vector<double> force = magnitude(robot, "force_x", "force_y", "force_z");
-  const ContactSpan contact = findContact(t, force, o.contact_threshold_n);
+    r.error[i] = norm3(ex[i] - dx[i], ey[i] - dy[i], ez[i] - dz[i]);
+  r.force = magnitude(robot, "force_x", "force_y", "force_z");
+  r.contact = findContact(t, r.force, o.contact_threshold_n);
+  const ContactSpan& contact = r.contact;
 
   // Free motion: running (mode 0) ticks before the first contact (less a margin).
-  const double t_contact =
-      contact.found ? t[contact.first] : std::numeric_limits<double>::infinity();
-  const double t_release = contact.found ? t[contact.last] : t.back();
-  std::vector<double> free_error, contact_error;
-  double t_following = NAN;
+  r.t_contact = contact.found ? t[contact.first] : std::numeric_limits<double>::infinity();
+  r.t_release = contact.found ? t[contact.last] : t.back();
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (mode[i] != 0.0) continue;
-    if (!std::isfinite(t_following)) t_following = t[i];
-    if (t[i] < t_contact - 0.5) free_error.push_back(error[i]);
-    if (contact.found && t[i] >= t_contact + o.settle_s && t[i] <= t_release - 0.5) {
-      contact_error.push_back(error[i]);
+    if (!std::isfinite(r.t_following)) r.t_following = t[i];
+    if (t[i] < r.t_contact - 0.5) r.free_error.push_back(r.error[i]);
+    if (contact.found && t[i] >= r.t_contact + o.settle_s && t[i] <= r.t_release - 0.5) {
+      r.contact_error.push_back(r.error[i]);
     }
   }
-  const Stats free_stats = stats(free_error);
-  const Stats contact_err_stats = stats(contact_error);
-  const double steady_from = t_contact + o.settle_s, steady_to = t_release - 0.5;
-  if (contact.found && steady_to <= steady_from) {
+  r.free_stats = stats(r.free_error);
+  r.contact_err_stats = stats(r.contact_error);
+  r.steady_from = r.t_contact + o.settle_s;
+  r.steady_to = r.t_release - 0.5;
+  if (contact.found && r.steady_to <= r.steady_from) {
     std::fprintf(stderr,
                  "demo_report: the contact lasted under %.1f s: no steady push to measure\n",
                  o.settle_s + 0.5);
   }
-  const Stats steady_force = stats(window(t, force, steady_from, steady_to));
-  const Stats steady_fz = stats(window(t, robot.column("force_z"), steady_from, steady_to));
-  const Stats impact = stats(window(t, force, t_contact, t_contact + o.settle_s));
+  r.steady_force = stats(window(t, r.force, r.steady_from, r.steady_to));
+  r.steady_fz = stats(window(t, robot.column("force_z"), r.steady_from, r.steady_to));
+  r.impact = stats(window(t, r.force, r.t_contact, r.t_contact + o.settle_s));
   // How the floating base yields to the push (zero for a fixed base).
   const auto& base_z = robot.column("base_z");
-  const double base_z_at_contact = contact.found ? base_z[contact.first] : NAN;
-  const Stats base_z_push = stats(window(t, base_z, t_contact, t_release));
+  r.base_z_at_contact = contact.found ? base_z[contact.first] : NAN;
+  r.base_z_push = stats(window(t, base_z, r.t_contact, r.t_release));
 
-  // Loop timing from the logs themselves: WBC ticks, MPC policies as the WBC saw them.
-  const Stats wbc_period = stats(periods(t));
-  const Stats tick_time = stats(robot.column("tick_time_s"));
+  r.wbc_period = stats(periods(t));
+  r.tick_time = stats(robot.column("tick_time_s"));
   const auto& age = robot.column("policy_age_s");
-  int policies = 0;
   double t_first_policy = NAN, t_last_policy = NAN;
   for (std::size_t i = 1; i < age.size(); ++i) {
     if (std::isfinite(age[i]) && (!std::isfinite(age[i - 1]) || age[i] < age[i - 1])) {
-      ++policies;
+      ++r.policies;
       if (!std::isfinite(t_first_policy)) t_first_policy = t[i];
       t_last_policy = t[i];
     }
   }
-  const double mpc_rate = policies > 1 ? (policies - 1) / (t_last_policy - t_first_policy) : NAN;
-  const Stats policy_age = stats(std::vector<double>(age.begin(), age.end()));
+  r.mpc_rate = r.policies > 1 ? (r.policies - 1) / (t_last_policy - t_first_policy) : NAN;
+  r.policy_age = stats(std::vector<double>(age.begin(), age.end()));
+  return r;
+}
 
-  // Operator side (its own clock).
-  const std::vector<double> t_op = relativeTime(op.column("t"));
-  const Stats haptic_period = stats(periods(t_op));
+OperatorFigures operatorFigures(const CsvTable& op, const Options& o) {
+  OperatorFigures f;
+  f.t = relativeTime(op.column("t"));
+  f.haptic_period = stats(periods(f.t));
   const std::vector<double> feedback = magnitude(op, "fx_w", "fy_w", "fz_w");
-  const std::vector<double> device_force = magnitude(op, "fx_dev", "fy_dev", "fz_dev");
-  const ContactSpan op_contact = findContact(t_op, feedback, o.contact_threshold_n);
-  Stats device_steady, feedback_steady;
+  f.device_force = magnitude(op, "fx_dev", "fy_dev", "fz_dev");
+  const ContactSpan op_contact = findContact(f.t, feedback, o.contact_threshold_n);
   if (op_contact.found) {
-    const double from = t_op[op_contact.first] + o.settle_s, to = t_op[op_contact.last] - 0.5;
-    device_steady = stats(window(t_op, device_force, from, to));
-    feedback_steady = stats(window(t_op, feedback, from, to));
+    const double from = f.t[op_contact.first] + o.settle_s, to = f.t[op_contact.last] - 0.5;
+    f.device_steady = stats(window(f.t, f.device_force, from, to));
+    f.feedback_steady = stats(window(f.t, feedback, from, to));
   }
   // The felt fraction: the device's force over the scaled force the robot measured, as the
   // operator received it, over the same steady push.
-  const double felt = feedback_steady.mean > 0
-                          ? device_steady.mean / (o.rendering_scale * feedback_steady.mean)
-                          : NAN;
+  f.felt = f.feedback_steady.mean > 0
+               ? f.device_steady.mean / (o.rendering_scale * f.feedback_steady.mean)
+               : NAN;
   std::vector<double> feedback_age = op.column("feedback_age");
   std::erase_if(feedback_age, [](double a) { return a < 0.0; });
-  const Stats feedback_age_stats = stats(feedback_age);
+  f.feedback_age = stats(feedback_age);
+  return f;
+}
 
-  // The report.
+void printReport(const Options& o, std::size_t robot_rows, std::size_t op_rows,
+                 const RobotFigures& r, const OperatorFigures& f) {
   std::printf("demo_report: %s (%zu WBC ticks over %.1f s), %s (%zu haptic ticks over %.1f s)\n",
-              o.robot_csv.c_str(), robot.rows(), t.back(), o.operator_csv.c_str(), op.rows(),
-              t_op.back());
+              o.robot_csv.c_str(), robot_rows, r.t.back(), o.operator_csv.c_str(), op_rows,
+              f.t.back());
   std::printf(
       "  tracking      before contact |ee - x_d|: median %.1f mm, p90 %.1f mm, max %.1f mm"
       " (%zu ticks from %.1f s to %.1f s)\n",
-      free_stats.median * 1e3, free_stats.p90 * 1e3, free_stats.max * 1e3, free_stats.count,
-      t_following, std::min(t_contact - 0.5, t.back()));
-  if (contact.found) {
+      r.free_stats.median * 1e3, r.free_stats.p90 * 1e3, r.free_stats.max * 1e3, r.free_stats.count,
+      r.t_following, std::min(r.t_contact - 0.5, r.t.back()));
+  if (r.contact.found) {
     std::printf(
         "  contact       from %.2f s to %.2f s (|f| > %.1f N): %d episode(s) of 0.2 s or more"
         " (1: never lost), %d shorter; impact peak %.1f N\n",
-        t_contact, t_release, o.contact_threshold_n, contact.episodes, contact.spikes, impact.max);
+        r.t_contact, r.t_release, o.contact_threshold_n, r.contact.episodes, r.contact.spikes,
+        r.impact.max);
     std::printf(
         "  force         in contact (%.1f s to %.1f s): |f| mean %.2f N, std %.2f N, "
         "min %.2f N, max %.2f N; f_z mean %.2f N\n",
-        steady_from, steady_to, steady_force.mean, steady_force.std, steady_force.min,
-        steady_force.max, steady_fz.mean);
+        r.steady_from, r.steady_to, r.steady_force.mean, r.steady_force.std, r.steady_force.min,
+        r.steady_force.max, r.steady_fz.mean);
     std::printf(
         "                at the device: mean %.2f N, std %.3f N (%.0f %% of the %.2f x scaled "
         "measured force); |ee - x_d| in contact median %.1f mm (x_d lies inside the block)\n",
-        device_steady.mean, device_steady.std, 100.0 * felt, o.rendering_scale,
-        contact_err_stats.median * 1e3);
-    if (base_z_push.max - base_z_push.min > 1e-6) {
+        f.device_steady.mean, f.device_steady.std, 100.0 * f.felt, o.rendering_scale,
+        r.contact_err_stats.median * 1e3);
+    if (r.base_z_push.max - r.base_z_push.min > 1e-6) {
       std::printf("                base height %.3f m at contact, %.3f .. %.3f m during the push\n",
-                  base_z_at_contact, base_z_push.min, base_z_push.max);
+                  r.base_z_at_contact, r.base_z_push.min, r.base_z_push.max);
     }
   } else {
     std::printf("  contact       none: |f| never exceeded %.1f N (max %.2f N)\n",
-                o.contact_threshold_n, stats(force).max);
+                o.contact_threshold_n, stats(r.force).max);
   }
   std::printf(
       "  wbc loop      %.1f Hz, period median %.0f us, std %.0f us, p99 %.0f us, max %.0f"
       " us; tick compute median %.0f us, p99 %.0f us\n",
-      1.0 / wbc_period.mean, wbc_period.median * 1e6, wbc_period.std * 1e6, wbc_period.p99 * 1e6,
-      wbc_period.max * 1e6, tick_time.median * 1e6, tick_time.p99 * 1e6);
+      1.0 / r.wbc_period.mean, r.wbc_period.median * 1e6, r.wbc_period.std * 1e6,
+      r.wbc_period.p99 * 1e6, r.wbc_period.max * 1e6, r.tick_time.median * 1e6,
+      r.tick_time.p99 * 1e6);
   std::printf(
       "  mpc           %.1f Hz of new policies at the WBC (%d), policy age median %.1f ms,"
       " p99 %.1f ms\n",
-      mpc_rate, policies, policy_age.median * 1e3, policy_age.p99 * 1e3);
+      r.mpc_rate, r.policies, r.policy_age.median * 1e3, r.policy_age.p99 * 1e3);
   std::printf(
       "  haptic loop   %.1f Hz, period median %.0f us, std %.0f us, p99 %.0f us, max %.0f"
       " us\n",
-      1.0 / haptic_period.mean, haptic_period.median * 1e6, haptic_period.std * 1e6,
-      haptic_period.p99 * 1e6, haptic_period.max * 1e6);
+      1.0 / f.haptic_period.mean, f.haptic_period.median * 1e6, f.haptic_period.std * 1e6,
+      f.haptic_period.p99 * 1e6, f.haptic_period.max * 1e6);
   std::printf(
       "  feedback age  at the device: median %.2f ms, p99 %.2f ms (one-way latency plus"
       " the wrench period)\n",
-      feedback_age_stats.median * 1e3, feedback_age_stats.p99 * 1e3);
+      f.feedback_age.median * 1e3, f.feedback_age.p99 * 1e3);
+}
 
+std::string reportJson(const RobotFigures& r, const OperatorFigures& f) {
   JsonObject json;
-  json.addStats("free_motion_error_m", free_stats);
-  json.addStats("contact_error_m", contact_err_stats);
-  json.add("contact_time_s", contact.found ? t_contact : NAN);
-  json.add("release_time_s", contact.found ? t_release : NAN);
-  json.add("contact_episodes", contact.episodes);
-  json.add("contact_spikes", contact.spikes);
-  json.add("impact_peak_force_n", impact.max);
-  json.addStats("steady_force_n", steady_force);
-  json.addStats("steady_force_z_n", steady_fz);
-  json.addStats("device_force_steady_n", device_steady);
-  json.add("device_force_over_scaled_measured", felt);
-  json.add("base_z_at_contact_m", base_z_at_contact);
-  json.addStats("base_z_during_push_m", base_z_push);
-  json.addStats("wbc_period_s", wbc_period);
-  json.addStats("wbc_tick_time_s", tick_time);
-  json.add("mpc_rate_hz", mpc_rate);
-  json.addStats("policy_age_s", policy_age);
-  json.addStats("haptic_period_s", haptic_period);
-  json.addStats("feedback_age_s", feedback_age_stats);
-  const std::string json_path = (std::filesystem::path(o.out) / "report.json").string();
-  std::ofstream(json_path) << json.str() << "\n";
+  json.addStats("free_motion_error_m", r.free_stats);
+  json.addStats("contact_error_m", r.contact_err_stats);
+  json.add("contact_time_s", r.contact.found ? r.t_contact : NAN);
+  json.add("release_time_s", r.contact.found ? r.t_release : NAN);
+  json.add("contact_episodes", r.contact.episodes);
+  json.add("contact_spikes", r.contact.spikes);
+  json.add("impact_peak_force_n", r.impact.max);
+  json.addStats("steady_force_n", r.steady_force);
+  json.addStats("steady_force_z_n", r.steady_fz);
+  json.addStats("device_force_steady_n", f.device_steady);
+  json.add("device_force_over_scaled_measured", f.felt);
+  json.add("base_z_at_contact_m", r.base_z_at_contact);
+  json.addStats("base_z_during_push_m", r.base_z_push);
+  json.addStats("wbc_period_s", r.wbc_period);
+  json.addStats("wbc_tick_time_s", r.tick_time);
+  json.add("mpc_rate_hz", r.mpc_rate);
+  json.addStats("policy_age_s", r.policy_age);
+  json.addStats("haptic_period_s", f.haptic_period);
+  json.addStats("feedback_age_s", f.feedback_age);
+  return json.str();
+}
 
-  // The plots.
+void savePlots(const Options& o, const CsvTable& robot, const CsvTable& op, const RobotFigures& r,
+               const OperatorFigures& f) {
   const auto out = [&](const char* name) {
     return (std::filesystem::path(o.out) / name).string();
   };
+  const std::vector<double>& t = r.t;
+  const std::vector<double>& t_op = f.t;
   std::vector<PlotAxes> tracking;
   const char* axis_names[] = {"x", "y", "z"};
-  const std::vector<double>* ee[] = {&ex, &ey, &ez};
-  const std::vector<double>* xd[] = {&dx, &dy, &dz};
   for (int a = 0; a < 3; ++a) {
-    tracking.push_back({std::string("end-effector ") + axis_names[a] + " (F_w)",
+    const std::string name = axis_names[a];
+    tracking.push_back({"end-effector " + name + " (F_w)",
                         "t [s]",
-                        std::string(axis_names[a]) + " [m]",
-                        {{"x_d (operator target)", t, *xd[a]}, {"ee (measured)", t, *ee[a]}}});
+                        name + " [m]",
+                        {{"x_d (operator target)", t, robot.column("x_d_" + name)},
+                         {"ee (measured)", t, robot.column("ee_" + name)}}});
   }
-  tracking.push_back({"tracking error |ee - x_d|", "t [s]", "error [m]", {{"", t, error}}});
+  tracking.push_back({"tracking error |ee - x_d|", "t [s]", "error [m]", {{"", t, r.error}}});
   savePlotPng(out("tracking.png"), tracking);
 
   std::vector<PlotAxes> forces;
@@ -408,16 +432,17 @@ int run(const Options& o) {
                     {{"f_x", t, robot.column("force_x")},
                      {"f_y", t, robot.column("force_y")},
                      {"f_z", t, robot.column("force_z")},
-                     {"|f|", t, force}}});
+                     {"|f|", t, r.force}}});
   forces.push_back({"force rendered on the operator's hand (device frame)",
                     "t [s] (operator_station clock)",
                     "force [N]",
                     {{"f_x", t_op, op.column("fx_dev")},
                      {"f_y", t_op, op.column("fy_dev")},
                      {"f_z", t_op, op.column("fz_dev")},
-                     {"|f|", t_op, device_force}}});
+                     {"|f|", t_op, f.device_force}}});
   savePlotPng(out("force.png"), forces);
 
+  const auto& age = robot.column("policy_age_s");
   std::vector<PlotAxes> timing;
   std::vector<double> wbc_ms = periods(t), op_ms = periods(t_op), age_ms(age.begin(), age.end());
   for (double& v : wbc_ms) v *= 1e3;
@@ -435,13 +460,27 @@ int run(const Options& o) {
   savePlotPng(out("timing.png"), timing, 1200, 260);
 
   std::vector<std::pair<std::string, std::vector<double>>> groups;
-  std::vector<double> free_mm = free_error, contact_mm = contact_error;
+  std::vector<double> free_mm = r.free_error, contact_mm = r.contact_error;
   for (double& v : free_mm) v *= 1e3;
   for (double& v : contact_mm) v *= 1e3;
   groups.emplace_back("before contact", free_mm);
   groups.emplace_back("steady push", contact_mm);
   saveBoxPlotPng(out("tracking_error_box.png"), "end-effector tracking error |ee - x_d|",
                  "error [mm]", groups);
+}
+
+int run(const Options& o) {
+  const CsvTable robot(o.robot_csv);
+  const CsvTable op(o.operator_csv);
+  if (robot.rows() < 10) throw std::runtime_error(o.robot_csv + ": fewer than 10 rows");
+  if (op.rows() < 10) throw std::runtime_error(o.operator_csv + ": fewer than 10 rows");
+  std::filesystem::create_directories(o.out);
+  const RobotFigures r = robotFigures(robot, o);
+  const OperatorFigures f = operatorFigures(op, o);
+  printReport(o, robot.rows(), op.rows(), r, f);
+  const std::string json_path = (std::filesystem::path(o.out) / "report.json").string();
+  std::ofstream(json_path) << reportJson(r, f) << "\n";
+  savePlots(o, robot, op, r, f);
   std::printf(
       "  written       %s, tracking.png, force.png, timing.png, tracking_error_box.png"
       " in %s\n",
