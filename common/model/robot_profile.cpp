@@ -80,12 +80,13 @@ class UrdfTree {
     }
     return true;
   }
-  bool hasSphere(int i) const { return sphereRadius(i) > 0.0; }
-  double sphereRadius(int i) const {
+  bool hasSphere(int i) const { return sphere(i) != nullptr; }
+  /// The link's first collision sphere (its radius in size.x()), or nullptr.
+  const UrdfCollision* sphere(int i) const {
     for (const UrdfCollision& c : urdf_.links[i].collisions) {
-      if (c.kind == UrdfGeometryKind::kSphere) return c.size.x();
+      if (c.kind == UrdfGeometryKind::kSphere && c.size.x() > 0.0) return &c;
     }
-    return 0.0;
+    return nullptr;
   }
   int jointIndex(const std::string& name) const {
     for (int j = 0; j < static_cast<int>(urdf_.joints.size()); ++j) {
@@ -633,20 +634,24 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
   readMeshCollision(p, r);
 }
 
-/// The nominal joint values checked against the limits, one line per joint outside.
+/// Every actuated joint's nominal value checked against its limits, one line per joint outside:
+/// the profile's or the URDF's nominal, or 0 for a joint neither names.
 std::vector<std::string> nominalLimitProblems(const RobotProfile& profile,
                                               const RobotModel& model) {
   std::vector<std::string> problems;
-  if (!profile.nominal) return problems;
-  for (const auto& [name, value] : profile.nominal->joints) {
-    const auto it = std::find(model.joint_names.begin(), model.joint_names.end(), name);
-    if (it == model.joint_names.end()) continue;
-    const JointLimits& limits = model.joint_limits[it - model.joint_names.begin()];
-    if (value < limits.lower || value > limits.upper) {
-      problems.push_back("joint '" + name + "': nominal " + num(value) +
-                         " is outside its limits [" + num(limits.lower) + ", " + num(limits.upper) +
-                         "] (" + profile.nominal->source + ")");
-    }
+  for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+    const std::string& name = model.joint_names[j];
+    const JointLimits& limits = model.joint_limits[j];
+    const double value = model.nominal_configuration(model.num_base_dofs + static_cast<int>(j));
+    if (value >= limits.lower && value <= limits.upper) continue;
+    const bool named = profile.nominal &&
+                       std::any_of(profile.nominal->joints.begin(), profile.nominal->joints.end(),
+                                   [&](const auto& n) { return n.first == name; });
+    problems.push_back(
+        "joint '" + name + "': nominal " + num(value) + " is outside its limits [" +
+        num(limits.lower) + ", " + num(limits.upper) + "] (" +
+        (named ? profile.nominal->source : std::string("not in the nominal, so at its default 0")) +
+        ")");
   }
   return problems;
 }
@@ -801,9 +806,16 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
   const UrdfTree tree(urdf);
   std::vector<Eigen::Vector2d> support;
   for (const std::string& foot : profile.feet) {
-    const Eigen::Vector3d p = data.frame_placement[model.frameIndex(foot)].translation;
+    const Transform& placement = data.frame_placement[model.frameIndex(foot)];
+    const Eigen::Vector3d& p = placement.translation;
     s.foot_positions.push_back(p);
-    s.foot_lowest_z.push_back(p.z() - tree.sphereRadius(urdf.findLink(foot)));
+    // The lowest point of the foot's sphere, wherever its <origin> puts it in the foot's frame
+    // (the frame itself without one).
+    const UrdfCollision* sphere = tree.sphere(urdf.findLink(foot));
+    s.foot_lowest_z.push_back(
+        sphere == nullptr
+            ? p.z()
+            : placement.transformPoint(sphere->link_to_shape.translation).z() - sphere->size.x());
     support.push_back(p.head<2>());
   }
   s.support_margin = supportPolygonMargin(support, s.com.head<2>());

@@ -27,6 +27,7 @@
 #include "common/rotations.hpp"
 #include "sim_robot/sim_world.hpp"
 #include "sim_robot/snapshot.hpp"
+#include "sim_robot/urdf_description.hpp"
 
 namespace tether {
 namespace {
@@ -143,6 +144,16 @@ CheckResult check(const std::string& urdf, std::string profile_path, const std::
     problems.push_back(e.what());
   }
 
+  // The simulator's reading of the URDF: a mesh it cannot find or read means it cannot load the
+  // robot, with or without a snapshot.
+  if (profile) {
+    try {
+      static_cast<void>(
+          describeUrdf(profile->urdf_path, !profile->floating(), profile->mesh_collision));
+    } catch (const std::exception& e) {
+      problems.push_back(std::string("the simulator cannot load this robot: ") + e.what());
+    }
+  }
   try {
     if (model) r.summary = summarizeNominal(*profile, *model);
   } catch (const std::exception& e) {

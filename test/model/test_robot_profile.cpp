@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -68,6 +69,25 @@ Transform framePlacement(const RobotModel& model, const std::string& frame) {
 }
 
 using Groups = std::vector<std::vector<int>>;
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// text with its first `from` (which must be there) replaced by `to`, written to a temporary file.
+std::string writeVariant(const std::string& text, const std::string& from, const std::string& to,
+                         const std::string& file_name) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  std::string variant = text;
+  if (at != std::string::npos) variant.replace(at, from.size(), to);
+  const std::string path = (std::filesystem::temp_directory_path() / file_name).string();
+  std::ofstream(path) << variant;
+  return path;
+}
 
 TEST(RobotProfile, UnitreeStyleInfersFeetInFileOrderAndTheTrotDiagonals) {
   const RobotProfile p =
@@ -308,7 +328,8 @@ TEST(RobotProfile, RefusesWhatCannotRun) {
             "at z = 0, legs through the ground");
   EXPECT_EQ(profileError(unitree,
                          "end_effector: head\nnominal: {base_position: [0, 0, 0.33], joints: "
-                         "{RR_calf_joint: -0.5}}\n"),
+                         "{FR_calf_joint: -1.5, FL_calf_joint: -1.5, RL_calf_joint: -1.5, "
+                         "RR_calf_joint: -0.5}}\n"),
             "p.yaml: joint 'RR_calf_joint': nominal -0.5 is outside its limits [-2.818, -0.888] "
             "(profile p.yaml)");
   EXPECT_EQ(profileError(unitree, "nominal: {base_position: [0, 0, 0.33]}\n"),
@@ -408,6 +429,56 @@ TEST(RobotProfile, FeetOffTheGroundAndCoMOutsideAreProblems) {
       << problems[0];
 }
 
+TEST(RobotProfile, AFootsLowestPointCountsItsSpheresOrigin) {
+  // The FR foot's collision sphere (radius 0.02 m) moved 23 mm up its foot frame. The leg's pitch
+  // joints (thigh 0.8, calf -1.5 rad, both about y, the hip at 0) turn the foot frame by -0.7 rad
+  // about y, so the sphere's centre rises by 0.023 cos(0.7) in the world.
+  const std::string urdf = robotUrdf("unitree_style");
+  const std::string moved = writeVariant(readText(urdf), R"(    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <sphere radius="0.02"/>)",
+                                         R"(    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.023"/>
+      <geometry>
+        <sphere radius="0.02"/>)",
+                                         "tether_foot_sphere_offset.urdf");
+  const std::string yaml =
+      "end_effector: head\nnominal: {base_position: [0, 0, 0.3313], joints: {FR_thigh_joint: 0.8, "
+      "FR_calf_joint: -1.5, FL_thigh_joint: 0.8, FL_calf_joint: -1.5, RR_thigh_joint: 0.8, "
+      "RR_calf_joint: -1.5, RL_thigh_joint: 0.8, RL_calf_joint: -1.5}}\n";
+  const RobotProfile original = robotProfileFromString(urdf, yaml, "p.yaml");
+  const RobotProfile offset = robotProfileFromString(moved, yaml, "p.yaml");
+  ASSERT_EQ(original.feet.front(), "FR_foot");
+  const NominalSummary a = summarizeNominal(original, buildProfileModel(original));
+  const NominalSummary b = summarizeNominal(offset, buildProfileModel(offset));
+  // The frame itself is where it was; only the sphere moved.
+  EXPECT_LT((a.foot_positions[0] - b.foot_positions[0]).norm(), 1e-12);
+  EXPECT_NEAR(b.foot_lowest_z[0] - a.foot_lowest_z[0], 0.023 * std::cos(0.7), 1e-9);
+  // Unmoved, the lowest point is the frame's height less the radius.
+  EXPECT_NEAR(a.foot_lowest_z[0], a.foot_positions[0].z() - 0.02, 1e-12);
+  for (std::size_t i = 1; i < a.foot_lowest_z.size(); ++i) {
+    EXPECT_NEAR(b.foot_lowest_z[i], a.foot_lowest_z[i], 1e-12) << offset.feet[i];
+  }
+  std::filesystem::remove(moved);
+}
+
+TEST(RobotProfile, AJointTheNominalLeavesOutIsCheckedAtItsDefault) {
+  // FR_calf_joint's limits [-2.818, -0.888] exclude 0, where a nominal without it leaves it.
+  const std::string yaml =
+      "end_effector: head\nnominal: {base_position: [0, 0, 0.3313], joints: {FR_thigh_joint: 0.8, "
+      "FL_thigh_joint: 0.8, FL_calf_joint: -1.5, RR_thigh_joint: 0.8, RR_calf_joint: -1.5, "
+      "RL_thigh_joint: 0.8, RL_calf_joint: -1.5}}\n";
+  const std::string line =
+      "joint 'FR_calf_joint': nominal 0 is outside its limits [-2.818, -0.888] (not in the "
+      "nominal, so at its default 0)";
+  const RobotProfile p = robotProfileFromString(robotUrdf("unitree_style"), yaml, "p.yaml");
+  const std::vector<std::string> problems = checkRobotProfile(p, profileModelUnchecked(p));
+  EXPECT_TRUE(hasLineStartingWith(problems, line)) << ::testing::PrintToString(problems);
+  // The server's setup refuses it by the same line.
+  EXPECT_EQ(profileError(robotUrdf("unitree_style"), yaml), "p.yaml: " + line);
+}
+
 // ---- tether_robot_check ----
 
 struct CheckRun {
@@ -471,6 +542,19 @@ TEST(RobotCheck, EachBrokenVariantFailsNamingTheLinkOrJoint) {
     EXPECT_NE(run.output.find(c.line), std::string::npos) << c.arguments << "\n" << run.output;
   }
   EXPECT_EQ(robotCheck("--profile x.yaml").exit_code, 2);  // no --urdf
+}
+
+TEST(RobotCheck, AMeshTheSimulatorCannotFindIsAProblem) {
+  // arm7 copied away from its meshes/ folder: its relative mesh paths lead nowhere.
+  const std::string urdf = robotUrdf("arm7");
+  const std::string away =
+      writeVariant(readText(urdf), "<robot", "<robot", "tether_arm7_no_meshes.urdf");
+  const CheckRun run = robotCheck("--urdf " + away);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("problem: the simulator cannot load this robot:"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("meshes/link_0.stl: no file"), std::string::npos) << run.output;
+  std::filesystem::remove(away);
 }
 
 }  // namespace
