@@ -316,7 +316,18 @@ void keepFeet(RobotProfile& p, const Reader& r, std::vector<int>& foot_links) {
   }
 }
 
-/// end_effector: the deepest leaf that is not a foot (first in file order).
+/// The first foot whose leg joint (an actuated joint from the root to the foot) the given joint
+/// is, or -1: a leg joint is never an arm joint.
+int footMovedBy(const Reader& r, const std::vector<int>& foot_links, int joint) {
+  for (const int f : foot_links) {
+    const std::vector<int> leg = r.tree.actuatedJointsTo(f);
+    if (std::find(leg.begin(), leg.end(), joint) != leg.end()) return f;
+  }
+  return -1;
+}
+
+/// end_effector: the deepest leaf that is not a foot and is moved by no leg joint (first in file
+/// order): a leaf hanging from a shank beside its foot is part of the leg.
 int inferEndEffector(RobotProfile& p, const Reader& r, const std::vector<int>& foot_links) {
   int ee = -1;
   std::size_t best_depth = 0;
@@ -324,6 +335,8 @@ int inferEndEffector(RobotProfile& p, const Reader& r, const std::vector<int>& f
     if (!r.urdf.links[l].child_joints.empty()) continue;
     bool on_leg = false;
     for (const int f : foot_links) on_leg = on_leg || r.tree.isAncestorOrSelf(l, f);
+    for (const int j : r.tree.actuatedJointsTo(l))
+      on_leg = on_leg || footMovedBy(r, foot_links, j) >= 0;
     if (on_leg) continue;
     const std::size_t depth = r.tree.actuatedJointsTo(l).size();
     if (depth > best_depth) {
@@ -364,9 +377,17 @@ void inferArmJoints(RobotProfile& p, const Reader& r, const std::vector<int>& ee
                        r.root_name + " to " + p.end_effector + ")");
 }
 
-/// Each given arm joint must move the end effector; a fixed base needs at least one.
-void readArmJoints(RobotProfile& p, const Reader& r, int ee) {
+/// Each given arm joint must move the end effector and no foot; a fixed base needs at least one.
+void readArmJoints(RobotProfile& p, const Reader& r, int ee, const std::vector<int>& foot_links) {
   const std::vector<int> ee_joints = r.tree.actuatedJointsTo(ee);
+  for (const int j : ee_joints) {
+    const int foot = footMovedBy(r, foot_links, j);
+    if (foot < 0) continue;
+    r.fail(r.has("arm_joints") ? "arm_joints" : "end_effector",
+           "link '" + p.end_effector + "' is moved by '" + r.urdf.joints[j].name +
+               "', a joint of the leg of foot '" + r.urdf.links[foot].name +
+               "' (a leg joint is never an arm joint; name a link the arm moves)");
+  }
   if (r.has("arm_joints")) {
     for (const std::string& name : r.root.get<std::vector<std::string>>("arm_joints")) {
       const int j = r.tree.jointIndex(name);
@@ -621,7 +642,7 @@ void readProfile(RobotProfile& p, const ParsedUrdf& urdf, const ConfigNode& root
   readBase(p, r, foot_links.size());
   keepFeet(p, r, foot_links);
   const int ee = readEndEffector(p, r, foot_links);
-  readArmJoints(p, r, ee);
+  readArmJoints(p, r, ee, foot_links);
   readFtSensor(p, r);
   readGaitGroups(p, r);
   readNominal(p, r);

@@ -479,6 +479,40 @@ TEST(RobotProfile, AJointTheNominalLeavesOutIsCheckedAtItsDefault) {
   EXPECT_EQ(profileError(robotUrdf("unitree_style"), yaml), "p.yaml: " + line);
 }
 
+TEST(RobotProfile, ALeafOnALegIsNeverTheEndEffector) {
+  // A makers' habit: a collision link hanging from the shank beside the foot, a leaf three leg
+  // joints deep, deeper than anything else that is not a foot.
+  const std::string urdf = writeVariant(readText(robotUrdf("unitree_style")), "</robot>",
+                                        R"(  <joint name="FR_calflower_fixed" type="fixed">
+    <origin rpy="0 0 0" xyz="0 0 -0.1"/>
+    <parent link="FR_calf"/>
+    <child link="FR_calflower"/>
+  </joint>
+  <link name="FR_calflower">
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.05" radius="0.01"/>
+      </geometry>
+    </collision>
+  </link>
+</robot>)",
+                                        "tether_calflower.urdf");
+  const std::string nominal = "nominal: {base_position: [0, 0, 0.3313]}\n";
+  EXPECT_EQ(profileError(urdf, nominal),
+            "p.yaml: end_effector: cannot be inferred: no leaf link below an actuated joint that "
+            "is not a foot; name the frame the operator moves");
+  EXPECT_EQ(profileError(urdf, "end_effector: FR_calflower\n" + nominal),
+            "p.yaml: end_effector: link 'FR_calflower' is moved by 'FR_hip_joint', a joint of the "
+            "leg of foot 'FR_foot' (a leg joint is never an arm joint; name a link the arm moves)");
+  // The body itself stays a valid end effector for a robot without an arm.
+  const RobotProfile body =
+      robotProfileFromString(urdf, "end_effector: head\n" + nominal, "p.yaml");
+  EXPECT_TRUE(body.arm_joints.empty());
+  EXPECT_EQ(body.feet.size(), 4u);
+  std::filesystem::remove(urdf);
+}
+
 // ---- tether_robot_check ----
 
 struct CheckRun {
