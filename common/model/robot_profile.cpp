@@ -859,32 +859,81 @@ NominalSummary summarizeNominal(const RobotProfile& profile, const RobotModel& m
   return s;
 }
 
-std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model) {
+/// What is unphysical about an inertia (mass > 0, positive definite, the triangle inequality), to a
+/// tolerance relative to its largest principal moment; nullopt when nothing is. principal: its
+/// principal moments, ascending.
+std::optional<std::string> inertiaDefect(double mass, const Eigen::Matrix3d& inertia,
+                                         double relative_tolerance, Eigen::Vector3d& principal) {
+  principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
+  const double tolerance = relative_tolerance * std::abs(principal(2));
+  if (!(mass > 0.0)) return "mass " + num(mass) + " kg is negative";
+  if (!(principal(0) > -tolerance) || !(principal(2) > 0.0)) {
+    return "mass " + num(mass) + " kg with an inertia that is not positive definite (principal " +
+           "moments " + num(principal(0)) + ", " + num(principal(1)) + ", " + num(principal(2)) +
+           " kg m^2)";
+  }
+  if (principal(0) + principal(1) < principal(2) * (1.0 - 1e-9) - tolerance) {
+    return "principal moments violate the triangle inequality (" + num(principal(0)) + " + " +
+           num(principal(1)) + " < " + num(principal(2)) + " kg m^2)";
+  }
+  return std::nullopt;
+}
+
+/// The links that carry mass, as written. A link on a fixed joint is merged into its parent's
+/// body (as the model and the simulator do): one that is unphysical as written (a placeholder of
+/// 1e-6 kg whose moments are rounding noise) is judged with the body it joins, to a tolerance
+/// relative to that body's inertia, and a note says so.
+void addInertiaProblems(const RobotProfile& profile, const RobotModel& model,
+                        std::vector<std::string>& problems, std::vector<std::string>* notes) {
+  const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
+  for (const UrdfLink& link : urdf.links) {
+    if (!link.inertial || link.inertial->mass == 0.0) continue;
+    Eigen::Vector3d as_written;
+    const std::optional<std::string> defect =
+        inertiaDefect(link.inertial->mass, link.inertial->inertia, 0.0, as_written);
+    if (!defect) continue;
+    const bool on_fixed_joint =
+        link.parent_joint >= 0 && urdf.joints[link.parent_joint].kind == UrdfJointKind::kFixed;
+    const int frame = model.findFrame(link.name);
+    const int body = frame < 0 ? -1 : model.frames[frame].body;
+    if (!on_fixed_joint || body < 0 || !(link.inertial->mass > 0.0)) {
+      problems.push_back("link '" + link.name + "': " + *defect);
+      continue;
+    }
+    // The body's own link: the first frame on it (frames are depth first).
+    std::string body_link;
+    for (const Frame& f : model.frames) {
+      if (f.body == body) {
+        body_link = f.name;
+        break;
+      }
+    }
+    const BodyInertia& merged = model.inertia[body];
+    Eigen::Vector3d principal;
+    if (const auto body_defect = inertiaDefect(merged.mass, merged.inertia_com, 1e-9, principal)) {
+      problems.push_back("link '" + link.name + "': " + *defect +
+                         "; merged on its fixed joint into '" + body_link + "', the body has " +
+                         *body_defect);
+      continue;
+    }
+    if (notes != nullptr) {
+      notes->push_back("link '" + link.name + "' (" + *defect + ") sits on the fixed joint '" +
+                       urdf.joints[link.parent_joint].name + "': judged merged into '" + body_link +
+                       "', whose body is physical (mass " + num(merged.mass) +
+                       " kg, principal moments " + num(principal(0)) + ", " + num(principal(1)) +
+                       ", " + num(principal(2)) + " kg m^2)");
+    }
+  }
+}
+
+std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model,
+                                           std::vector<std::string>* notes) {
   std::vector<std::string> problems;
   if (const auto problem = noNominalProblem(profile)) problems.push_back(*problem);
   for (const std::string& line : nominalLimitProblems(profile, model)) problems.push_back(line);
   if (const auto problem = ftProblem(profile, model)) problems.push_back(*problem);
 
-  // Inertias of the links that carry mass, as written.
-  const ParsedUrdf urdf = parseUrdf(profile.urdf_path);
-  for (const UrdfLink& link : urdf.links) {
-    if (!link.inertial || link.inertial->mass == 0.0) continue;
-    const double mass = link.inertial->mass;
-    const Eigen::Vector3d principal =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(link.inertial->inertia).eigenvalues();
-    if (!(mass > 0.0)) {
-      problems.push_back("link '" + link.name + "': mass " + num(mass) + " kg is negative");
-    } else if (!(principal.minCoeff() > 0.0)) {
-      problems.push_back("link '" + link.name + "': mass " + num(mass) +
-                         " kg with an inertia that is not positive definite (principal moments " +
-                         num(principal(0)) + ", " + num(principal(1)) + ", " + num(principal(2)) +
-                         " kg m^2)");
-    } else if (principal(0) + principal(1) < principal(2) * (1.0 - 1e-9)) {
-      problems.push_back(
-          "link '" + link.name + "': principal moments violate the triangle inequality (" +
-          num(principal(0)) + " + " + num(principal(1)) + " < " + num(principal(2)) + " kg m^2)");
-    }
-  }
+  addInertiaProblems(profile, model, problems, notes);
 
   // The end effector moved through arm joints (a floating base alone moves the body frame).
   if (profile.arm_joints.empty() && !profile.floating()) {

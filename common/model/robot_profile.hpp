@@ -136,8 +136,11 @@ RobotModel buildProfileModel(const RobotProfile& profile);
 /// the nominal within the joint limits; a floating base's feet on the ground (|z_foot - z_min| of
 /// the lowest point below 5 mm) and its CoM over the support polygon; the F/T link on the arm;
 /// inertias (mass > 0 and positive definite for links that carry mass, with their real
-/// magnitudes); the end effector reachable through arm joints.
-std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model);
+/// magnitudes; a link on a fixed joint that is not, judged with the body it is merged into); the
+/// end effector reachable through arm joints. notes: what was done where the URDF is odd but
+/// usable, one line each.
+std::vector<std::string> checkRobotProfile(const RobotProfile& profile, const RobotModel& model,
+                                           std::vector<std::string>* notes = nullptr);
 
 /// The nominal pose's figures the bring-up check prints (foot data: floating base only).
 struct NominalSummary {

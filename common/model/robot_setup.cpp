@@ -59,8 +59,9 @@ std::vector<std::string> robotSetupProblems(const RobotProfile& profile, const R
   return problems;
 }
 
-std::vector<std::string> checkRobotSetup(const RobotProfile& profile, const RobotModel& model) {
-  std::vector<std::string> problems = checkRobotProfile(profile, model);
+std::vector<std::string> checkRobotSetup(const RobotProfile& profile, const RobotModel& model,
+                                         std::vector<std::string>* notes) {
+  std::vector<std::string> problems = checkRobotProfile(profile, model, notes);
   for (std::string& line : robotSetupProblems(profile, model)) problems.push_back(std::move(line));
   return problems;
 }

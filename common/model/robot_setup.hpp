@@ -65,6 +65,7 @@ std::vector<std::string> robotSetupProblems(const RobotProfile& profile, const R
 
 /// Every problem the bring-up check reports: checkRobotProfile's, then robotSetupProblems' (what
 /// the setup refuses is among them).
-std::vector<std::string> checkRobotSetup(const RobotProfile& profile, const RobotModel& model);
+std::vector<std::string> checkRobotSetup(const RobotProfile& profile, const RobotModel& model,
+                                         std::vector<std::string>* notes = nullptr);
 
 }  // namespace tether

@@ -122,6 +122,7 @@ struct CheckResult {
   std::optional<RobotModel> model;
   NominalSummary summary;
   std::optional<std::string> snapshot_failure;
+  std::vector<std::string> notes;  // what was done where the URDF is odd but usable
   std::vector<std::string> problems;
 };
 
@@ -137,7 +138,7 @@ CheckResult check(const std::string& urdf, std::string profile_path, const std::
   try {
     profile = loadRobotProfile(urdf, profile_path);
     model = profileModelUnchecked(*profile);
-    problems = checkRobotSetup(*profile, *model);
+    problems = checkRobotSetup(*profile, *model, &r.notes);
     // The robot as robot_server, sim_robot and the bridge build it: what it refuses is a problem.
     if (problems.empty()) static_cast<void>(RobotSetup(*profile));
   } catch (const std::exception& e) {
@@ -182,7 +183,8 @@ void writeJson(std::ostream& out, const CheckResult& r) {
         << ",\n  \"ft_sensor\": " << (profile->ft_sensor ? jsonString(*profile->ft_sensor) : "null")
         << ",\n  \"feet\": " << jsonStrings(profile->feet)
         << ",\n  \"arm_joints\": " << jsonStrings(profile->arm_joints)
-        << ",\n  \"inferred\": " << jsonStrings(profile->inferred) << ",\n";
+        << ",\n  \"inferred\": " << jsonStrings(profile->inferred)
+        << ",\n  \"notes\": " << jsonStrings(r.notes) << ",\n";
   }
   if (model) {
     out << "  \"mass\": " << jsonNumber(summary.mass) << ",\n  \"com\": " << jsonVec(summary.com)
@@ -232,6 +234,8 @@ void writeText(std::ostream& out, const CheckResult& r) {
         << profile->end_effector << ", F/T sensor " << profile->ft_sensor.value_or("none")
         << "\n  inferred:" << (profile->inferred.empty() ? " nothing" : "") << "\n";
     for (const std::string& line : profile->inferred) out << "    " << line << "\n";
+    if (!r.notes.empty()) out << "  notes:\n";
+    for (const std::string& line : r.notes) out << "    " << line << "\n";
   }
   if (model) {
     out << "  mass " << num(summary.mass) << " kg, CoM " << vec(summary.com)

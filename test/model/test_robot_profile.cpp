@@ -513,6 +513,56 @@ TEST(RobotProfile, ALeafOnALegIsNeverTheEndEffector) {
   std::filesystem::remove(urdf);
 }
 
+TEST(RobotProfile, APlaceholderLinkOnAFixedJointIsJudgedWithItsBody) {
+  // A makers' placeholder: 1e-6 kg on a fixed joint below the trunk (itself on a fixed joint
+  // below the root link 'base', one body with it), principal moments that are
+  // rounding noise (one of them negative). As written it is no physical body; merged into the
+  // trunk it changes nothing.
+  const std::string placeholder = R"(  <joint name="placeholder_joint" type="fixed">
+    <origin rpy="0 0 0" xyz="0 0 0.05"/>
+    <parent link="trunk"/>
+    <child link="placeholder_link"/>
+  </joint>
+  <link name="placeholder_link">
+    <inertial>
+      <mass value="1e-06"/>
+      <inertia ixx="-1.3e-22" ixy="0" ixz="0" iyy="2.2e-22" iyz="0" izz="3e-06"/>
+    </inertial>
+  </link>
+</robot>)";
+  const std::string urdf = writeVariant(readText(robotUrdf("unitree_style")), "</robot>",
+                                        placeholder, "tether_placeholder.urdf");
+  const RobotProfile p = loadRobotProfile(urdf, robotProfile("unitree_style"));
+  std::vector<std::string> notes;
+  const std::vector<std::string> problems = checkRobotProfile(p, buildProfileModel(p), &notes);
+  EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0].rfind(
+                "link 'placeholder_link' (mass 1e-06 kg with an inertia that is not positive "
+                "definite (principal moments -1.3e-22, 2.2e-22, 3e-06 kg m^2)) sits on "
+                "the fixed joint 'placeholder_joint': judged merged into 'base', whose body is "
+                "physical",
+                0),
+            0u)
+      << notes[0];
+  // The same moments on a link that moves by itself stay a problem.
+  const std::string moving =
+      writeVariant(readText(urdf), "<joint name=\"placeholder_joint\" type=\"fixed\">",
+                   "<joint name=\"placeholder_joint\" type=\"revolute\"><axis xyz=\"1 0 0\"/>"
+                   "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>",
+                   "tether_placeholder_moving.urdf");
+  const RobotProfile q =
+      robotProfileFromString(moving, readText(robotProfile("unitree_style")) + "\n", "p.yaml");
+  const std::vector<std::string> moving_problems = checkRobotProfile(q, buildProfileModel(q));
+  EXPECT_TRUE(
+      hasLineStartingWith(moving_problems,
+                          "link 'placeholder_link': mass 1e-06 kg with an inertia that is not "
+                          "positive definite"))
+      << ::testing::PrintToString(moving_problems);
+  std::filesystem::remove(urdf);
+  std::filesystem::remove(moving);
+}
+
 // ---- tether_robot_check ----
 
 struct CheckRun {
