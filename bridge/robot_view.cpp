@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/model/kinematics.hpp"
-#include "common/rotations.hpp"
+#include "protocol/state_codec.hpp"
 
 namespace tether::bridge {
 namespace {
@@ -171,7 +171,14 @@ void RobotView::onState(const tether_RobotState& s) {
     }
     return;
   }
-  state_ = s;
+  if (const auto error = decode(s, RobotStateLimits{}, state_)) {
+    if (!warned_content_) {
+      spdlog::error("tether_bridge: the robot's state is malformed ({}): not shown",
+                    describe(*error));
+      warned_content_ = true;
+    }
+    return;
+  }
   have_state_ = new_state_ = true;
 }
 
@@ -179,14 +186,8 @@ void RobotView::publishTf(std::uint64_t wall_ns) {
   new_state_ = false;
   next_tf_ = wall_ns + periodNs(options_.tf_rate_hz);
   const int nb = model_.num_base_dofs;
-  if (nb == 6) {
-    const tether_Pose& pose = state_.base_pose_world;
-    const Eigen::Quaterniond orientation(pose.orientation[0], pose.orientation[1],
-                                         pose.orientation[2], pose.orientation[3]);
-    q_.head<3>() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-    q_.segment<3>(3) = quaternionToEulerZyx(orientation);
-  }
-  for (int j = 0; j + nb < model_.nq; ++j) q_(nb + j) = state_.q[j];
+  // The base's yaw as measured, in (-pi, pi]: the view shows poses, it integrates nothing.
+  modelConfiguration(state_, nb, q_);
   forwardKinematics(model_, data_, q_);
   updateFramePlacements(model_, data_);
 
@@ -213,16 +214,16 @@ void RobotView::publishTf(std::uint64_t wall_ns) {
   json joints = {{"seq", state_.seq},
                  {"stamp_ns", state_.stamp_ns},
                  {"name", model_.joint_names},
-                 {"position", std::vector<double>(state_.q, state_.q + nj)},
-                 {"velocity", std::vector<double>(state_.dq, state_.dq + nj)},
-                 {"effort", std::vector<double>(state_.tau, state_.tau + nj)},
+                 {"position", std::vector<double>(state_.q.data(), state_.q.data() + nj)},
+                 {"velocity", std::vector<double>(state_.dq.data(), state_.dq.data() + nj)},
+                 {"effort", std::vector<double>(state_.tau.data(), state_.tau.data() + nj)},
                  {"q", std::vector<double>(q_.data(), q_.data() + q_.size())},
-                 {"base_position", vec3(state_.base_pose_world.position)},
+                 {"base_position", vec3(state_.base_position)},
                  {"base_orientation",
-                  {{"w", state_.base_pose_world.orientation[0]},
-                   {"x", state_.base_pose_world.orientation[1]},
-                   {"y", state_.base_pose_world.orientation[2]},
-                   {"z", state_.base_pose_world.orientation[3]}}}};
+                  {{"w", state_.base_orientation.w()},
+                   {"x", state_.base_orientation.x()},
+                   {"y", state_.base_orientation.y()},
+                   {"z", state_.base_orientation.z()}}}};
   hub_.publish(ch_joints_, wall_ns, joints.dump());
 }
 

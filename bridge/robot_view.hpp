@@ -15,6 +15,7 @@
 #include "common/model/robot_model.hpp"
 #include "common/model/robot_setup.hpp"
 #include "protocol/dds.hpp"
+#include "protocol/robot_samples.hpp"
 
 namespace tether::bridge {
 
@@ -78,7 +79,7 @@ class RobotView {
   ChannelId ch_tf_ = 0, ch_joints_ = 0, ch_wrench_ = 0, ch_arrow_ = 0, ch_target_ = 0,
             ch_status_ = 0, ch_link_ = 0, ch_control_ = 0, ch_log_ = 0, ch_description_ = 0;
 
-  tether_RobotState state_{};
+  RobotStateSample state_;
   tether_WrenchFeedback wrench_{};
   tether_TeleopTarget target_{};
   bool have_state_ = false, new_state_ = false, have_wrench_ = false, new_wrench_ = false,
@@ -91,6 +92,7 @@ class RobotView {
   int last_change_ = -1;
   std::string last_holder_;
   bool warned_joints_ = false;
+  bool warned_content_ = false;
   RobotViewCounts counts_;
 };
 

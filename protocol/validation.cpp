@@ -2,71 +2,19 @@
 
 #include <cmath>
 
+#include "protocol/state_codec.hpp"
+#include "protocol/target_codec.hpp"
+
 namespace tether {
 namespace {
 
-/// Accumulates the first failing verdict over a sample's numbers: NaN beats Inf beats bounds, so
-/// the reason does not depend on the order of the fields.
-class ContentCheck {
- public:
-  void finite(const double* v, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (std::isnan(v[i]))
-        nan_ = true;
-      else if (std::isinf(v[i]))
-        inf_ = true;
-    }
-  }
-  void finite(double v) { finite(&v, 1); }
-  /// Euclidean norm of v[0..n) at most max.
-  void norm(const double* v, std::size_t n, double max) {
-    double s = 0.0;
-    for (std::size_t i = 0; i < n; ++i) s += v[i] * v[i];
-    if (!(std::sqrt(s) <= max)) bounds_ = true;
-  }
-  /// Every |v[i]| at most max.
-  void each(const double* v, std::size_t n, double max) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(std::abs(v[i]) <= max)) bounds_ = true;
-    }
-  }
-  void unitQuaternion(const double* q, double tolerance) {
-    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (!(std::abs(n - 1.0) <= tolerance)) bounds_ = true;
-  }
-  void require(bool ok) { bounds_ = bounds_ || !ok; }
-  /// Every v[i] in [0, max] (cumulative energies).
-  void nonNegative(const double* v, std::size_t n, double max) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(v[i] >= 0.0 && v[i] <= max)) bounds_ = true;
-    }
-  }
-
-  std::optional<RejectReason> verdict() const {
-    if (nan_) return RejectReason::kNotANumber;
-    if (inf_) return RejectReason::kInfinite;
-    if (bounds_) return RejectReason::kOutOfBounds;
-    return std::nullopt;
-  }
-  bool finiteSoFar() const { return !nan_ && !inf_; }
-
- private:
-  bool nan_ = false;
-  bool inf_ = false;
-  bool bounds_ = false;
-};
-
-void checkPose(ContentCheck& c, const tether_Pose& pose, double max_position, double tolerance) {
-  c.finite(pose.position, 3);
-  c.finite(pose.orientation, 4);
+void checkPose(ContentCheck& c, const char* field, const tether_Pose& pose, double max_position,
+               double tolerance) {
+  c.finite(field, pose.position, 3);
+  c.finite(field, pose.orientation, 4);
   if (!c.finiteSoFar()) return;
-  c.norm(pose.position, 3, max_position);
-  c.unitQuaternion(pose.orientation, tolerance);
-}
-
-std::size_t usedJoints(ContentCheck& c, std::uint32_t num_joints) {
-  c.require(num_joints <= tether_MAX_JOINTS);
-  return num_joints <= tether_MAX_JOINTS ? num_joints : 0;
+  c.norm(field, pose.position, 3, max_position);
+  c.unitQuaternion(field, pose.orientation, tolerance);
 }
 
 }  // namespace
@@ -91,6 +39,10 @@ const char* rejectReasonName(RejectReason reason) {
   return "unknown";
 }
 
+std::string describe(const ContentError& error) {
+  return std::string(rejectReasonName(error.reason)) + " in " + error.field;
+}
+
 std::uint64_t RejectCounts::total() const {
   std::uint64_t n = 0;
   for (std::uint64_t c : count) n += c;
@@ -108,95 +60,47 @@ void RejectCounts::toWire(tether_RejectCounters& out) const {
 }
 
 std::optional<RejectReason> checkContent(const tether_TeleopTarget& m, const TargetLimits& limits) {
-  ContentCheck c;
-  c.finite(m.x_d, 3);
-  c.finite(m.v_d, 3);
-  if (m.has_orientation) {
-    c.finite(m.orientation_d, 4);
-    c.finite(m.omega_d, 3);
-  }
-  if (m.has_acceleration) c.finite(m.a_d, 3);
-  c.finite(m.energy_in, 3);
-  c.finite(m.energy_out, 3);
-  if (!c.finiteSoFar()) return c.verdict();
-  c.nonNegative(m.energy_in, 3, limits.max_energy_j);
-  c.nonNegative(m.energy_out, 3, limits.max_energy_j);
-  c.require(m.frame == tether_FRAME_WORLD || m.frame == tether_FRAME_ROBOT_YAW);
-  c.norm(m.x_d, 3, limits.max_position_m);
-  c.norm(m.v_d, 3, limits.max_velocity_mps);
-  if (m.has_orientation) {
-    c.unitQuaternion(m.orientation_d, limits.quaternion_norm_tolerance);
-    c.norm(m.omega_d, 3, limits.max_angular_velocity_radps);
-  }
-  if (m.has_acceleration) c.norm(m.a_d, 3, limits.max_acceleration_mps2);
-  return c.verdict();
+  return reasonOf(check(m, limits));
 }
 
 std::optional<RejectReason> checkContent(const tether_WrenchFeedback& m,
                                          const WrenchLimits& limits) {
   ContentCheck c;
-  c.finite(m.force_world, 3);
-  c.finite(m.torque_world, 3);
-  c.finite(m.energy_in, 3);
-  c.finite(m.energy_out, 3);
-  c.finite(m.target_drift, 3);
-  if (!c.finiteSoFar()) return c.verdict();
-  c.nonNegative(m.energy_in, 3, limits.max_energy_j);
-  c.nonNegative(m.energy_out, 3, limits.max_energy_j);
-  c.norm(m.target_drift, 3, limits.max_drift_m);
-  c.norm(m.force_world, 3, limits.max_force_n);
-  c.norm(m.torque_world, 3, limits.max_torque_nm);
-  return c.verdict();
+  c.finite("force_world", m.force_world, 3);
+  c.finite("torque_world", m.torque_world, 3);
+  c.finite("energy_in", m.energy_in, 3);
+  c.finite("energy_out", m.energy_out, 3);
+  c.finite("target_drift", m.target_drift, 3);
+  if (!c.finiteSoFar()) return reasonOf(c.verdict());
+  c.nonNegative("energy_in", m.energy_in, 3, limits.max_energy_j);
+  c.nonNegative("energy_out", m.energy_out, 3, limits.max_energy_j);
+  c.norm("target_drift", m.target_drift, 3, limits.max_drift_m);
+  c.norm("force_world", m.force_world, 3, limits.max_force_n);
+  c.norm("torque_world", m.torque_world, 3, limits.max_torque_nm);
+  return reasonOf(c.verdict());
 }
 
 std::optional<RejectReason> checkContent(const tether_RobotStatus& m, const StatusLimits& limits) {
   ContentCheck c;
-  c.finite(m.mpc_rate_hz);
-  c.finite(m.mpc_solve_time_s);
-  c.finite(m.policy_age_s);
-  checkPose(c, m.ee_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
-  checkPose(c, m.base_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
-  c.require(m.mode >= tether_ROBOT_MODE_RUNNING && m.mode <= tether_ROBOT_MODE_FAULT);
-  c.require(m.controller_mode >= tether_CONTROLLER_BASELINE &&
+  c.finite("mpc_rate_hz", m.mpc_rate_hz);
+  c.finite("mpc_solve_time_s", m.mpc_solve_time_s);
+  c.finite("policy_age_s", m.policy_age_s);
+  checkPose(c, "ee_pose_world", m.ee_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
+  checkPose(c, "base_pose_world", m.base_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
+  c.require("mode", m.mode >= tether_ROBOT_MODE_RUNNING && m.mode <= tether_ROBOT_MODE_FAULT);
+  c.require("controller_mode", m.controller_mode >= tether_CONTROLLER_BASELINE &&
             m.controller_mode <= tether_CONTROLLER_ORACLE);
-  return c.verdict();
+  return reasonOf(c.verdict());
 }
 
 std::optional<RejectReason> checkContent(const tether_RobotState& m,
                                          const RobotStateLimits& limits) {
-  ContentCheck c;
-  const std::size_t n = usedJoints(c, m.num_joints);
-  c.finite(m.q, n);
-  c.finite(m.dq, n);
-  c.finite(m.tau, n);
-  c.finite(m.base_twist_world, 6);
-  c.finite(m.ft_force_world, 3);
-  c.finite(m.ft_torque_world, 3);
-  checkPose(c, m.base_pose_world, 1e6, 1e-3);
-  if (!c.finiteSoFar()) return c.verdict();
-  c.each(m.q, n, limits.max_abs_position);
-  c.each(m.dq, n, limits.max_abs_velocity);
-  c.each(m.tau, n, limits.max_abs_torque_nm);
-  return c.verdict();
+  return reasonOf(check(m, limits));
 }
 
 std::optional<RejectReason> checkContent(const tether_JointCommand& m,
                                          const JointCommandLimits& limits) {
-  ContentCheck c;
-  const std::size_t n = usedJoints(c, m.num_joints);
-  c.finite(m.tau_ff, n);
-  c.finite(m.q_ref, n);
-  c.finite(m.dq_ref, n);
-  c.finite(m.kp, n);
-  c.finite(m.kd, n);
-  if (!c.finiteSoFar()) return c.verdict();
-  c.each(m.tau_ff, n, limits.max_abs_torque_nm);
-  c.each(m.q_ref, n, limits.max_abs_position);
-  c.each(m.dq_ref, n, limits.max_abs_velocity);
-  c.each(m.kp, n, limits.max_gain);
-  c.each(m.kd, n, limits.max_gain);
-  for (std::size_t i = 0; i < n; ++i) c.require(m.kp[i] >= 0.0 && m.kd[i] >= 0.0);
-  return c.verdict();
+  return reasonOf(check(m, limits));
 }
 
 SampleGate::SampleGate(std::string stream, FreshnessLimits freshness, TimeNs log_interval)

@@ -10,25 +10,12 @@
 
 #include "common/clock.hpp"
 #include "common/log.hpp"
+#include "protocol/content_check.hpp"
 #include "protocol/idl/tether.h"
 #include "protocol/peer_clock.hpp"
 #include "protocol/sequence_tracker.hpp"
 
 namespace tether {
-
-enum class RejectReason : std::uint8_t {
-  kNotANumber,
-  kInfinite,
-  kOutOfBounds,
-  kStale,
-  kFuture,
-  kDuplicate,
-  kReordered,
-};
-inline constexpr std::size_t kRejectReasonCount = 7;
-
-/// "not_a_number", "infinite", "out_of_bounds", "stale", "future", "duplicate", "reordered".
-const char* rejectReasonName(RejectReason reason);
 
 struct RejectCounts {
   std::array<std::uint64_t, kRejectReasonCount> count{};
@@ -176,6 +163,12 @@ class Validator {
   /// The content checks alone (e.g. before the sample's echo feeds the peer clock).
   std::optional<RejectReason> checkContentOnly(const T& m) const {
     return checkContent(m, limits_);
+  }
+  /// The freshness and sequence checks of a sample whose content was judged already (by its
+  /// codec's decode, or on arrival), with that verdict.
+  std::optional<RejectReason> checkJudged(std::uint64_t seq, TimeNs stamp, TimeNs now,
+                                          std::optional<RejectReason> content) {
+    return gate_.check(seq, stamp, now, content);
   }
   void judgeFreshnessWith(PeerClock* clock) { gate_.judgeFreshnessWith(clock); }
   /// See SampleGate::restartSequence().

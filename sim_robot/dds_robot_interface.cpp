@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "protocol/robot_interface.hpp"
+#include "protocol/state_codec.hpp"
 #include "sim_robot/robot_state_conversion.hpp"
 
 namespace tether {
@@ -26,6 +27,7 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot, int n
         "sim_robot: " + std::to_string(num_joints) +
         " joints do not fit the wire's MAX_JOINTS = " + std::to_string(tether_MAX_JOINTS));
   }
+  command_.setJoints(num_joints);
 }
 
 namespace {
@@ -59,7 +61,8 @@ DdsRobotInterface::DdsRobotInterface(int domain, const std::string& robot,
 }
 
 void DdsRobotInterface::publish(const SimState& state) {
-  toRobotState(state, ++seq_, clock_.now(), num_joints_, state_msg_);
+  toRobotStateSample(state, ++seq_, clock_.now(), num_joints_, state_);
+  encode(state_, state_msg_);
   writer_.write(state_msg_);
 }
 
@@ -71,8 +74,9 @@ bool DdsRobotInterface::poll(TimeNs max_age) {
       if (taken_from_ != 0) validator_.restartSequence();
       taken_from_ = info.publication_handle;
     }
-    if (!validator_.accept(sample, now)) return;
-    command_ = sample;
+    // The content was checked on arrival (filter_): freshness and sequence remain.
+    if (validator_.checkJudged(sample.seq, sample.stamp_ns, now, std::nullopt)) return;
+    decodeChecked(sample, command_);
     have_command_ = true;
     command_received_ = now;
   });

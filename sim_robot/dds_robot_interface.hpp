@@ -19,6 +19,7 @@
 #include "common/clock.hpp"
 #include "protocol/arrival_filter.hpp"
 #include "protocol/dds.hpp"
+#include "protocol/robot_samples.hpp"
 #include "protocol/security.hpp"
 #include "protocol/validation.hpp"
 #include "sim_robot/sim_world.hpp"
@@ -61,7 +62,7 @@ class DdsRobotInterface {
   /// The command writer bound to; its participant once poll() has named it.
   const WriterBinding& commandBinding() const { return binding_; }
   /// The newest accepted command (zero before the first).
-  const tether_JointCommand& command() const { return command_; }
+  const JointCommandSample& command() const { return command_; }
   /// Sender restarts the validator refused (see SampleGate).
   std::uint64_t restartsRefused() const { return validator_.restartsRefused(); }
   const std::string& stateTopic() const { return state_topic_.name(); }
@@ -81,8 +82,9 @@ class DdsRobotInterface {
   ArrivalFilter<tether_JointCommand, JointCommandLimits> filter_;
   Reader<tether_JointCommand> reader_;
   JointCommandValidator validator_;
+  RobotStateSample state_{};
   tether_RobotState state_msg_{};
-  tether_JointCommand command_{};
+  JointCommandSample command_;
   bool have_command_ = false;
   TimeNs command_received_ = 0;
   dds_instance_handle_t taken_from_ = 0;  // the writer of the last command taken

@@ -44,7 +44,7 @@ class HoldController {
   /// PD + gravity compensation (simulator order). Allocates nothing.
   const Eigen::VectorXd& torque(const SimState& state);
 
-  /// Model configuration q for a simulator state (base: position and ZYX Euler angles).
+  /// Model configuration q for a simulator state (base: floatingBaseCoordinates, yaw in (-pi, pi]).
   void toModelConfiguration(const SimState& state, Eigen::VectorXd& q) const;
   const Eigen::VectorXd& kp() const { return kp_; }
   const Eigen::VectorXd& kd() const { return kd_; }

@@ -8,7 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/rate_loop.hpp"
-#include "protocol/validation.hpp"
+#include "protocol/state_codec.hpp"
 #include "sim_robot/realtime_pacer.hpp"
 #include "sim_robot/robot_state_conversion.hpp"
 
@@ -61,28 +61,28 @@ InProcessRobot::~InProcessRobot() {
   stop();
 }
 
-bool InProcessRobot::latestState(tether_RobotState& out) {
+bool InProcessRobot::latestState(RobotStateSample& out) {
   states_.update();
   if (!states_.hasValue()) return false;
   out = states_.read();
   return true;
 }
 
-void InProcessRobot::sendCommand(const tether_JointCommand& command) {
+void InProcessRobot::sendCommand(const JointCommandSample& command) {
   const TimeNs now = clock_.now();
-  const bool wrong_count = static_cast<int>(command.num_joints) != num_joints_;
-  const std::optional<RejectReason> content =
-      wrong_count ? std::nullopt : checkContent(command, JointCommandLimits{});
+  const bool wrong_count = command.numJoints() != num_joints_;
+  const std::optional<ContentError> content =
+      wrong_count ? std::nullopt : check(command, JointCommandLimits{});
   if (wrong_count || content) {
     commands_rejected_.fetch_add(1, std::memory_order_relaxed);
     if (reject_log_.allow(now)) {
       if (wrong_count) {
         spdlog::warn(
             "sim_robot: in-process command for {} joints, the robot has {} (dropped; {} more)",
-            command.num_joints, num_joints_, reject_log_.suppressed());
+            command.numJoints(), num_joints_, reject_log_.suppressed());
       } else {
         spdlog::warn("sim_robot: in-process command rejected: {} (dropped; {} more)",
-                     rejectReasonName(*content), reject_log_.suppressed());
+                     tether::describe(*content), reject_log_.suppressed());
       }
     }
     return;
@@ -135,7 +135,8 @@ void InProcessRobot::publishState() {
 }
 
 void InProcessRobot::publishMeasurement() {
-  toRobotState(world_.measurement(), ++state_seq_, clock_.now(), num_joints_, states_.writeSlot());
+  toRobotStateSample(world_.measurement(), ++state_seq_, clock_.now(), num_joints_,
+                     states_.writeSlot());
   states_.publish();
 }
 

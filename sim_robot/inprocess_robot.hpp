@@ -64,10 +64,10 @@ class InProcessRobot final : public RobotInterface {
 
   // ---- RobotInterface (one caller thread each; never blocks on the physics) ----
   /// The measurement after the newest physics step, stamped with the Clock at that step.
-  bool latestState(tether_RobotState& out) override;
+  bool latestState(RobotStateSample& out) override;
   /// Taken by the next physics step. A command for another joint count or with numbers the
   /// protocol's validation refuses (NaN, out of bounds) is dropped and counted.
-  void sendCommand(const tether_JointCommand& command) override;
+  void sendCommand(const JointCommandSample& command) override;
   std::string describe() const override;
 
   // ---- lockstep ----
@@ -110,7 +110,7 @@ class InProcessRobot final : public RobotInterface {
 
  private:
   struct TimedCommand {
-    tether_JointCommand command{};
+    JointCommandSample command;
     TimeNs received = 0;
   };
 
@@ -128,7 +128,7 @@ class InProcessRobot final : public RobotInterface {
   Eigen::VectorXd zero_;
 
   TripleBuffer<TimedCommand> commands_;     // caller -> physics
-  TripleBuffer<tether_RobotState> states_;  // physics -> caller
+  TripleBuffer<RobotStateSample> states_;   // physics -> caller
   bool have_command_ = false;               // physics-owned
   bool in_fallback_ = false;                // physics-owned: frozen at the posture it had then
   std::uint64_t state_seq_ = 0;             // physics-owned

@@ -8,38 +8,34 @@
 
 #include <Eigen/Geometry>
 
+#include "protocol/state_codec.hpp"
+
 namespace tether {
 
-void toRobotState(const SimState& state, std::uint64_t seq, TimeNs stamp, int num_joints,
-                  tether_RobotState& out) {
+void toRobotStateSample(const SimState& state, std::uint64_t seq, TimeNs stamp, int num_joints,
+                        RobotStateSample& out) {
   out.seq = seq;
   out.stamp_ns = stamp;
-  out.num_joints = static_cast<std::uint32_t>(num_joints);
-  for (int j = 0; j < num_joints; ++j) {
-    out.q[j] = state.joint_position(j);
-    out.dq[j] = state.joint_velocity(j);
-    out.tau[j] = state.joint_torque(j);
-  }
-  const Eigen::Quaterniond orientation(state.base_pose_world.rotation);
-  for (int i = 0; i < 3; ++i) {
-    out.base_pose_world.position[i] = state.base_pose_world.translation(i);
-    out.base_twist_world[i] = state.base_linear_velocity_world(i);
-    out.base_twist_world[3 + i] = state.base_angular_velocity_world(i);
-  }
-  out.base_pose_world.orientation[0] = orientation.w();
-  out.base_pose_world.orientation[1] = orientation.x();
-  out.base_pose_world.orientation[2] = orientation.y();
-  out.base_pose_world.orientation[3] = orientation.z();
+  out.q = state.joint_position.head(num_joints);
+  out.dq = state.joint_velocity.head(num_joints);
+  out.tau = state.joint_torque.head(num_joints);
+  out.base_position = state.base_pose_world.translation;
+  out.base_orientation = Eigen::Quaterniond(state.base_pose_world.rotation);
+  out.base_linear_velocity = state.base_linear_velocity_world;
+  out.base_angular_velocity = state.base_angular_velocity_world;
   for (std::size_t k = 0; k < tether_MAX_CONTACTS; ++k) {
     out.contact[k] = k < state.feet.size() && state.feet[k].in_contact;
   }
   const Eigen::Matrix3d& R = state.ft_sensor_pose_world.rotation;
-  const Eigen::Vector3d force = R * state.ft_wrench_sensor.head<3>();
-  const Eigen::Vector3d torque = R * state.ft_wrench_sensor.tail<3>();
-  for (int i = 0; i < 3; ++i) {
-    out.ft_force_world[i] = force(i);
-    out.ft_torque_world[i] = torque(i);
-  }
+  out.ft_force = R * state.ft_wrench_sensor.head<3>();
+  out.ft_torque = R * state.ft_wrench_sensor.tail<3>();
+}
+
+void toRobotState(const SimState& state, std::uint64_t seq, TimeNs stamp, int num_joints,
+                  tether_RobotState& out) {
+  RobotStateSample sample;
+  toRobotStateSample(state, seq, stamp, num_joints, sample);
+  encode(sample, out);
 }
 
 int checkWireJointOrder(const SimWorld& world, const RobotModel& model) {

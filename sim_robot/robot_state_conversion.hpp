@@ -1,19 +1,23 @@
 #pragma once
-// The simulator's state on the wire: one SimState as the tether_RobotState that a hardware driver
-// would publish (joints in SimWorld::jointNames() order, base orientation as a quaternion, the F/T
-// wrench rotated into F_w).
+// The simulator's state as a robot interface reports it: one SimState as the RobotStateSample a
+// hardware driver would measure (joints in SimWorld::jointNames() order, base orientation as a
+// quaternion, the F/T wrench rotated into F_w), and as the tether_RobotState it would publish.
 
 #include <cstdint>
 
 #include "common/clock.hpp"
 #include "common/model/robot_model.hpp"
 #include "protocol/idl/tether.h"
+#include "protocol/robot_samples.hpp"
 #include "sim_robot/sim_world.hpp"
 
 namespace tether {
 
-/// Fills every field of out; num_joints (<= tether_MAX_JOINTS) entries of the joint arrays, the
-/// rest left as they were. Allocates nothing.
+/// Fills every field of out, num_joints (<= tether_MAX_JOINTS) joints. Allocates nothing.
+void toRobotStateSample(const SimState& state, std::uint64_t seq, TimeNs stamp, int num_joints,
+                        RobotStateSample& out);
+/// The same on the wire (encode of toRobotStateSample): every field of out; num_joints entries of
+/// the joint arrays, the rest left as they were. Allocates nothing.
 void toRobotState(const SimState& state, std::uint64_t seq, TimeNs stamp, int num_joints,
                   tether_RobotState& out);
 

@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "protocol/state_codec.hpp"
+
 namespace tether {
 
 DdsRobotClient::DdsRobotClient(Participant& participant, const std::string& robot, int num_joints,
@@ -101,7 +103,7 @@ void DdsRobotClient::pollJointNames(TimeNs now) {
   }
 }
 
-bool DdsRobotClient::latestState(tether_RobotState& out) {
+bool DdsRobotClient::latestState(RobotStateSample& out) {
   const TimeNs now = clock_.now();
   if (!joint_names_.empty()) pollJointNames(now);
   // Until the names are known to match (or 2 s have shown that none come), no state is taken.
@@ -118,12 +120,13 @@ bool DdsRobotClient::latestState(tether_RobotState& out) {
       if (taken_from_ != 0) validator_.restartSequence();
       taken_from_ = info.publication_handle;
     }
-    if (!validator_.accept(sample, now)) {
+    // The content was checked on arrival (filter_): freshness and sequence remain.
+    if (validator_.checkJudged(sample.seq, sample.stamp_ns, now, std::nullopt)) {
       rejected_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     accepted_.fetch_add(1, std::memory_order_relaxed);
-    newest_ = sample;
+    decodeChecked(sample, newest_);
     have_state_ = true;
     newest_taken_.store(now, std::memory_order_relaxed);
     any_state_.store(true, std::memory_order_release);
@@ -139,23 +142,23 @@ bool DdsRobotClient::latestState(tether_RobotState& out) {
   return true;
 }
 
-void DdsRobotClient::sendCommand(const tether_JointCommand& command) {
+void DdsRobotClient::sendCommand(const JointCommandSample& command) {
   const JointNamesCheck check = names_check_.load(std::memory_order_relaxed);
   if (check == JointNamesCheck::kMismatch || check == JointNamesCheck::kAwaiting) {
     commands_dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  if (static_cast<int>(command.num_joints) != num_joints_) {
+  if (command.numJoints() != num_joints_) {
     commands_dropped_.fetch_add(1, std::memory_order_relaxed);
     const TimeNs now = clock_.now();
     if (wrong_command_log_.allow(now)) {
       spdlog::warn("robot_server: {}: command for {} joints, the robot has {} (not sent; {} more)",
-                   command_topic_.name(), command.num_joints, num_joints_,
+                   command_topic_.name(), command.numJoints(), num_joints_,
                    wrong_command_log_.suppressed());
     }
     return;
   }
-  outgoing_ = command;
+  encode(command, outgoing_);
   outgoing_.seq = ++command_seq_;
   outgoing_.stamp_ns = clock_.now();
   if (writer_.write(outgoing_)) {

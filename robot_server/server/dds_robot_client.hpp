@@ -1,7 +1,7 @@
 #pragma once
 // The robot over DDS, as the robot server drives it: reads tether_RobotState on
-// "tether/<robot>/state" (validated, newest kept) and writes tether_JointCommand on
-// "tether/<robot>/command", the streams sim_robot --dds and a hardware driver serve. States are
+// "tether/<robot>/state" (validated, decoded, newest kept) and writes tether_JointCommand on
+// "tether/<robot>/command" (encoded), the streams sim_robot --dds and a hardware driver serve. States are
 // judged on arrival (joint count, content, and only the bound robot interface's writer: see
 // protocol/arrival_filter.hpp), so a rejected state never displaces the newest valid one.
 // Given the model's joint names, it checks them against the robot interface's
@@ -48,10 +48,10 @@ class DdsRobotClient final : public RobotInterface {
 
   /// Takes the pending states (here, on the caller's thread), validates each and copies the newest
   /// accepted one so far into out. Allocates nothing.
-  bool latestState(tether_RobotState& out) override;
+  bool latestState(RobotStateSample& out) override;
   /// Writes the command with seq (+1 per command) and stamp_ns (the Clock now) set. A command for
   /// another joint count is dropped and counted. Allocates nothing.
-  void sendCommand(const tether_JointCommand& command) override;
+  void sendCommand(const JointCommandSample& command) override;
   /// "DDS tether/<robot>/{state,command} on domain <d>".
   std::string describe() const override;
 
@@ -101,7 +101,7 @@ class DdsRobotClient final : public RobotInterface {
   Reader<tether_RobotJoints> joints_reader_;
   RobotStateValidator validator_;
   std::string log_name_;  // "robot_server: <state topic>"
-  tether_RobotState newest_{};
+  RobotStateSample newest_;
   bool have_state_ = false;
   dds_instance_handle_t taken_from_ = 0;  // the writer of the last state taken
   tether_JointCommand outgoing_{};

@@ -4,7 +4,7 @@
 
 #include "common/model/dynamics.hpp"
 #include "common/model/kinematics.hpp"
-#include "common/rotations.hpp"
+#include "protocol/state_codec.hpp"
 
 namespace tether {
 
@@ -30,9 +30,9 @@ StateEstimator::StateEstimator(const RobotSetup& robot, TimeNs timeout)
                      robot.toolLoad(), timeout) {}
 
 StateStatus StateEstimator::update(RobotInterface& robot, TimeNs now) {
-  if (!robot.latestState(msg_)) return StateStatus::kSilent;
-  if (msg_.seq != last_seq_ || !have_state_) {
-    last_seq_ = msg_.seq;
+  if (!robot.latestState(sample_)) return StateStatus::kSilent;
+  if (sample_.seq != last_seq_ || !have_state_) {
+    last_seq_ = sample_.seq;
     last_time_ = now;
   } else if (now - last_time_ > timeout_) {
     return StateStatus::kSilent;
@@ -41,17 +41,18 @@ StateStatus StateEstimator::update(RobotInterface& robot, TimeNs now) {
 }
 
 StateStatus StateEstimator::decode() {
-  if (static_cast<int>(msg_.num_joints) != nj_) {
-    fault_ = "robot reports " + std::to_string(msg_.num_joints) + " joints, the model has " +
+  if (sample_.numJoints() != nj_) {
+    fault_ = "robot reports " + std::to_string(sample_.numJoints()) + " joints, the model has " +
              std::to_string(nj_);
     return StateStatus::kFault;
   }
-  if (floating_) decodeBase(msg_);
-  const int nb = model_.num_base_dofs;
-  for (int j = 0; j < nj_; ++j) {
-    state_.q(nb + j) = msg_.q[j];
-    state_.v(nb + j) = msg_.dq[j];
+  modelConfiguration(sample_, model_.num_base_dofs, state_.q);
+  if (floating_) {
+    // The yaw continues from the previous state's across +-pi (the MPC's state is continuous).
+    if (have_state_) state_.q(3) = unwrapYaw(state_.q(3), last_yaw_);
+    last_yaw_ = state_.q(3);
   }
+  modelVelocity(sample_, model_.num_base_dofs, state_.q, state_.v);
   have_state_ = true;
   if (!state_.q.allFinite() || !state_.v.allFinite()) {
     fault_ = "non-finite robot state";
@@ -59,21 +60,6 @@ StateStatus StateEstimator::decode() {
   }
   updateKinematics();
   return StateStatus::kFresh;
-}
-
-void StateEstimator::decodeBase(const tether_RobotState& msg) {
-  const tether_Pose& pose = msg.base_pose_world;
-  const Eigen::Quaterniond orientation(pose.orientation[0], pose.orientation[1],
-                                       pose.orientation[2], pose.orientation[3]);
-  const Eigen::Matrix3d R = orientation.normalized().toRotationMatrix();
-  Eigen::Vector3d euler = rotationToEulerZyx<double>(R);
-  euler(0) = have_state_ ? last_yaw_ + wrapAngle(euler(0) - last_yaw_) : euler(0);
-  last_yaw_ = euler(0);
-  state_.q.head<3>() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-  state_.q.segment<3>(3) = euler;
-  state_.v.head<3>() = Eigen::Map<const Eigen::Vector3d>(msg.base_twist_world);
-  state_.v.segment<3>(3) = angularVelocityWorldToEulerZyxRates<double>(euler) *
-                           Eigen::Map<const Eigen::Vector3d>(msg.base_twist_world + 3);
 }
 
 void StateEstimator::updateKinematics() {
@@ -100,8 +86,8 @@ void StateEstimator::updateKinematics() {
     s.contact_torque.setZero();
     return;
   }
-  s.contact_force = Eigen::Map<const Eigen::Vector3d>(msg_.ft_force_world);
-  s.contact_torque = Eigen::Map<const Eigen::Vector3d>(msg_.ft_torque_world);
+  s.contact_force = sample_.ft_force;
+  s.contact_torque = sample_.ft_torque;
   tool_.compensate(data_.frame_placement[ft_frame_].rotation, m.gravity_world, s.contact_force,
                    s.contact_torque);
 }

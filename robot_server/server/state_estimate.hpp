@@ -1,6 +1,7 @@
 #pragma once
-// The state estimate: the robot's wire state -> the WBC's measured state (q, v), the MPC's state
-// x, the end-effector, the feet and the contact wrench at the F/T sensor.
+// The state estimate: the robot's measured state -> the WBC's measured state (q, v; the model's
+// coordinates by protocol/state_codec.hpp, the yaw unwrapped here), the MPC's state x, the
+// end-effector, the feet and the contact wrench at the F/T sensor.
 
 #include <string>
 #include <vector>
@@ -12,7 +13,6 @@
 #include "common/model/robot_model.hpp"
 #include "common/model/robot_setup.hpp"
 #include "common/model/tool_load.hpp"
-#include "protocol/idl/tether.h"
 #include "protocol/robot_interface.hpp"
 #include "robot_server/server/target_governor.hpp"
 
@@ -56,7 +56,6 @@ class StateEstimator {
 
  private:
   StateStatus decode();
-  void decodeBase(const tether_RobotState& msg);
   void updateKinematics();
 
   const RobotModel& model_;
@@ -69,7 +68,7 @@ class StateEstimator {
   TimeNs timeout_;
   RobotData data_;
 
-  tether_RobotState msg_{};
+  RobotStateSample sample_;
   std::uint64_t last_seq_ = 0;
   TimeNs last_time_ = 0;
   bool have_state_ = false;

@@ -59,7 +59,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
       u_(Eigen::VectorXd::Zero(ocp().problem->dynamics().inputDim())) {
   const RobotModel& m = model();
   const int nj = jointCount(robot());
-  command_.num_joints = static_cast<std::uint32_t>(nj);
+  command_.setJoints(nj);
   last_.legged = robot().floating();
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,

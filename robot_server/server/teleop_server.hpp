@@ -154,7 +154,7 @@ class TeleopServer {
   bool restart_from_robot_ = false;
   std::string fault_message_;
   Eigen::VectorXd u_;  // the WBC input from the policy
-  tether_JointCommand command_{};
+  JointCommandSample command_;  // sized to the robot's joints
   tether_WrenchFeedback wrench_{};
   TickRecord last_;
 };

@@ -10,19 +10,19 @@ namespace tether {
 namespace {
 
 TEST(CommandTorque, IsFeedForwardPlusPdByHand) {
-  tether_JointCommand c{};
-  c.num_joints = 3;
+  JointCommandSample c;
+  c.setJoints(3);
   const double tau_ff[3] = {1.0, -2.0, 0.5};
   const double kp[3] = {100.0, 50.0, 0.0};
   const double kd[3] = {2.0, 1.0, 3.0};
   const double q_ref[3] = {0.1, -0.2, 0.3};
   const double dq_ref[3] = {0.0, 0.5, -1.0};
   for (int j = 0; j < 3; ++j) {
-    c.tau_ff[j] = tau_ff[j];
-    c.kp[j] = kp[j];
-    c.kd[j] = kd[j];
-    c.q_ref[j] = q_ref[j];
-    c.dq_ref[j] = dq_ref[j];
+    c.tau_ff(j) = tau_ff[j];
+    c.kp(j) = kp[j];
+    c.kd(j) = kd[j];
+    c.q_ref(j) = q_ref[j];
+    c.dq_ref(j) = dq_ref[j];
   }
   const Eigen::Vector3d q(0.05, -0.1, 0.3);
   const Eigen::Vector3d dq(0.2, 0.5, 1.0);

@@ -45,25 +45,25 @@ inline ServerSettings serverSettingsFor(const std::string& urdf,
 class CorruptibleRobot final : public RobotInterface {
  public:
   explicit CorruptibleRobot(RobotInterface& robot) : robot_(robot) {}
-  bool latestState(tether_RobotState& out) override {
+  bool latestState(RobotStateSample& out) override {
     if (!robot_.latestState(out)) return false;
-    if (corrupt_) out.dq[0] = std::nan("");
+    if (corrupt_) out.dq(0) = std::nan("");
     return true;
   }
-  void sendCommand(const tether_JointCommand& command) override {
+  void sendCommand(const JointCommandSample& command) override {
     last_command_ = command;
     ++commands_;
     robot_.sendCommand(command);
   }
   std::string describe() const override { return robot_.describe(); }
   void setCorrupt(bool corrupt) { corrupt_ = corrupt; }
-  const tether_JointCommand& lastCommand() const { return last_command_; }
+  const JointCommandSample& lastCommand() const { return last_command_; }
   std::uint64_t commands() const { return commands_; }
 
  private:
   RobotInterface& robot_;
   bool corrupt_ = false;
-  tether_JointCommand last_command_{};
+  JointCommandSample last_command_;
   std::uint64_t commands_ = 0;
 };
 

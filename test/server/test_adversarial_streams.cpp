@@ -78,7 +78,7 @@ TEST(AdversarialStreams, RejectedStatesNeverDisplaceTheRealStream) {
   ASSERT_TRUE(waitFor([&] { return real.matchedReaders() > 0 && flood.matchedReaders() > 0; }, 5));
 
   std::uint64_t seq = 0;
-  tether_RobotState s{};
+  RobotStateSample s;
   ASSERT_TRUE(waitFor(
       [&] {
         real.write(realState(++seq, clock.now()));
@@ -116,7 +116,7 @@ TEST(AdversarialStreams, RejectedStatesNeverDisplaceTheRealStream) {
     max_age = std::max(max_age, age);
     if (age > kStateTimeout && !silent) ++silent_episodes;
     silent = age > kStateTimeout;
-    EXPECT_EQ(s.num_joints, static_cast<std::uint32_t>(kJoints));
+    EXPECT_EQ(s.numJoints(), kJoints);
     EXPECT_LT(s.seq, std::uint64_t{1} << 62);
     clock.sleepUntil(clock.now() + 1'000'000);
   }
@@ -188,7 +188,7 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
     forger.write(command(++forged, clock.now(), 0.0));  // zero torque: the robot would fall
     forger.write(command(++forged, clock.now(), -1.0));
     sim.poll(kNsPerSecond);
-    if (sim.command().seq >= (std::uint64_t{1} << 62) || sim.command().tau_ff[0] != 1.0) {
+    if (sim.command().seq >= (std::uint64_t{1} << 62) || sim.command().tau_ff(0) != 1.0) {
       ++hostile_accepted;
     }
     clock.sleepUntil(clock.now() + 1'000'000);
@@ -204,11 +204,11 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
       "from it; applied seq %llu tau_ff[0] %.1f\n",
       2 * kRounds, static_cast<unsigned long long>(sim.foreignCommands()),
       static_cast<unsigned long long>(hostile_accepted),
-      static_cast<unsigned long long>(sim.command().seq), sim.command().tau_ff[0]);
+      static_cast<unsigned long long>(sim.command().seq), sim.command().tau_ff(0));
   EXPECT_EQ(hostile_accepted, 0u);
   EXPECT_EQ(sim.foreignCommands(), 2u * kRounds);
   EXPECT_EQ(sim.command().seq, seq);
-  EXPECT_EQ(sim.command().tau_ff[0], 1.0);
+  EXPECT_EQ(sim.command().tau_ff(0), 1.0);
   EXPECT_EQ(sim.commandBinding().boundParticipant(), server_guid);
   ASSERT_EQ(sim.commandBinding().refusedParticipantCount(), 1u);
   EXPECT_EQ(sim.commandBinding().refusedParticipant(0), participantGuid(hostile));
@@ -231,7 +231,7 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
       [&] {
         restarted_writer.write(command(++seq2, clock.now(), 2.0));
         sim.poll(kNsPerSecond);
-        return sim.command().tau_ff[0] == 2.0;
+        return sim.command().tau_ff(0) == 2.0;
       },
       5));
   EXPECT_LE(sim.command().seq, seq2);
@@ -241,7 +241,7 @@ TEST(AdversarialStreams, CommandsOnlyFromTheBoundRobotServer) {
     restarted_writer.write(command(++seq2, clock.now(), 2.0));
     forger.write(command(++forged, clock.now(), 0.0));
     sim.poll(kNsPerSecond);
-    EXPECT_EQ(sim.command().tau_ff[0], 2.0);
+    EXPECT_EQ(sim.command().tau_ff(0), 2.0);
     clock.sleepUntil(clock.now() + 1'000'000);
   }
   ASSERT_TRUE(waitFor(

@@ -49,7 +49,7 @@ TEST(DdsRobotClient, DrivesTheSimulatorOverDdsAndReadsItsState) {
   DdsRobotClient client(server_participant, "ri_dds_drive", n, clock);
   EXPECT_EQ(client.describe(), "DDS tether/ri_dds_drive/{state,command} on domain 185");
   EXPECT_EQ(client.newestStateAge(), DdsRobotClient::kNoState);
-  tether_RobotState s{};
+  RobotStateSample s;
   EXPECT_FALSE(client.latestState(s));
   ASSERT_TRUE(waitFor(
       [&] { return client.stateWritersMatched() > 0 && client.commandReadersMatched() > 0; }));
@@ -58,7 +58,7 @@ TEST(DdsRobotClient, DrivesTheSimulatorOverDdsAndReadsItsState) {
   const Eigen::VectorXd gravity = twin.hold.gravityCompensation(twin.world.state());
   Eigen::VectorXd q_ref = twin.hold.nominalJointPosition();
   q_ref(0) += 0.3;
-  const tether_JointCommand command =
+  const JointCommandSample command =
       pdCommand(gravity, q_ref, Eigen::VectorXd::Zero(n), twin.hold.kp(), twin.hold.kd());
   Eigen::VectorXd tau(n);
   constexpr int kSteps = 1000;
@@ -66,7 +66,7 @@ TEST(DdsRobotClient, DrivesTheSimulatorOverDdsAndReadsItsState) {
     sim.publish(sim_rig.world.measurement());
     ASSERT_TRUE(waitFor([&] { return client.latestState(s) && s.seq == sim.published(); }))
         << "state " << sim.published() << " did not arrive";
-    for (int j = 0; j < n; ++j) ASSERT_EQ(s.q[j], sim_rig.world.measurement().joint_position(j));
+    for (int j = 0; j < n; ++j) ASSERT_EQ(s.q(j), sim_rig.world.measurement().joint_position(j));
     client.sendCommand(command);  // its seq and stamp are the client's
     ASSERT_TRUE(waitFor([&] {
       sim.poll(kNsPerSecond);
@@ -91,8 +91,8 @@ TEST(DdsRobotClient, DrivesTheSimulatorOverDdsAndReadsItsState) {
   EXPECT_GE(client.newestStateAge(), 30'000'000);
 
   // A command for another joint count is not sent.
-  tether_JointCommand wrong = command;
-  wrong.num_joints = 3;
+  JointCommandSample wrong = command;
+  wrong.setJoints(3);
   client.sendCommand(wrong);
   EXPECT_EQ(client.commandsSent(), static_cast<std::uint64_t>(kSteps));
   EXPECT_EQ(client.commandsDropped(), 1u);
@@ -116,7 +116,7 @@ TEST(DdsRobotClient, RejectsAndCountsBadStates) {
   for (int j = 0; j < kJoints; ++j) good.q[j] = 0.5 + j;
   good.base_pose_world.orientation[0] = 1.0;
   std::uint64_t seq = 0;
-  tether_RobotState s{};
+  RobotStateSample s;
   const auto send = [&](tether_RobotState m, std::uint64_t expected_handled) {
     m.seq = ++seq;
     if (m.stamp_ns == 0) m.stamp_ns = clock.now();
@@ -129,7 +129,7 @@ TEST(DdsRobotClient, RejectsAndCountsBadStates) {
 
   ASSERT_TRUE(send(good, 1));
   ASSERT_TRUE(client.latestState(s));
-  EXPECT_EQ(s.q[5], 5.5);
+  EXPECT_EQ(s.q(5), 5.5);
 
   tether_RobotState wrong_count = good;
   wrong_count.num_joints = 18;
@@ -156,14 +156,14 @@ TEST(DdsRobotClient, RejectsAndCountsBadStates) {
   EXPECT_EQ(client.rejects()[RejectReason::kOutOfBounds], 1u);
   ASSERT_TRUE(client.latestState(s));
   EXPECT_EQ(s.seq, 1u);  // none of the rejected ones
-  EXPECT_EQ(s.q[5], 5.5);
+  EXPECT_EQ(s.q(5), 5.5);
 
   tether_RobotState newer = good;
   newer.q[5] = 5.25;
   ASSERT_TRUE(send(newer, 6));
   ASSERT_TRUE(client.latestState(s));
   EXPECT_EQ(s.seq, seq);
-  EXPECT_EQ(s.q[5], 5.25);
+  EXPECT_EQ(s.q(5), 5.25);
   EXPECT_EQ(client.statesAccepted(), 2u);
 }
 

@@ -354,25 +354,25 @@ TEST(ServerLockstep, ANonFiniteStateNeverReachesTheTorquesAndEstopDamps) {
   LockstepRig rig(settings);
   rig.run(0.5);
   auto commandFinite = [&] {
-    const tether_JointCommand& c = rig.interface().lastCommand();
-    for (std::uint32_t j = 0; j < c.num_joints; ++j) {
-      if (!std::isfinite(c.tau_ff[j]) || !std::isfinite(c.q_ref[j]) ||
-          !std::isfinite(c.dq_ref[j]) || !std::isfinite(c.kp[j]) || !std::isfinite(c.kd[j])) {
+    const JointCommandSample& c = rig.interface().lastCommand();
+    for (int j = 0; j < c.numJoints(); ++j) {
+      if (!std::isfinite(c.tau_ff(j)) || !std::isfinite(c.q_ref(j)) ||
+          !std::isfinite(c.dq_ref(j)) || !std::isfinite(c.kp(j)) || !std::isfinite(c.kd(j))) {
         return false;
       }
     }
-    return c.num_joints == 18;
+    return c.numJoints() == 18;
   };
   rig.interface().setCorrupt(true);
   bool all_finite = true;
   rig.run(0.05, {}, [&] { all_finite = all_finite && commandFinite(); });
   EXPECT_TRUE(all_finite);
   EXPECT_EQ(rig.server().mode(), ServerMode::kDamping);
-  const tether_JointCommand& damping = rig.interface().lastCommand();
+  const JointCommandSample& damping = rig.interface().lastCommand();
   for (int j = 0; j < 18; ++j) {
-    EXPECT_EQ(damping.tau_ff[j], 0.0);
-    EXPECT_EQ(damping.kp[j], 0.0);
-    EXPECT_GT(damping.kd[j], 0.0);
+    EXPECT_EQ(damping.tau_ff(j), 0.0);
+    EXPECT_EQ(damping.kp(j), 0.0);
+    EXPECT_GT(damping.kd(j), 0.0);
   }
   // The fault latches until cleared, even once the state is fine again.
   rig.interface().setCorrupt(false);
@@ -385,7 +385,7 @@ TEST(ServerLockstep, ANonFiniteStateNeverReachesTheTorquesAndEstopDamps) {
   rig.server().setEstop(true);
   rig.run(0.05);
   EXPECT_EQ(rig.server().mode(), ServerMode::kDamping);
-  EXPECT_EQ(rig.interface().lastCommand().kp[0], 0.0);
+  EXPECT_EQ(rig.interface().lastCommand().kp(0), 0.0);
   rig.server().setEstop(false);
   rig.run(0.5);
   EXPECT_NE(rig.server().mode(), ServerMode::kDamping);

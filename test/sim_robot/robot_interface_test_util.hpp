@@ -4,33 +4,30 @@
 
 #include <Eigen/Core>
 
-#include "protocol/idl/tether.h"
+#include "protocol/robot_samples.hpp"
 #include "sim_robot/sim_world.hpp"
 
 namespace tether::robot_interface_test {
 
-inline tether_JointCommand pdCommand(const Eigen::VectorXd& tau_ff, const Eigen::VectorXd& q_ref,
-                                     const Eigen::VectorXd& dq_ref, const Eigen::VectorXd& kp,
-                                     const Eigen::VectorXd& kd) {
-  tether_JointCommand c{};
-  c.num_joints = static_cast<std::uint32_t>(q_ref.size());
-  for (Eigen::Index j = 0; j < q_ref.size(); ++j) {
-    c.tau_ff[j] = tau_ff(j);
-    c.q_ref[j] = q_ref(j);
-    c.dq_ref[j] = dq_ref(j);
-    c.kp[j] = kp(j);
-    c.kd[j] = kd(j);
-  }
+inline JointCommandSample pdCommand(const Eigen::VectorXd& tau_ff, const Eigen::VectorXd& q_ref,
+                                    const Eigen::VectorXd& dq_ref, const Eigen::VectorXd& kp,
+                                    const Eigen::VectorXd& kd) {
+  JointCommandSample c;
+  c.tau_ff = tau_ff;
+  c.q_ref = q_ref;
+  c.dq_ref = dq_ref;
+  c.kp = kp;
+  c.kd = kd;
   return c;
 }
 
 /// The drive law at a simulator state, term by term as the IDL states it.
-inline Eigen::VectorXd driveTorque(const tether_JointCommand& c, const SimState& s) {
+inline Eigen::VectorXd driveTorque(const JointCommandSample& c, const SimState& s) {
   Eigen::VectorXd tau(s.joint_position.size());
   for (Eigen::Index j = 0; j < tau.size(); ++j) {
-    const double position_error = c.q_ref[j] - s.joint_position(j);
-    const double velocity_error = c.dq_ref[j] - s.joint_velocity(j);
-    tau(j) = c.tau_ff[j] + c.kp[j] * position_error + c.kd[j] * velocity_error;
+    const double position_error = c.q_ref(j) - s.joint_position(j);
+    const double velocity_error = c.dq_ref(j) - s.joint_velocity(j);
+    tau(j) = c.tau_ff(j) + c.kp(j) * position_error + c.kd(j) * velocity_error;
   }
   return tau;
 }

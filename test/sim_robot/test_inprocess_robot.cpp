@@ -24,8 +24,8 @@ using robot_interface_test::sameState;
 /// The command a controller would send at time t from a received state: the hold gains around a
 /// reference oscillating about the nominal pose, feed-forward 0.8 of the nominal gravity
 /// compensation plus 0.2 of the state's measured torques.
-tether_JointCommand oscillatingCommand(const sim_test::Rig& rig, const Eigen::VectorXd& gravity,
-                                       double t, const double* measured_tau) {
+JointCommandSample oscillatingCommand(const sim_test::Rig& rig, const Eigen::VectorXd& gravity,
+                                       double t, const Eigen::Ref<const Eigen::VectorXd>& measured_tau) {
   const int n = rig.world.numJoints();
   const double w = 2.0 * M_PI * 2.0;
   Eigen::VectorXd q_ref = rig.hold.nominalJointPosition();
@@ -33,7 +33,7 @@ tether_JointCommand oscillatingCommand(const sim_test::Rig& rig, const Eigen::Ve
   for (int j = 0; j < n; ++j) {
     q_ref(j) += 0.05 * std::sin(w * t + 0.3 * j);
     dq_ref(j) = 0.05 * w * std::cos(w * t + 0.3 * j);
-    tau_ff(j) = 0.8 * gravity(j) + 0.2 * measured_tau[j];
+    tau_ff(j) = 0.8 * gravity(j) + 0.2 * measured_tau(j);
   }
   return pdCommand(tau_ff, q_ref, dq_ref, rig.hold.kp(), rig.hold.kd());
 }
@@ -49,8 +49,8 @@ TEST(InProcessRobotLockstep, IsSimWorldSteppedWithTheDriveLawAtEveryPhysicsStep)
   const int n = robot.numJoints();
   const double z0 = twin.world.state().base_pose_world.translation.z();
 
-  tether_RobotState s{};
-  tether_JointCommand command{}, held_command{};
+  RobotStateSample s;
+  JointCommandSample command{}, held_command{};
   Eigen::VectorXd held_tau(n);
   double max_excursion = 0.0;
   constexpr int kSteps = 600;
@@ -58,19 +58,19 @@ TEST(InProcessRobotLockstep, IsSimWorldSteppedWithTheDriveLawAtEveryPhysicsStep)
     if (k % 2 == 0) {  // the controller at half the physics rate
       ASSERT_TRUE(robot.latestState(s));
       const SimState& m = twin.world.measurement();
-      ASSERT_EQ(s.num_joints, static_cast<std::uint32_t>(n));
+      ASSERT_EQ(s.numJoints(), n);
       ASSERT_EQ(s.seq, static_cast<std::uint64_t>(k + 1));
       ASSERT_EQ(s.stamp_ns, clock.now());
       for (int j = 0; j < n; ++j) {
-        ASSERT_EQ(s.q[j], m.joint_position(j)) << "step " << k << " joint " << j;
-        ASSERT_EQ(s.dq[j], m.joint_velocity(j)) << "step " << k << " joint " << j;
-        ASSERT_EQ(s.tau[j], m.joint_torque(j)) << "step " << k << " joint " << j;
+        ASSERT_EQ(s.q(j), m.joint_position(j)) << "step " << k << " joint " << j;
+        ASSERT_EQ(s.dq(j), m.joint_velocity(j)) << "step " << k << " joint " << j;
+        ASSERT_EQ(s.tau(j), m.joint_torque(j)) << "step " << k << " joint " << j;
       }
       const double t = nsToSeconds(clock.now());
       robot.sendCommand(oscillatingCommand(twin, gravity, t, s.tau));
-      command = oscillatingCommand(twin, gravity, t, m.joint_torque.data());
+      command = oscillatingCommand(twin, gravity, t, m.joint_torque);
       held_command =
-          oscillatingCommand(held, gravity, t, held.world.measurement().joint_torque.data());
+          oscillatingCommand(held, gravity, t, held.world.measurement().joint_torque);
       held_tau = driveTorque(held_command, held.world.measurement());
     }
     clock.advance(dt);
@@ -104,7 +104,7 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   const Eigen::VectorXd gravity = twin.hold.gravityCompensation(twin.world.state());
   const Eigen::VectorXd q_ref =
       twin.hold.nominalJointPosition() + Eigen::VectorXd::Constant(n, 0.05);
-  const tether_JointCommand command =
+  const JointCommandSample command =
       pdCommand(gravity, q_ref, Eigen::VectorXd::Zero(n), twin.hold.kp(), twin.hold.kd());
   const TimeNs dt = 1'000'000;
   ASSERT_EQ(secondsToNs(settings.timeStep()), dt);
@@ -142,10 +142,10 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   EXPECT_EQ(robot.fallbackSteps(), 5u + 50u);
 
   // Refused commands are counted and never taken.
-  tether_JointCommand wrong_count = command;
-  wrong_count.num_joints = 3;
-  tether_JointCommand not_a_number = command;
-  not_a_number.q_ref[2] = std::numeric_limits<double>::quiet_NaN();
+  JointCommandSample wrong_count = command;
+  wrong_count.setJoints(3);
+  JointCommandSample not_a_number = command;
+  not_a_number.q_ref(2) = std::numeric_limits<double>::quiet_NaN();
   robot.sendCommand(wrong_count);
   robot.sendCommand(not_a_number);
   clock.advance(dt);
@@ -166,11 +166,11 @@ TEST(InProcessRobotLockstep, FallsBackToTheHoldControllerAfterTheCommandTimeout)
   EXPECT_EQ(robot.commandsTaken(), 2u);
   EXPECT_EQ(robot.fallbackSteps(), 56u);
 
-  tether_RobotState s{};
+  RobotStateSample s;
   ASSERT_TRUE(robot.latestState(s));
   EXPECT_EQ(s.seq, 1u + robot.steps());
   EXPECT_EQ(s.stamp_ns, clock.now());
-  for (int j = 0; j < n; ++j) EXPECT_EQ(s.q[j], twin.world.state().joint_position(j));
+  for (int j = 0; j < n; ++j) EXPECT_EQ(s.q(j), twin.world.state().joint_position(j));
 }
 
 TEST(InProcessRobotLockstep, FallsBackToZeroTorqueAfterASettableTimeout) {
@@ -208,7 +208,7 @@ SimState noisyRun(std::uint64_t seed) {
   InProcessRobot robot(settings, clock);
   sim_test::Rig rig(settings);  // the nominal pose and gains
   const Eigen::VectorXd gravity = rig.hold.gravityCompensation(rig.world.state());
-  tether_RobotState s{};
+  RobotStateSample s;
   for (int k = 0; k < 300; ++k) {
     robot.latestState(s);
     robot.sendCommand(oscillatingCommand(rig, gravity, nsToSeconds(clock.now()), s.tau));
@@ -236,7 +236,7 @@ TEST(InProcessRobotRealtime, StepsOnItsOwnThreadAndStopsCleanly) {
   sim_test::Rig rig(settings);
   const int n = robot.numJoints();
   const Eigen::VectorXd nominal = rig.hold.nominalJointPosition();
-  const tether_JointCommand command =
+  const JointCommandSample command =
       pdCommand(rig.hold.gravityCompensation(rig.world.state()), nominal, Eigen::VectorXd::Zero(n),
                 rig.hold.kp(), rig.hold.kd());
   EXPECT_NE(robot.describe().find("lockstep"), std::string::npos) << robot.describe();
@@ -248,7 +248,7 @@ TEST(InProcessRobotRealtime, StepsOnItsOwnThreadAndStopsCleanly) {
   EXPECT_NE(robot.describe().find("real-time"), std::string::npos) << robot.describe();
   EXPECT_THROW(robot.step(), std::logic_error);
   EXPECT_THROW(robot.start(), std::logic_error);
-  tether_RobotState s{};
+  RobotStateSample s;
   std::uint64_t last_seq = 0;
   while (clock.now() - t0 < 300'000'000) {
     ASSERT_TRUE(robot.latestState(s));

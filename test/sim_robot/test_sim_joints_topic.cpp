@@ -39,7 +39,7 @@ bool waitFor(Predicate done, double seconds = 5.0) {
 /// Publishes states until the client has taken one or the time is up; true when it took one.
 bool stateArrives(DdsRobotInterface& sim, const SimState& state, DdsRobotClient& client,
                   double seconds) {
-  tether_RobotState out{};
+  RobotStateSample out;
   return waitFor(
       [&] {
         sim.publish(state);
@@ -89,15 +89,15 @@ TEST(JointsTopic, OtherNamesAreRefusedNamingBoth) {
   DdsRobotClient client(server, "jt_other", 3, clock, {}, {}, nullptr, kModelJoints);
   ASSERT_TRUE(waitFor([&] {
     sim.publish(threeJointState());
-    tether_RobotState out{};
+    RobotStateSample out;
     EXPECT_FALSE(client.latestState(out));
     return client.jointNamesCheck() == Check::kMismatch;
   }));
   EXPECT_FALSE(stateArrives(sim, threeJointState(), client, 0.3));
   EXPECT_GT(client.statesRefusedForNames(), 0u);
   EXPECT_EQ(client.statesAccepted(), 0u);
-  tether_JointCommand command{};
-  command.num_joints = 3;
+  JointCommandSample command;
+  command.setJoints(3);
   client.sendCommand(command);
   EXPECT_EQ(client.commandsSent(), 0u);
   EXPECT_EQ(client.commandsDropped(), 1u);
@@ -118,7 +118,7 @@ TEST(JointsTopic, AnotherCountIsAnError) {
   test::LogCapture log;
   DdsRobotClient client(server, "jt_count", 3, clock, {}, {}, nullptr, kModelJoints);
   ASSERT_TRUE(waitFor([&] {
-    tether_RobotState out{};
+    RobotStateSample out;
     client.latestState(out);
     return client.jointNamesCheck() == Check::kMismatch;
   }));
