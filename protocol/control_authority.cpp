@@ -265,6 +265,26 @@ bool ControlAuthority::knowsWriter(dds_instance_handle_t writer) const {
 
 bool ControlAuthority::acceptTarget(dds_instance_handle_t writer, std::uint64_t* holder_epoch) {
   std::lock_guard lock(mutex_);
+  return acceptLocked(writer, holder_epoch);
+}
+
+ControlAuthority::TargetVerdict ControlAuthority::judgeTarget(dds_instance_handle_t writer,
+                                                              TimeNs now,
+                                                              std::uint64_t* holder_epoch) {
+  std::lock_guard lock(mutex_);
+  const auto known = std::find_if(writers_.begin(), writers_.end(),
+                                  [&](const WriterEntry& w) { return w.handle == writer; });
+  if (known == writers_.end()) return TargetVerdict::kUnknownWriter;
+  if (!known->alive) {
+    known->alive = true;
+    known->since = now;
+  }
+  const Guid participant = known->participant;
+  resumeLocked(participant, now);
+  return acceptLocked(writer, holder_epoch) ? TargetVerdict::kAccepted : TargetVerdict::kRejected;
+}
+
+bool ControlAuthority::acceptLocked(dds_instance_handle_t writer, std::uint64_t* holder_epoch) {
   if (holder_epoch != nullptr) *holder_epoch = state_.holder_epoch;
   bool ok = false;
   if (state_.held) {
@@ -436,14 +456,15 @@ void ControlServer::onTargetEvent(Reader<tether_TeleopTarget>& targets, const St
 
 bool ControlServer::acceptTarget(Reader<tether_TeleopTarget>& targets,
                                  const dds_sample_info_t& info, std::uint64_t* holder_epoch) {
-  if (!authority_.knowsWriter(info.publication_handle)) {
-    std::lock_guard lock(resolve_mutex_);
-    WriterIdentity id;
-    if (matchedWriterIdentity(targets.handle(), info.publication_handle, id)) {
-      authority_.writerAlive(info.publication_handle, id.participant, clock_.now());
-    }
-  } else {
-    authority_.noteSample(info.publication_handle, clock_.now());
+  using Verdict = ControlAuthority::TargetVerdict;
+  const TimeNs now = clock_.now();
+  const Verdict verdict = authority_.judgeTarget(info.publication_handle, now, holder_epoch);
+  if (verdict != Verdict::kUnknownWriter) return verdict == Verdict::kAccepted;
+  // A writer seen for the first time: its participant, then the verdict.
+  std::lock_guard lock(resolve_mutex_);
+  WriterIdentity id;
+  if (matchedWriterIdentity(targets.handle(), info.publication_handle, id)) {
+    authority_.writerAlive(info.publication_handle, id.participant, now);
   }
   return authority_.acceptTarget(info.publication_handle, holder_epoch);
 }

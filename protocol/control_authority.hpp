@@ -140,6 +140,14 @@ class ControlAuthority {
   /// (ControlState::holder_epoch). Allocates nothing; safe on Cyclone's receive thread.
   bool acceptTarget(dds_instance_handle_t writer, std::uint64_t* holder_epoch = nullptr);
 
+  /// The verdict on one target sample of a known writer, in one call: the writer is noted alive
+  /// (noteSample) and the sample judged (acceptTarget). kUnknownWriter when writerAlive was never
+  /// called for it (nothing counted: resolve its participant, then acceptTarget). Allocates only
+  /// when control resumes; safe on Cyclone's receive thread.
+  enum class TargetVerdict : std::uint8_t { kAccepted, kRejected, kUnknownWriter };
+  TargetVerdict judgeTarget(dds_instance_handle_t writer, TimeNs now,
+                            std::uint64_t* holder_epoch = nullptr);
+
   /// The arrival check, before a target takes the reader's keep-last slot: true (refused, counted
   /// as rejected) for a known writer of a participant that neither holds control nor may resume
   /// it. Unknown writers pass, to be resolved and judged by acceptTarget(). Allocates nothing and
@@ -174,6 +182,7 @@ class ControlAuthority {
                     ControlChange change, TimeNs now);
   bool holderHasAliveWriterLocked() const;
   void resumeLocked(const Guid& participant, TimeNs now);
+  bool acceptLocked(dds_instance_handle_t writer, std::uint64_t* holder_epoch);
   bool allowRequestLocked(const Guid& participant, TimeNs now);
 
   ControlAuthorityConfig config_;

@@ -25,8 +25,8 @@ using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
 /// The robot as its interface measured it.
 struct RobotStateSample {
   std::uint64_t seq = 0;
-  TimeNs stamp_ns = 0;           // the robot interface's clock
-  JointVector q, dq, tau;        // [rad] or [m], their rates, measured torques [N m]
+  TimeNs stamp_ns = 0;     // the robot interface's clock
+  JointVector q, dq, tau;  // [rad] or [m], their rates, measured torques [N m]
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  // as measured, |q| ~ 1
   Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();        // [m/s]

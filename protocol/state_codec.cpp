@@ -192,7 +192,8 @@ double unwrapYaw(double yaw, double previous) {
 
 void modelConfiguration(const RobotStateSample& s, int num_base_dofs,
                         Eigen::Ref<Eigen::VectorXd> q) {
-  if (num_base_dofs == 6) q.head<6>() = floatingBaseCoordinates(s.base_position, s.base_orientation);
+  if (num_base_dofs == 6)
+    q.head<6>() = floatingBaseCoordinates(s.base_position, s.base_orientation);
   const int nj = static_cast<int>(q.size()) - num_base_dofs;
   eigen_assert(nj <= s.numJoints());
   q.tail(nj) = s.q.head(nj);

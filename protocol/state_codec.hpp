@@ -57,7 +57,8 @@ double unwrapYaw(double yaw, double previous);
 
 /// The model configuration of a measured state: the floating base's coordinates (num_base_dofs 6;
 /// yaw in (-pi, pi], see unwrapYaw) and the joints after them. q has the model's nq entries.
-void modelConfiguration(const RobotStateSample& s, int num_base_dofs, Eigen::Ref<Eigen::VectorXd> q);
+void modelConfiguration(const RobotStateSample& s, int num_base_dofs,
+                        Eigen::Ref<Eigen::VectorXd> q);
 /// The model velocity at configuration q (as modelConfiguration gave it, its yaw unwrapped or
 /// not): the base's linear velocity, its Euler-angle rates from the angular velocity, the joints'.
 void modelVelocity(const RobotStateSample& s, int num_base_dofs,

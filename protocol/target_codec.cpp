@@ -49,8 +49,8 @@ void decodeChecked(const tether_TeleopTarget& m, TargetSample& out) {
   out.x_d = Eigen::Map<const Eigen::Vector3d>(m.x_d);
   out.v_d = Eigen::Map<const Eigen::Vector3d>(m.v_d);
   out.has_orientation = m.has_orientation;
-  out.orientation_d = Eigen::Quaterniond(m.orientation_d[0], m.orientation_d[1],
-                                         m.orientation_d[2], m.orientation_d[3]);
+  out.orientation_d = Eigen::Quaterniond(m.orientation_d[0], m.orientation_d[1], m.orientation_d[2],
+                                         m.orientation_d[3]);
   out.omega_d = Eigen::Map<const Eigen::Vector3d>(m.omega_d);
   out.has_acceleration = m.has_acceleration;
   out.a_d = Eigen::Map<const Eigen::Vector3d>(m.a_d);

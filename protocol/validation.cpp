@@ -85,11 +85,13 @@ std::optional<RejectReason> checkContent(const tether_RobotStatus& m, const Stat
   c.finite("mpc_rate_hz", m.mpc_rate_hz);
   c.finite("mpc_solve_time_s", m.mpc_solve_time_s);
   c.finite("policy_age_s", m.policy_age_s);
-  checkPose(c, "ee_pose_world", m.ee_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
-  checkPose(c, "base_pose_world", m.base_pose_world, limits.max_position_m, limits.quaternion_norm_tolerance);
+  checkPose(c, "ee_pose_world", m.ee_pose_world, limits.max_position_m,
+            limits.quaternion_norm_tolerance);
+  checkPose(c, "base_pose_world", m.base_pose_world, limits.max_position_m,
+            limits.quaternion_norm_tolerance);
   c.require("mode", m.mode >= tether_ROBOT_MODE_RUNNING && m.mode <= tether_ROBOT_MODE_FAULT);
   c.require("controller_mode", m.controller_mode >= tether_CONTROLLER_BASELINE &&
-            m.controller_mode <= tether_CONTROLLER_ORACLE);
+                                   m.controller_mode <= tether_CONTROLLER_ORACLE);
   return reasonOf(c.verdict());
 }
 

@@ -77,8 +77,8 @@ Transform HoldController::nominalBasePose() const {
 void HoldController::toModelConfiguration(const SimState& state, Eigen::VectorXd& q) const {
   q.setZero(model_.nq);
   if (model_.base_type == BaseType::kFloating) {
-    q.head<6>() = floatingBaseCoordinates(state.base_pose_world.translation,
-                                          state.base_pose_world.rotation);
+    q.head<6>() =
+        floatingBaseCoordinates(state.base_pose_world.translation, state.base_pose_world.rotation);
   }
   for (std::size_t j = 0; j < model_index_.size(); ++j) {
     q(model_index_[j]) = state.joint_position(static_cast<Eigen::Index>(j));

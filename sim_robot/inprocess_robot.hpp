@@ -127,12 +127,12 @@ class InProcessRobot final : public RobotInterface {
   Eigen::VectorXd tau_;
   Eigen::VectorXd zero_;
 
-  TripleBuffer<TimedCommand> commands_;     // caller -> physics
-  TripleBuffer<RobotStateSample> states_;   // physics -> caller
-  bool have_command_ = false;               // physics-owned
-  bool in_fallback_ = false;                // physics-owned: frozen at the posture it had then
-  std::uint64_t state_seq_ = 0;             // physics-owned
-  LogThrottle reject_log_{kNsPerSecond};    // caller-owned
+  TripleBuffer<TimedCommand> commands_;    // caller -> physics
+  TripleBuffer<RobotStateSample> states_;  // physics -> caller
+  bool have_command_ = false;              // physics-owned
+  bool in_fallback_ = false;               // physics-owned: frozen at the posture it had then
+  std::uint64_t state_seq_ = 0;            // physics-owned
+  LogThrottle reject_log_{kNsPerSecond};   // caller-owned
 
   std::atomic<std::uint64_t> steps_{0};
   std::atomic<std::uint64_t> commands_taken_{0};

@@ -1,10 +1,10 @@
 #pragma once
 // The robot over DDS, as the robot server drives it: reads tether_RobotState on
 // "tether/<robot>/state" (validated, decoded, newest kept) and writes tether_JointCommand on
-// "tether/<robot>/command" (encoded), the streams sim_robot --dds and a hardware driver serve. States are
-// judged on arrival (joint count, content, and only the bound robot interface's writer: see
-// protocol/arrival_filter.hpp), so a rejected state never displaces the newest valid one.
-// Given the model's joint names, it checks them against the robot interface's
+// "tether/<robot>/command" (encoded), the streams sim_robot --dds and a hardware driver serve.
+// States are judged on arrival (joint count, content, and only the bound robot interface's writer:
+// see protocol/arrival_filter.hpp), so a rejected state never displaces the newest valid one. Given
+// the model's joint names, it checks them against the robot interface's
 // ("tether/<robot>/joints"): until they match it takes no state and sends no command; on a
 // mismatch it says so in an error line naming both; a robot interface that never publishes them
 // is warned about once, 2 s after its first state, and from then only the count is checked.

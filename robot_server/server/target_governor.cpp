@@ -62,8 +62,8 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
   if (newest != nullptr) {
     target_ = *newest;
     have_target_ = true;
-    if (two_port_ && target_.msg.energy_session != 0) {
-      two_port_->receive(energyPacketOf(target_.msg), now);
+    if (two_port_ && target_.sample.energy.session != 0) {
+      two_port_->receive(target_.sample.energy, now);
     }
   }
   const HoldReason reason = holdReason(forced, now);
@@ -73,8 +73,8 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
     applied_.drift.setZero();
     return applied_;
   }
-  Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(target_.msg.x_d);
-  Eigen::Vector3d v = Eigen::Map<const Eigen::Vector3d>(target_.msg.v_d);
+  Eigen::Vector3d x = target_.sample.x_d;
+  Eigen::Vector3d v = target_.sample.v_d;
   clampToWorkspace(frame, now, x, v);
   resume(now);
   const double s = blend(now, x, v);
@@ -86,8 +86,8 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
     const bool as_sent = !applied_.clamped && s == 1.0 && !applied_.passivity_limited;
     state.extras = operatorExtras(frame, as_sent, s);
   }
-  applied_.seq = target_.msg.seq;
-  applied_.stamp = target_.msg.stamp_ns;
+  applied_.seq = target_.sample.seq;
+  applied_.stamp = target_.sample.stamp_ns;
   applied_.received = target_.received;
   return applied_;
 }
@@ -95,7 +95,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
 void TargetGovernor::applyPassivity(const Eigen::Vector3d& contact_force, Eigen::Vector3d& x,
                                     Eigen::Vector3d& v) {
   if (!two_port_) return;
-  const std::uint64_t session = target_.msg.energy_session;
+  const std::uint64_t session = target_.sample.energy.session;
   if (session == 0) {
     // An operator without the two-port layer sends no energy: there is no budget to hold the
     // robot to, so its target passes as it is (contact is not passivity-controlled here).
@@ -123,7 +123,7 @@ HoldReason TargetGovernor::holdReason(HoldReason forced, TimeNs now) const {
   if (now - target_.received > secondsToNs(safety_.target_deadline_s)) {
     return HoldReason::kTargetSilent;
   }
-  if (!target_.msg.clutch_engaged) return HoldReason::kClutchReleased;
+  if (!target_.sample.clutch_engaged) return HoldReason::kClutchReleased;
   return HoldReason::kNone;
 }
 
@@ -158,7 +158,7 @@ void TargetGovernor::clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::
                                       Eigen::Vector3d& v) {
   const Eigen::Matrix3d R_yaw = yawRotation(frame);
   Eigen::Vector3d x_r, v_r;
-  if (target_.msg.frame == tether_FRAME_ROBOT_YAW) {
+  if (target_.sample.frame == TargetFrame::kRobotYaw) {
     x_r = x;
     v_r = v;
   } else {
@@ -183,7 +183,7 @@ void TargetGovernor::clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::
   applied_.clamped = clamped;
   if (clamped && warn_throttle_.allow(now)) {
     spdlog::warn("robot_server: target #{} clamped to the workspace / speed limit",
-                 target_.msg.seq);
+                 target_.sample.seq);
   }
 }
 
@@ -194,7 +194,7 @@ void TargetGovernor::resume(TimeNs now) {
   blend_from_ = applied_.state.x_d;
   theta_blend_from_ = applied_.state.extras.theta_d;
   applied_.hold_reason = HoldReason::kNone;
-  spdlog::info("robot_server: following the operator again (target #{})", target_.msg.seq);
+  spdlog::info("robot_server: following the operator again (target #{})", target_.sample.seq);
 }
 
 double TargetGovernor::blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v) {
@@ -213,15 +213,12 @@ double TargetGovernor::blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v)
 TargetExtras TargetGovernor::operatorExtras(const YawFrame& frame, bool as_sent, double s) const {
   // mpc.augment_*: a_d only while the sample is followed as sent (dropped when clamped or
   // blending); the orientation blends in along the geodesic from the held one, omega_d alike.
-  const tether_TeleopTarget& msg = target_.msg;
+  const TargetSample& op = target_.sample;
   const Eigen::Matrix3d R_f =
-      msg.frame == tether_FRAME_ROBOT_YAW ? yawRotation(frame) : Eigen::Matrix3d::Identity();
-  const Eigen::Quaterniond q_d(msg.orientation_d[0], msg.orientation_d[1], msg.orientation_d[2],
-                               msg.orientation_d[3]);
-  TargetExtras extras = targetExtras(rotation_ref_, msg.has_acceleration && as_sent,
-                                     R_f * Eigen::Map<const Eigen::Vector3d>(msg.a_d),
-                                     msg.has_orientation, Eigen::Quaterniond(R_f) * q_d,
-                                     R_f * Eigen::Map<const Eigen::Vector3d>(msg.omega_d));
+      op.frame == TargetFrame::kRobotYaw ? yawRotation(frame) : Eigen::Matrix3d::Identity();
+  TargetExtras extras =
+      targetExtras(rotation_ref_, op.has_acceleration && as_sent, R_f * op.a_d, op.has_orientation,
+                   Eigen::Quaterniond(R_f) * op.orientation_d, R_f * op.omega_d);
   if (s < 1.0) {
     const Eigen::Matrix3d R_from = so3Exp(theta_blend_from_);
     const Eigen::Matrix3d R_op = so3Exp(extras.theta_d);

@@ -10,7 +10,7 @@
 
 #include "common/clock.hpp"
 #include "common/log.hpp"
-#include "protocol/idl/tether.h"
+#include "protocol/target_codec.hpp"
 #include "protocol/two_port_passivity.hpp"
 #include "robot_server/server/server_settings.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
@@ -30,7 +30,7 @@ const char* holdReasonName(HoldReason reason);
 
 /// A validated operator sample and when it arrived (server clock).
 struct ReceivedTarget {
-  tether_TeleopTarget msg{};
+  TargetSample sample;
   TimeNs received = 0;
 };
 
@@ -79,7 +79,7 @@ class TargetGovernor {
                               const Eigen::Vector3d& ee_position, const YawFrame& frame,
                               const Eigen::Vector3d& contact_force = Eigen::Vector3d::Zero());
   const AppliedTarget& applied() const { return applied_; }
-  /// The newest valid sample received, followed or not (msg.seq 0: none yet).
+  /// The newest valid sample received, followed or not (sample.seq 0: none yet).
   const ReceivedTarget& newestReceived() const { return target_; }
   /// The robot port's energy fields for the wrench (session 0 when the two-port layer is off).
   EnergyPacket energyPacket() const;

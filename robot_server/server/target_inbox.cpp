@@ -19,19 +19,21 @@ void TargetInbox::newSender() {
 
 bool TargetInbox::receive(const tether_TeleopTarget& target, TimeNs received) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (judge_with_operator_clock_ && !validator_.checkContentOnly(target)) {
-    feedOperatorClock(target, received);
+  ReceivedTarget& slot = targets_.writeSlot();  // stays this thread's until published
+  if (const auto error = decode(target, validator_.limits(), slot.sample)) {
+    validator_.checkJudged(target.seq, target.stamp_ns, received, error->reason);
+    return false;
   }
-  if (!validator_.accept(target, received)) return false;
-  metrics_.onSample(target.seq, target.stamp_ns, received, validator_.localStamp());
-  ReceivedTarget& slot = targets_.writeSlot();
-  slot.msg = target;
+  const TargetSample& sample = slot.sample;
+  if (judge_with_operator_clock_) feedOperatorClock(sample, received);
+  if (validator_.checkJudged(sample.seq, sample.stamp_ns, received, std::nullopt)) return false;
+  metrics_.onSample(sample.seq, sample.stamp_ns, received, validator_.localStamp());
   slot.received = received;
   targets_.publish();
   return true;
 }
 
-void TargetInbox::feedOperatorClock(const tether_TeleopTarget& target, TimeNs received) {
+void TargetInbox::feedOperatorClock(const TargetSample& target, TimeNs received) {
   const EchoOutcome echo = operator_clock_.onEcho({.seq = target.echo_wrench_seq,
                                                    .stamp = target.echo_wrench_stamp_ns,
                                                    .peer_received = target.echo_wrench_received_ns,

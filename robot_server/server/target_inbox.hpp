@@ -1,6 +1,7 @@
 #pragma once
-// The target inbox: operator samples from the reception thread, validated (protocol checks), the
-// newest kept for the WBC tick, the link's statistics and the rejects counted, and the operator's
+// The target inbox: operator samples from the reception thread, decoded and checked once
+// (protocol/target_codec.hpp), then judged for freshness and sequence; the newest kept for the
+// WBC tick, the link's statistics and the rejects counted, and the operator's
 // clock estimated from the wrench echo each target carries (four timestamps with the target's own
 // stamp and reception).
 
@@ -13,6 +14,7 @@
 #include "protocol/link_metrics.hpp"
 #include "protocol/peer_clock.hpp"
 #include "protocol/sent_stamps.hpp"
+#include "protocol/target_codec.hpp"
 #include "protocol/validation.hpp"
 #include "robot_server/server/target_governor.hpp"
 
@@ -33,7 +35,8 @@ class TargetInbox {
   /// control): the sequence seen so far and the estimate of the previous sender's clock are
   /// forgotten, so that neither judges the new one.
   void newSender();
-  /// Reception thread: false when rejected (counted by kind, logged at a bounded rate).
+  /// Reception thread: decodes the wire sample; false when rejected (counted by kind, logged at a
+  /// bounded rate). Allocates nothing.
   bool receive(const tether_TeleopTarget& target, TimeNs received);
   /// WBC thread: the sample received since the last call, nullptr when none.
   const ReceivedTarget* newest() { return targets_.update() ? &targets_.read() : nullptr; }
@@ -47,7 +50,7 @@ class TargetInbox {
 
  private:
   /// The target's wrench echo as a clock exchange, when it echoes a wrench this server sent.
-  void feedOperatorClock(const tether_TeleopTarget& target, TimeNs received);
+  void feedOperatorClock(const TargetSample& target, TimeNs received);
 
   mutable std::mutex mutex_;
   TargetValidator validator_;

@@ -366,8 +366,8 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
   wrench_.applied_target_stamp_ns = applied.stamp;
   wrench_.applied_target_received_ns = applied.received;
   const ReceivedTarget& newest = governor_.newestReceived();
-  wrench_.echo_target_seq = newest.msg.seq;
-  wrench_.echo_target_stamp_ns = newest.msg.stamp_ns;
+  wrench_.echo_target_seq = newest.sample.seq;
+  wrench_.echo_target_stamp_ns = newest.sample.stamp_ns;
   wrench_.echo_target_received_ns = newest.received;
   putEnergyPacket(governor_.energyPacket(), wrench_);
   for (int i = 0; i < 3; ++i) wrench_.target_drift[i] = applied.drift(i);

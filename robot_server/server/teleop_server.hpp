@@ -153,7 +153,7 @@ class TeleopServer {
   TimeNs previous_tick_ = 0;   // clock time of the previous tick
   bool restart_from_robot_ = false;
   std::string fault_message_;
-  Eigen::VectorXd u_;  // the WBC input from the policy
+  Eigen::VectorXd u_;           // the WBC input from the policy
   JointCommandSample command_;  // sized to the robot's joints
   tether_WrenchFeedback wrench_{};
   TickRecord last_;

@@ -11,7 +11,7 @@ tether_target_options(tether_protocol_peer)
 
 tether_add_test(test_protocol_unit LABEL unit
   SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp test_control_authority.cpp
-          test_peer_clock.cpp test_streams.cpp
+          test_peer_clock.cpp test_streams.cpp test_state_codec.cpp test_target_codec.cpp
   DEPS tether_protocol)
 # The two-port passivity layer on synthetic signals and a delayed virtual wall (unit).
 tether_add_test(test_two_port_passivity LABEL unit SOURCES test_two_port_passivity.cpp

@@ -25,7 +25,8 @@ using robot_interface_test::sameState;
 /// reference oscillating about the nominal pose, feed-forward 0.8 of the nominal gravity
 /// compensation plus 0.2 of the state's measured torques.
 JointCommandSample oscillatingCommand(const sim_test::Rig& rig, const Eigen::VectorXd& gravity,
-                                       double t, const Eigen::Ref<const Eigen::VectorXd>& measured_tau) {
+                                      double t,
+                                      const Eigen::Ref<const Eigen::VectorXd>& measured_tau) {
   const int n = rig.world.numJoints();
   const double w = 2.0 * M_PI * 2.0;
   Eigen::VectorXd q_ref = rig.hold.nominalJointPosition();
@@ -69,8 +70,7 @@ TEST(InProcessRobotLockstep, IsSimWorldSteppedWithTheDriveLawAtEveryPhysicsStep)
       const double t = nsToSeconds(clock.now());
       robot.sendCommand(oscillatingCommand(twin, gravity, t, s.tau));
       command = oscillatingCommand(twin, gravity, t, m.joint_torque);
-      held_command =
-          oscillatingCommand(held, gravity, t, held.world.measurement().joint_torque);
+      held_command = oscillatingCommand(held, gravity, t, held.world.measurement().joint_torque);
       held_tau = driveTorque(held_command, held.world.measurement());
     }
     clock.advance(dt);
