@@ -129,6 +129,14 @@ std::optional<RejectReason> SampleGate::check(std::uint64_t seq, TimeNs stamp, T
   return std::nullopt;
 }
 
+std::optional<RejectReason> SampleGate::checkDecoded(std::uint64_t seq, TimeNs stamp, TimeNs now,
+                                                     const std::optional<ContentError>& content) {
+  field_ = content ? content->field : nullptr;
+  const std::optional<RejectReason> verdict = check(seq, stamp, now, reasonOf(content));
+  field_ = nullptr;
+  return verdict;
+}
+
 std::optional<RejectReason> SampleGate::sequence(std::uint64_t seq, TimeNs stamp, TimeNs now) {
   const bool in_hold_off = restarted_ && now - last_restart_ < kRestartHoldOff;
   if (!in_hold_off) sequence_.forgetBeforeRestart();
@@ -208,9 +216,10 @@ std::optional<RejectReason> SampleGate::reject(RejectReason reason, std::uint64_
   ++rejects_.count[static_cast<std::size_t>(reason)];
   if (throttle_.allow(now)) {
     spdlog::warn(
-        "{}: rejected sample seq {} ({}, stamp {:.6f} s, age {:.6f} s{}); {} rejected in total, "
-        "{} not logged since the last message",
-        stream_, seq, rejectReasonName(reason), nsToSeconds(stamp), nsToSeconds(judged_age_),
+        "{}: rejected sample seq {} ({}{}{}, stamp {:.6f} s, age {:.6f} s{}); {} rejected in "
+        "total, {} not logged since the last message",
+        stream_, seq, rejectReasonName(reason), field_ != nullptr ? " in " : "",
+        field_ != nullptr ? field_ : "", nsToSeconds(stamp), nsToSeconds(judged_age_),
         by_arrival_ ? " beyond the fastest arrival, clocks not synchronised" : "", rejects_.total(),
         throttle_.suppressed());
   }

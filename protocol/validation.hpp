@@ -102,6 +102,9 @@ class SampleGate {
   /// Returns the reason when the sample must be dropped; counts and (rate-limited) logs it.
   std::optional<RejectReason> check(std::uint64_t seq, TimeNs stamp, TimeNs now,
                                     std::optional<RejectReason> content);
+  /// The same with a codec's verdict, whose field the log names.
+  std::optional<RejectReason> checkDecoded(std::uint64_t seq, TimeNs stamp, TimeNs now,
+                                           const std::optional<ContentError>& content);
   /// The last checked sample's stamp in the receiver's clock, for the one-way latency; nullopt
   /// when it was judged by arrival (no clock estimate: its latency is unknown).
   std::optional<TimeNs> localStamp() const {
@@ -131,8 +134,9 @@ class SampleGate {
   FreshnessLimits freshness_;
   PeerClock* peer_clock_ = nullptr;
   TimeNs local_stamp_ = 0;
-  TimeNs judged_age_ = 0;    // of the last sample judged for freshness
-  bool by_arrival_ = false;  // that judgement had no clock estimate
+  TimeNs judged_age_ = 0;        // of the last sample judged for freshness
+  bool by_arrival_ = false;      // that judgement had no clock estimate
+  const char* field_ = nullptr;  // the field the content verdict being judged names
   LogThrottle throttle_;
   LogThrottle restart_throttle_;
   SequenceTracker sequence_;
@@ -167,8 +171,8 @@ class Validator {
   /// The freshness and sequence checks of a sample whose content was judged already (by its
   /// codec's decode, or on arrival), with that verdict.
   std::optional<RejectReason> checkJudged(std::uint64_t seq, TimeNs stamp, TimeNs now,
-                                          std::optional<RejectReason> content) {
-    return gate_.check(seq, stamp, now, content);
+                                          const std::optional<ContentError>& content) {
+    return gate_.checkDecoded(seq, stamp, now, content);
   }
   void judgeFreshnessWith(PeerClock* clock) { gate_.judgeFreshnessWith(clock); }
   /// See SampleGate::restartSequence().

@@ -21,7 +21,7 @@ bool TargetInbox::receive(const tether_TeleopTarget& target, TimeNs received) {
   std::lock_guard<std::mutex> lock(mutex_);
   ReceivedTarget& slot = targets_.writeSlot();  // stays this thread's until published
   if (const auto error = decode(target, validator_.limits(), slot.sample)) {
-    validator_.checkJudged(target.seq, target.stamp_ns, received, error->reason);
+    validator_.checkJudged(target.seq, target.stamp_ns, received, error);
     return false;
   }
   const TargetSample& sample = slot.sample;

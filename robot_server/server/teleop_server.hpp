@@ -55,7 +55,8 @@ class TeleopServer {
   TimeNs tickPeriod() const { return tick_period_; }
 
   // ---- reception (one thread) ----
-  /// Validates (protocol checks, then the workspace at the next tick) and keeps the newest.
+  /// The wire's target enters here: decoded and checked once (protocol/target_codec.hpp), judged
+  /// for freshness and sequence (then the workspace at the next tick), and the newest kept.
   /// Returns false when rejected (counted by kind, logged at a bounded rate).
   bool receiveTarget(const tether_TeleopTarget& target, TimeNs received);
   /// The operators are on another clock (DDS): judge the targets' stamps through the estimate of
