@@ -59,7 +59,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
       u_(Eigen::VectorXd::Zero(ocp().problem->dynamics().inputDim())) {
   const RobotModel& m = model();
   const int nj = jointCount(robot());
-  command_.num_joints = static_cast<std::uint32_t>(nj);
+  command_.setJoints(nj);
   last_.legged = robot().floating();
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,
@@ -373,8 +373,8 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
   wrench_.applied_target_stamp_ns = applied.stamp;
   wrench_.applied_target_received_ns = applied.received;
   const ReceivedTarget& newest = governor_.newestReceived();
-  wrench_.echo_target_seq = newest.msg.seq;
-  wrench_.echo_target_stamp_ns = newest.msg.stamp_ns;
+  wrench_.echo_target_seq = newest.sample.seq;
+  wrench_.echo_target_stamp_ns = newest.sample.stamp_ns;
   wrench_.echo_target_received_ns = newest.received;
   putEnergyPacket(governor_.energyPacket(), wrench_);
   for (int i = 0; i < 3; ++i) wrench_.target_drift[i] = applied.drift(i);

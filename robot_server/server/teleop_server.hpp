@@ -56,7 +56,8 @@ class TeleopServer {
   TimeNs tickPeriod() const { return tick_period_; }
 
   // ---- reception (one thread) ----
-  /// Validates (protocol checks, then the workspace at the next tick) and keeps the newest.
+  /// The wire's target enters here: decoded and checked once (protocol/target_codec.hpp), judged
+  /// for freshness and sequence (then the workspace at the next tick), and the newest kept.
   /// Returns false when rejected (counted by kind, logged at a bounded rate).
   bool receiveTarget(const tether_TeleopTarget& target, TimeNs received);
   /// The operators are on another clock (DDS): judge the targets' stamps through the estimate of
@@ -160,8 +161,8 @@ class TeleopServer {
   TimeNs previous_tick_ = 0;   // clock time of the previous tick
   bool restart_from_robot_ = false;
   std::string fault_message_;
-  Eigen::VectorXd u_;  // the WBC input from the policy
-  tether_JointCommand command_{};
+  Eigen::VectorXd u_;           // the WBC input from the policy
+  JointCommandSample command_;  // sized to the robot's joints
   tether_WrenchFeedback wrench_{};
   TickRecord last_;
 };
