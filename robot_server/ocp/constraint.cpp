@@ -6,6 +6,10 @@
 
 namespace tether {
 
+std::unique_ptr<TermData> StateInputConstraint::createData(SharedData*) const {
+  return std::make_unique<TermData>();
+}
+
 LinearStateInputConstraint::LinearStateInputConstraint(Matrix C, Matrix D, Vector e)
     : C_(std::move(C)), D_(std::move(D)), e_(std::move(e)) {
   if (C_.rows() != e_.size() || D_.rows() != e_.size()) {
@@ -16,7 +20,7 @@ LinearStateInputConstraint::LinearStateInputConstraint(Matrix C, Matrix D, Vecto
   }
 }
 
-void LinearStateInputConstraint::value(double, ConstVectorRef x, ConstVectorRef u,
+void LinearStateInputConstraint::value(double, ConstVectorRef x, ConstVectorRef u, TermData&,
                                        VectorRef g) const {
   g = e_;
   g.noalias() += C_ * x;
@@ -24,9 +28,9 @@ void LinearStateInputConstraint::value(double, ConstVectorRef x, ConstVectorRef 
 }
 
 void LinearStateInputConstraint::linearApproximation(double t, ConstVectorRef x, ConstVectorRef u,
-                                                     VectorRef g, MatrixRef dg_dx,
+                                                     TermData& data, VectorRef g, MatrixRef dg_dx,
                                                      MatrixRef dg_du) const {
-  value(t, x, u, g);
+  value(t, x, u, data, g);
   dg_dx = C_;
   dg_du = D_;
 }

@@ -30,19 +30,28 @@ void addScaledProduct(const Matrix& M, ConstVectorRef v, const Vector& ref, doub
 
 }  // namespace
 
+std::unique_ptr<TermData> StageCost::createData(SharedData*) const {
+  return std::make_unique<TermData>();
+}
+
+std::unique_ptr<TermData> TerminalCost::createData(SharedData*) const {
+  return std::make_unique<TermData>();
+}
+
 QuadraticStageCost::QuadraticStageCost(Matrix Q, Matrix R, Vector x_ref, Vector u_ref)
     : Q_(std::move(Q)), R_(std::move(R)), x_ref_(std::move(x_ref)), u_ref_(std::move(u_ref)) {
   requireSquare(Q_, x_ref_.size(), "QuadraticStageCost: Q");
   requireSquare(R_, u_ref_.size(), "QuadraticStageCost: R");
 }
 
-double QuadraticStageCost::value(double, ConstVectorRef x, ConstVectorRef u) const {
+double QuadraticStageCost::value(double, ConstVectorRef x, ConstVectorRef u, TermData&) const {
   return halfQuadraticForm(Q_, x, x_ref_) + halfQuadraticForm(R_, u, u_ref_);
 }
 
 void QuadraticStageCost::addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u,
-                                                   double scale, QuadraticModel& model) const {
-  model.value += scale * value(t, x, u);
+                                                   double scale, TermData& data,
+                                                   QuadraticModel& model) const {
+  model.value += scale * value(t, x, u, data);
   addScaledProduct(Q_, x, x_ref_, scale, model.dx);
   addScaledProduct(R_, u, u_ref_, scale, model.du);
   model.dxx += scale * Q_;
@@ -54,13 +63,13 @@ QuadraticTerminalCost::QuadraticTerminalCost(Matrix Q, Vector x_ref)
   requireSquare(Q_, x_ref_.size(), "QuadraticTerminalCost: Q");
 }
 
-double QuadraticTerminalCost::value(double, ConstVectorRef x) const {
+double QuadraticTerminalCost::value(double, ConstVectorRef x, TermData&) const {
   return halfQuadraticForm(Q_, x, x_ref_);
 }
 
 void QuadraticTerminalCost::addQuadraticApproximation(double t, ConstVectorRef x, double scale,
-                                                      QuadraticModel& model) const {
-  model.value += scale * value(t, x);
+                                                      TermData& data, QuadraticModel& model) const {
+  model.value += scale * value(t, x, data);
   addScaledProduct(Q_, x, x_ref_, scale, model.dx);
   model.dxx += scale * Q_;
 }

@@ -1,8 +1,12 @@
 #pragma once
 // Cost terms: stage costs l(x, u, t) (a rate, integrated by the solver as l dt) and terminal costs
-// phi(x, t), each with its value and a quadratic approximation added into a QuadraticModel.
+// phi(x, t), each with its value and a quadratic approximation added into a QuadraticModel. Each
+// term creates its data (term_data.hpp) and is evaluated with it.
+
+#include <memory>
 
 #include "robot_server/ocp/quadratic_model.hpp"
+#include "robot_server/ocp/term_data.hpp"
 #include "robot_server/ocp/types.hpp"
 
 namespace tether {
@@ -10,18 +14,22 @@ namespace tether {
 class StageCost {
  public:
   virtual ~StageCost() = default;
-  virtual double value(double t, ConstVectorRef x, ConstVectorRef u) const = 0;
+  /// The term's data; shared: the worker's shared data (null: the term makes what it needs).
+  virtual std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const;
+  virtual double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const = 0;
   /// Adds scale * (value, gradient, Hessian or its Gauss-Newton approximation) into model.
   virtual void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                         QuadraticModel& model) const = 0;
+                                         TermData& data, QuadraticModel& model) const = 0;
 };
 
 class TerminalCost {
  public:
   virtual ~TerminalCost() = default;
-  virtual double value(double t, ConstVectorRef x) const = 0;
+  /// The term's data; shared: the worker's shared data (null: the term makes what it needs).
+  virtual std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const;
+  virtual double value(double t, ConstVectorRef x, TermData& data) const = 0;
   /// Adds scale * (value, dx, dxx) into model (du, duu, dux untouched).
-  virtual void addQuadraticApproximation(double t, ConstVectorRef x, double scale,
+  virtual void addQuadraticApproximation(double t, ConstVectorRef x, double scale, TermData& data,
                                          QuadraticModel& model) const = 0;
 };
 
@@ -29,9 +37,9 @@ class TerminalCost {
 class QuadraticStageCost final : public StageCost {
  public:
   QuadraticStageCost(Matrix Q, Matrix R, Vector x_ref, Vector u_ref);
-  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                 QuadraticModel& model) const override;
+                                 TermData& data, QuadraticModel& model) const override;
 
  private:
   Matrix Q_, R_;
@@ -42,8 +50,8 @@ class QuadraticStageCost final : public StageCost {
 class QuadraticTerminalCost final : public TerminalCost {
  public:
   QuadraticTerminalCost(Matrix Q, Vector x_ref);
-  double value(double t, ConstVectorRef x) const override;
-  void addQuadraticApproximation(double t, ConstVectorRef x, double scale,
+  double value(double t, ConstVectorRef x, TermData& data) const override;
+  void addQuadraticApproximation(double t, ConstVectorRef x, double scale, TermData& data,
                                  QuadraticModel& model) const override;
 
  private:

@@ -121,8 +121,34 @@ std::string OptimalControlProblem::activeProjectedNames(double t) const {
   return names;
 }
 
+OptimalControlProblem& OptimalControlProblem::setSharedDataFactory(SharedDataFactory factory) {
+  shared_data_factory_ = std::move(factory);
+  return *this;
+}
+
+std::unique_ptr<SharedData> OptimalControlProblem::createSharedData() const {
+  return shared_data_factory_ ? shared_data_factory_() : nullptr;
+}
+
+namespace {
+
+template <typename Terms>
+std::vector<std::unique_ptr<TermData>> createTermData(const Terms& terms, SharedData* shared) {
+  std::vector<std::unique_ptr<TermData>> data;
+  data.reserve(terms.size());
+  for (const auto& entry : terms) data.push_back(entry.term->createData(shared));
+  return data;
+}
+
+}  // namespace
+
 ProblemData::ProblemData(const OptimalControlProblem& problem)
-    : system(problem.dynamics().createData()),
+    : shared(problem.createSharedData()),
+      system(problem.dynamics().createData(shared.get())),
+      stage_costs(createTermData(problem.stageCosts(), shared.get())),
+      terminal_costs(createTermData(problem.terminalCosts(), shared.get())),
+      equalities(createTermData(problem.equalities(), shared.get())),
+      inequalities(createTermData(problem.inequalities(), shared.get())),
       x_next(problem.stateDim()),
       g(problem.maxConstraintDim()),
       g_x(problem.maxConstraintDim(), problem.stateDim()),
@@ -161,11 +187,12 @@ namespace {
 void evaluateConstraints(const OptimalControlProblem& problem, ProblemData& data, double t,
                          double dt, ConstVectorRef x, ConstVectorRef u, ConstVectorRef multipliers,
                          StageValue& value) {
-  for (const EqualityTerm& eq : problem.equalities()) {
+  for (std::size_t i = 0; i < problem.equalities().size(); ++i) {
+    const EqualityTerm& eq = problem.equalities()[i];
     if (!eq.activity.isActive(t)) continue;
     const int m = eq.term->dim();
     auto g = data.g.head(m);
-    eq.term->value(t, x, u, g);
+    eq.term->value(t, x, u, *data.equalities[i], g);
     value.max_equality_violation = std::max(value.max_equality_violation, g.cwiseAbs().maxCoeff());
     if (eq.method == EqualityMethod::kProjection) {
       value.projected_sq += dt * g.squaredNorm();
@@ -174,14 +201,15 @@ void evaluateConstraints(const OptimalControlProblem& problem, ProblemData& data
                                 0.5 * eq.penalty * g.squaredNorm());
     }
   }
-  for (const InequalityTerm& in : problem.inequalities()) {
+  for (std::size_t i = 0; i < problem.inequalities().size(); ++i) {
+    const InequalityTerm& in = problem.inequalities()[i];
     if (!in.activity.isActive(t)) continue;
     const int m = in.term->dim();
     auto h = data.g.head(m);
-    in.term->value(t, x, u, h);
-    for (int i = 0; i < m; ++i) {
-      value.barrier += dt * in.barrier.value(h(i));
-      value.max_inequality_violation = std::max(value.max_inequality_violation, -h(i));
+    in.term->value(t, x, u, *data.inequalities[i], h);
+    for (int r = 0; r < m; ++r) {
+      value.barrier += dt * in.barrier.value(h(r));
+      value.max_inequality_violation = std::max(value.max_inequality_violation, -h(r));
     }
   }
 }
@@ -210,16 +238,19 @@ void evaluateStage(const OptimalControlProblem& problem, ProblemData& data, doub
                    StageValue& value) {
   value = StageValue{};
   problem.dynamics().step(t, dt, x, u, data.system.get(), x_next);
-  for (const StageCostTerm& c : problem.stageCosts()) {
-    if (c.activity.isActive(t)) value.cost += dt * c.term->value(t, x, u);
+  for (std::size_t i = 0; i < problem.stageCosts().size(); ++i) {
+    const StageCostTerm& c = problem.stageCosts()[i];
+    if (c.activity.isActive(t)) value.cost += dt * c.term->value(t, x, u, *data.stage_costs[i]);
   }
   evaluateConstraints(problem, data, t, dt, x, u, multipliers, value);
 }
 
-void evaluateTerminal(const OptimalControlProblem& problem, ProblemData&, double t,
+void evaluateTerminal(const OptimalControlProblem& problem, ProblemData& data, double t,
                       ConstVectorRef x, StageValue& value) {
   value = StageValue{};
-  for (const TerminalCostTerm& c : problem.terminalCosts()) value.cost += c.term->value(t, x);
+  for (std::size_t i = 0; i < problem.terminalCosts().size(); ++i) {
+    value.cost += problem.terminalCosts()[i].term->value(t, x, *data.terminal_costs[i]);
+  }
 }
 
 void approximateStage(const OptimalControlProblem& problem, ProblemData& data, double t, double dt,
@@ -229,54 +260,63 @@ void approximateStage(const OptimalControlProblem& problem, ProblemData& data, d
   cost.setZero();
   // The nominal x_next is already known from the rollout; linearize() writes it to scratch.
   problem.dynamics().linearize(t, dt, x, u, data.system.get(), data.x_next, node.A, node.B);
-  for (const StageCostTerm& c : problem.stageCosts()) {
-    if (c.activity.isActive(t)) c.term->addQuadraticApproximation(t, x, u, dt, cost);
+  for (std::size_t i = 0; i < problem.stageCosts().size(); ++i) {
+    const StageCostTerm& c = problem.stageCosts()[i];
+    if (c.activity.isActive(t)) {
+      c.term->addQuadraticApproximation(t, x, u, dt, *data.stage_costs[i], cost);
+    }
   }
   node.num_projected = 0;
-  for (const EqualityTerm& eq : problem.equalities()) {
+  for (std::size_t i = 0; i < problem.equalities().size(); ++i) {
+    const EqualityTerm& eq = problem.equalities()[i];
     if (!eq.activity.isActive(t)) continue;
     const int m = eq.term->dim();
+    TermData& term_data = *data.equalities[i];
     if (eq.method == EqualityMethod::kProjection) {
       const int row = node.num_projected;
-      eq.term->linearApproximation(t, x, u, node.e.segment(row, m), node.C.middleRows(row, m),
-                                   node.D.middleRows(row, m));
+      eq.term->linearApproximation(t, x, u, term_data, node.e.segment(row, m),
+                                   node.C.middleRows(row, m), node.D.middleRows(row, m));
       node.num_projected += m;
       continue;
     }
     auto g = data.g.head(m);
-    eq.term->linearApproximation(t, x, u, g, data.g_x.topRows(m), data.g_u.topRows(m));
+    eq.term->linearApproximation(t, x, u, term_data, g, data.g_x.topRows(m), data.g_u.topRows(m));
     auto lambda = multipliers.segment(eq.multiplier_offset, m);
     cost.value += dt * (lambda.dot(g) + 0.5 * eq.penalty * g.squaredNorm());
     data.w1.head(m) = lambda + eq.penalty * g;
     data.w.head(m).setConstant(eq.penalty);
     addGaussNewtonPenalty(data, m, dt, data.w1.head(m), cost);
   }
-  for (const InequalityTerm& in : problem.inequalities()) {
+  for (std::size_t i = 0; i < problem.inequalities().size(); ++i) {
+    const InequalityTerm& in = problem.inequalities()[i];
     if (!in.activity.isActive(t)) continue;
     const int m = in.term->dim();
     auto h = data.g.head(m);
-    in.term->linearApproximation(t, x, u, h, data.g_x.topRows(m), data.g_u.topRows(m));
-    for (int i = 0; i < m; ++i) {
-      cost.value += dt * in.barrier.value(h(i));
-      data.w1(i) = in.barrier.derivative(h(i));
-      data.w(i) = in.barrier.secondDerivative(h(i));
+    in.term->linearApproximation(t, x, u, *data.inequalities[i], h, data.g_x.topRows(m),
+                                 data.g_u.topRows(m));
+    for (int r = 0; r < m; ++r) {
+      cost.value += dt * in.barrier.value(h(r));
+      data.w1(r) = in.barrier.derivative(h(r));
+      data.w(r) = in.barrier.secondDerivative(h(r));
     }
     addGaussNewtonPenalty(data, m, dt, data.w1.head(m), cost);
   }
 }
 
-void approximateTerminal(const OptimalControlProblem& problem, ProblemData&, double t,
+void approximateTerminal(const OptimalControlProblem& problem, ProblemData& data, double t,
                          ConstVectorRef x, LqNode& node) {
   node.cost.setZero();
   node.num_projected = 0;
-  for (const TerminalCostTerm& c : problem.terminalCosts()) {
-    c.term->addQuadraticApproximation(t, x, 1.0, node.cost);
+  for (std::size_t i = 0; i < problem.terminalCosts().size(); ++i) {
+    problem.terminalCosts()[i].term->addQuadraticApproximation(t, x, 1.0, *data.terminal_costs[i],
+                                                               node.cost);
   }
 }
 
 void updateMultipliers(const OptimalControlProblem& problem, ProblemData& data, double t,
                        ConstVectorRef x, ConstVectorRef u, VectorRef multipliers) {
-  for (const EqualityTerm& eq : problem.equalities()) {
+  for (std::size_t i = 0; i < problem.equalities().size(); ++i) {
+    const EqualityTerm& eq = problem.equalities()[i];
     if (eq.method != EqualityMethod::kAugmentedLagrangian) continue;
     const int m = eq.term->dim();
     auto lambda = multipliers.segment(eq.multiplier_offset, m);
@@ -285,7 +325,7 @@ void updateMultipliers(const OptimalControlProblem& problem, ProblemData& data, 
       continue;
     }
     auto g = data.g.head(m);
-    eq.term->value(t, x, u, g);
+    eq.term->value(t, x, u, *data.equalities[i], g);
     lambda += eq.penalty * g;
   }
 }

@@ -1,6 +1,7 @@
 #pragma once
 // An optimal control problem: discrete dynamics plus named cost and constraint terms, each active
-// by time. Immutable while a solver uses it; per-thread scratch lives in ProblemData.
+// by time. Immutable while a solver uses it; each solver worker's data (the shared data, the
+// dynamics' and every term's) lives in its ProblemData.
 
 #include <functional>
 #include <memory>
@@ -92,6 +93,12 @@ class OptimalControlProblem {
   /// Names of the projected equalities active at t, comma separated (for error messages).
   std::string activeProjectedNames(double t) const;
 
+  /// What makes each worker's shared data (e.g. a robot's kinematics workspace); none by default.
+  using SharedDataFactory = std::function<std::unique_ptr<SharedData>()>;
+  OptimalControlProblem& setSharedDataFactory(SharedDataFactory factory);
+  /// A new shared data object (null without a factory).
+  std::unique_ptr<SharedData> createSharedData() const;
+
  private:
   void requireNewName(const std::string& name, const char* kind) const;
   void requireDims(const std::string& name, const StateInputConstraint& term);
@@ -106,21 +113,29 @@ class OptimalControlProblem {
   int projected_rows_ = 0;
   int multiplier_rows_ = 0;
   int max_constraint_dim_ = 0;
+  SharedDataFactory shared_data_factory_;
 };
 
-/// Per-thread workspace of a problem: the dynamics' data and constraint scratch.
+/// One solver worker's data of a problem: the shared data, the dynamics' data, one data object per
+/// term (in the problem's order, all made from that shared data) and constraint scratch. All of it
+/// is sized here; evaluations allocate nothing.
 struct ProblemData {
   explicit ProblemData(const OptimalControlProblem& problem);
 
+  std::unique_ptr<SharedData> shared;  // the problem's factory's (null without one)
   std::unique_ptr<SystemData> system;
-  Vector x_next;  // dynamics output when only the Jacobians are wanted
-  Vector g;       // constraint value
-  Matrix g_x;     // constraint Jacobians
-  Matrix g_u;
-  Vector w;      // per-row second-derivative weights
-  Vector w1;     // per-row first-derivative weights
-  Matrix w_g_x;  // weighted Jacobian rows
-  Matrix w_g_u;
+  std::vector<std::unique_ptr<TermData>> stage_costs;     // per problem.stageCosts()
+  std::vector<std::unique_ptr<TermData>> terminal_costs;  // per problem.terminalCosts()
+  std::vector<std::unique_ptr<TermData>> equalities;      // per problem.equalities()
+  std::vector<std::unique_ptr<TermData>> inequalities;    // per problem.inequalities()
+  Vector x_next;  // nx: dynamics output when only the Jacobians are wanted
+  Vector g;       // max constraint dim: constraint value
+  Matrix g_x;     // max dim x nx: constraint Jacobians
+  Matrix g_u;     // max dim x nu
+  Vector w;       // max dim: per-row second-derivative weights
+  Vector w1;      // max dim: per-row first-derivative weights
+  Matrix w_g_x;   // max dim x nx: weighted Jacobian rows
+  Matrix w_g_u;   // max dim x nu
 };
 
 /// The pieces of a stage's (or the terminal node's) contribution to the merit.

@@ -6,7 +6,7 @@
 namespace tether {
 namespace {
 
-/// Stage derivatives of one integration step, preallocated once per thread.
+/// Stage derivatives of one integration step, sized at creation (one per solver worker).
 struct DiscretizationData final : SystemData {
   DiscretizationData(int nx, int nu, std::unique_ptr<SystemData> continuous_data)
       : inner(std::move(continuous_data)),
@@ -36,8 +36,9 @@ DiscretizedSystem::DiscretizedSystem(std::shared_ptr<const ContinuousSystem> con
   if (!continuous_) throw std::invalid_argument("ocp: DiscretizedSystem needs a continuous system");
 }
 
-std::unique_ptr<SystemData> DiscretizedSystem::createData() const {
-  return std::make_unique<DiscretizationData>(stateDim(), inputDim(), continuous_->createData());
+std::unique_ptr<SystemData> DiscretizedSystem::createData(SharedData* shared) const {
+  return std::make_unique<DiscretizationData>(stateDim(), inputDim(),
+                                              continuous_->createData(shared));
 }
 
 void DiscretizedSystem::step(double t, double dt, ConstVectorRef x, ConstVectorRef u,

@@ -5,12 +5,14 @@
 
 #include <memory>
 
+#include "robot_server/ocp/term_data.hpp"
 #include "robot_server/ocp/types.hpp"
 
 namespace tether {
 
-/// Per-thread scratch space of a system (Model/Data split). A system that needs one derives from
-/// it, returns it from createData() and static_casts the pointer it gets back in flow/step calls.
+/// Scratch space of a system, one per solver worker (Model/Data split). A system that needs one
+/// derives from it, returns it from createData() and static_casts the pointer it gets back in
+/// flow/step calls.
 struct SystemData {
   virtual ~SystemData() = default;
 };
@@ -21,7 +23,11 @@ class ContinuousSystem {
   virtual ~ContinuousSystem() = default;
   virtual int stateDim() const = 0;
   virtual int inputDim() const = 0;
-  virtual std::unique_ptr<SystemData> createData() const { return nullptr; }
+  /// shared: the worker's shared data (null: the system makes what it needs).
+  virtual std::unique_ptr<SystemData> createData(SharedData* shared = nullptr) const {
+    (void)shared;
+    return nullptr;
+  }
 
   /// dxdt = f(x, u, t).
   virtual void flow(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data,
@@ -37,7 +43,11 @@ class DiscreteSystem {
   virtual ~DiscreteSystem() = default;
   virtual int stateDim() const = 0;
   virtual int inputDim() const = 0;
-  virtual std::unique_ptr<SystemData> createData() const { return nullptr; }
+  /// shared: the worker's shared data (null: the system makes what it needs).
+  virtual std::unique_ptr<SystemData> createData(SharedData* shared = nullptr) const {
+    (void)shared;
+    return nullptr;
+  }
 
   virtual void step(double t, double dt, ConstVectorRef x, ConstVectorRef u, SystemData* data,
                     VectorRef x_next) const = 0;
@@ -55,7 +65,7 @@ class DiscretizedSystem final : public DiscreteSystem {
 
   int stateDim() const override { return continuous_->stateDim(); }
   int inputDim() const override { return continuous_->inputDim(); }
-  std::unique_ptr<SystemData> createData() const override;
+  std::unique_ptr<SystemData> createData(SharedData* shared = nullptr) const override;
   void step(double t, double dt, ConstVectorRef x, ConstVectorRef u, SystemData* data,
             VectorRef x_next) const override;
   void linearize(double t, double dt, ConstVectorRef x, ConstVectorRef u, SystemData* data,

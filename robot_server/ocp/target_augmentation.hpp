@@ -72,7 +72,9 @@ class TargetAugmentedSystem final : public DiscreteSystem {
 
   int stateDim() const override { return layout_.stateDim(); }
   int inputDim() const override { return system_->inputDim(); }
-  std::unique_ptr<SystemData> createData() const override { return system_->createData(); }
+  std::unique_ptr<SystemData> createData(SharedData* shared = nullptr) const override {
+    return system_->createData(shared);
+  }
   void step(double t, double dt, ConstVectorRef x, ConstVectorRef u, SystemData* data,
             VectorRef x_next) const override;
   void linearize(double t, double dt, ConstVectorRef x, ConstVectorRef u, SystemData* data,

@@ -44,7 +44,7 @@ BoxBarrierCost::BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier
   }
 }
 
-double BoxBarrierCost::value(double, ConstVectorRef x, ConstVectorRef u) const {
+double BoxBarrierCost::value(double, ConstVectorRef x, ConstVectorRef u, TermData&) const {
   double sum = 0.0;
   for (const Bound& b : bounds_) {
     const double z = b.on_input ? u(b.index) : x(b.index);
@@ -54,7 +54,8 @@ double BoxBarrierCost::value(double, ConstVectorRef x, ConstVectorRef u) const {
 }
 
 void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef u,
-                                               double scale, QuadraticModel& model) const {
+                                               double scale, TermData&,
+                                               QuadraticModel& model) const {
   for (const Bound& b : bounds_) {
     const double z = b.on_input ? u(b.index) : x(b.index);
     const double lo = z - b.lower, hi = b.upper - z;
@@ -114,6 +115,7 @@ TeleopOcp buildArmOcp(const RobotSetup& robot, const ArmTaskSettings& settings,
   ocp.layout = system->layout();
   const int nx = ocp.layout.stateDim();
   ocp.problem = std::make_shared<OptimalControlProblem>(system);
+  ocp.problem->setSharedDataFactory(RobotWorkspace::factory(ocp.model));
 
   const FrameInState ee{ocp.model, ocp.ee_frame, 0};
   ocp.problem->addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(

@@ -47,9 +47,9 @@ class BoxBarrierCost final : public StageCost {
     double upper = 0.0;
   };
   BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier);
-  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                 QuadraticModel& model) const override;
+                                 TermData& data, QuadraticModel& model) const override;
 
  private:
   std::vector<Bound> bounds_;

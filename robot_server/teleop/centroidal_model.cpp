@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/rotations.hpp"
+#include "robot_server/teleop/robot_workspace.hpp"
 
 namespace tether {
 
@@ -55,21 +56,6 @@ void centroidalMomentumConfigurationDerivative(const RobotModel& model, RobotDat
     out.block<3, 1>(0, k) = dH.tail<3>();
     out.block<3, 1>(3, k) = dH.head<3>() - dcom.cross(H_lin) - data.com.cross(dH.tail<3>());
   }
-}
-
-CentroidalModelCache& CentroidalModelCache::forThread(const CentroidalModelInfo& info) {
-  struct Slot {
-    std::uint64_t id;
-    std::unique_ptr<CentroidalModelCache> cache;
-  };
-  thread_local std::vector<Slot> slots;
-  for (Slot& slot : slots) {
-    if (slot.id == info.model->id() && slot.cache->info_.foot_frames == info.foot_frames) {
-      return *slot.cache;
-    }
-  }
-  slots.push_back({info.model->id(), std::make_unique<CentroidalModelCache>(info)});
-  return *slots.back().cache;
 }
 
 CentroidalModelCache::CentroidalModelCache(const CentroidalModelInfo& info)
@@ -181,9 +167,13 @@ void CentroidalModelCache::computeDerivatives(ConstVectorRef u) {
   }
 }
 
-void CentroidalSystem::flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
+std::unique_ptr<SystemData> CentroidalSystem::createData(SharedData* shared) const {
+  return std::make_unique<RobotSystemData>(WorkspaceLink(shared, info_));
+}
+
+void CentroidalSystem::flow(double, ConstVectorRef x, ConstVectorRef u, SystemData* data,
                             VectorRef dxdt) const {
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  CentroidalModelCache& cache = static_cast<RobotSystemData*>(data)->workspace.centroidal();
   cache.update(x, u, false);
   const int nj = info_.num_joints;
   dxdt.head<6>() = cache.momentumRate();
@@ -194,7 +184,7 @@ void CentroidalSystem::flow(double, ConstVectorRef x, ConstVectorRef u, SystemDa
 void CentroidalSystem::linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data,
                                  VectorRef dxdt, MatrixRef A, MatrixRef B) const {
   flow(t, x, u, data, dxdt);
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  CentroidalModelCache& cache = static_cast<RobotSystemData*>(data)->workspace.centroidal();
   cache.update(x, u, true);
   const int nj = info_.num_joints;
   A.topRows<6>() = cache.momentumRateDx();

@@ -4,8 +4,8 @@
 //   dh_com/dt = (sum f_ci + m g, sum (r_ci - r_com) x f_ci),
 //   dq_b/dt = A_b(q)^-1 (h_com - A_j(q) v_j),  dq_j/dt = v_j,
 // with exact analytic derivatives (no term dropped): d(A(q) v)/dq at fixed v by one recursion over
-// the tree (CentroidalModelCache). Terms that need the same quantities at the same (x, u) share a
-// per-thread cache.
+// the tree (CentroidalModelCache). The dynamics and the terms that need the same quantities at the
+// same (x, u) share one per solver worker, in its RobotWorkspace (robot_workspace.hpp).
 
 #include <memory>
 #include <string>
@@ -43,11 +43,12 @@ struct CentroidalModelInfo {
 void centroidalMomentumConfigurationDerivative(const RobotModel& model, RobotData& data,
                                                ConstVectorRef v, Eigen::Ref<Matrix> out);
 
-/// One thread's model quantities at the last (x, u), with or without derivatives.
+/// The model quantities at the last (x, u), with or without derivatives (sized at construction;
+/// update allocates nothing).
 class CentroidalModelCache {
  public:
-  static CentroidalModelCache& forThread(const CentroidalModelInfo& info);
   explicit CentroidalModelCache(const CentroidalModelInfo& info);
+  const CentroidalModelInfo& info() const { return info_; }
 
   /// x: the unaugmented state (first stateDim() entries are used), u the input.
   void update(ConstVectorRef x, ConstVectorRef u, bool derivatives);
@@ -94,6 +95,8 @@ class CentroidalSystem final : public ContinuousSystem {
   explicit CentroidalSystem(CentroidalModelInfo info) : info_(std::move(info)) {}
   int stateDim() const override { return info_.stateDim(); }
   int inputDim() const override { return info_.inputDim(); }
+  /// A RobotSystemData on the shared RobotWorkspace (its own without one).
+  std::unique_ptr<SystemData> createData(SharedData* shared = nullptr) const override;
   void flow(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data,
             VectorRef dxdt) const override;
   void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,

@@ -24,10 +24,14 @@ void requireFrame(const FrameInState& ee, const char* who) {
   }
 }
 
-KinematicsCache& kinematicsAt(const FrameInState& ee, ConstVectorRef x) {
-  KinematicsCache& cache = KinematicsCache::forThread(*ee.model);
-  cache.update(x.segment(ee.q_offset, ee.model->model().nq));
-  return cache;
+/// The term data's kinematics brought to the configuration in x.
+KinematicsCache& kinematicsAt(const FrameInState& ee, ConstVectorRef x, TermData& data) {
+  RobotWorkspace& workspace = *static_cast<RobotTermData&>(data).workspace;
+  return workspace.kinematicsAt(x.segment(ee.q_offset, ee.model->model().nq));
+}
+
+std::unique_ptr<TermData> kinematicTermData(const FrameInState& ee, SharedData* shared) {
+  return std::make_unique<RobotTermData>(WorkspaceLink(shared, ee.model));
 }
 
 using RotationJacobian = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, kMaxConfigurationDim>;
@@ -51,19 +55,25 @@ EndEffectorPositionCost::EndEffectorPositionCost(FrameInState ee, int x_d_offset
   requireFrame(ee_, "EndEffectorPositionCost");
 }
 
-Eigen::Vector3d EndEffectorPositionCost::error(ConstVectorRef x) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+std::unique_ptr<TermData> EndEffectorPositionCost::createData(SharedData* shared) const {
+  return kinematicTermData(ee_, shared);
+}
+
+Eigen::Vector3d EndEffectorPositionCost::error(ConstVectorRef x, TermData& data) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   return cache.placement(ee_.frame).translation - x.segment<3>(x_d_offset_);
 }
 
-double EndEffectorPositionCost::value(double, ConstVectorRef x, ConstVectorRef) const {
-  const Eigen::Vector3d e = error(x);
+double EndEffectorPositionCost::value(double, ConstVectorRef x, ConstVectorRef,
+                                      TermData& data) const {
+  const Eigen::Vector3d e = error(x, data);
   return 0.5 * e.dot(weights_.cwiseProduct(e));
 }
 
 void EndEffectorPositionCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef,
-                                                        double scale, QuadraticModel& model) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+                                                        double scale, TermData& data,
+                                                        QuadraticModel& model) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   const Eigen::Vector3d e = cache.placement(ee_.frame).translation - x.segment<3>(x_d_offset_);
   const Eigen::Vector3d Qe = weights_.cwiseProduct(e);
   const int nq = ee_.model->model().nq;
@@ -87,15 +97,20 @@ EndEffectorOrientationCost::EndEffectorOrientationCost(FrameInState ee,
   requireFrame(ee_, "EndEffectorOrientationCost");
 }
 
-double EndEffectorOrientationCost::value(double, ConstVectorRef x, ConstVectorRef) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+std::unique_ptr<TermData> EndEffectorOrientationCost::createData(SharedData* shared) const {
+  return kinematicTermData(ee_, shared);
+}
+
+double EndEffectorOrientationCost::value(double, ConstVectorRef x, ConstVectorRef,
+                                         TermData& data) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   return 0.5 * weight_ * (cache.placement(ee_.frame).rotation - rotation_ref_).squaredNorm();
 }
 
 void EndEffectorOrientationCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef,
-                                                           double scale,
+                                                           double scale, TermData& data,
                                                            QuadraticModel& model) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   const Eigen::Matrix3d& R = cache.placement(ee_.frame).rotation;
   const Eigen::Matrix3d E = R - rotation_ref_;
   const int nq = ee_.model->model().nq;
@@ -129,15 +144,21 @@ Eigen::Matrix3d EndEffectorOrientationTargetCost::targetRotation(ConstVectorRef 
   return so3Exp(x.segment<3>(theta_offset_)) * rotation_ref_;
 }
 
-double EndEffectorOrientationTargetCost::value(double, ConstVectorRef x, ConstVectorRef) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+std::unique_ptr<TermData> EndEffectorOrientationTargetCost::createData(SharedData* shared) const {
+  return kinematicTermData(ee_, shared);
+}
+
+double EndEffectorOrientationTargetCost::value(double, ConstVectorRef x, ConstVectorRef,
+                                               TermData& data) const {
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   return 0.5 * weight_ * (cache.placement(ee_.frame).rotation - targetRotation(x)).squaredNorm();
 }
 
 void EndEffectorOrientationTargetCost::addQuadraticApproximation(double, ConstVectorRef x,
                                                                  ConstVectorRef, double scale,
+                                                                 TermData& data,
                                                                  QuadraticModel& model) const {
-  KinematicsCache& cache = kinematicsAt(ee_, x);
+  KinematicsCache& cache = kinematicsAt(ee_, x, data);
   const Eigen::Matrix3d& R = cache.placement(ee_.frame).rotation;
   const Eigen::Vector3d theta = x.segment<3>(theta_offset_);
   const Eigen::Matrix3d R_d = so3Exp(theta) * rotation_ref_;

@@ -2,14 +2,15 @@
 // The paper's end-effector tracking cost: position error against the target x_d read from the
 // (augmented) state, and a fixed end-effector orientation, or (the 6-DoF stretch) an orientation
 // target read from the augmented state. The robot's configuration q sits at
-// [q_offset, q_offset + nq) of the state (0 for the arm, 6 for the legged manipulator).
+// [q_offset, q_offset + nq) of the state (0 for the arm, 6 for the legged manipulator). Their data
+// (RobotTermData) reads the kinematics of the worker's RobotWorkspace.
 
 #include <memory>
 
 #include <Eigen/Core>
 
 #include "robot_server/ocp/cost.hpp"
-#include "robot_server/teleop/kinematics_cache.hpp"
+#include "robot_server/teleop/robot_workspace.hpp"
 
 namespace tether {
 
@@ -28,11 +29,12 @@ struct FrameInState {
 class EndEffectorPositionCost final : public StageCost {
  public:
   EndEffectorPositionCost(FrameInState ee, int x_d_offset, Eigen::Vector3d weights);
-  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                 QuadraticModel& model) const override;
+                                 TermData& data, QuadraticModel& model) const override;
   /// p_ee(q) - x_d at state x.
-  Eigen::Vector3d error(ConstVectorRef x) const;
+  Eigen::Vector3d error(ConstVectorRef x, TermData& data) const;
 
  private:
   FrameInState ee_;
@@ -45,9 +47,10 @@ class EndEffectorPositionCost final : public StageCost {
 class EndEffectorOrientationCost final : public StageCost {
  public:
   EndEffectorOrientationCost(FrameInState ee, Eigen::Matrix3d rotation_ref, double weight);
-  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                 QuadraticModel& model) const override;
+                                 TermData& data, QuadraticModel& model) const override;
 
  private:
   FrameInState ee_;
@@ -63,9 +66,10 @@ class EndEffectorOrientationTargetCost final : public StageCost {
  public:
   EndEffectorOrientationTargetCost(FrameInState ee, Eigen::Matrix3d rotation_ref, int theta_offset,
                                    double weight);
-  double value(double t, ConstVectorRef x, ConstVectorRef u) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
-                                 QuadraticModel& model) const override;
+                                 TermData& data, QuadraticModel& model) const override;
   /// The target orientation R_d at state x.
   Eigen::Matrix3d targetRotation(ConstVectorRef x) const;
 

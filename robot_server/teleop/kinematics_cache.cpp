@@ -1,32 +1,11 @@
 #include "robot_server/teleop/kinematics_cache.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <utility>
 
 namespace tether {
-namespace {
 
-std::atomic<std::uint64_t> next_model_id{1};
-
-struct CacheSlot {
-  std::uint64_t id = 0;
-  std::unique_ptr<KinematicsCache> cache;
-};
-
-}  // namespace
-
-SharedRobotModel::SharedRobotModel(RobotModel model)
-    : model_(std::move(model)), id_(next_model_id.fetch_add(1)) {}
-
-KinematicsCache& KinematicsCache::forThread(const SharedRobotModel& model) {
-  thread_local std::vector<CacheSlot> slots;
-  for (CacheSlot& slot : slots) {
-    if (slot.id == model.id()) return *slot.cache;
-  }
-  slots.push_back({model.id(), std::make_unique<KinematicsCache>(model.model())});
-  return *slots.back().cache;
-}
+SharedRobotModel::SharedRobotModel(RobotModel model) : model_(std::move(model)) {}
 
 KinematicsCache::KinematicsCache(const RobotModel& model)
     : model_(model),

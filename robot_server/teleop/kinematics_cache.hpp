@@ -1,10 +1,9 @@
 #pragma once
-// Cost and constraint terms are const and called from the solver's worker threads with (t, x, u)
-// only; several of them need the same forward kinematics at the same x. KinematicsCache gives each
-// thread its own RobotData per model and recomputes kinematics only when the configuration changes.
+// The forward kinematics of one robot model at one configuration: frame placements and Jacobians,
+// recomputed only when the configuration changes. Several terms of a node need the same kinematics
+// at the same x; each solver worker's RobotWorkspace (robot_workspace.hpp) holds one of these,
+// shared by the terms it evaluates.
 
-#include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "common/model/kinematics.hpp"
@@ -13,24 +12,20 @@
 
 namespace tether {
 
-/// A RobotModel shared by the terms of one problem, with a process-unique id for the caches.
+/// A RobotModel shared by the terms of one problem (they hold it alive).
 class SharedRobotModel {
  public:
   explicit SharedRobotModel(RobotModel model);
   const RobotModel& model() const { return model_; }
-  std::uint64_t id() const { return id_; }
 
  private:
   RobotModel model_;
-  std::uint64_t id_;
 };
 
-/// One thread's kinematics of one model at the last configuration asked for.
+/// The kinematics of one model at the last configuration asked for (sized at construction; update
+/// and jacobian allocate nothing).
 class KinematicsCache {
  public:
-  /// The calling thread's cache for model (created on its first use by that thread).
-  static KinematicsCache& forThread(const SharedRobotModel& model);
-
   explicit KinematicsCache(const RobotModel& model);
 
   /// Frame placements at q (recomputed only when q differs from the last call's).

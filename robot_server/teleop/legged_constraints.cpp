@@ -17,17 +17,21 @@ StanceFootVelocityConstraint::StanceFootVelocityConstraint(CentroidalModelInfo i
   }
 }
 
-void StanceFootVelocityConstraint::value(double, ConstVectorRef x, ConstVectorRef u,
+std::unique_ptr<TermData> StanceFootVelocityConstraint::createData(SharedData* shared) const {
+  return std::make_unique<RobotTermData>(WorkspaceLink(shared, info_));
+}
+
+void StanceFootVelocityConstraint::value(double, ConstVectorRef x, ConstVectorRef u, TermData& data,
                                          VectorRef g) const {
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  CentroidalModelCache& cache = static_cast<RobotTermData&>(data).workspace.centroidal();
   cache.update(x, u, false);
   g = cache.footVelocity(foot_);
 }
 
 void StanceFootVelocityConstraint::linearApproximation(double, ConstVectorRef x, ConstVectorRef u,
-                                                       VectorRef g, MatrixRef dg_dx,
+                                                       TermData& data, VectorRef g, MatrixRef dg_dx,
                                                        MatrixRef dg_du) const {
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  CentroidalModelCache& cache = static_cast<RobotTermData&>(data).workspace.centroidal();
   cache.update(x, u, true);
   g = cache.footVelocity(foot_);
   const int nx = info_.stateDim();
@@ -44,12 +48,13 @@ SwingFootForceConstraint::SwingFootForceConstraint(int num_inputs, int foot)
   }
 }
 
-void SwingFootForceConstraint::value(double, ConstVectorRef, ConstVectorRef u, VectorRef g) const {
+void SwingFootForceConstraint::value(double, ConstVectorRef, ConstVectorRef u, TermData&,
+                                     VectorRef g) const {
   g = u.segment<3>(force_offset_);
 }
 
 void SwingFootForceConstraint::linearApproximation(double, ConstVectorRef, ConstVectorRef u,
-                                                   VectorRef g, MatrixRef dg_dx,
+                                                   TermData&, VectorRef g, MatrixRef dg_dx,
                                                    MatrixRef dg_du) const {
   g = u.segment<3>(force_offset_);
   dg_dx.setZero();
@@ -82,18 +87,23 @@ double SwingFootVelocityConstraint::reference(double t, const CentroidalModelCac
          position_gain_ * (z_ref - cache.footPosition(foot_).z());
 }
 
+std::unique_ptr<TermData> SwingFootVelocityConstraint::createData(SharedData* shared) const {
+  return std::make_unique<RobotTermData>(WorkspaceLink(shared, info_));
+}
+
 void SwingFootVelocityConstraint::value(double t, ConstVectorRef x, ConstVectorRef u,
-                                        VectorRef g) const {
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+                                        TermData& data, VectorRef g) const {
+  CentroidalModelCache& cache = static_cast<RobotTermData&>(data).workspace.centroidal();
   cache.update(x, u, false);
   g.head<2>() = cache.footVelocity(foot_).head<2>();
   g(2) = cache.footVelocity(foot_).z() - reference(t, cache);
 }
 
 void SwingFootVelocityConstraint::linearApproximation(double t, ConstVectorRef x, ConstVectorRef u,
-                                                      VectorRef g, MatrixRef dg_dx,
+                                                      TermData& data, VectorRef g, MatrixRef dg_dx,
                                                       MatrixRef dg_du) const {
-  CentroidalModelCache& cache = CentroidalModelCache::forThread(info_);
+  const WorkspaceLink& workspace = static_cast<RobotTermData&>(data).workspace;
+  CentroidalModelCache& cache = workspace.centroidal();
   cache.update(x, u, true);
   g.head<2>() = cache.footVelocity(foot_).head<2>();
   g(2) = cache.footVelocity(foot_).z() - reference(t, cache);
@@ -104,8 +114,7 @@ void SwingFootVelocityConstraint::linearApproximation(double t, ConstVectorRef x
   if (position_gain_ > 0.0) {
     // + k dz_foot/dq: the base is a joint chain (nq = nv), so the frame Jacobian's z row.
     const int nq = info_.model->model().nq;
-    KinematicsCache& kin = KinematicsCache::forThread(*info_.model);
-    kin.update(x.segment(6, nq));
+    KinematicsCache& kin = workspace->kinematicsAt(x.segment(6, nq));
     dg_dx.row(2).segment(6, nq) += position_gain_ * kin.jacobian(info_.foot_frames[foot_]).row(2);
   }
 }
@@ -115,15 +124,16 @@ FrictionConeConstraint::FrictionConeConstraint(int force_offset, double mu, doub
   if (!(mu > 0.0)) throw std::invalid_argument("teleop: friction coefficient must be > 0");
 }
 
-void FrictionConeConstraint::value(double, ConstVectorRef, ConstVectorRef u, VectorRef g) const {
+void FrictionConeConstraint::value(double, ConstVectorRef, ConstVectorRef u, TermData&,
+                                   VectorRef g) const {
   const Eigen::Vector3d f = u.segment<3>(force_offset_);
   g(0) = mu_ * f.z() - std::sqrt(f.x() * f.x() + f.y() * f.y() + eps_ * eps_);
 }
 
 void FrictionConeConstraint::linearApproximation(double t, ConstVectorRef x, ConstVectorRef u,
-                                                 VectorRef g, MatrixRef dg_dx,
+                                                 TermData& data, VectorRef g, MatrixRef dg_dx,
                                                  MatrixRef dg_du) const {
-  value(t, x, u, g);
+  value(t, x, u, data, g);
   const Eigen::Vector3d f = u.segment<3>(force_offset_);
   const double r = std::sqrt(f.x() * f.x() + f.y() * f.y() + eps_ * eps_);
   dg_dx.setZero();
@@ -213,9 +223,14 @@ Eigen::Vector3d SelfCollisionConstraint::pointInBase(KinematicsCache& cache, int
   return base.rotation.transpose() * (cache.placement(frame).translation - base.translation);
 }
 
-void SelfCollisionConstraint::value(double, ConstVectorRef x, ConstVectorRef, VectorRef g) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model_);
-  cache.update(x.segment(q_offset_, model_->model().nq));
+std::unique_ptr<TermData> SelfCollisionConstraint::createData(SharedData* shared) const {
+  return std::make_unique<RobotTermData>(WorkspaceLink(shared, model_));
+}
+
+void SelfCollisionConstraint::value(double, ConstVectorRef x, ConstVectorRef, TermData& data,
+                                    VectorRef g) const {
+  KinematicsCache& cache = static_cast<RobotTermData&>(data).workspace->kinematicsAt(
+      x.segment(q_offset_, model_->model().nq));
   const std::size_t no = obstacles_.size();
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const Eigen::Vector3d p = pointInBase(cache, points_[i].frame);
@@ -227,11 +242,11 @@ void SelfCollisionConstraint::value(double, ConstVectorRef x, ConstVectorRef, Ve
 }
 
 void SelfCollisionConstraint::linearApproximation(double, ConstVectorRef x, ConstVectorRef,
-                                                  VectorRef g, MatrixRef dg_dx,
+                                                  TermData& data, VectorRef g, MatrixRef dg_dx,
                                                   MatrixRef dg_du) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model_);
   const int nq = model_->model().nq;
-  cache.update(x.segment(q_offset_, nq));
+  KinematicsCache& cache =
+      static_cast<RobotTermData&>(data).workspace->kinematicsAt(x.segment(q_offset_, nq));
   dg_dx.setZero();
   dg_du.setZero();
   const Transform& base = cache.placement(base_frame_);
@@ -263,7 +278,8 @@ double SelfCollisionConstraint::minClearance(ConstVectorRef x, int obstacle) con
                             std::to_string(obstacle));
   }
   Vector g(dim());
-  value(0.0, x, Vector(), g);
+  const std::unique_ptr<TermData> data = createData();
+  value(0.0, x, Vector(), *data, g);
   double out = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < points_.size(); ++i) {
     out = std::min(out, g(static_cast<Eigen::Index>(obstacles_.size() * i) + obstacle) + margin_);

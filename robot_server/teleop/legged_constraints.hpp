@@ -2,7 +2,8 @@
 // Constraints of the legged manipulator: stance feet at zero velocity (projected equality), swing
 // feet at zero force and normal velocity tracking the gait's swing height profile (projected
 // equalities), friction cones on the stance forces, and self-collision signed distances of arm
-// points against the LiDAR cage cylinder and the base box (relaxed barriers).
+// points against the LiDAR cage cylinder and the base box (relaxed barriers). The kinematic ones
+// read the worker's RobotWorkspace through their data (RobotTermData).
 
 #include <memory>
 #include <string>
@@ -13,6 +14,7 @@
 #include "robot_server/ocp/constraint.hpp"
 #include "robot_server/teleop/centroidal_model.hpp"
 #include "robot_server/teleop/gait.hpp"
+#include "robot_server/teleop/robot_workspace.hpp"
 
 namespace tether {
 
@@ -21,9 +23,11 @@ class StanceFootVelocityConstraint final : public StateInputConstraint {
  public:
   StanceFootVelocityConstraint(CentroidalModelInfo info, int foot);
   int dim() const override { return 3; }
-  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  void value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+             VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override;
 
  private:
   CentroidalModelInfo info_;
@@ -35,9 +39,10 @@ class SwingFootForceConstraint final : public StateInputConstraint {
  public:
   SwingFootForceConstraint(int num_inputs, int foot);
   int dim() const override { return 3; }
-  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+  void value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+             VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override;
 
  private:
   int force_offset_;
@@ -58,9 +63,11 @@ class SwingFootVelocityConstraint final : public StateInputConstraint {
                               std::shared_ptr<const GaitSchedule> gait, double ground_height,
                               double position_gain);
   int dim() const override { return 3; }
-  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  void value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+             VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override;
 
  private:
   double reference(double t, const CentroidalModelCache& cache) const;
@@ -77,9 +84,10 @@ class FrictionConeConstraint final : public StateInputConstraint {
  public:
   FrictionConeConstraint(int force_offset, double mu, double eps = 1e-2);
   int dim() const override { return 1; }
-  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+  void value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+             VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override;
 
  private:
   int force_offset_;
@@ -125,11 +133,14 @@ class SelfCollisionConstraint final : public StateInputConstraint {
                           int base_frame, std::vector<Point> points,
                           std::vector<BaseObstacle> obstacles, double margin);
   int dim() const override { return static_cast<int>(points_.size() * obstacles_.size()); }
-  void value(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override;
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override;
+  std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
+  void value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+             VectorRef g) const override;
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override;
   /// Smallest clearance of the point spheres to obstacles[obstacle], d - radius (the margin not
-  /// subtracted): for the shipped quadruped's LiDAR cage, the paper's experiment 3 figure.
+  /// subtracted): for the shipped quadruped's LiDAR cage, the paper's experiment 3 figure. Makes
+  /// its own data (allocates): for tests and reports, not the solver.
   double minClearance(ConstVectorRef x, int obstacle) const;
   const std::vector<BaseObstacle>& obstacles() const { return obstacles_; }
   /// Index into obstacles() of the one named name (its link), or -1.

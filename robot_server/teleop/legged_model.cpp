@@ -73,6 +73,7 @@ void makeAugmentedProblem(const CentroidalModelInfo& info, const EndEffectorTask
       std::make_shared<TargetAugmentedSystem>(base, 3, targetPredictionFor(mode), task.augment);
   ocp.layout = system->layout();
   ocp.problem = std::make_shared<OptimalControlProblem>(system);
+  ocp.problem->setSharedDataFactory(RobotWorkspace::factory(info));
 }
 
 /// "ee_position" against x_d and "ee_orientation" about the nominal pose's orientation.

@@ -9,15 +9,15 @@ Matrix TeleopOcp::coldStartInputs(int num_nodes) const {
 }
 
 Eigen::Vector3d TeleopOcp::eePosition(ConstVectorRef x) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model);
-  cache.update(x.segment(q_offset, model->model().nq));
-  return cache.placement(ee_frame).translation;
+  KinematicsCache kinematics(model->model());
+  kinematics.update(x.segment(q_offset, model->model().nq));
+  return kinematics.placement(ee_frame).translation;
 }
 
 Eigen::Matrix3d TeleopOcp::eeRotation(ConstVectorRef x) const {
-  KinematicsCache& cache = KinematicsCache::forThread(*model);
-  cache.update(x.segment(q_offset, model->model().nq));
-  return cache.placement(ee_frame).rotation;
+  KinematicsCache kinematics(model->model());
+  kinematics.update(x.segment(q_offset, model->model().nq));
+  return kinematics.placement(ee_frame).rotation;
 }
 
 Eigen::Vector3d TeleopOcp::orientationTarget(const Eigen::Matrix3d& rotation_d) const {

@@ -26,9 +26,10 @@ struct TeleopOcp {
   Eigen::Matrix3d ee_rotation_ref = Eigen::Matrix3d::Identity();
   /// The cold-start input guess (nu x N): u_nominal at every node.
   Matrix coldStartInputs(int num_nodes) const;
-  /// End-effector position at the unaugmented state x.
+  /// End-effector position at the unaugmented state x, from kinematics of its own (allocates: for
+  /// setup, tests and reports, not the solver's or the WBC's loop).
   Eigen::Vector3d eePosition(ConstVectorRef x) const;
-  /// End-effector orientation (F_w) at the unaugmented state x.
+  /// End-effector orientation (F_w) at the unaugmented state x (likewise).
   Eigen::Matrix3d eeRotation(ConstVectorRef x) const;
   /// The augmented orientation target theta_d of an orientation R_d (F_w): Log(R_d R_ref'), the
   /// rotation vector with |theta_d| <= pi.

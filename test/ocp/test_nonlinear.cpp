@@ -146,12 +146,12 @@ TEST(RelaxedBarrier, StateBoundViolatedWithoutIsRespectedWithin) {
 class CouplingConstraint final : public StateInputConstraint {
  public:
   int dim() const override { return 1; }
-  void value(double, ConstVectorRef x, ConstVectorRef u, VectorRef g) const override {
+  void value(double, ConstVectorRef x, ConstVectorRef u, TermData&, VectorRef g) const override {
     g(0) = u(0) - 2.0 * u(1) - 0.5 * std::sin(x(0));
   }
-  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, VectorRef g,
-                           MatrixRef dg_dx, MatrixRef dg_du) const override {
-    value(t, x, u, g);
+  void linearApproximation(double t, ConstVectorRef x, ConstVectorRef u, TermData& data,
+                           VectorRef g, MatrixRef dg_dx, MatrixRef dg_du) const override {
+    value(t, x, u, data, g);
     dg_dx << -0.5 * std::cos(x(0)), 0.0;
     dg_du << 1.0, -2.0;
   }
@@ -170,8 +170,9 @@ TEST(ProjectedEquality, HoldsAlongTheOptimizedTrajectory) {
   ASSERT_EQ(result.status, SolverStatus::kConverged) << result.message;
   double worst = 0.0;
   Vector g(1);
+  const std::unique_ptr<TermData> data = coupling->createData();
   for (int n = 0; n < 60; ++n) {
-    coupling->value(solver.times()(n), solver.states().col(n), solver.inputs().col(n), g);
+    coupling->value(solver.times()(n), solver.states().col(n), solver.inputs().col(n), *data, g);
     worst = std::max(worst, std::abs(g(0)));
   }
   EXPECT_LT(worst, 1e-8);

@@ -102,7 +102,7 @@ class DenseTanhSystem final : public ContinuousSystem {
   }
   int stateDim() const override { return static_cast<int>(W_.rows()); }
   int inputDim() const override { return static_cast<int>(T_.cols()); }
-  std::unique_ptr<SystemData> createData() const override {
+  std::unique_ptr<SystemData> createData(SharedData* = nullptr) const override {
     auto data = std::make_unique<Data>();
     data->z.resize(stateDim());
     data->s.resize(stateDim());

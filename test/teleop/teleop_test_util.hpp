@@ -84,9 +84,10 @@ inline Vector costGradient(const StageCost& cost, double t, const Vector& x, con
   const Eigen::Index nx = x.size();
   Vector z(nx + u.size());
   z << x, u;
+  const std::unique_ptr<TermData> data = cost.createData();
   auto f = [&](const Vector& zz) {
     Vector out(1);
-    out(0) = cost.value(t, zz.head(nx), zz.tail(u.size()));
+    out(0) = cost.value(t, zz.head(nx), zz.tail(u.size()), *data);
     return out;
   };
   return centralJacobian(f, z, eps).transpose();
@@ -98,9 +99,10 @@ inline Matrix constraintJacobian(const StateInputConstraint& c, double t, const 
   const Eigen::Index nx = x.size();
   Vector z(nx + u.size());
   z << x, u;
+  const std::unique_ptr<TermData> data = c.createData();
   auto f = [&](const Vector& zz) {
     Vector g(c.dim());
-    c.value(t, zz.head(nx), zz.tail(u.size()), g);
+    c.value(t, zz.head(nx), zz.tail(u.size()), *data, g);
     return g;
   };
   return centralJacobian(f, z, eps);
@@ -111,7 +113,7 @@ inline Matrix analyticConstraintJacobian(const StateInputConstraint& c, double t
                                          const Vector& u) {
   Vector g(c.dim());
   Matrix gx(c.dim(), x.size()), gu(c.dim(), u.size());
-  c.linearApproximation(t, x, u, g, gx, gu);
+  c.linearApproximation(t, x, u, *c.createData(), g, gx, gu);
   Matrix J(c.dim(), x.size() + u.size());
   J << gx, gu;
   return J;
@@ -154,8 +156,8 @@ inline void expectStageCostModelsMatchFiniteDifferences(const OptimalControlProb
                                                         const Vector& x, const Vector& u) {
   for (const StageCostTerm& c : problem.stageCosts()) {
     QuadraticModel model(problem.stateDim(), problem.inputDim());
-    c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
-    EXPECT_NEAR(model.value, c.term->value(0.0, x, u), 1e-12) << c.name;
+    c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
+    EXPECT_NEAR(model.value, c.term->value(0.0, x, u, *c.term->createData()), 1e-12) << c.name;
     Vector grad(problem.stateDim() + problem.inputDim());
     grad << model.dx, model.du;
     const Vector fd = costGradient(*c.term, 0.0, x, u);

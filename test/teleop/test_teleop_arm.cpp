@@ -101,7 +101,7 @@ TEST(ArmTeleop, OrientationCostGaussNewtonHessianIsExactAtTheReference) {
   const Vector x = augmentedArmState(ocp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   const Vector u = Vector::Zero(ocp.problem->inputDim());
   QuadraticModel model(ocp.problem->stateDim(), ocp.problem->inputDim());
-  c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+  c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
   EXPECT_NEAR(model.value, 0.0, 1e-20);
   const double eps = 1e-4;
   for (int i = 0; i < 6; ++i) {
@@ -110,7 +110,7 @@ TEST(ArmTeleop, OrientationCostGaussNewtonHessianIsExactAtTheReference) {
         Vector xx = x;
         xx(i) += di;
         xx(j) += dj;
-        return c.term->value(0.0, xx, u);
+        return c.term->value(0.0, xx, u, *c.term->createData());
       };
       const double fd =
           (at(eps, eps) - at(eps, -eps) - at(-eps, eps) + at(-eps, -eps)) / (4 * eps * eps);

@@ -239,7 +239,7 @@ TEST(ArmTeleopExtensions, CostLinearizationsMatchFiniteDifferences) {
     for (const StageCostTerm& c : problem.stageCosts()) {
       if (c.name == "ee_orientation") {
         QuadraticModel model(problem.stateDim(), problem.inputDim());
-        c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+        c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
         saw_target_cost = true;
         EXPECT_NE(dynamic_cast<const EndEffectorOrientationTargetCost*>(c.term.get()), nullptr);
         // The target's own gradient is there (a wrong cost would track the fixed orientation).
@@ -269,7 +269,7 @@ TEST(ArmTeleopExtensions, OrientationTargetGaussNewtonHessianIsExactAtZeroResidu
   x.head(6) = q;
   const Vector u = Vector::Zero(6);
   QuadraticModel model(ocp.problem->stateDim(), ocp.problem->inputDim());
-  term->term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+  term->term->addQuadraticApproximation(0.0, x, u, 1.0, *term->term->createData(), model);
   EXPECT_NEAR(model.value, 0.0, 1e-20);
   std::vector<int> idx = {0, 1, 2, 3, 4, 5};
   for (int k = 0; k < 3; ++k) idx.push_back(ocp.layout.thetaOffset() + k);
@@ -280,7 +280,7 @@ TEST(ArmTeleopExtensions, OrientationTargetGaussNewtonHessianIsExactAtZeroResidu
         Vector xx = x;
         xx(i) += di;
         xx(j) += dj;
-        return term->term->value(0.0, xx, u);
+        return term->term->value(0.0, xx, u, *term->term->createData());
       };
       const double fd =
           (at(eps, eps) - at(eps, -eps) - at(-eps, eps) + at(-eps, -eps)) / (4 * eps * eps);
@@ -301,8 +301,8 @@ TEST(ArmTeleopExtensions, OrientationTargetCostAtZeroIsTheFixedOrientationCost) 
   x.head(6) = on.x_nominal + Vector::Constant(6, 0.2);
   const Vector u = Vector::Zero(6);
   QuadraticModel a(x.size(), 6), b(x.size(), 6);
-  fixed.addQuadraticApproximation(0.0, x, u, 1.0, a);
-  target.addQuadraticApproximation(0.0, x, u, 1.0, b);
+  fixed.addQuadraticApproximation(0.0, x, u, 1.0, *fixed.createData(), a);
+  target.addQuadraticApproximation(0.0, x, u, 1.0, *target.createData(), b);
   EXPECT_GT(a.value, 1e-3);
   EXPECT_NEAR(a.value, b.value, 1e-14);
   EXPECT_LT((a.dx.head(6) - b.dx.head(6)).cwiseAbs().maxCoeff(), 1e-13);
@@ -310,7 +310,8 @@ TEST(ArmTeleopExtensions, OrientationTargetCostAtZeroIsTheFixedOrientationCost) 
   // A rotated target: w/2 ||R_ref - Exp(theta) R_ref||_F^2 = 2 w (1 - cos |theta|).
   x.head(6) = on.x_nominal;
   x.segment<3>(on.layout.thetaOffset()) = Eigen::Vector3d(0.0, 0.0, 0.5);
-  EXPECT_NEAR(target.value(0.0, x, u), 2.0 * 5.0 * (1.0 - std::cos(0.5)), 1e-12);
+  EXPECT_NEAR(target.value(0.0, x, u, *target.createData()), 2.0 * 5.0 * (1.0 - std::cos(0.5)),
+              1e-12);
 }
 
 TEST(ArmTeleopExtensions, FlagsOffKeepThePaperProblemAndZeroExtrasGiveItsSolution) {
@@ -655,7 +656,7 @@ TEST(LeggedTeleopExtensions, DynamicsAndCostLinearizationsMatchFiniteDifferences
     for (const StageCostTerm& c : problem.stageCosts()) {
       if (c.name != "ee_orientation" && c.name != "ee_position") continue;
       QuadraticModel model(problem.stateDim(), problem.inputDim());
-      c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+      c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
       Vector grad(problem.stateDim() + problem.inputDim());
       grad << model.dx, model.du;
       const Vector fd = test::costGradient(*c.term, 0.0, x, u);

@@ -217,7 +217,7 @@ TEST(LeggedGait, SwingTermLinearizationsMatchFiniteDifferences) {
       const double ground = 0.01, gain = 20.0;
       const SwingFootVelocityConstraint c(l.info, i, l.gait_schedule, ground, gain);
       Vector g(3);
-      c.value(t, x, u, g);
+      c.value(t, x, u, *c.createData(), g);
       const double z_ref = ground + l.gait().swingHeightReference(i, t);
       EXPECT_EQ(g(0), cache.footVelocity(i).x());  // stepping in place
       EXPECT_EQ(g(1), cache.footVelocity(i).y());
@@ -232,7 +232,7 @@ TEST(LeggedGait, SwingTermLinearizationsMatchFiniteDifferences) {
           << "foot " << i << " with gain";
       const SwingFootForceConstraint f(30, i);
       Vector gf(3);
-      f.value(t, x, u, gf);
+      f.value(t, x, u, *f.createData(), gf);
       EXPECT_EQ((gf - u.segment<3>(3 * i)).norm(), 0.0);
     }
   }

@@ -108,7 +108,7 @@ TEST(LeggedTeleop, ConstraintAndCostLinearizationsMatchFiniteDifferences) {
     }
     for (const StageCostTerm& c : problem.stageCosts()) {
       QuadraticModel model(problem.stateDim(), problem.inputDim());
-      c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+      c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
       Vector grad(problem.stateDim() + problem.inputDim());
       grad << model.dx, model.du;
       const Vector fd = test::costGradient(*c.term, 0.0, x, u);
