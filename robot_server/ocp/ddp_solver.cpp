@@ -93,6 +93,58 @@ const char* solverStatusName(SolverStatus status) {
   return "unknown";
 }
 
+DdpWorkspace::DdpWorkspace(const OptimalControlProblem& problem, int num_nodes, int num_threads)
+    : llt(problem.inputDim()), qr(problem.inputDim(), problem.projectedRows()) {
+  const int nx = problem.stateDim();
+  const int nu = problem.inputDim();
+  const int nm = problem.multiplierRows();
+  const int np = problem.projectedRows();
+  const int N = num_nodes;
+  worker_data.reserve(static_cast<std::size_t>(num_threads));
+  for (int w = 0; w < num_threads; ++w) worker_data.emplace_back(problem);
+  times = Vector::Zero(N + 1);
+  X = Matrix::Zero(nx, N + 1);
+  X_new = X;
+  U = Matrix::Zero(nu, N);
+  U_new = U;
+  multipliers = Matrix::Zero(nm, N);
+  values.resize(static_cast<std::size_t>(N + 1));
+  values_new.resize(static_cast<std::size_t>(N + 1));
+  nodes.reserve(static_cast<std::size_t>(N + 1));
+  for (int n = 0; n <= N; ++n) nodes.emplace_back(nx, nu, np);
+  k = Matrix::Zero(nu, N);
+  K = Matrix::Zero(nu, static_cast<Eigen::Index>(nx) * N);
+
+  Vx.resize(nx);
+  Qx.resize(nx);
+  Qu.resize(nu);
+  Quu_k.resize(nu);
+  dx.resize(nx);
+  u_tmp.resize(nu);
+  Vxx.resize(nx, nx);
+  Qxx.resize(nx, nx);
+  Quu.resize(nu, nu);
+  Qux.resize(nu, nx);
+  Vxx_A.resize(nx, nx);
+  Vxx_B.resize(nx, nu);
+  Quu_K.resize(nu, nx);
+  T_xx.resize(nx, nx);
+  if (np > 0) {
+    D_t.resize(nu, np);
+    Q_full.resize(nu, nu);
+    P_c.resize(nu, nx);
+    W.resize(np, nx);
+    Quu_Z.resize(nu, nu);
+    H.resize(nu, nu);
+    G.resize(nu, nx);
+    Qux_tmp.resize(nu, nx);
+    a.resize(nu);
+    q_workspace.resize(nu);
+    y.resize(np);
+    v.resize(nu);
+  }
+}
+
 DdpSolver::DdpSolver(std::shared_ptr<const OptimalControlProblem> problem, SolverSettings settings)
     : problem_(requireProblem(std::move(problem))),
       settings_((settings.validate(), settings)),
@@ -101,64 +153,18 @@ DdpSolver::DdpSolver(std::shared_ptr<const OptimalControlProblem> problem, Solve
       N_(settings.num_nodes),
       dt_(settings.horizon / settings.num_nodes),
       pool_(settings.num_threads),
-      llt_(nu_),
-      qr_(nu_, problem_->projectedRows()) {
-  const int nm = problem_->multiplierRows();
-  const int np = problem_->projectedRows();
-  data_.reserve(static_cast<std::size_t>(settings_.num_threads));
-  for (int w = 0; w < settings_.num_threads; ++w) data_.emplace_back(*problem_);
-  times_ = Vector::Zero(N_ + 1);
-  X_ = Matrix::Zero(nx_, N_ + 1);
-  X_new_ = X_;
-  U_ = Matrix::Zero(nu_, N_);
-  U_new_ = U_;
-  multipliers_ = Matrix::Zero(nm, N_);
-  values_.resize(static_cast<std::size_t>(N_ + 1));
-  values_new_.resize(static_cast<std::size_t>(N_ + 1));
-  nodes_.reserve(static_cast<std::size_t>(N_ + 1));
-  for (int n = 0; n <= N_; ++n) nodes_.emplace_back(nx_, nu_, np);
-  k_ = Matrix::Zero(nu_, N_);
-  K_ = Matrix::Zero(nu_, static_cast<Eigen::Index>(nx_) * N_);
-
-  Vx_.resize(nx_);
-  Qx_.resize(nx_);
-  Qu_.resize(nu_);
-  Quu_k_.resize(nu_);
-  dx_.resize(nx_);
-  u_tmp_.resize(nu_);
-  Vxx_.resize(nx_, nx_);
-  Qxx_.resize(nx_, nx_);
-  Quu_.resize(nu_, nu_);
-  Qux_.resize(nu_, nx_);
-  Vxx_A_.resize(nx_, nx_);
-  Vxx_B_.resize(nx_, nu_);
-  Quu_K_.resize(nu_, nx_);
-  T_xx_.resize(nx_, nx_);
-  if (np > 0) {
-    D_t_.resize(nu_, np);
-    Q_full_.resize(nu_, nu_);
-    P_c_.resize(nu_, nx_);
-    W_.resize(np, nx_);
-    Quu_Z_.resize(nu_, nu_);
-    H_.resize(nu_, nu_);
-    G_.resize(nu_, nx_);
-    Qux_tmp_.resize(nu_, nx_);
-    a_.resize(nu_);
-    q_workspace_.resize(nu_);
-    y_.resize(np);
-    v_.resize(nu_);
-  }
+      ws_(*problem_, settings.num_nodes, settings.num_threads) {
   result_.history.reserve(static_cast<std::size_t>(std::max(settings_.max_iterations, 1)) + 64);
 
   lq_body_ = [this](int begin, int end, int worker) {
-    ProblemData& data = data_[static_cast<std::size_t>(worker)];
+    ProblemData& data = ws_.worker_data[static_cast<std::size_t>(worker)];
     for (int n = begin; n < end; ++n) {
       if (n < N_) {
-        approximateStage(*problem_, data, times_(n), dt_, X_.col(n), U_.col(n), multipliers_.col(n),
-                         nodes_[static_cast<std::size_t>(n)]);
+        approximateStage(*problem_, data, ws_.times(n), dt_, ws_.X.col(n), ws_.U.col(n),
+                         ws_.multipliers.col(n), ws_.nodes[static_cast<std::size_t>(n)]);
       } else {
-        approximateTerminal(*problem_, data, times_(n), X_.col(n),
-                            nodes_[static_cast<std::size_t>(n)]);
+        approximateTerminal(*problem_, data, ws_.times(n), ws_.X.col(n),
+                            ws_.nodes[static_cast<std::size_t>(n)]);
       }
     }
   };
@@ -170,23 +176,25 @@ double DdpSolver::meritOf(const StageValue& total) const {
 }
 
 void DdpSolver::setTimes(double t0) {
-  for (int n = 0; n <= N_; ++n) times_(n) = t0 + n * dt_;
+  for (int n = 0; n <= N_; ++n) ws_.times(n) = t0 + n * dt_;
 }
 
 double DdpSolver::rolloutNominal(
     const std::function<void(int, ConstVectorRef, VectorRef)>& input_law) {
-  ProblemData& data = data_[0];
-  total_ = StageValue{};
+  ProblemData& data = ws_.worker_data[0];
+  ws_.total = StageValue{};
   for (int n = 0; n < N_; ++n) {
-    input_law(n, X_.col(n), U_.col(n));
-    evaluateStage(*problem_, data, times_(n), dt_, X_.col(n), U_.col(n), multipliers_.col(n),
-                  X_.col(n + 1), values_[static_cast<std::size_t>(n)]);
-    total_.accumulate(values_[static_cast<std::size_t>(n)]);
+    input_law(n, ws_.X.col(n), ws_.U.col(n));
+    evaluateStage(*problem_, data, ws_.times(n), dt_, ws_.X.col(n), ws_.U.col(n),
+                  ws_.multipliers.col(n), ws_.X.col(n + 1),
+                  ws_.values[static_cast<std::size_t>(n)]);
+    ws_.total.accumulate(ws_.values[static_cast<std::size_t>(n)]);
   }
-  evaluateTerminal(*problem_, data, times_(N_), X_.col(N_), values_[static_cast<std::size_t>(N_)]);
-  total_.accumulate(values_[static_cast<std::size_t>(N_)]);
-  const bool finite = X_.allFinite() && U_.allFinite();
-  merit_ = finite ? meritOf(total_) : std::numeric_limits<double>::infinity();
+  evaluateTerminal(*problem_, data, ws_.times(N_), ws_.X.col(N_),
+                   ws_.values[static_cast<std::size_t>(N_)]);
+  ws_.total.accumulate(ws_.values[static_cast<std::size_t>(N_)]);
+  const bool finite = ws_.X.allFinite() && ws_.U.allFinite();
+  merit_ = finite ? meritOf(ws_.total) : std::numeric_limits<double>::infinity();
   if (!std::isfinite(merit_)) merit_ = std::numeric_limits<double>::infinity();
   return merit_;
 }
@@ -200,9 +208,9 @@ void DdpSolver::initialize(double t0, ConstVectorRef x0, ConstMatrixRef u_guess)
                                 std::to_string(u_guess.cols()) + ")");
   }
   setTimes(t0);
-  multipliers_.setZero();
+  ws_.multipliers.setZero();
   has_gains_ = false;
-  X_.col(0) = x0;
+  ws_.X.col(0) = x0;
   rolloutNominal([&u_guess](int n, ConstVectorRef, VectorRef u) { u = u_guess.col(n); });
 }
 
@@ -213,20 +221,20 @@ void DdpSolver::initialize(double t0, ConstVectorRef x0, const FeedbackPolicy& g
                                 " inputs");
   }
   // Shift the augmented Lagrangian multipliers with the horizon.
-  const long shift = std::lround((t0 - times_(0)) / dt_);
+  const long shift = std::lround((t0 - ws_.times(0)) / dt_);
   for (int n = 0; n < N_; ++n) {
     const long from = n + shift;
     if (shift >= 0 && from < N_) {
-      multipliers_.col(n) = multipliers_.col(from);
+      ws_.multipliers.col(n) = ws_.multipliers.col(from);
     } else {
-      multipliers_.col(n).setZero();
+      ws_.multipliers.col(n).setZero();
     }
   }
   setTimes(t0);
   has_gains_ = false;
-  X_.col(0) = x0;
+  ws_.X.col(0) = x0;
   rolloutNominal(
-      [this, &guess](int n, ConstVectorRef x, VectorRef u) { guess.evaluate(times_(n), x, u); });
+      [this, &guess](int n, ConstVectorRef x, VectorRef u) { guess.evaluate(ws_.times(n), x, u); });
 }
 
 const SolverResult& DdpSolver::solve(double t0, ConstVectorRef x0, ConstMatrixRef u_guess) {
@@ -244,131 +252,131 @@ void DdpSolver::computeLqApproximation() {
 }
 
 void DdpSolver::formOrthogonalFactor(int m) {
-  // Q = H_0 H_1 ... H_{m-1} applied to the identity, reflector by reflector (no allocation).
-  Q_full_.setIdentity();
+  // Q = H_0 H_1 ... ws_.H{m-1} applied to the identity, reflector by reflector (no allocation).
+  ws_.Q_full.setIdentity();
   for (int k = m - 1; k >= 0; --k) {
     const Eigen::Index corner = nu_ - k;
-    Q_full_.bottomRightCorner(corner, corner)
-        .applyHouseholderOnTheLeft(qr_.matrixQR().col(k).tail(corner - 1), qr_.hCoeffs().coeff(k),
-                                   q_workspace_.data());
+    ws_.Q_full.bottomRightCorner(corner, corner)
+        .applyHouseholderOnTheLeft(ws_.qr.matrixQR().col(k).tail(corner - 1),
+                                   ws_.qr.hCoeffs().coeff(k), ws_.q_workspace.data());
   }
 }
 
 DdpSolver::BackwardPassResult DdpSolver::projectNode(int n, double regularization) {
-  const LqNode& node = nodes_[static_cast<std::size_t>(n)];
+  const LqNode& node = ws_.nodes[static_cast<std::size_t>(n)];
   const int m = node.num_projected;
   const int r = nu_ - m;
   // D' P = Q1 R (column-pivoted QR): D+ = Q1 R^-T P', null space of D = Q2.
-  D_t_.leftCols(m) = node.D.topRows(m).transpose();
-  qr_.setThreshold(settings_.rank_tolerance);
-  qr_.compute(D_t_.leftCols(m));
-  if (qr_.rank() < m) return BackwardPassResult::kRankDeficient;
+  ws_.D_t.leftCols(m) = node.D.topRows(m).transpose();
+  ws_.qr.setThreshold(settings_.rank_tolerance);
+  ws_.qr.compute(ws_.D_t.leftCols(m));
+  if (ws_.qr.rank() < m) return BackwardPassResult::kRankDeficient;
   formOrthogonalFactor(m);
-  const auto R = qr_.matrixR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
-  const auto Q1 = Q_full_.leftCols(m);
-  const auto Z = Q_full_.rightCols(r);
+  const auto R = ws_.qr.matrixR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
+  const auto Q1 = ws_.Q_full.leftCols(m);
+  const auto Z = ws_.Q_full.rightCols(r);
   // a = -D+ e, P_c = -D+ C: the minimum-norm input correction restoring C dx + D du + e = 0.
-  y_.head(m) = qr_.colsPermutation().transpose() * node.e.head(m);
-  R.transpose().solveInPlace(y_.head(m));
-  a_.noalias() = -1.0 * (Q1 * y_.head(m));
-  W_.topRows(m) = qr_.colsPermutation().transpose() * node.C.topRows(m);
-  R.transpose().solveInPlace(W_.topRows(m));
-  P_c_.noalias() = -1.0 * (Q1 * W_.topRows(m));
-  auto k = k_.col(n);
-  auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
-  k = a_;
-  K = P_c_;
+  ws_.y.head(m) = ws_.qr.colsPermutation().transpose() * node.e.head(m);
+  R.transpose().solveInPlace(ws_.y.head(m));
+  ws_.a.noalias() = -1.0 * (Q1 * ws_.y.head(m));
+  ws_.W.topRows(m) = ws_.qr.colsPermutation().transpose() * node.C.topRows(m);
+  R.transpose().solveInPlace(ws_.W.topRows(m));
+  ws_.P_c.noalias() = -1.0 * (Q1 * ws_.W.topRows(m));
+  auto k = ws_.k.col(n);
+  auto K = ws_.K.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
+  k = ws_.a;
+  K = ws_.P_c;
   if (r == 0) return BackwardPassResult::kOk;
   // Reduced problem in du = a + P_c dx + Z v: H v = -(g + G dx).
-  auto H = H_.topLeftCorner(r, r);
-  auto Quu_Z = Quu_Z_.leftCols(r);
-  Quu_Z.noalias() = Quu_ * Z;
+  auto H = ws_.H.topLeftCorner(r, r);
+  auto Quu_Z = ws_.Quu_Z.leftCols(r);
+  Quu_Z.noalias() = ws_.Quu * Z;
   H.noalias() = Z.transpose() * Quu_Z;
   H.diagonal().array() += regularization;
-  llt_reduced_.compute(H);
-  if (llt_reduced_.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
-  u_tmp_ = Qu_;
-  u_tmp_.noalias() += Quu_ * a_;
-  auto v = v_.head(r);
-  v.noalias() = -1.0 * (Z.transpose() * u_tmp_);
-  llt_reduced_.solveInPlace(v);
-  Qux_tmp_ = Qux_;
-  Qux_tmp_.noalias() += Quu_ * P_c_;
-  auto G = G_.topRows(r);
-  G.noalias() = -1.0 * (Z.transpose() * Qux_tmp_);
-  llt_reduced_.solveInPlace(G);
+  ws_.llt_reduced.compute(H);
+  if (ws_.llt_reduced.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
+  ws_.u_tmp = ws_.Qu;
+  ws_.u_tmp.noalias() += ws_.Quu * ws_.a;
+  auto v = ws_.v.head(r);
+  v.noalias() = -1.0 * (Z.transpose() * ws_.u_tmp);
+  ws_.llt_reduced.solveInPlace(v);
+  ws_.Qux_tmp = ws_.Qux;
+  ws_.Qux_tmp.noalias() += ws_.Quu * ws_.P_c;
+  auto G = ws_.G.topRows(r);
+  G.noalias() = -1.0 * (Z.transpose() * ws_.Qux_tmp);
+  ws_.llt_reduced.solveInPlace(G);
   k.noalias() += Z * v;
   K.noalias() += Z * G;
   return BackwardPassResult::kOk;
 }
 
 void DdpSolver::updateValueFunction(int n) {
-  const auto k = k_.col(n);
-  const auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
+  const auto k = ws_.k.col(n);
+  const auto K = ws_.K.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
   // With du = k + K dx substituted into the (unregularized) Q function.
-  Quu_k_.noalias() = Quu_ * k;
-  Quu_K_.noalias() = Quu_ * K;
-  dV1_ += k.dot(Qu_);
-  dV2_ += 0.5 * k.dot(Quu_k_);
-  Vx_ = Qx_;
-  Vx_.noalias() += K.transpose() * Quu_k_;
-  Vx_.noalias() += K.transpose() * Qu_;
-  Vx_.noalias() += Qux_.transpose() * k;
-  Vxx_ = Qxx_;
-  Vxx_.noalias() += K.transpose() * Quu_K_;
-  T_xx_.noalias() = K.transpose() * Qux_;
-  Vxx_ += T_xx_;
-  Vxx_ += T_xx_.transpose();
-  symmetrize(Vxx_);
+  ws_.Quu_k.noalias() = ws_.Quu * k;
+  ws_.Quu_K.noalias() = ws_.Quu * K;
+  ws_.dV1 += k.dot(ws_.Qu);
+  ws_.dV2 += 0.5 * k.dot(ws_.Quu_k);
+  ws_.Vx = ws_.Qx;
+  ws_.Vx.noalias() += K.transpose() * ws_.Quu_k;
+  ws_.Vx.noalias() += K.transpose() * ws_.Qu;
+  ws_.Vx.noalias() += ws_.Qux.transpose() * k;
+  ws_.Vxx = ws_.Qxx;
+  ws_.Vxx.noalias() += K.transpose() * ws_.Quu_K;
+  ws_.T_xx.noalias() = K.transpose() * ws_.Qux;
+  ws_.Vxx += ws_.T_xx;
+  ws_.Vxx += ws_.T_xx.transpose();
+  symmetrize(ws_.Vxx);
 }
 
 void DdpSolver::formQFunction(const LqNode& node) {
-  Qx_ = node.cost.dx;
-  Qx_.noalias() += node.A.transpose() * Vx_;
-  Qu_ = node.cost.du;
-  Qu_.noalias() += node.B.transpose() * Vx_;
-  Vxx_A_.noalias() = Vxx_ * node.A;
-  Vxx_B_.noalias() = Vxx_ * node.B;
-  Qxx_ = node.cost.dxx;
-  Qxx_.noalias() += node.A.transpose() * Vxx_A_;
-  Quu_ = node.cost.duu;
-  Quu_.noalias() += node.B.transpose() * Vxx_B_;
-  Qux_ = node.cost.dux;
-  Qux_.noalias() += node.B.transpose() * Vxx_A_;
+  ws_.Qx = node.cost.dx;
+  ws_.Qx.noalias() += node.A.transpose() * ws_.Vx;
+  ws_.Qu = node.cost.du;
+  ws_.Qu.noalias() += node.B.transpose() * ws_.Vx;
+  ws_.Vxx_A.noalias() = ws_.Vxx * node.A;
+  ws_.Vxx_B.noalias() = ws_.Vxx * node.B;
+  ws_.Qxx = node.cost.dxx;
+  ws_.Qxx.noalias() += node.A.transpose() * ws_.Vxx_A;
+  ws_.Quu = node.cost.duu;
+  ws_.Quu.noalias() += node.B.transpose() * ws_.Vxx_B;
+  ws_.Qux = node.cost.dux;
+  ws_.Qux.noalias() += node.B.transpose() * ws_.Vxx_A;
 }
 
 DdpSolver::BackwardPassResult DdpSolver::computeGains(int n, double regularization) {
-  llt_.compute(Quu_ + regularization * Matrix::Identity(nu_, nu_));
-  if (llt_.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
-  auto k = k_.col(n);
-  auto K = K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
-  k = -Qu_;
-  llt_.solveInPlace(k);
-  K = -Qux_;
-  llt_.solveInPlace(K);
+  ws_.llt.compute(ws_.Quu + regularization * Matrix::Identity(nu_, nu_));
+  if (ws_.llt.info() != Eigen::Success) return BackwardPassResult::kNotPositiveDefinite;
+  auto k = ws_.k.col(n);
+  auto K = ws_.K.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_);
+  k = -ws_.Qu;
+  ws_.llt.solveInPlace(k);
+  K = -ws_.Qux;
+  ws_.llt.solveInPlace(K);
   return BackwardPassResult::kOk;
 }
 
 DdpSolver::BackwardPassResult DdpSolver::backwardPass(double regularization) {
-  const LqNode& terminal = nodes_[static_cast<std::size_t>(N_)];
-  Vx_ = terminal.cost.dx;
-  Vxx_ = terminal.cost.dxx;
-  dV1_ = 0.0;
-  dV2_ = 0.0;
-  rank_deficient_node_ = -1;
+  const LqNode& terminal = ws_.nodes[static_cast<std::size_t>(N_)];
+  ws_.Vx = terminal.cost.dx;
+  ws_.Vxx = terminal.cost.dxx;
+  ws_.dV1 = 0.0;
+  ws_.dV2 = 0.0;
+  ws_.rank_deficient_node = -1;
   for (int n = N_ - 1; n >= 0; --n) {
-    const LqNode& node = nodes_[static_cast<std::size_t>(n)];
+    const LqNode& node = ws_.nodes[static_cast<std::size_t>(n)];
     formQFunction(node);
     const BackwardPassResult gains =
         node.num_projected > 0 ? projectNode(n, regularization) : computeGains(n, regularization);
-    if (gains == BackwardPassResult::kRankDeficient) rank_deficient_node_ = n;
+    if (gains == BackwardPassResult::kRankDeficient) ws_.rank_deficient_node = n;
     if (gains != BackwardPassResult::kOk) return gains;
     updateValueFunction(n);
-    if (!std::isfinite(Vxx_(0, 0)) || !std::isfinite(Vx_(0))) {
+    if (!std::isfinite(ws_.Vxx(0, 0)) || !std::isfinite(ws_.Vx(0))) {
       return BackwardPassResult::kNotPositiveDefinite;
     }
   }
-  if (!k_.allFinite() || !K_.allFinite() || !Vxx_.allFinite()) {
+  if (!ws_.k.allFinite() || !ws_.K.allFinite() || !ws_.Vxx.allFinite()) {
     return BackwardPassResult::kNotPositiveDefinite;
   }
   return BackwardPassResult::kOk;
@@ -393,11 +401,11 @@ bool DdpSolver::regularizedBackwardPass(double& regularization) {
       return true;
     }
     if (pass == BackwardPassResult::kRankDeficient) {
-      const double t = times_(rank_deficient_node_);
+      const double t = ws_.times(ws_.rank_deficient_node);
       has_gains_ = false;
       fail(SolverStatus::kRankDeficientConstraint,
            "ocp: projected equality " + problem_->activeProjectedNames(t) + " at node " +
-               std::to_string(rank_deficient_node_) + " (t = " + std::to_string(t) +
+               std::to_string(ws_.rank_deficient_node) + " (t = " + std::to_string(t) +
                " s): the input Jacobian dg/du does not have full row rank, which projection "
                "needs; use an augmented Lagrangian equality for constraints on the state only");
       return false;
@@ -414,37 +422,37 @@ bool DdpSolver::regularizedBackwardPass(double& regularization) {
 
 double DdpSolver::predictedChange(double alpha) const {
   // Cost model plus the linearized decrease of the projection penalty |(1 - alpha) g|^2.
-  return alpha * dV1_ + alpha * alpha * dV2_ -
-         settings_.projection_penalty * (2.0 * alpha - alpha * alpha) * total_.projected_sq;
+  return alpha * ws_.dV1 + alpha * alpha * ws_.dV2 -
+         settings_.projection_penalty * (2.0 * alpha - alpha * alpha) * ws_.total.projected_sq;
 }
 
 double DdpSolver::rolloutCandidate(double alpha) {
-  ProblemData& data = data_[0];
-  total_new_ = StageValue{};
-  X_new_.col(0) = X_.col(0);
+  ProblemData& data = ws_.worker_data[0];
+  ws_.total_new = StageValue{};
+  ws_.X_new.col(0) = ws_.X.col(0);
   for (int n = 0; n < N_; ++n) {
-    dx_ = X_new_.col(n) - X_.col(n);
-    auto u = U_new_.col(n);
-    u = U_.col(n) + alpha * k_.col(n);
-    u.noalias() += K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_) * dx_;
-    evaluateStage(*problem_, data, times_(n), dt_, X_new_.col(n), u, multipliers_.col(n),
-                  X_new_.col(n + 1), values_new_[static_cast<std::size_t>(n)]);
-    if (!X_new_.col(n + 1).allFinite()) return std::numeric_limits<double>::infinity();
-    total_new_.accumulate(values_new_[static_cast<std::size_t>(n)]);
+    ws_.dx = ws_.X_new.col(n) - ws_.X.col(n);
+    auto u = ws_.U_new.col(n);
+    u = ws_.U.col(n) + alpha * ws_.k.col(n);
+    u.noalias() += ws_.K.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_) * ws_.dx;
+    evaluateStage(*problem_, data, ws_.times(n), dt_, ws_.X_new.col(n), u, ws_.multipliers.col(n),
+                  ws_.X_new.col(n + 1), ws_.values_new[static_cast<std::size_t>(n)]);
+    if (!ws_.X_new.col(n + 1).allFinite()) return std::numeric_limits<double>::infinity();
+    ws_.total_new.accumulate(ws_.values_new[static_cast<std::size_t>(n)]);
   }
-  evaluateTerminal(*problem_, data, times_(N_), X_new_.col(N_),
-                   values_new_[static_cast<std::size_t>(N_)]);
-  total_new_.accumulate(values_new_[static_cast<std::size_t>(N_)]);
-  const double merit = meritOf(total_new_);
+  evaluateTerminal(*problem_, data, ws_.times(N_), ws_.X_new.col(N_),
+                   ws_.values_new[static_cast<std::size_t>(N_)]);
+  ws_.total_new.accumulate(ws_.values_new[static_cast<std::size_t>(N_)]);
+  const double merit = meritOf(ws_.total_new);
   return std::isfinite(merit) ? merit : std::numeric_limits<double>::infinity();
 }
 
 void DdpSolver::acceptCandidate() {
-  X_.swap(X_new_);
-  U_.swap(U_new_);
-  values_.swap(values_new_);
-  total_ = total_new_;
-  merit_ = meritOf(total_);
+  ws_.X.swap(ws_.X_new);
+  ws_.U.swap(ws_.U_new);
+  ws_.values.swap(ws_.values_new);
+  ws_.total = ws_.total_new;
+  merit_ = meritOf(ws_.total);
 }
 
 void DdpSolver::fail(SolverStatus status, std::string message) {
@@ -470,11 +478,12 @@ std::optional<double> DdpSolver::lineSearch(double merit_before, IterationInfo& 
 void DdpSolver::acceptStep() {
   acceptCandidate();
   if (problem_->multiplierRows() == 0) return;
-  ProblemData& data = data_[0];
+  ProblemData& data = ws_.worker_data[0];
   for (int n = 0; n < N_; ++n) {
-    updateMultipliers(*problem_, data, times_(n), X_.col(n), U_.col(n), multipliers_.col(n));
+    updateMultipliers(*problem_, data, ws_.times(n), ws_.X.col(n), ws_.U.col(n),
+                      ws_.multipliers.col(n));
   }
-  rolloutNominal([this](int n, ConstVectorRef, VectorRef u) { u = U_.col(n); });
+  rolloutNominal([this](int n, ConstVectorRef, VectorRef u) { u = ws_.U.col(n); });
 }
 
 bool DdpSolver::stoppingCriteria(double merit_before, double predicted_full_step,
@@ -486,22 +495,23 @@ bool DdpSolver::stoppingCriteria(double merit_before, double predicted_full_step
   const bool stationary = -predicted_full_step <= settings_.merit_tolerance * scale;
   const bool settled = problem_->multiplierRows() == 0 && alpha == 1.0 &&
                        std::abs(merit_before - merit_) <= settings_.merit_tolerance * scale;
-  return (stationary || settled) && total_.max_equality_violation <= settings_.constraint_tolerance;
+  return (stationary || settled) &&
+         ws_.total.max_equality_violation <= settings_.constraint_tolerance;
 }
 
 void DdpSolver::recordIteration(IterationInfo info) {
   info.merit = merit_;
-  info.cost = total_.cost;
-  info.max_equality_violation = total_.max_equality_violation;
-  info.max_inequality_violation = total_.max_inequality_violation;
+  info.cost = ws_.total.cost;
+  info.max_equality_violation = ws_.total.max_equality_violation;
+  info.max_inequality_violation = ws_.total.max_inequality_violation;
   result_.history.push_back(info);
 }
 
 void DdpSolver::recordNominal() {
   result_.merit = merit_;
-  result_.cost = total_.cost;
-  result_.max_equality_violation = total_.max_equality_violation;
-  result_.max_inequality_violation = total_.max_inequality_violation;
+  result_.cost = ws_.total.cost;
+  result_.max_equality_violation = ws_.total.max_equality_violation;
+  result_.max_inequality_violation = ws_.total.max_inequality_violation;
 }
 
 const SolverResult& DdpSolver::iterate(int max_iterations) {
@@ -514,7 +524,7 @@ const SolverResult& DdpSolver::iterate(int max_iterations) {
   result_.policy_valid = false;
   if (!std::isfinite(merit_)) {
     fail(SolverStatus::kNonFinite, "ocp: the rollout of the initial guess from x0 at t = " +
-                                       std::to_string(times_(0)) + " s is not finite");
+                                       std::to_string(ws_.times(0)) + " s is not finite");
     return result_;
   }
   result_.status = SolverStatus::kMaxIterations;
@@ -562,20 +572,20 @@ const SolverResult& DdpSolver::iterate(int max_iterations) {
     }
   }
   recordNominal();
-  result_.policy_valid = has_gains_ && X_.allFinite() && U_.allFinite();
+  result_.policy_valid = has_gains_ && ws_.X.allFinite() && ws_.U.allFinite();
   return result_;
 }
 
 void DdpSolver::fillPolicy(FeedbackPolicy& policy) const {
   policy.resize(nx_, nu_, N_ + 1);
-  policy.times() = times_;
-  policy.nominalStates() = X_;
-  policy.nominalInputs().leftCols(N_) = U_;
-  policy.nominalInputs().col(N_) = U_.col(N_ - 1);
+  policy.times() = ws_.times;
+  policy.nominalStates() = ws_.X;
+  policy.nominalInputs().leftCols(N_) = ws_.U;
+  policy.nominalInputs().col(N_) = ws_.U.col(N_ - 1);
   const Eigen::Index nK = static_cast<Eigen::Index>(nx_) * N_;
   if (has_gains_) {
-    policy.gains().leftCols(nK) = K_;
-    policy.gains().rightCols(nx_) = K_.rightCols(nx_);
+    policy.gains().leftCols(nK) = ws_.K;
+    policy.gains().rightCols(nx_) = ws_.K.rightCols(nx_);
   } else {
     policy.gains().setZero();
   }

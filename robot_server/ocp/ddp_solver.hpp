@@ -85,6 +85,65 @@ struct SolverResult {
   }
 };
 
+/// The DDP solver's data (Model/Data split): everything a solve writes, sized once at construction
+/// from the problem, the number of nodes N and of workers, so that no solve allocates. Sizes use
+/// nx, nu (the problem's), np (projected rows), nm (multiplier rows).
+struct DdpWorkspace {
+  DdpWorkspace(const OptimalControlProblem& problem, int num_nodes, int num_threads);
+
+  // Per worker of the thread pool: its shared data, dynamics and term data (the LQ approximation's
+  // worker w writes only worker_data[w]; rollouts and multiplier updates use worker_data[0]).
+  std::vector<ProblemData> worker_data;
+
+  // Nominal and candidate trajectories (setTimes, rolloutNominal, rolloutCandidate).
+  Vector times;                        // N + 1: node times
+  Matrix X, U;                         // nx x (N + 1), nu x N: the nominal
+  Matrix X_new, U_new;                 // the same sizes: the line search's candidate
+  Matrix multipliers;                  // nm x N: augmented Lagrangian multipliers (acceptStep)
+  std::vector<StageValue> values;      // N + 1: the nominal's stage values
+  std::vector<StageValue> values_new;  // N + 1: the candidate's
+  StageValue total, total_new;         // their sums
+
+  // LQ model (computeLqApproximation) and policy update (backwardPass).
+  std::vector<LqNode> nodes;    // N + 1: each nx, nu, np
+  Matrix k;                     // nu x N: feedforward
+  Matrix K;                     // nu x (nx N): feedback gains, node n in columns [n nx, (n + 1) nx)
+  double dV1 = 0.0, dV2 = 0.0;  // predicted change terms of the last backward pass
+  int rank_deficient_node = -1;  // of the last kRankDeficient backward pass
+
+  // Backward pass (formQFunction, computeGains, updateValueFunction).
+  Vector Vx;               // nx: value function gradient
+  Vector Qx, Qu;           // nx, nu: Q function gradients
+  Vector Quu_k;            // nu: Quu k
+  Vector dx;               // nx: the candidate's state deviation (rolloutCandidate)
+  Vector u_tmp;            // nu: Qu + Quu a (projectNode)
+  Matrix Vxx;              // nx x nx: value function Hessian
+  Matrix Qxx;              // nx x nx
+  Matrix Quu;              // nu x nu
+  Matrix Qux;              // nu x nx
+  Matrix Vxx_A;            // nx x nx: Vxx A
+  Matrix Vxx_B;            // nx x nu: Vxx B
+  Matrix Quu_K;            // nu x nx: Quu K
+  Matrix T_xx;             // nx x nx: K' Qux
+  Eigen::LLT<Matrix> llt;  // nu x nu: Quu + regularization
+
+  // Projection of the equalities (projectNode, formOrthogonalFactor); empty when np = 0.
+  Eigen::ColPivHouseholderQR<Matrix> qr;  // of D' (nu x m)
+  Eigen::LLT<Matrix> llt_reduced;         // of the reduced Hessian H (r x r, r = nu - m)
+  Matrix D_t;                             // nu x np: D'
+  Matrix Q_full;                          // nu x nu: the QR's orthogonal factor [Q1, Z]
+  Matrix P_c;                             // nu x nx: -D+ C
+  Matrix W;                               // np x nx: R^-T P' C
+  Matrix Quu_Z;                           // nu x nu (r columns used): Quu Z
+  Matrix H;                               // nu x nu (r x r used): Z' Quu Z + regularization
+  Matrix G;                               // nu x nx (r rows used): the reduced feedback
+  Matrix Qux_tmp;                         // nu x nx: Qux + Quu P_c
+  Vector a;                               // nu: -D+ e
+  Vector y;                               // np: R^-T P' e
+  Vector v;                               // nu (r used): the reduced feedforward
+  Vector q_workspace;                     // nu: Householder scratch
+};
+
 class DdpSolver {
  public:
   DdpSolver(std::shared_ptr<const OptimalControlProblem> problem, SolverSettings settings);
@@ -118,12 +177,13 @@ class DdpSolver {
   const SolverResult& result() const { return result_; }
   int numNodes() const { return N_; }
   double timeStep() const { return dt_; }
-  const Vector& times() const { return times_; }
-  const Matrix& states() const { return X_; }       // nx x (N + 1)
-  const Matrix& inputs() const { return U_; }       // nu x N
-  const Matrix& feedforward() const { return k_; }  // nu x N
-  auto gain(int n) const { return K_.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_); }
-  const Matrix& multipliers() const { return multipliers_; }  // multiplierRows x N
+  const Vector& times() const { return ws_.times; }
+  const Matrix& states() const { return ws_.X; }       // nx x (N + 1)
+  const Matrix& inputs() const { return ws_.U; }       // nu x N
+  const Matrix& feedforward() const { return ws_.k; }  // nu x N
+  auto gain(int n) const { return ws_.K.middleCols(static_cast<Eigen::Index>(n) * nx_, nx_); }
+  const Matrix& multipliers() const { return ws_.multipliers; }  // multiplierRows x N
+  const DdpWorkspace& workspace() const { return ws_; }
   double merit() const { return merit_; }
   /// Predicted cost change of a full step: dV1 + dV2 (from the last backward pass).
   double predictedChange(double alpha) const;
@@ -162,34 +222,10 @@ class DdpSolver {
   int nx_, nu_, N_;
   double dt_;
   ThreadPool pool_;
-  std::vector<ProblemData> data_;  // one per worker
   std::function<void(int, int, int)> lq_body_;
-
-  // Nominal and candidate.
-  Vector times_;
-  Matrix X_, U_, X_new_, U_new_;
-  Matrix multipliers_;
-  std::vector<StageValue> values_, values_new_;
-  StageValue total_, total_new_;
-  double merit_ = 0.0;
-  bool has_gains_ = false;
-
-  // LQ model and policy update.
-  std::vector<LqNode> nodes_;
-  Matrix k_, K_;
-  double dV1_ = 0.0, dV2_ = 0.0;
-  int rank_deficient_node_ = -1;  // of the last kRankDeficient backward pass
-
-  // Backward-pass workspace.
-  Vector Vx_, Qx_, Qu_, Quu_k_, dx_, u_tmp_;
-  Matrix Vxx_, Qxx_, Quu_, Qux_, Vxx_A_, Vxx_B_, Quu_K_, T_xx_;
-  Eigen::LLT<Matrix> llt_;
-  // Projection workspace.
-  Eigen::ColPivHouseholderQR<Matrix> qr_;
-  Eigen::LLT<Matrix> llt_reduced_;
-  Matrix D_t_, Q_full_, P_c_, W_, Quu_Z_, H_, G_, Qux_tmp_;
-  Vector a_, y_, v_, q_workspace_;
-
+  DdpWorkspace ws_;
+  double merit_ = 0.0;      // of the nominal
+  bool has_gains_ = false;  // k, K belong to the nominal (or the one before the accepted step)
   SolverResult result_;
 };
 

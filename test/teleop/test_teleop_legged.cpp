@@ -62,6 +62,7 @@ TEST(CentroidalModel, MomentumConfigurationDerivativeMatchesFiniteDifferences) {
 TEST(CentroidalModel, FlowAndLinearizationMatchFiniteDifferences) {
   const LeggedOcp& l = leggedOcp();
   const CentroidalSystem system(l.info);
+  const std::unique_ptr<SystemData> system_data = system.createData();
   std::mt19937 rng(7);
   for (int trial = 0; trial < 4; ++trial) {
     Vector x, u;
@@ -69,7 +70,7 @@ TEST(CentroidalModel, FlowAndLinearizationMatchFiniteDifferences) {
     const Vector xs = x.head(30);
     Vector dxdt(30);
     Matrix A(30, 30), B(30, 30);
-    system.linearize(0.0, xs, u, nullptr, dxdt, A, B);
+    system.linearize(0.0, xs, u, system_data.get(), dxdt, A, B);
     // The flow itself: dq_b/dt reproduces h_com through A(q) v, dh/dt sums the forces.
     const RobotModel& model = l.info.model->model();
     RobotData data(model);
