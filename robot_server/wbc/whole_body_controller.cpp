@@ -17,6 +17,34 @@ constexpr double kJacobianRateStep = 1e-6;  // s, of the central difference alon
 
 }  // namespace
 
+WbcData::WbcData(const RobotModel& model, int num_feet) : robot(model), fd_robot(model) {
+  const int nv = model.nv;
+  const int nb = model.num_base_dofs;
+  const int nj = nv - nb;
+  const int nf = num_feet;
+  const int nz = nv + 3 * nf;
+  M.setZero(nv, nv);
+  h.setZero(nv);
+  foot_jacobian.assign(nf, Eigen::Matrix3Xd::Zero(3, nv));
+  foot_bias.assign(nf, Eigen::Vector3d::Zero());
+  foot_position.assign(nf, Eigen::Vector3d::Zero());
+  foot_velocity.assign(nf, Eigen::Vector3d::Zero());
+  ee_jacobian.setZero(3, nv);
+  ee_bias.setZero();
+  ee_position.setZero();
+  ee_velocity.setZero();
+  wrench_jacobian.setZero(6, nv);
+  q_fd.setZero(model.nq);
+  Jt.setZero(3, nv);
+  H.setZero(nz, nz);
+  g.setZero(nz);
+  A.setZero(nb + 3 * nf, nz);
+  b.setZero(nb + 3 * nf);
+  C.setZero(5 * nf + 2 * nj, nz);
+  d.setZero(5 * nf + 2 * nj);
+  z.setZero(nz);
+}
+
 WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, int ee_frame,
                                          WbcSettings settings, int wrench_frame)
     : model_(model),
@@ -28,12 +56,11 @@ WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, 
       nv_(model.nv),
       nj_(model.nv - model.num_base_dofs),
       nb_(model.num_base_dofs),
-      data_(model),
-      fd_data_(model),
       qp_(model.nv + 3 * static_cast<int>(feet_.size()),
           model.num_base_dofs + 3 * static_cast<int>(feet_.size()),
           5 * static_cast<int>(feet_.size()) + 2 * (model.nv - model.num_base_dofs),
-          QpSettings{settings.qp_max_iterations, 1e-9}) {
+          QpSettings{settings.qp_max_iterations, 1e-9}),
+      data_(model, static_cast<int>(feet_.size())) {
   settings_.validate();
   if (model.base_type == BaseType::kFixed && !feet_.empty()) {
     throw std::invalid_argument("WholeBodyController: a fixed-base model has no feet");
@@ -55,27 +82,6 @@ WholeBodyController::WholeBodyController(const RobotModel& model, WbcFeet feet, 
                                 std::to_string(wrench_frame_));
   }
   const int nf = numFeet();
-  const int nz = nv_ + 3 * nf;
-  M_.setZero(nv_, nv_);
-  h_.setZero(nv_);
-  foot_jacobian_.assign(nf, Eigen::Matrix3Xd::Zero(3, nv_));
-  foot_bias_.assign(nf, Eigen::Vector3d::Zero());
-  foot_position_.assign(nf, Eigen::Vector3d::Zero());
-  foot_velocity_.assign(nf, Eigen::Vector3d::Zero());
-  ee_jacobian_.setZero(3, nv_);
-  ee_bias_.setZero();
-  ee_position_.setZero();
-  ee_velocity_.setZero();
-  wrench_jacobian_.setZero(6, nv_);
-  q_fd_.setZero(model.nq);
-  H_.setZero(nz, nz);
-  g_.setZero(nz);
-  A_.setZero(nb_ + 3 * nf, nz);
-  b_.setZero(nb_ + 3 * nf);
-  C_.setZero(5 * nf + 2 * nj_, nz);
-  d_.setZero(5 * nf + 2 * nj_);
-  z_.setZero(nz);
-  Jt_.setZero(3, nv_);
   output_.tau.setZero(nj_);
   output_.qdd.setZero(nv_);
   output_.force.setZero(3, nf);
@@ -91,8 +97,8 @@ void WholeBodyController::computeDriveGains() {
   // Drive gains: per N m of effort, capped at kp <= 0.5 m / dt^2, kd <= 0.5 m / dt with m the
   // joint's effective inertia at the nominal pose, 1 / (M^-1)_jj (an explicit PD at the drive's
   // rate is otherwise unstable on the wrist's small inertia).
-  crba(model_, data_, model_.nominal_configuration);
-  const Eigen::MatrixXd M_nominal = data_.mass_matrix.selfadjointView<Eigen::Upper>();
+  crba(model_, data_.robot, model_.nominal_configuration);
+  const Eigen::MatrixXd M_nominal = data_.robot.mass_matrix.selfadjointView<Eigen::Upper>();
   const Eigen::MatrixXd M_inverse = M_nominal.inverse();
   const double dt = 1.0 / settings_.drive_rate_hz;
   drive_kp_.setZero(nj_);
@@ -148,38 +154,39 @@ void WholeBodyController::resetExternalWrench() {
 }
 
 void WholeBodyController::kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
-  crba(model_, data_, q);
-  M_ = data_.mass_matrix.selfadjointView<Eigen::Upper>();
-  h_ = nonLinearEffects(model_, data_, q, v);  // leaves the forward kinematics at q in data_
-  updateFramePlacements(model_, data_);
+  crba(model_, data_.robot, q);
+  data_.M = data_.robot.mass_matrix.selfadjointView<Eigen::Upper>();
+  data_.h = nonLinearEffects(model_, data_.robot, q,
+                             v);  // leaves the forward kinematics at q in data_.robot
+  updateFramePlacements(model_, data_.robot);
   for (int k = 0; k < numFeet(); ++k) {
-    foot_jacobian_[k] = frameJacobian(model_, data_, feet_[k]).topRows<3>();
-    foot_position_[k] = data_.frame_placement[feet_[k]].translation;
-    foot_velocity_[k].noalias() = foot_jacobian_[k] * v;
+    data_.foot_jacobian[k] = frameJacobian(model_, data_.robot, feet_[k]).topRows<3>();
+    data_.foot_position[k] = data_.robot.frame_placement[feet_[k]].translation;
+    data_.foot_velocity[k].noalias() = data_.foot_jacobian[k] * v;
   }
-  ee_jacobian_ = frameJacobian(model_, data_, ee_frame_).topRows<3>();
-  ee_position_ = data_.frame_placement[ee_frame_].translation;
-  ee_velocity_.noalias() = ee_jacobian_ * v;
+  data_.ee_jacobian = frameJacobian(model_, data_.robot, ee_frame_).topRows<3>();
+  data_.ee_position = data_.robot.frame_placement[ee_frame_].translation;
+  data_.ee_velocity.noalias() = data_.ee_jacobian * v;
   if (settings_.external_wrench) {
     // The known external generalized force J_s^T W_ext joins the bias: h <- h - J_s^T W_ext.
-    wrench_jacobian_ = frameJacobian(model_, data_, wrench_frame_);
-    h_.noalias() -= wrench_jacobian_.transpose() * external_wrench_;
+    data_.wrench_jacobian = frameJacobian(model_, data_.robot, wrench_frame_);
+    data_.h.noalias() -= data_.wrench_jacobian.transpose() * external_wrench_;
   }
 
   // Jd v = d/ds [J(q + s v) v] at s = 0, central difference.
-  for (int k = 0; k < numFeet(); ++k) foot_bias_[k].setZero();
-  ee_bias_.setZero();
+  for (int k = 0; k < numFeet(); ++k) data_.foot_bias[k].setZero();
+  data_.ee_bias.setZero();
   for (const double sign : {1.0, -1.0}) {
-    q_fd_ = q + (sign * kJacobianRateStep) * v;
-    forwardKinematics(model_, fd_data_, q_fd_);
-    updateFramePlacements(model_, fd_data_);
+    data_.q_fd = q + (sign * kJacobianRateStep) * v;
+    forwardKinematics(model_, data_.fd_robot, data_.q_fd);
+    updateFramePlacements(model_, data_.fd_robot);
     const double scale = sign / (2.0 * kJacobianRateStep);
     for (int k = 0; k < numFeet(); ++k) {
-      Jt_ = frameJacobian(model_, fd_data_, feet_[k]).topRows<3>();
-      foot_bias_[k].noalias() += scale * (Jt_ * v);
+      data_.Jt = frameJacobian(model_, data_.fd_robot, feet_[k]).topRows<3>();
+      data_.foot_bias[k].noalias() += scale * (data_.Jt * v);
     }
-    Jt_ = frameJacobian(model_, fd_data_, ee_frame_).topRows<3>();
-    ee_bias_.noalias() += scale * (Jt_ * v);
+    data_.Jt = frameJacobian(model_, data_.fd_robot, ee_frame_).topRows<3>();
+    data_.ee_bias.noalias() += scale * (data_.Jt * v);
   }
 }
 
@@ -190,19 +197,19 @@ WholeBodyController::QpShape WholeBodyController::qpShape(const WbcReference& r)
 }
 
 void WholeBodyController::initializeQp(const QpShape& shape) {
-  auto H = H_.topLeftCorner(shape.nz, shape.nz);
+  auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
   H.setZero();
-  g_.head(shape.nz).setZero();
+  data_.g.head(shape.nz).setZero();
   H.diagonal().setConstant(settings_.regularization);
-  A_.topLeftCorner(shape.me, shape.nz).setZero();
-  C_.topLeftCorner(shape.mi, shape.nz).setZero();
+  data_.A.topLeftCorner(shape.me, shape.nz).setZero();
+  data_.C.topLeftCorner(shape.mi, shape.nz).setZero();
 }
 
 void WholeBodyController::formulatePostureTask(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                const WbcReference& r, const QpShape& shape) {
   const WbcSettings& s = settings_;
-  auto H = H_.topLeftCorner(shape.nz, shape.nz);
-  auto g = g_.head(shape.nz);
+  auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
+  auto g = data_.g.head(shape.nz);
   // Base and joint acceleration tasks: w |qdd_i - a_i*|^2 -> H_ii += 2w, g_i -= 2w a_i*.
   for (int i = 0; i < nv_; ++i) {
     const bool base = i < nb_;
@@ -220,36 +227,37 @@ void WholeBodyController::formulatePostureTask(const Eigen::VectorXd& q, const E
 void WholeBodyController::formulateEndEffectorTask(const WbcReference& r, const QpShape& shape) {
   const WbcSettings& s = settings_;
   if (!r.ee_task || !(s.ee_weight > 0.0)) return;
-  auto H = H_.topLeftCorner(shape.nz, shape.nz);
-  auto g = g_.head(shape.nz);
+  auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
+  auto g = data_.g.head(shape.nz);
   // w |J qdd + Jd v - a*|^2.
-  const Eigen::Vector3d a_star = s.ee_kp * (r.ee_position - ee_position_) +
-                                 s.ee_kd * (r.ee_velocity - ee_velocity_) - ee_bias_;
+  const Eigen::Vector3d a_star = s.ee_kp * (r.ee_position - data_.ee_position) +
+                                 s.ee_kd * (r.ee_velocity - data_.ee_velocity) - data_.ee_bias;
   H.topLeftCorner(nv_, nv_).noalias() +=
-      (2.0 * s.ee_weight) * ee_jacobian_.transpose() * ee_jacobian_;
-  g.head(nv_).noalias() -= (2.0 * s.ee_weight) * ee_jacobian_.transpose() * a_star;
+      (2.0 * s.ee_weight) * data_.ee_jacobian.transpose() * data_.ee_jacobian;
+  g.head(nv_).noalias() -= (2.0 * s.ee_weight) * data_.ee_jacobian.transpose() * a_star;
 }
 
 void WholeBodyController::formulateSwingLegTask(const WbcReference& r, const QpShape& shape) {
   const WbcSettings& s = settings_;
-  auto H = H_.topLeftCorner(shape.nz, shape.nz);
-  auto g = g_.head(shape.nz);
+  auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
+  auto g = data_.g.head(shape.nz);
   // Swing feet: track the reference (its feedforward acceleration included), no force.
   for (int k = 0; k < numFeet(); ++k) {
     if (r.stance[k] || s.swing_weight <= 0.0) continue;
-    const Eigen::Vector3d a_star =
-        r.foot_acceleration.col(k) + s.swing_kp * (r.foot_position.col(k) - foot_position_[k]) +
-        s.swing_kd * (r.foot_velocity.col(k) - foot_velocity_[k]) - foot_bias_[k];
+    const Eigen::Vector3d a_star = r.foot_acceleration.col(k) +
+                                   s.swing_kp * (r.foot_position.col(k) - data_.foot_position[k]) +
+                                   s.swing_kd * (r.foot_velocity.col(k) - data_.foot_velocity[k]) -
+                                   data_.foot_bias[k];
     H.topLeftCorner(nv_, nv_).noalias() +=
-        (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * foot_jacobian_[k];
-    g.head(nv_).noalias() -= (2.0 * s.swing_weight) * foot_jacobian_[k].transpose() * a_star;
+        (2.0 * s.swing_weight) * data_.foot_jacobian[k].transpose() * data_.foot_jacobian[k];
+    g.head(nv_).noalias() -= (2.0 * s.swing_weight) * data_.foot_jacobian[k].transpose() * a_star;
   }
 }
 
 void WholeBodyController::formulateContactForceTask(const WbcReference& r, const QpShape& shape) {
   const double w = settings_.force_weight;
-  auto H = H_.topLeftCorner(shape.nz, shape.nz);
-  auto g = g_.head(shape.nz);
+  auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
+  auto g = data_.g.head(shape.nz);
   // w_f |f_c - f_ref|^2 on the stance feet's forces.
   int column = nv_;
   for (int k = 0; k < numFeet(); ++k) {
@@ -265,44 +273,44 @@ void WholeBodyController::formulateContactForceTask(const WbcReference& r, const
 void WholeBodyController::formulateFloatingBaseEomTask(const WbcReference& r,
                                                        const QpShape& shape) {
   if (nb_ == 0) return;
-  auto A = A_.topLeftCorner(shape.me, shape.nz);
+  auto A = data_.A.topLeftCorner(shape.me, shape.nz);
   // M_b qdd - J_c,b^T f = -h_b (h holds -J_s^T W_ext).
-  A.topLeftCorner(nb_, nv_) = M_.topRows(nb_);
-  b_.head(nb_) = -h_.head(nb_);
+  A.topLeftCorner(nb_, nv_) = data_.M.topRows(nb_);
+  data_.b.head(nb_) = -data_.h.head(nb_);
   int column = nv_;
   for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) continue;
-    A.block(0, column, nb_, 3) = -foot_jacobian_[k].leftCols(nb_).transpose();
+    A.block(0, column, nb_, 3) = -data_.foot_jacobian[k].leftCols(nb_).transpose();
     column += 3;
   }
 }
 
 void WholeBodyController::formulateStanceFootTask(const WbcReference& r, const QpShape& shape) {
-  auto A = A_.topLeftCorner(shape.me, shape.nz);
-  auto b = b_.head(shape.me);
+  auto A = data_.A.topLeftCorner(shape.me, shape.nz);
+  auto b = data_.b.head(shape.me);
   // Stance foot: J qdd = -Jd v - k_st v_foot.
   int row = nb_;
   for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) continue;
-    A.block(row, 0, 3, nv_) = foot_jacobian_[k];
-    b.segment<3>(row) = -foot_bias_[k] - settings_.stance_foot_kd * foot_velocity_[k];
+    A.block(row, 0, 3, nv_) = data_.foot_jacobian[k];
+    b.segment<3>(row) = -data_.foot_bias[k] - settings_.stance_foot_kd * data_.foot_velocity[k];
     row += 3;
   }
 }
 
 void WholeBodyController::formulateTorqueLimitTask(const WbcReference& r, const QpShape& shape) {
-  auto C = C_.topLeftCorner(shape.mi, shape.nz);
-  auto d = d_.head(shape.mi);
+  auto C = data_.C.topLeftCorner(shape.mi, shape.nz);
+  auto d = data_.d.head(shape.mi);
   // tau = M_j qdd + h_j - J_c,j^T f within +-tau_max:
   //   -M_j qdd + J_c,j^T f >= h_j - tau_max  and  M_j qdd - J_c,j^T f >= -tau_max - h_j.
-  C.topLeftCorner(nj_, nv_) = -M_.bottomRows(nj_);
-  C.block(nj_, 0, nj_, nv_) = M_.bottomRows(nj_);
-  d.head(nj_) = h_.tail(nj_) - tau_max_;
-  d.segment(nj_, nj_) = -tau_max_ - h_.tail(nj_);
+  C.topLeftCorner(nj_, nv_) = -data_.M.bottomRows(nj_);
+  C.block(nj_, 0, nj_, nv_) = data_.M.bottomRows(nj_);
+  d.head(nj_) = data_.h.tail(nj_) - tau_max_;
+  d.segment(nj_, nj_) = -tau_max_ - data_.h.tail(nj_);
   int column = nv_;
   for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) continue;
-    const auto& J = foot_jacobian_[k];
+    const auto& J = data_.foot_jacobian[k];
     C.block(0, column, nj_, 3) = J.rightCols(nj_).transpose();
     C.block(nj_, column, nj_, 3) = -J.rightCols(nj_).transpose();
     column += 3;
@@ -310,8 +318,8 @@ void WholeBodyController::formulateTorqueLimitTask(const WbcReference& r, const 
 }
 
 void WholeBodyController::formulateFrictionConeTask(const WbcReference& r, const QpShape& shape) {
-  auto C = C_.topLeftCorner(shape.mi, shape.nz);
-  auto d = d_.head(shape.mi);
+  auto C = data_.C.topLeftCorner(shape.mi, shape.nz);
+  auto d = data_.d.head(shape.mi);
   // Minimum normal force and the friction pyramid mu_p f_z >= |f_x|, |f_y| inside the cone.
   const double mu = friction_coefficient_ / std::sqrt(2.0);
   int column = nv_;
@@ -335,13 +343,13 @@ void WholeBodyController::formulateFrictionConeTask(const WbcReference& r, const
 }
 
 bool WholeBodyController::solveQp(const QpShape& shape) {
-  const auto H = H_.topLeftCorner(shape.nz, shape.nz);
-  const auto g = g_.head(shape.nz);
-  const auto A = A_.topLeftCorner(shape.me, shape.nz);
-  const auto b = b_.head(shape.me);
-  const auto C = C_.topLeftCorner(shape.mi, shape.nz);
-  const auto d = d_.head(shape.mi);
-  auto z = z_.head(shape.nz);
+  const auto H = data_.H.topLeftCorner(shape.nz, shape.nz);
+  const auto g = data_.g.head(shape.nz);
+  const auto A = data_.A.topLeftCorner(shape.me, shape.nz);
+  const auto b = data_.b.head(shape.me);
+  const auto C = data_.C.topLeftCorner(shape.mi, shape.nz);
+  const auto d = data_.d.head(shape.mi);
+  auto z = data_.z.head(shape.nz);
   const auto start = std::chrono::steady_clock::now();
   output_.constrained = true;
   output_.status = qp_.solve(H, g, A, b, C, d, z);
@@ -357,11 +365,11 @@ bool WholeBodyController::solveQp(const QpShape& shape) {
 }
 
 void WholeBodyController::recoverTorques(const WbcReference& r, const QpShape& shape) {
-  const auto z = z_.head(shape.nz);
+  const auto z = data_.z.head(shape.nz);
   // tau = M_j qdd + h_j - J_c,j^T f_c (h holds -J_s^T W_ext), saturated.
   output_.qdd = z.head(nv_);
-  output_.tau.noalias() = M_.bottomRows(nj_) * output_.qdd;
-  output_.tau += h_.tail(nj_);
+  output_.tau.noalias() = data_.M.bottomRows(nj_) * output_.qdd;
+  output_.tau += data_.h.tail(nj_);
   int column = nv_;
   for (int k = 0; k < numFeet(); ++k) {
     if (!r.stance[k]) {
@@ -369,7 +377,8 @@ void WholeBodyController::recoverTorques(const WbcReference& r, const QpShape& s
       continue;
     }
     output_.force.col(k) = z.segment<3>(column);
-    output_.tau.noalias() -= foot_jacobian_[k].rightCols(nj_).transpose() * output_.force.col(k);
+    output_.tau.noalias() -=
+        data_.foot_jacobian[k].rightCols(nj_).transpose() * output_.force.col(k);
     column += 3;
   }
   output_.tau = output_.tau.cwiseMax(-tau_max_).cwiseMin(tau_max_);

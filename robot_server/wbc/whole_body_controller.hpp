@@ -74,6 +74,39 @@ struct WbcOutput {
   double qp_time_s = 0.0;  // wall clock of the QP alone
 };
 
+/// The WBC's per-tick data (Model/Data split): everything compute() writes, sized once at
+/// construction from the model (nv, nj actuated joints, nb base dofs, nq) and the number of feet
+/// nf, so that no tick allocates. The QP matrices are sized for all feet in stance; a tick uses
+/// their top-left blocks (nz = nv + 3 n_stance variables, me = nb + 3 n_stance equalities, mi = 5
+/// n_stance + 2 nj inequalities).
+struct WbcData {
+  WbcData(const RobotModel& model, int num_feet);
+
+  // Kinematics and dynamics at the measured (q, v) (kinematics()).
+  RobotData robot;                              // the model's data at q
+  RobotData fd_robot;                           // at q +- s v, for Jd v
+  Eigen::MatrixXd M;                            // nv x nv: mass matrix
+  Eigen::VectorXd h;                            // nv: nonlinear effects minus J_s^T W_ext
+  std::vector<Eigen::Matrix3Xd> foot_jacobian;  // nf of 3 x nv: linear rows, world-aligned
+  std::vector<Eigen::Vector3d> foot_bias;       // nf: Jd v
+  std::vector<Eigen::Vector3d> foot_position;   // nf: F_w
+  std::vector<Eigen::Vector3d> foot_velocity;   // nf: J v
+  Eigen::Matrix3Xd ee_jacobian;                 // 3 x nv: linear rows
+  Eigen::Vector3d ee_bias, ee_position, ee_velocity;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> wrench_jacobian;  // 6 x nv: at the wrench frame
+  Eigen::VectorXd q_fd;                                      // nq: q +- s v
+  Eigen::Matrix3Xd Jt;                                       // 3 x nv: a Jacobian at q +- s v
+
+  // The QP (initializeQp and the formulate*Task functions), its solution (solveQp).
+  Eigen::MatrixXd H;  // (nv + 3 nf) square: cost Hessian
+  Eigen::VectorXd g;  // nv + 3 nf: cost gradient
+  Eigen::MatrixXd A;  // (nb + 3 nf) x (nv + 3 nf): equalities A z = b
+  Eigen::VectorXd b;  // nb + 3 nf
+  Eigen::MatrixXd C;  // (5 nf + 2 nj) x (nv + 3 nf): inequalities C z >= d
+  Eigen::VectorXd d;  // 5 nf + 2 nj
+  Eigen::VectorXd z;  // nv + 3 nf: (qdd, f_c of the stance feet)
+};
+
 class WholeBodyController {
  public:
   /// feet: in the order of WbcReference's per-foot columns; ee_frame: the end-effector;
@@ -113,8 +146,8 @@ class WholeBodyController {
   const Eigen::VectorXd& torqueLimit() const { return tau_max_; }
 
   /// End-effector position and velocity at the last compute()'s (q, v).
-  const Eigen::Vector3d& eePosition() const { return ee_position_; }
-  const Eigen::Vector3d& eeVelocity() const { return ee_velocity_; }
+  const Eigen::Vector3d& eePosition() const { return data_.ee_position; }
+  const Eigen::Vector3d& eeVelocity() const { return data_.ee_velocity; }
 
  private:
   /// This tick's QP: nz variables (qdd, f_c of the stance feet), me equalities, mi inequalities.
@@ -140,9 +173,9 @@ class WholeBodyController {
   // Inequalities.
   void formulateTorqueLimitTask(const WbcReference& r, const QpShape& shape);
   void formulateFrictionConeTask(const WbcReference& r, const QpShape& shape);
-  /// Solves into z_ (without the inequalities if they fail); true when solved.
+  /// Solves into data_.z (without the inequalities if they fail); true when solved.
   bool solveQp(const QpShape& shape);
-  /// qdd, f_c and the saturated joint torques from z_.
+  /// qdd, f_c and the saturated joint torques from data_.z.
   void recoverTorques(const WbcReference& r, const QpShape& shape);
 
   const RobotModel& model_;
@@ -152,25 +185,12 @@ class WholeBodyController {
   int ee_frame_;
   int wrench_frame_;
   int nv_, nj_, nb_;
-  RobotData data_, fd_data_;
   DenseQpSolver qp_;
   WbcOutput output_;
-
-  // Per tick.
-  Eigen::MatrixXd M_;
-  Eigen::VectorXd h_;
-  std::vector<Eigen::Matrix3Xd> foot_jacobian_;  // linear rows, 3 x nv
-  std::vector<Eigen::Vector3d> foot_bias_;       // Jd v
-  std::vector<Eigen::Vector3d> foot_position_, foot_velocity_;
-  Eigen::Matrix3Xd ee_jacobian_;
-  Eigen::Vector3d ee_bias_, ee_position_, ee_velocity_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> wrench_jacobian_;
+  WbcData data_;
+  // The external wrench's filter (setExternalWrench).
   Eigen::Matrix<double, 6, 1> external_wrench_ = Eigen::Matrix<double, 6, 1>::Zero();
   bool have_external_wrench_ = false;
-  Eigen::VectorXd q_fd_;
-  Eigen::MatrixXd H_, A_, C_;
-  Eigen::VectorXd g_, b_, d_, z_;
-  Eigen::Matrix3Xd Jt_;  // scratch
   Eigen::VectorXd drive_kp_, drive_kd_, damping_kd_, tau_max_;
 };
 
