@@ -93,6 +93,85 @@ TEST(ArmTeleop, CostAndConstraintLinearizationsMatchFiniteDifferences) {
   }
 }
 
+/// The quadratic model of one stage cost at (x, u) through data, with the cost's value.
+QuadraticModel costModel(const StageCost& cost, const Vector& x, const Vector& u, TermData& data,
+                         double& value) {
+  QuadraticModel model(static_cast<int>(x.size()), static_cast<int>(u.size()));
+  model.setZero();
+  cost.addQuadraticApproximation(0.0, x, u, 1.0, data, model);
+  value = cost.value(0.0, x, u, data);
+  return model;
+}
+
+void expectSameModel(const QuadraticModel& a, const QuadraticModel& b, const char* what) {
+  EXPECT_EQ(a.value, b.value) << what;
+  EXPECT_EQ(a.dx, b.dx) << what;
+  EXPECT_EQ(a.dxx, b.dxx) << what;
+}
+
+TEST(ArmTeleop, KinematicCostThroughTwoWorkspacesMatchesFreshEvaluationsAndFiniteDifferences) {
+  // Two workers' data (each on its own RobotWorkspace from the problem's factory) evaluated
+  // interleaved at two different states: each must give what a fresh data object gives at its
+  // state, bit for bit, and the gradient of the cost there. Kinematics kept in one place for both
+  // (a shared cache) would hand one worker the other's frames.
+  const TeleopOcp ocp = armOcp(ControllerMode::kAugmented);
+  const OptimalControlProblem& problem = *ocp.problem;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uni(-0.5, 0.5);
+  Vector xa = augmentedArmState(ocp, ocp.eePosition(ocp.x_nominal), Eigen::Vector3d::Zero());
+  Vector xb = xa;
+  for (int i = 0; i < 6; ++i) {
+    xa(i) += uni(rng);
+    xb(i) += uni(rng);
+  }
+  const Vector u = Vector::Zero(problem.inputDim());
+  const std::unique_ptr<SharedData> workspace_a = problem.createSharedData();
+  const std::unique_ptr<SharedData> workspace_b = problem.createSharedData();
+  ASSERT_NE(dynamic_cast<RobotWorkspace*>(workspace_a.get()), nullptr);
+  int checked = 0;
+  for (const StageCostTerm& c : problem.stageCosts()) {
+    if (c.name != "ee_position" && c.name != "ee_orientation") continue;
+    const std::unique_ptr<TermData> data_a = c.term->createData(workspace_a.get());
+    const std::unique_ptr<TermData> data_b = c.term->createData(workspace_b.get());
+    double fresh_value_a = 0.0, fresh_value_b = 0.0;
+    const QuadraticModel fresh_a = costModel(*c.term, xa, u, *c.term->createData(), fresh_value_a);
+    const QuadraticModel fresh_b = costModel(*c.term, xb, u, *c.term->createData(), fresh_value_b);
+    ASSERT_GT(std::abs(fresh_value_a - fresh_value_b), 1e-6) << c.name;
+    for (int round = 0; round < 2; ++round) {
+      double value_a = 0.0, value_b = 0.0;
+      const QuadraticModel model_a = costModel(*c.term, xa, u, *data_a, value_a);
+      const QuadraticModel model_b = costModel(*c.term, xb, u, *data_b, value_b);
+      EXPECT_EQ(value_a, fresh_value_a) << c.name;
+      EXPECT_EQ(value_b, fresh_value_b) << c.name;
+      expectSameModel(model_a, fresh_a, "a");
+      expectSameModel(model_b, fresh_b, "b");
+      // Values alone, interleaved the other way round.
+      EXPECT_EQ(c.term->value(0.0, xb, u, *data_b), fresh_value_b) << c.name;
+      EXPECT_EQ(c.term->value(0.0, xa, u, *data_a), fresh_value_a) << c.name;
+      // Worker a moves on to b's state and back (the next round starts at a's again).
+      double moved_value = 0.0;
+      const QuadraticModel moved = costModel(*c.term, xb, u, *data_a, moved_value);
+      EXPECT_EQ(moved_value, fresh_value_b) << c.name;
+      expectSameModel(moved, fresh_b, "a at b");
+    }
+    for (const auto& [x, model] : {std::pair{&xa, &fresh_a}, std::pair{&xb, &fresh_b}}) {
+      Vector grad(problem.stateDim() + problem.inputDim());
+      grad << model->dx, model->du;
+      const Vector fd = test::costGradient(*c.term, 0.0, *x, u);
+      EXPECT_LT((grad - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.norm())) << c.name;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2);
+}
+
+TEST(ArmTeleop, TermDataOnAnotherModelsWorkspaceIsRefused) {
+  const TeleopOcp a = armOcp(ControllerMode::kAugmented);
+  const TeleopOcp b = armOcp(ControllerMode::kAugmented);
+  const std::unique_ptr<SharedData> other = b.problem->createSharedData();
+  EXPECT_THROW(a.problem->stageCosts()[0].term->createData(other.get()), std::invalid_argument);
+}
+
 TEST(ArmTeleop, OrientationCostGaussNewtonHessianIsExactAtTheReference) {
   // At R = R_ref the residual is zero, so the Gauss-Newton Hessian is the true Hessian.
   const TeleopOcp ocp = armOcp(ControllerMode::kAugmented);

@@ -118,6 +118,64 @@ TEST(LeggedTeleop, ConstraintAndCostLinearizationsMatchFiniteDifferences) {
   }
 }
 
+void expectSameNode(const LqNode& a, const LqNode& b, const char* what) {
+  EXPECT_EQ(a.A, b.A) << what;
+  EXPECT_EQ(a.B, b.B) << what;
+  EXPECT_EQ(a.cost.value, b.cost.value) << what;
+  EXPECT_EQ(a.cost.dx, b.cost.dx) << what;
+  EXPECT_EQ(a.cost.du, b.cost.du) << what;
+  EXPECT_EQ(a.cost.dxx, b.cost.dxx) << what;
+  EXPECT_EQ(a.cost.duu, b.cost.duu) << what;
+  EXPECT_EQ(a.cost.dux, b.cost.dux) << what;
+  ASSERT_EQ(a.num_projected, b.num_projected) << what;
+  EXPECT_EQ(a.C.topRows(a.num_projected), b.C.topRows(b.num_projected)) << what;
+  EXPECT_EQ(a.D.topRows(a.num_projected), b.D.topRows(b.num_projected)) << what;
+  EXPECT_EQ(a.e.head(a.num_projected), b.e.head(b.num_projected)) << what;
+}
+
+TEST(LeggedTeleop, TwoWorkersDataInterleavedGiveEachNodesFreshLqModel) {
+  // Two workers' ProblemData (each its own RobotWorkspace: kinematics and centroidal quantities
+  // shared by the dynamics and the terms) approximating two different nodes in turn give, bit for
+  // bit, what a freshly made ProblemData gives at each node alone.
+  const OptimalControlProblem& problem = *leggedOcp().ocp.problem;
+  std::mt19937 rng(13);
+  Vector xa, ua, xb, ub;
+  randomStateInput(rng, xa, ua);
+  randomStateInput(rng, xb, ub);
+  const Vector multipliers = Vector::Zero(problem.multiplierRows());
+  const int nx = problem.stateDim(), nu = problem.inputDim(), np = problem.projectedRows();
+  const double dt = 0.02;
+  LqNode fresh_a(nx, nu, np), fresh_b(nx, nu, np);
+  {
+    ProblemData fresh(problem);
+    approximateStage(problem, fresh, 0.0, dt, xa, ua, multipliers, fresh_a);
+  }
+  {
+    ProblemData fresh(problem);
+    approximateStage(problem, fresh, 0.0, dt, xb, ub, multipliers, fresh_b);
+  }
+  ASSERT_GT((fresh_a.A - fresh_b.A).cwiseAbs().maxCoeff(), 1e-6);
+  ProblemData worker_a(problem), worker_b(problem);
+  ASSERT_NE(worker_a.shared.get(), worker_b.shared.get());
+  for (int round = 0; round < 2; ++round) {
+    LqNode node_a(nx, nu, np), node_b(nx, nu, np);
+    approximateStage(problem, worker_a, 0.0, dt, xa, ua, multipliers, node_a);
+    approximateStage(problem, worker_b, 0.0, dt, xb, ub, multipliers, node_b);
+    expectSameNode(node_a, fresh_a, "a");
+    expectSameNode(node_b, fresh_b, "b");
+    StageValue value_a, value_b, fresh_value_b;
+    Vector x_next_a(nx), x_next_b(nx), fresh_next_b(nx);
+    evaluateStage(problem, worker_b, 0.0, dt, xb, ub, multipliers, x_next_b, value_b);
+    evaluateStage(problem, worker_a, 0.0, dt, xa, ua, multipliers, x_next_a, value_a);
+    ProblemData fresh(problem);
+    evaluateStage(problem, fresh, 0.0, dt, xb, ub, multipliers, fresh_next_b, fresh_value_b);
+    EXPECT_EQ(x_next_b, fresh_next_b);
+    EXPECT_EQ(value_b.cost, fresh_value_b.cost);
+    EXPECT_EQ(value_b.barrier, fresh_value_b.barrier);
+    EXPECT_EQ(value_b.projected_sq, fresh_value_b.projected_sq);
+  }
+}
+
 TEST(LeggedTeleop, SignedDistancesMatchGeometry) {
   const BaseCylinder cage{Eigen::Vector3d(-0.22, 0.0, 0.135), 0.08, 0.06};
   Eigen::Vector3d grad;
