@@ -62,6 +62,7 @@ TEST(CentroidalModel, MomentumConfigurationDerivativeMatchesFiniteDifferences) {
 TEST(CentroidalModel, FlowAndLinearizationMatchFiniteDifferences) {
   const LeggedOcp& l = leggedOcp();
   const CentroidalSystem system(l.info);
+  const std::unique_ptr<SystemData> system_data = system.createData();
   std::mt19937 rng(7);
   for (int trial = 0; trial < 4; ++trial) {
     Vector x, u;
@@ -69,7 +70,7 @@ TEST(CentroidalModel, FlowAndLinearizationMatchFiniteDifferences) {
     const Vector xs = x.head(30);
     Vector dxdt(30);
     Matrix A(30, 30), B(30, 30);
-    system.linearize(0.0, xs, u, nullptr, dxdt, A, B);
+    system.linearize(0.0, xs, u, system_data.get(), dxdt, A, B);
     // The flow itself: dq_b/dt reproduces h_com through A(q) v, dh/dt sums the forces.
     const RobotModel& model = l.info.model->model();
     RobotData data(model);
@@ -108,12 +109,70 @@ TEST(LeggedTeleop, ConstraintAndCostLinearizationsMatchFiniteDifferences) {
     }
     for (const StageCostTerm& c : problem.stageCosts()) {
       QuadraticModel model(problem.stateDim(), problem.inputDim());
-      c.term->addQuadraticApproximation(0.0, x, u, 1.0, model);
+      c.term->addQuadraticApproximation(0.0, x, u, 1.0, *c.term->createData(), model);
       Vector grad(problem.stateDim() + problem.inputDim());
       grad << model.dx, model.du;
       const Vector fd = test::costGradient(*c.term, 0.0, x, u);
       EXPECT_LT((grad - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.norm())) << c.name;
     }
+  }
+}
+
+void expectSameNode(const LqNode& a, const LqNode& b, const char* what) {
+  EXPECT_EQ(a.A, b.A) << what;
+  EXPECT_EQ(a.B, b.B) << what;
+  EXPECT_EQ(a.cost.value, b.cost.value) << what;
+  EXPECT_EQ(a.cost.dx, b.cost.dx) << what;
+  EXPECT_EQ(a.cost.du, b.cost.du) << what;
+  EXPECT_EQ(a.cost.dxx, b.cost.dxx) << what;
+  EXPECT_EQ(a.cost.duu, b.cost.duu) << what;
+  EXPECT_EQ(a.cost.dux, b.cost.dux) << what;
+  ASSERT_EQ(a.num_projected, b.num_projected) << what;
+  EXPECT_EQ(a.C.topRows(a.num_projected), b.C.topRows(b.num_projected)) << what;
+  EXPECT_EQ(a.D.topRows(a.num_projected), b.D.topRows(b.num_projected)) << what;
+  EXPECT_EQ(a.e.head(a.num_projected), b.e.head(b.num_projected)) << what;
+}
+
+TEST(LeggedTeleop, TwoWorkersDataInterleavedGiveEachNodesFreshLqModel) {
+  // Two workers' ProblemData (each its own RobotWorkspace: kinematics and centroidal quantities
+  // shared by the dynamics and the terms) approximating two different nodes in turn give, bit for
+  // bit, what a freshly made ProblemData gives at each node alone.
+  const OptimalControlProblem& problem = *leggedOcp().ocp.problem;
+  std::mt19937 rng(13);
+  Vector xa, ua, xb, ub;
+  randomStateInput(rng, xa, ua);
+  randomStateInput(rng, xb, ub);
+  const Vector multipliers = Vector::Zero(problem.multiplierRows());
+  const int nx = problem.stateDim(), nu = problem.inputDim(), np = problem.projectedRows();
+  const double dt = 0.02;
+  LqNode fresh_a(nx, nu, np), fresh_b(nx, nu, np);
+  {
+    ProblemData fresh(problem);
+    approximateStage(problem, fresh, 0.0, dt, xa, ua, multipliers, fresh_a);
+  }
+  {
+    ProblemData fresh(problem);
+    approximateStage(problem, fresh, 0.0, dt, xb, ub, multipliers, fresh_b);
+  }
+  ASSERT_GT((fresh_a.A - fresh_b.A).cwiseAbs().maxCoeff(), 1e-6);
+  ProblemData worker_a(problem), worker_b(problem);
+  ASSERT_NE(worker_a.shared.get(), worker_b.shared.get());
+  for (int round = 0; round < 2; ++round) {
+    LqNode node_a(nx, nu, np), node_b(nx, nu, np);
+    approximateStage(problem, worker_a, 0.0, dt, xa, ua, multipliers, node_a);
+    approximateStage(problem, worker_b, 0.0, dt, xb, ub, multipliers, node_b);
+    expectSameNode(node_a, fresh_a, "a");
+    expectSameNode(node_b, fresh_b, "b");
+    StageValue value_a, value_b, fresh_value_b;
+    Vector x_next_a(nx), x_next_b(nx), fresh_next_b(nx);
+    evaluateStage(problem, worker_b, 0.0, dt, xb, ub, multipliers, x_next_b, value_b);
+    evaluateStage(problem, worker_a, 0.0, dt, xa, ua, multipliers, x_next_a, value_a);
+    ProblemData fresh(problem);
+    evaluateStage(problem, fresh, 0.0, dt, xb, ub, multipliers, fresh_next_b, fresh_value_b);
+    EXPECT_EQ(x_next_b, fresh_next_b);
+    EXPECT_EQ(value_b.cost, fresh_value_b.cost);
+    EXPECT_EQ(value_b.barrier, fresh_value_b.barrier);
+    EXPECT_EQ(value_b.projected_sq, fresh_value_b.projected_sq);
   }
 }
 
