@@ -11,7 +11,7 @@ namespace tether {
 ExperimentWorld::ExperimentWorld(WorldConfig config)
     : config_(std::move(config)), clock_(kNsPerSecond) {
   robot_ = std::make_unique<InProcessRobot>(config_.sim, clock_);
-  server_ = std::make_unique<TeleopServer>(config_.server, *robot_, clock_, MpcMode::kLockstep);
+  server_ = std::make_unique<TeleopServer>(config_.server, *robot_, clock_, ClockMode::kLockstep);
   link_ = std::make_unique<InProcessLink>(clock_, *server_, config_.impairment,
                                           config_.server.status_rate_hz);
   sim_period_ = static_cast<TimeNs>(std::llround(robot_->world().timeStep() * 1e9));

@@ -142,7 +142,7 @@ int runDaemon(const DaemonOptions& o, const InProcessRobotFactory& in_process) {
   link_options.security = security;
   DdsServerLink link(clock, link_options);
   InProcessRobotHandle robot = connectRobot(settings, in_process, link, clock);
-  TeleopServer server(settings, *robot.robot, clock, MpcMode::kRealTime);
+  TeleopServer server(settings, *robot.robot, clock, ClockMode::kRealTime);
   link.attach(server);
   std::unique_ptr<TickRecorder> recorder;
   if (!o.record.empty()) recorder = std::make_unique<TickRecorder>(o.record);

@@ -19,7 +19,7 @@ MpcObservation observationPrototype(int nx) {
 }  // namespace
 
 MpcRunner::MpcRunner(std::shared_ptr<const OptimalControlProblem> problem, MpcSettings settings,
-                     Matrix u_cold_start, Clock& clock, MpcMode mode)
+                     Matrix u_cold_start, Clock& clock, ClockMode mode)
     : mpc_(std::move(problem), std::move(settings), std::move(u_cold_start)),
       clock_(clock),
       mode_(mode),
@@ -43,7 +43,7 @@ void MpcRunner::setObservation(double t, ConstVectorRef x) {
 }
 
 void MpcRunner::start() {
-  if (mode_ != MpcMode::kRealTime) {
+  if (mode_ != ClockMode::kRealTime) {
     throw std::logic_error("mpc: start() is for real-time mode; in lockstep mode call trigger()");
   }
   if (running_.exchange(true)) return;
@@ -123,7 +123,7 @@ void MpcRunner::publish(const FeedbackPolicy& policy, std::ptrdiff_t record) {
 }
 
 void MpcRunner::trigger(double t, ConstVectorRef x) {
-  if (mode_ != MpcMode::kLockstep) {
+  if (mode_ != ClockMode::kLockstep) {
     throw std::logic_error(
         "mpc: trigger() is for lockstep mode; in real-time mode call "
         "setObservation()");

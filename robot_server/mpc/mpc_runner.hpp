@@ -19,7 +19,11 @@
 
 namespace tether {
 
-enum class MpcMode { kRealTime, kLockstep };
+/// How the MPC keeps time (not what it computes: that is ControllerMode; nor what the server is
+/// doing: ServerMode). kRealTime: its own thread solves whenever a new observation arrived, on the
+/// wall clock; kLockstep: the caller triggers each solve, and its policy becomes visible after the
+/// emulated latency on the caller's clock.
+enum class ClockMode { kRealTime, kLockstep };
 
 struct MpcObservation {
   double t = 0.0;  // s, on the runner's clock
@@ -43,12 +47,12 @@ struct MpcCallRecord {
 class MpcRunner {
  public:
   MpcRunner(std::shared_ptr<const OptimalControlProblem> problem, MpcSettings settings,
-            Matrix u_cold_start, Clock& clock, MpcMode mode);
+            Matrix u_cold_start, Clock& clock, ClockMode mode);
   ~MpcRunner();
   MpcRunner(const MpcRunner&) = delete;
   MpcRunner& operator=(const MpcRunner&) = delete;
 
-  MpcMode mode() const { return mode_; }
+  ClockMode mode() const { return mode_; }
 
   /// Reader side for the whole-body controller (one reader thread).
   TripleBuffer<FeedbackPolicy>& policyBuffer() { return policies_; }
@@ -88,7 +92,7 @@ class MpcRunner {
 
   RealTimeIterationMpc mpc_;
   Clock& clock_;
-  MpcMode mode_;
+  ClockMode mode_;
   TripleBuffer<FeedbackPolicy> policies_;
   TripleBuffer<MpcObservation> observations_;
 

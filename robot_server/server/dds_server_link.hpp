@@ -7,7 +7,7 @@
 //
 //   DdsServerLink link(clock, {domain, "sim", impairment, security});
 //   DdsRobotClient robot(link.participant(), "sim", n);   // one participant per process
-//   TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
+//   TeleopServer server(settings, robot, clock, ClockMode::kRealTime);
 //   link.attach(server);
 //   // WBC thread:    server.tick(); link.publishWrench(server.wrench());
 //   // status thread: link.pollStatus();

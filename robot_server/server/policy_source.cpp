@@ -5,7 +5,7 @@
 namespace tether {
 
 PolicySource::PolicySource(const TeleopOcp& ocp, const TeleopMpcSettings& settings,
-                           TimeNs emulated_latency, Clock& clock, MpcMode mode)
+                           TimeNs emulated_latency, Clock& clock, ClockMode mode)
     : clock_(clock),
       mode_(mode),
       evaluator_(settings.mode, ocp.layout),
@@ -23,11 +23,11 @@ PolicySource::PolicySource(const TeleopOcp& ocp, const TeleopMpcSettings& settin
 }
 
 void PolicySource::start() {
-  if (mpc_ && mode_ == MpcMode::kRealTime) mpc_->start();
+  if (mpc_ && mode_ == ClockMode::kRealTime) mpc_->start();
 }
 
 void PolicySource::stop() {
-  if (mpc_ && mode_ == MpcMode::kRealTime) mpc_->stop();
+  if (mpc_ && mode_ == ClockMode::kRealTime) mpc_->stop();
 }
 
 void PolicySource::corrupt() {
@@ -43,7 +43,7 @@ bool PolicySource::observe(double t, ConstVectorRef x, const TargetState& target
   evaluator_.observation(x, target, x_aug_);
   if (!mpc_) return false;  // oracle: solved in input()
   const double first = x_aug_(0);
-  if (mode_ == MpcMode::kLockstep) {
+  if (mode_ == ClockMode::kLockstep) {
     mpc_->publishDue();
     if (mpc_->solverFree()) {
       corrupt();

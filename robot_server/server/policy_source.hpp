@@ -20,7 +20,7 @@ class PolicySource {
  public:
   /// emulated_latency: lockstep only, the time a solve takes before its policy is visible.
   PolicySource(const TeleopOcp& ocp, const TeleopMpcSettings& settings, TimeNs emulated_latency,
-               Clock& clock, MpcMode mode);
+               Clock& clock, ClockMode mode);
 
   void start();  // the MPC thread (real time)
   void stop();
@@ -48,7 +48,7 @@ class PolicySource {
   void corrupt();
 
   Clock& clock_;
-  MpcMode mode_;
+  ClockMode mode_;
   std::unique_ptr<MpcRunner> mpc_;
   std::unique_ptr<OracleController> oracle_;
   TeleopPolicyEvaluator evaluator_;

@@ -36,7 +36,7 @@ int jointCount(const RobotSetup& robot) {
 }  // namespace
 
 TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interface, Clock& clock,
-                           MpcMode mode)
+                           ClockMode mode)
     : settings_(std::move(settings)),
       robot_(robot_interface),
       clock_(clock),
@@ -63,7 +63,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
   last_.legged = robot().floating();
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,
-               mode == MpcMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
+               mode == ClockMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
   if (settings_.safety.stop == StopBehaviour::kDamping) {
     spdlog::info("robot_server: an e-stop damps the joints (safety.stop: damping)");
   } else if (robot().floating()) {

@@ -3,7 +3,7 @@
 // operator's target, hands the MPC its observation, evaluates the policy with K_aug on that target,
 // solves the QP and commands the robot.
 //
-//   TeleopServer server(settings, robot, clock, MpcMode::kLockstep);
+//   TeleopServer server(settings, robot, clock, ClockMode::kLockstep);
 //   server.receiveTarget(target, received_ns);   // reception thread: validated, latest wins
 //   server.tick();                               // WBC thread (or the lockstep loop), 400 Hz
 //   publish(server.wrench());                    // after each tick, on the same thread
@@ -44,7 +44,7 @@ namespace tether {
 
 class TeleopServer {
  public:
-  TeleopServer(ServerSettings settings, RobotInterface& robot, Clock& clock, MpcMode mode);
+  TeleopServer(ServerSettings settings, RobotInterface& robot, Clock& clock, ClockMode mode);
   ~TeleopServer();
   TeleopServer(const TeleopServer&) = delete;
   TeleopServer& operator=(const TeleopServer&) = delete;

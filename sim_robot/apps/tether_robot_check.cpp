@@ -166,14 +166,8 @@ CheckResult check(const std::string& urdf, std::string profile_path, const std::
 }
 
 void writeJson(std::ostream& out, const CheckResult& r) {
-  const std::string& urdf = r.urdf;
-  const std::string& profile_path = r.profile_path;
-  const std::string& snapshot = r.snapshot;
-  const std::optional<RobotProfile>& profile = r.profile;
-  const std::optional<RobotModel>& model = r.model;
-  const NominalSummary& summary = r.summary;
-  const std::optional<std::string>& snapshot_failure = r.snapshot_failure;
-  const std::vector<std::string>& problems = r.problems;
+  const auto& [urdf, profile_path, snapshot, profile, model, summary, snapshot_failure, notes,
+               problems] = r;
   out << "{\n  \"urdf\": " << jsonString(urdf) << ",\n  \"profile\": " << jsonString(profile_path)
       << ",\n";
   if (profile) {
@@ -184,7 +178,7 @@ void writeJson(std::ostream& out, const CheckResult& r) {
         << ",\n  \"feet\": " << jsonStrings(profile->feet)
         << ",\n  \"arm_joints\": " << jsonStrings(profile->arm_joints)
         << ",\n  \"inferred\": " << jsonStrings(profile->inferred)
-        << ",\n  \"notes\": " << jsonStrings(r.notes) << ",\n";
+        << ",\n  \"notes\": " << jsonStrings(notes) << ",\n";
   }
   if (model) {
     out << "  \"mass\": " << jsonNumber(summary.mass) << ",\n  \"com\": " << jsonVec(summary.com)
@@ -217,14 +211,8 @@ void writeJson(std::ostream& out, const CheckResult& r) {
 }
 
 void writeText(std::ostream& out, const CheckResult& r) {
-  const std::string& urdf = r.urdf;
-  const std::string& profile_path = r.profile_path;
-  const std::string& snapshot = r.snapshot;
-  const std::optional<RobotProfile>& profile = r.profile;
-  const std::optional<RobotModel>& model = r.model;
-  const NominalSummary& summary = r.summary;
-  const std::optional<std::string>& snapshot_failure = r.snapshot_failure;
-  const std::vector<std::string>& problems = r.problems;
+  const auto& [urdf, profile_path, snapshot, profile, model, summary, snapshot_failure, notes,
+               problems] = r;
   out << "robot check: " << urdf
       << "\n  profile: " << (profile_path.empty() ? "none (everything inferred)" : profile_path)
       << "\n";
@@ -234,8 +222,8 @@ void writeText(std::ostream& out, const CheckResult& r) {
         << profile->end_effector << ", F/T sensor " << profile->ft_sensor.value_or("none")
         << "\n  inferred:" << (profile->inferred.empty() ? " nothing" : "") << "\n";
     for (const std::string& line : profile->inferred) out << "    " << line << "\n";
-    if (!r.notes.empty()) out << "  notes:\n";
-    for (const std::string& line : r.notes) out << "    " << line << "\n";
+    if (!notes.empty()) out << "  notes:\n";
+    for (const std::string& line : notes) out << "    " << line << "\n";
   }
   if (model) {
     out << "  mass " << num(summary.mass) << " kg, CoM " << vec(summary.com)

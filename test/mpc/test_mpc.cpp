@@ -92,7 +92,7 @@ LockstepRun runLockstep(int threads, int calls) {
   SimClock clock(0);
   MpcSettings settings = pendulumSettings(threads);
   settings.emulated_latency = secondsToNs(0.014);
-  MpcRunner runner(pendulumProblem(), settings, Matrix::Zero(1, kN), clock, MpcMode::kLockstep);
+  MpcRunner runner(pendulumProblem(), settings, Matrix::Zero(1, kN), clock, ClockMode::kLockstep);
   const DiscretizedSystem plant(std::make_shared<test::Pendulum>(), Integrator::kRk4);
   auto plant_data = plant.createData();
   Vector x = Vector::Zero(2), u = Vector::Zero(1), next(2);
@@ -136,7 +136,7 @@ TEST(MpcLockstep, PolicyBecomesVisibleAfterTheEmulatedLatency) {
   SimClock clock(0);
   MpcSettings settings = pendulumSettings(2);
   settings.emulated_latency = secondsToNs(0.014);
-  MpcRunner runner(pendulumProblem(), settings, Matrix::Zero(1, kN), clock, MpcMode::kLockstep);
+  MpcRunner runner(pendulumProblem(), settings, Matrix::Zero(1, kN), clock, ClockMode::kLockstep);
   auto& buffer = runner.policyBuffer();
   runner.trigger(0.0, Vector::Zero(2));
   EXPECT_TRUE(runner.hasPending());
@@ -176,10 +176,10 @@ TEST(MpcLockstep, PolicyBecomesVisibleAfterTheEmulatedLatency) {
 TEST(MpcRealTime, ThreadPublishesTheSamePolicyAsALockstepSolve) {
   SteadyClock steady;
   MpcRunner realtime(pendulumProblem(), pendulumSettings(2), Matrix::Zero(1, kN), steady,
-                     MpcMode::kRealTime);
+                     ClockMode::kRealTime);
   SimClock sim(0);
   MpcRunner lockstep(pendulumProblem(), pendulumSettings(2), Matrix::Zero(1, kN), sim,
-                     MpcMode::kLockstep);
+                     ClockMode::kLockstep);
   Vector x0(2);
   x0 << 0.2, -0.1;
   realtime.start();

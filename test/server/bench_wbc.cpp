@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
   {
     SteadyClock clock;
     InProcessRobot robot(test::simSettingsFor(test::kQuadrupedUrdf), clock);
-    TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
+    TeleopServer server(settings, robot, clock, ClockMode::kRealTime);
     robot.start();
     server.start();
     std::atomic<bool> stop{false};

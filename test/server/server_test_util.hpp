@@ -74,7 +74,7 @@ class LockstepRig {
         robot_(custom_sim ? sim : simSettingsFor(*settings.robot), clock_),
         interface_(robot_),
         ee_link_(settings.robot->profile().end_effector),
-        server_(std::move(settings), interface_, clock_, MpcMode::kLockstep) {
+        server_(std::move(settings), interface_, clock_, ClockMode::kLockstep) {
     sim_period_ = static_cast<TimeNs>(std::llround(robot_.world().timeStep() * 1e9));
     next_sim_ = clock_.now() + sim_period_;
     next_tick_ = clock_.now();

@@ -82,7 +82,7 @@ TEST(RealtimeLoad, TwoBusyThreadsNeverPutTheInProcessRobotIntoDampingOrSilence) 
   settings.teleop.mpc.threads = 2;  // deploy/robot.yaml's: the workers that competed
   SteadyClock clock;
   InProcessRobot robot(test::simSettingsFor(test::kQuadrupedUrdf), clock);
-  TeleopServer server(settings, robot, clock, MpcMode::kRealTime);
+  TeleopServer server(settings, robot, clock, ClockMode::kRealTime);
   std::vector<double> tick_times;
   tick_times.reserve(20000);
   robot.start();
