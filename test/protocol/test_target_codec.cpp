@@ -1,6 +1,8 @@
 // The target stream's codec (protocol/target_codec.hpp): encode -> decode gives the sample back
 // exactly, and each malformed field is refused under its own name.
 
+#include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -102,7 +104,12 @@ TEST(TargetCodec, EachMalformedFieldIsRefusedByName) {
        "energy_in"},
       {[](tether_TeleopTarget& m) { m.energy_out[0] = 2e9; }, RejectReason::kOutOfBounds,
        "energy_out"},
-      {[](tether_TeleopTarget& m) { m.frame = static_cast<tether_Frame>(7); },
+      // A peer's 7 where the enum has 0 and 1: written as the integer the wire carries (a value
+      // outside the enum cannot be made in C++ without undefined behaviour).
+      {[](tether_TeleopTarget& m) {
+         const std::int32_t seven = 7;
+         std::memcpy(&m.frame, &seven, sizeof seven);
+       },
        RejectReason::kOutOfBounds, "frame"},
       {[](tether_TeleopTarget& m) { m.x_d[1] = 21.0; }, RejectReason::kOutOfBounds, "x_d"},
       {[](tether_TeleopTarget& m) { m.v_d[0] = 6.0; }, RejectReason::kOutOfBounds, "v_d"},
