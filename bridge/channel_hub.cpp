@@ -83,8 +83,9 @@ void ChannelHub::record(const std::string& path, const mcap::McapOptions& option
 }
 
 ChannelId ChannelHub::addChannel(const std::string& topic, const ChannelSchema& schema,
-                                 bool latched) {
-  Channel c{static_cast<ChannelId>(channels_.size() + 1), topic, schema, latched, 0, nullptr, 0, 0};
+                                 Delivery delivery) {
+  Channel c{
+      static_cast<ChannelId>(channels_.size() + 1), topic, schema, delivery, 0, nullptr, 0, 0};
   if (recorder_) {
     const std::uint16_t s = recorder_->addSchema(schema.name, "jsonschema", schema.json_schema);
     c.mcap_channel = recorder_->addChannel(s, topic, "json");
@@ -193,10 +194,9 @@ void ChannelHub::subscribe(ws::ClientId id, Client& client, const json& message)
     Slot& slot = client.slots[channel];
     slot.subscription = sub;
     const Channel& c = channels_[channel - 1];
-    if (c.latched && c.latest) {
-      slot.message = c.latest;
-      slot.time = c.latest_time;
-    }
+    slot.events = c.delivery == Delivery::kEvents;
+    if (c.delivery == Delivery::kLatched && c.latest)
+      slot.queue.push_back({c.latest, c.latest_time});
   }
 }
 
@@ -231,9 +231,15 @@ void ChannelHub::publish(ChannelId channel, std::uint64_t time_ns, std::string t
   for (auto& [id, client] : clients_) {
     const auto slot = client.slots.find(channel);
     if (slot == client.slots.end()) continue;
-    if (slot->second.message) ++stats_.replaced;
-    slot->second.message = c.latest;
-    slot->second.time = time_ns;
+    std::deque<Pending>& queue = slot->second.queue;
+    if (!slot->second.events) {
+      stats_.replaced += queue.size();
+      queue.clear();
+    } else if (queue.size() >= options_.max_queued_events) {
+      ++stats_.dropped;
+      queue.pop_front();
+    }
+    queue.push_back({c.latest, time_ns});
   }
 }
 
@@ -249,16 +255,23 @@ void ChannelHub::feed(ws::ClientId id, Client& client) {
       return;
     }
     Slot& slot = it->second;
-    if (!slot.message) continue;
-    frame_.clear();
-    frame_.push_back(static_cast<char>(kMessageData));
-    appendLe(frame_, slot.subscription, 4);
-    appendLe(frame_, slot.time, 8);
-    frame_.append(*slot.message);
-    slot.message.reset();
-    if (server_->sendBinary(id, frame_.data(), frame_.size())) ++stats_.sent;
+    // An event channel's queue goes out in order while the budget lasts.
+    while (!slot.queue.empty()) {
+      send(id, slot.subscription, slot.queue.front());
+      slot.queue.pop_front();
+      if (server_->pendingBytes(id) >= options_.max_unsent_bytes) break;
+    }
   }
   client.next_channel = 0;
+}
+
+void ChannelHub::send(ws::ClientId id, std::uint32_t subscription, const Pending& pending) {
+  frame_.clear();
+  frame_.push_back(static_cast<char>(kMessageData));
+  appendLe(frame_, subscription, 4);
+  appendLe(frame_, pending.time, 8);
+  frame_.append(*pending.message);
+  if (server_->sendBinary(id, frame_.data(), frame_.size())) ++stats_.sent;
 }
 
 void ChannelHub::poll(int timeout_ms) {

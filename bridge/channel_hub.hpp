@@ -1,11 +1,14 @@
 #pragma once
 // The Foxglove WebSocket protocol server side (ws-protocol docs/spec.md): channels advertised with
-// their schemas, clients' subscriptions, and one latest-value slot per channel and client: a new
-// message replaces the one a slow client has not been sent yet, and a client's socket is fed only
-// while it has less than a bound of unsent bytes, so a slow client costs a bounded memory and never
-// delays another. Optionally every published message is recorded to MCAP.
+// their schemas, clients' subscriptions, and per channel and client either one latest-value slot
+// (a new message replaces the one a slow client has not been sent yet: states, transforms) or, for
+// event channels such as /log, a bounded queue (every message, in order; beyond the bound the
+// oldest is dropped and counted). A client's socket is fed only while it has less than a bound of
+// unsent bytes, so a slow client costs a bounded memory and never delays another. Optionally every
+// published message is recorded to MCAP.
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,6 +28,14 @@ struct HubOptions {
   std::string name = "tether_bridge";  // serverInfo.name
   ws::WsOptions ws;
   std::size_t max_unsent_bytes = 256 * 1024;  // per client: no new frame while more is unsent
+  std::size_t max_queued_events = 256;        // per client and event channel: messages kept unsent
+};
+
+/// What a subscriber of a channel is sent.
+enum class Delivery {
+  kLatest,   // the newest message; a newer one replaces an unsent one
+  kLatched,  // as kLatest, and a new subscriber gets the newest message at once
+  kEvents,   // every message in order (a log): none replaced, the oldest dropped beyond the bound
 };
 
 /// Counts for the log and the tests.
@@ -32,6 +43,7 @@ struct HubStats {
   std::uint64_t published = 0;  // messages published (all channels)
   std::uint64_t sent = 0;       // frames sent (all clients)
   std::uint64_t replaced = 0;   // messages a slow client never got: a newer one took the slot
+  std::uint64_t dropped = 0;    // events a slow client never got: its queue was full
   std::uint64_t bad_requests = 0;
 };
 
@@ -43,8 +55,9 @@ class ChannelHub {
 
   /// Records every message published from now on (and the channels) to path. Throws McapError.
   void record(const std::string& path, const mcap::McapOptions& options = {});
-  /// A channel; latched: its newest message goes to each new subscriber at once.
-  ChannelId addChannel(const std::string& topic, const ChannelSchema& schema, bool latched = false);
+  /// A channel, delivered as delivery says.
+  ChannelId addChannel(const std::string& topic, const ChannelSchema& schema,
+                       Delivery delivery = Delivery::kLatest);
 
   /// A JSON message on channel at time_ns (ns since the epoch).
   void publish(ChannelId channel, std::uint64_t time_ns, std::string json);
@@ -67,16 +80,20 @@ class ChannelHub {
     ChannelId id;
     std::string topic;
     ChannelSchema schema;
-    bool latched;
+    Delivery delivery;
     std::uint16_t mcap_channel = 0;
     std::shared_ptr<const std::string> latest;
     std::uint64_t latest_time = 0;
     std::uint64_t published = 0;
   };
+  struct Pending {
+    std::shared_ptr<const std::string> message;
+    std::uint64_t time = 0;
+  };
   struct Slot {
     std::uint32_t subscription = 0;
-    std::shared_ptr<const std::string> message;  // null: nothing to send
-    std::uint64_t time = 0;
+    bool events = false;        // Delivery::kEvents: the queue; otherwise the latest value
+    std::deque<Pending> queue;  // unsent, oldest first (one at most unless events)
   };
   struct Client {
     std::string peer;
@@ -91,6 +108,7 @@ class ChannelHub {
   void unsubscribe(ws::ClientId id, Client& client, const nlohmann::json& message);
   void status(ws::ClientId id, int level, const std::string& message);
   void feed(ws::ClientId id, Client& client);
+  void send(ws::ClientId id, std::uint32_t subscription, const Pending& pending);
   std::string advertiseText() const;
 
   HubOptions options_;

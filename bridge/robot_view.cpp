@@ -127,11 +127,12 @@ RobotView::RobotView(const Participant& participant, ChannelHub& hub, const Robo
   ch_wrench_ = hub_.addChannel("/wrench", wrenchSchema());
   ch_arrow_ = hub_.addChannel("/wrench_arrow", sceneUpdateSchema());
   ch_target_ = hub_.addChannel("/target", targetSchema());
-  ch_status_ = hub_.addChannel("/status", statusSchema(), true);
-  ch_link_ = hub_.addChannel("/link_stats", linkStatsSchema(), true);
-  ch_control_ = hub_.addChannel("/control", controlSchema(), true);
-  ch_log_ = hub_.addChannel("/log", logSchema());
-  ch_description_ = hub_.addChannel("/robot_description", robotDescriptionSchema(), true);
+  ch_status_ = hub_.addChannel("/status", statusSchema(), Delivery::kLatched);
+  ch_link_ = hub_.addChannel("/link_stats", linkStatsSchema(), Delivery::kLatched);
+  ch_control_ = hub_.addChannel("/control", controlSchema(), Delivery::kLatched);
+  ch_log_ = hub_.addChannel("/log", logSchema(), Delivery::kEvents);
+  ch_description_ =
+      hub_.addChannel("/robot_description", robotDescriptionSchema(), Delivery::kLatched);
   hub_.publish(ch_description_, 0, json{{"data", readFile(robot_.profile().urdf_path)}}.dump());
   if (ft_frame_ < 0) {
     spdlog::info("tether_bridge: {}: no F/T sensor in the robot's profile: no wrench arrow",

@@ -92,9 +92,10 @@ void reportCounts(const Options& o, const tether::bridge::ChannelHub& channels,
   const tether::bridge::RobotViewCounts& c = robot.counts();
   spdlog::info(
       "tether_bridge: {} messages published, {} frames sent, {} replaced by newer ones "
-      "for slow clients, {} bad client requests; DDS samples: {} states, {} wrenches, "
-      "{} targets, {} statuses",
-      s.published, s.sent, s.replaced, s.bad_requests, c.states, c.wrenches, c.targets, c.statuses);
+      "and {} log lines dropped for slow clients, {} bad client requests; DDS samples: {} "
+      "states, {} wrenches, {} targets, {} statuses",
+      s.published, s.sent, s.replaced, s.dropped, s.bad_requests, c.states, c.wrenches, c.targets,
+      c.statuses);
   if (channels.recording() != nullptr) {
     spdlog::info("tether_bridge: recorded {} messages in {} chunks, {} bytes to {}",
                  channels.recording()->stats().messages, channels.recording()->stats().chunks,
@@ -105,6 +106,7 @@ void reportCounts(const Options& o, const tether::bridge::ChannelHub& channels,
                         {"messages_published", s.published},
                         {"frames_sent", s.sent},
                         {"replaced", s.replaced},
+                        {"dropped", s.dropped},
                         {"bad_requests", s.bad_requests},
                         {"max_clients", max_clients},
                         {"dds",

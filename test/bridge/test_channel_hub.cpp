@@ -1,7 +1,8 @@
-// The hub's latest-value slots against a raw WebSocket client written here (RFC 6455 framing): a
-// client that does not read costs the bridge at most its bound of unsent bytes plus one frame, the
-// messages it missed were replaced (counted), and what it reads at last ends with the newest one.
-// No timing: the test counts bytes and messages.
+// The hub's latest-value slots and event queues against a raw WebSocket client written here
+// (RFC 6455 framing): a client that does not read costs the bridge at most its bound of unsent
+// bytes plus one frame, the messages it missed were replaced (counted), and what it reads at last
+// ends with the newest one; an event channel (the log) delivers every message in order, and beyond
+// its bound drops the oldest (counted). No timing: the test counts bytes and messages.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -98,6 +99,36 @@ const char kUpgrade[] =
     "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
     "Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n";
 
+/// Upgrades client's connection and subscribes it to channels 1, 2, ... as subscriptions 7, 8, ...
+void connectAndSubscribe(ChannelHub& hub, RawClient& client, int channels) {
+  ASSERT_TRUE(client.connected());
+  client.sendRaw(kUpgrade);
+  for (int i = 0; i < 200 && client.frames().size() < 2; ++i) {
+    hub.poll(5);
+    client.drain();
+  }
+  ASSERT_EQ(client.frames().size(), 2u) << client.received();
+  std::string list;
+  for (int c = 1; c <= channels; ++c) {
+    if (!list.empty()) list += ',';
+    list += "{\"id\":" + std::to_string(6 + c) + ",\"channelId\":" + std::to_string(c) + "}";
+  }
+  client.sendText("{\"op\":\"subscribe\",\"subscriptions\":[" + list + "]}");
+  for (int i = 0; i < 20; ++i) hub.poll(1);
+}
+
+/// The messageData frames client holds: (subscription, the payload's integer after "{\"i\":").
+std::vector<std::pair<std::uint32_t, int>> messages(RawClient& client) {
+  std::vector<std::pair<std::uint32_t, int>> out;
+  for (const auto& [opcode, payload] : client.frames()) {
+    if (opcode != 2 || payload.size() < 13 || payload[0] != 0x01) continue;
+    std::uint32_t subscription = 0;
+    std::memcpy(&subscription, payload.data() + 1, 4);
+    out.emplace_back(subscription, std::stoi(payload.substr(13 + 5)));
+  }
+  return out;
+}
+
 TEST(ChannelHub, AClientThatDoesNotReadCostsAtMostItsBoundAndGetsTheNewestAtLast) {
   HubOptions options;
   options.ws.port = 0;
@@ -161,6 +192,51 @@ TEST(ChannelHub, AClientThatDoesNotReadCostsAtMostItsBoundAndGetsTheNewestAtLast
   }
   EXPECT_EQ(last, n - 1);
   EXPECT_EQ(static_cast<std::uint64_t>(count), hub.stats().sent);
+}
+
+TEST(ChannelHub, AnEventChannelDeliversEveryMessageInOrderAndDropsTheOldestBeyondItsBound) {
+  HubOptions options;
+  options.ws.port = 0;
+  options.max_queued_events = 50;
+  ChannelHub hub(options);
+  const ChannelId state = hub.addChannel("/state", ChannelSchema{"test.State", "{}"});
+  const ChannelId log = hub.addChannel("/log", ChannelSchema{"test.Log", "{}"}, Delivery::kEvents);
+  RawClient client(hub.port(), 1 << 20);
+  connectAndSubscribe(hub, client, 2);
+
+  // Three log lines and three states between two feeds (one poll of the bridge's DDS readers):
+  // every line arrives, in order; of the states only the newest.
+  for (int i = 0; i < 3; ++i) {
+    hub.publish(state, 1000 + i, "{\"i\":" + std::to_string(i) + "}");
+    hub.publish(log, 1000 + i, "{\"i\":" + std::to_string(i) + "}");
+  }
+  for (int i = 0; i < 50; ++i) {
+    hub.poll(1);
+    ASSERT_TRUE(client.drain());
+  }
+  std::vector<int> lines, states;
+  for (const auto& [subscription, i] : messages(client)) {
+    (subscription == 8 ? lines : states).push_back(i);
+  }
+  EXPECT_EQ(lines, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(states, (std::vector<int>{2}));
+  EXPECT_EQ(hub.stats().replaced, 2u);
+  EXPECT_EQ(hub.stats().dropped, 0u);
+
+  // 120 lines before the next feed: the bound keeps the newest 50, 70 dropped and counted.
+  for (int i = 3; i < 123; ++i) hub.publish(log, 1000 + i, "{\"i\":" + std::to_string(i) + "}");
+  EXPECT_EQ(hub.stats().dropped, 70u);
+  for (int i = 0; i < 50; ++i) {
+    hub.poll(1);
+    ASSERT_TRUE(client.drain());
+  }
+  lines.clear();
+  for (const auto& [subscription, i] : messages(client)) {
+    if (subscription == 8) lines.push_back(i);
+  }
+  ASSERT_EQ(lines.size(), 3u + 50u);
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(lines[3 + k], 73 + k);
+  EXPECT_EQ(hub.stats().sent, 1u + 3u + 50u);
 }
 
 }  // namespace
