@@ -327,7 +327,8 @@ int footMovedBy(const Reader& r, const std::vector<int>& foot_links, int joint) 
 }
 
 /// end_effector: the deepest leaf that is not a foot and is moved by no leg joint (first in file
-/// order): a leaf hanging from a shank beside its foot is part of the leg.
+/// order): a leaf hanging from a shank beside its foot is part of the leg. A legged robot with no
+/// such leaf has no arm: the root link (the body).
 int inferEndEffector(RobotProfile& p, const Reader& r, const std::vector<int>& foot_links) {
   int ee = -1;
   std::size_t best_depth = 0;
@@ -343,6 +344,13 @@ int inferEndEffector(RobotProfile& p, const Reader& r, const std::vector<int>& f
       best_depth = depth;
       ee = l;
     }
+  }
+  if (ee < 0 && p.floating()) {
+    // A body on its legs, no arm: the operator moves the body.
+    p.inferred.push_back("end_effector: " + r.root_name +
+                         " (no arm: no leaf link below an actuated joint that is not on a leg; "
+                         "the operator moves the body)");
+    return r.urdf.root;
   }
   if (ee < 0) {
     r.fail("end_effector",
@@ -362,7 +370,8 @@ int readEndEffector(RobotProfile& p, const Reader& r, const std::vector<int>& fo
                      : inferEndEffector(p, r, foot_links);
   p.end_effector = r.urdf.links[ee].name;
   for (const int f : foot_links) {
-    if (p.floating() && r.tree.isAncestorOrSelf(ee, f)) {
+    // The body (the root, or a link welded to it) carries every foot and is moved by no leg.
+    if (p.floating() && r.tree.isAncestorOrSelf(ee, f) && !r.tree.actuatedJointsTo(ee).empty()) {
       r.fail("end_effector",
              "link '" + p.end_effector + "' carries the foot '" + r.urdf.links[f].name + "'");
     }

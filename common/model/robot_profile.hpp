@@ -7,7 +7,8 @@
 //   base: fixed | floating              # inferred: floating when feet are found, else fixed
 //   end_effector: ee                    # the frame x_d drives, moved by no leg joint; inferred:
 //                                       # the deepest leaf link of the arm chain (a fixed base:
-//                                       # the chain's last link)
+//                                       # the chain's last link; a legged robot with no arm: the
+//                                       # root link, the body)
 //   ft_sensor: ft_sensor | none         # the link the F/T sensor measures; must lie on the arm
 //                                       # (between the base and the end effector); inferred: none
 //   feet: [LF_FOOT, RF_FOOT, ...]       # floating base, >= 2 contact frames, in the order of the

@@ -68,8 +68,16 @@ std::vector<std::string> checkRobotSetup(const RobotProfile& profile, const Robo
 
 RobotSetup::RobotSetup(RobotProfile profile)
     : profile_(std::move(profile)), model_(buildProfileModel(profile_)) {
-  const std::vector<std::string> problems = robotSetupProblems(profile_, model_);
-  if (!problems.empty()) throw ProfileError(sourceOf(profile_) + ": " + problems.front());
+  // What the bring-up check refuses, the setup refuses: one list, one code path.
+  const std::vector<std::string> problems = checkRobotSetup(profile_, model_);
+  if (!problems.empty()) {
+    std::string more;
+    if (problems.size() > 1) {
+      more = " (and " + std::to_string(problems.size() - 1) +
+             " more problems: tether_robot_check --urdf " + profile_.urdf_path + " lists them)";
+    }
+    throw ProfileError(sourceOf(profile_) + ": " + problems.front() + more);
+  }
   ee_frame_ = model_.frameIndex(profile_.end_effector);
   if (profile_.ft_sensor) ft_frame_ = model_.frameIndex(*profile_.ft_sensor);
   tool_load_ = toolLoadOf(profile_);

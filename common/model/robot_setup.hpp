@@ -26,7 +26,9 @@ struct LeggedSetup {
 class RobotSetup {
  public:
   /// The robot of a loaded profile. Throws ProfileError naming the file and the link or joint for
-  /// a robot Tether cannot drive: buildProfileModel's refusals, then robotSetupProblems'.
+  /// a robot Tether cannot drive: buildProfileModel's refusals, then the first of
+  /// checkRobotSetup's problems (and how many more): what the bring-up check refuses, the server,
+  /// the simulator and the bridge refuse.
   explicit RobotSetup(RobotProfile profile);
 
   const RobotProfile& profile() const { return profile_; }

@@ -64,6 +64,9 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
   spdlog::info("robot_server: {} ({} joints), mode {}, WBC {:.0f} Hz, MPC {}, tool load {:.3f} kg",
                m.name, nj, controllerModeName(settings_.teleop.mpc.mode), settings_.wbc.rate_hz,
                mode == ClockMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
+  if (const LeggedOcp* legged = problem_.legged()) {
+    for (const std::string& line : legged->adaptations) spdlog::info("robot_server: mpc: {}", line);
+  }
   if (settings_.safety.stop == StopBehaviour::kDamping) {
     spdlog::info("robot_server: an e-stop damps the joints (safety.stop: damping)");
   } else if (robot().floating()) {

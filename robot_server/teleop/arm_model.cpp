@@ -44,11 +44,31 @@ BoxBarrierCost::BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier
   }
 }
 
+namespace {
+
+/// The barrier of one side at distance h from its limit: value, slope and curvature; with a
+/// margin m > 0, B(h) - B(m) - B'(m) (h - m) below m and 0 beyond.
+struct SideBarrier {
+  double value = 0.0, slope = 0.0, curvature = 0.0;
+};
+SideBarrier sideBarrier(const RelaxedBarrier& barrier, double h, double margin) {
+  if (margin > 0.0 && h >= margin) return {};
+  SideBarrier s{barrier.value(h), barrier.derivative(h), barrier.secondDerivative(h)};
+  if (margin > 0.0) {
+    s.value -= barrier.value(margin) + barrier.derivative(margin) * (h - margin);
+    s.slope -= barrier.derivative(margin);
+  }
+  return s;
+}
+
+}  // namespace
+
 double BoxBarrierCost::value(double, ConstVectorRef x, ConstVectorRef u, TermData&) const {
   double sum = 0.0;
   for (const Bound& b : bounds_) {
     const double z = b.on_input ? u(b.index) : x(b.index);
-    sum += barrier_.value(z - b.lower) + barrier_.value(b.upper - z);
+    sum += sideBarrier(barrier_, z - b.lower, b.margin).value +
+           sideBarrier(barrier_, b.upper - z, b.margin).value;
   }
   return sum;
 }
@@ -58,10 +78,11 @@ void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVe
                                                QuadraticModel& model) const {
   for (const Bound& b : bounds_) {
     const double z = b.on_input ? u(b.index) : x(b.index);
-    const double lo = z - b.lower, hi = b.upper - z;
-    model.value += scale * (barrier_.value(lo) + barrier_.value(hi));
-    const double d1 = scale * (barrier_.derivative(lo) - barrier_.derivative(hi));
-    const double d2 = scale * (barrier_.secondDerivative(lo) + barrier_.secondDerivative(hi));
+    const SideBarrier lo = sideBarrier(barrier_, z - b.lower, b.margin);
+    const SideBarrier hi = sideBarrier(barrier_, b.upper - z, b.margin);
+    model.value += scale * (lo.value + hi.value);
+    const double d1 = scale * (lo.slope - hi.slope);
+    const double d2 = scale * (lo.curvature + hi.curvature);
     if (b.on_input) {
       model.du(b.index) += d1;
       model.duu(b.index, b.index) += d2;
@@ -73,14 +94,16 @@ void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVe
 }
 
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
-                    int v_offset, const RelaxedBarrier& barrier) {
+                    int v_offset, const RelaxedBarrier& barrier,
+                    const std::vector<double>& position_margins) {
   std::vector<BoxBarrierCost::Bound> bounds;
   const int qb = model.num_base_dofs;
   for (std::size_t i = 0; i < model.joint_limits.size(); ++i) {
     const JointLimits& l = model.joint_limits[i];
     const int j = static_cast<int>(i);
     if (std::isfinite(l.lower) && std::isfinite(l.upper)) {
-      bounds.push_back({false, q_offset + qb + j, l.lower, l.upper});
+      const double margin = i < position_margins.size() ? position_margins[i] : 0.0;
+      bounds.push_back({false, q_offset + qb + j, l.lower, l.upper, margin});
     }
     if (!(l.velocity > 0.0)) {
       throw std::invalid_argument("teleop: " + model.source_path + ": joint '" +

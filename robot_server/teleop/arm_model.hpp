@@ -45,6 +45,10 @@ class BoxBarrierCost final : public StageCost {
     int index = 0;
     double lower = 0.0;
     double upper = 0.0;
+    // 0: the relaxed barrier over the whole range (its pull -mu/h reaches into the middle); > 0:
+    // only within margin of a limit, shifted to zero value and slope at the margin (C1), and
+    // exactly zero between: the interior exerts no pull.
+    double margin = 0.0;
   };
   BoxBarrierCost(std::vector<Bound> bounds, RelaxedBarrier barrier);
   double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
@@ -59,8 +63,10 @@ class BoxBarrierCost final : public StageCost {
 /// Joint position limits on the state block [q_offset + base dofs, ...) and velocity limits
 /// |v_j| <= v_max on the input block [v_offset, v_offset + n), n the actuated joints, as one
 /// BoxBarrierCost named "joint_limits"; continuous joints get no position limit.
+/// position_margins: per actuated joint, its position bound's margin (empty: 0 for all).
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
-                    int v_offset, const RelaxedBarrier& barrier);
+                    int v_offset, const RelaxedBarrier& barrier,
+                    const std::vector<double>& position_margins = {});
 
 /// Adds "ee_orientation" to problem: EndEffectorOrientationTargetCost on the augmented target when
 /// ocp.layout.extensions.orientation, EndEffectorOrientationCost (fixed R_ref) otherwise; R_ref is

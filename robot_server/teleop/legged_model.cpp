@@ -1,5 +1,9 @@
 #include "robot_server/teleop/legged_model.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
 #include <Eigen/Dense>
 
 #include "robot_server/ocp/target_augmentation.hpp"
@@ -29,6 +33,8 @@ Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef
 }
 
 namespace {
+
+constexpr double kJointLimitBodyMargin = 0.2;
 
 /// What the add* steps share while one legged problem is built.
 struct LeggedBuild {
@@ -87,6 +93,12 @@ void addEndEffectorCosts(LeggedBuild& b) {
   addEndEffectorOrientationCost(b.problem, ocp, ee, task.ee_orientation_weight);
 }
 
+/// An end effector on the base: no arm, the operator moves the body on its planted legs.
+bool eeOnBase(const LeggedBuild& b) {
+  return b.model.frames[static_cast<std::size_t>(b.out.ocp.ee_frame)].body ==
+         b.model.frames[static_cast<std::size_t>(b.model.frameIndex(b.robot.base_link))].body;
+}
+
 /// The soft nominal posture's weights on the state: momentum, base position and orientation, and
 /// the joints.
 Vector postureWeights(const LeggedBuild& b) {
@@ -95,9 +107,7 @@ Vector postureWeights(const LeggedBuild& b) {
   q_diag.head<6>().setConstant(b.settings.momentum_weight);
   // An end effector on the base (no arm: the operator moves the body) is the base's position
   // task itself: a soft nominal base position would only pull against it.
-  const bool ee_on_base =
-      b.model.frames[static_cast<std::size_t>(b.out.ocp.ee_frame)].body ==
-      b.model.frames[static_cast<std::size_t>(b.model.frameIndex(b.robot.base_link))].body;
+  const bool ee_on_base = eeOnBase(b);
   q_diag.segment<3>(6).setConstant(ee_on_base ? 0.0 : b.settings.base_position_weight);
   // Likewise its linear momentum: moving the body at v_d is m v_d of it, which a momentum cost
   // would make lag behind x_d in proportion to the speed.
@@ -109,6 +119,55 @@ Vector postureWeights(const LeggedBuild& b) {
   return q_diag;
 }
 
+/// The weight on the contact forces' departure from the nominal pose's gravity compensation. When
+/// the operator moves the body, its CoM moves over the feet and the forces must shift between them
+/// to hold it: for a lateral shift d across feet spread W (twice the feet's smallest standard
+/// deviation about their centre in the ground plane) each foot's force changes by about m g d / W
+/// over the feet, a cost w_f (m g / W)^2 d^2 that pulls the body back against the end effector's
+/// w_ee d^2. With w_f = 0.02 w_ee (W / m g)^2 that pull is 2 % of the task (never above the
+/// setting); with an arm, the body stays put and the setting holds.
+double contactForceWeight(LeggedBuild& b) {
+  const double setting = b.settings.contact_force_weight;
+  if (!eeOnBase(b)) return setting;
+  Eigen::MatrixX2d feet(b.info.num_feet, 2);
+  for (int i = 0; i < b.info.num_feet; ++i) {
+    feet.row(i) = b.nominal.placement(b.info.foot_frames[i]).translation.head<2>().transpose();
+  }
+  const Eigen::MatrixX2d centred = feet.rowwise() - feet.colwise().mean();
+  const Eigen::Matrix2d covariance = centred.transpose() * centred / b.info.num_feet;
+  const double spread = 2.0 * std::sqrt(std::max(0.0, covariance.eigenvalues().real().minCoeff()));
+  const double weight_force = b.info.mass * b.model.gravity_world.norm();
+  const double w_ee = b.settings.task.ee_position_weight.minCoeff();
+  const double scaled = 0.02 * w_ee * spread * spread / (weight_force * weight_force);
+  if (!(scaled < setting)) return setting;
+  b.out.adaptations.push_back(
+      "contact_force_weight " + std::to_string(scaled) + " (setting " + std::to_string(setting) +
+      "): the operator moves the body, whose weight " + std::to_string(weight_force) +
+      " N shifts between feet spread " + std::to_string(spread) +
+      " m; the forces' pull on it held to 2 % of the end-effector weight");
+  return scaled;
+}
+
+/// The joints' position-limit margins: with the body the end effector, each limit acts only within
+/// 20 % of its joint's range of it: its pull elsewhere (-mu/h, reaching into the
+/// middle of the range) would hold the legs, and so the body, towards mid-range; with an arm, none
+/// (the relaxed barrier over the whole range).
+std::vector<double> jointLimitMargins(LeggedBuild& b) {
+  if (!eeOnBase(b)) return {};
+  std::vector<double> margins;
+  for (const JointLimits& l : b.model.joint_limits) {
+    margins.push_back(std::isfinite(l.lower) && std::isfinite(l.upper)
+                          ? kJointLimitBodyMargin * (l.upper - l.lower)
+                          : 0.0);
+  }
+  b.out.adaptations.push_back(
+      "joint limits: each acts within " +
+      std::to_string(static_cast<int>(100 * kJointLimitBodyMargin)) +
+      " % of its range of a limit and not at all between (the operator moves the body: a pull "
+      "towards mid-range would hold it back)");
+  return margins;
+}
+
 /// "posture_and_input" (the nominal posture, the forces around gravity compensation, the joint
 /// velocities) and "posture_final", the same posture at the end of the horizon.
 void addPostureCosts(LeggedBuild& b) {
@@ -116,7 +175,7 @@ void addPostureCosts(LeggedBuild& b) {
   const int nf = b.info.num_feet;
   const Vector q_diag = postureWeights(b);
   Vector r_diag(b.info.inputDim());
-  r_diag.head(3 * nf).setConstant(b.settings.contact_force_weight);
+  r_diag.head(3 * nf).setConstant(contactForceWeight(b));
   r_diag.tail(b.info.num_joints).setConstant(b.settings.task.joint_velocity_weight);
   Vector x_ref = Vector::Zero(ocp.layout.stateDim());
   x_ref.head(b.info.stateDim()) = ocp.x_nominal;
@@ -232,7 +291,8 @@ LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& sett
   addPostureCosts(b);
   addFootConstraints(b);
   addFrictionCones(b);
-  addJointLimits(b.problem, b.model, 6, 3 * out.info.num_feet, settings.task.limit_barrier);
+  addJointLimits(b.problem, b.model, 6, 3 * out.info.num_feet, settings.task.limit_barrier,
+                 jointLimitMargins(b));
   addSelfCollision(b);
   return out;
 }

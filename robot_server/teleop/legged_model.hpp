@@ -9,6 +9,8 @@
 // the arm's spheres against the obstacles fixed to the base.
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/centroidal_model.hpp"
@@ -22,6 +24,9 @@ struct LeggedOcp {
   CentroidalModelInfo info;
   std::shared_ptr<const SelfCollisionConstraint> self_collision;  // null: no spheres/obstacles
   std::shared_ptr<const GaitSchedule> gait_schedule;              // never null after buildLeggedOcp
+  /// What the problem set differently from the settings for this robot, one line each (the server
+  /// logs them): with the body the end effector, the contact force weight and the joint limits.
+  std::vector<std::string> adaptations;
 
   /// The contact schedule the problem's terms follow (absolute time, the profile's feet).
   const GaitSchedule& gait() const { return *gait_schedule; }

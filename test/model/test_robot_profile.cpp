@@ -19,6 +19,7 @@
 #include "common/model/kinematics.hpp"
 #include "common/model/robot_data.hpp"
 #include "common/model/robot_profile.hpp"
+#include "common/model/robot_setup.hpp"
 #include "test/model/model_test_util.hpp"
 #include "tether_source_paths.hpp"
 
@@ -332,9 +333,6 @@ TEST(RobotProfile, RefusesWhatCannotRun) {
                          "RR_calf_joint: -0.5}}\n"),
             "p.yaml: joint 'RR_calf_joint': nominal -0.5 is outside its limits [-2.818, -0.888] "
             "(profile p.yaml)");
-  EXPECT_EQ(profileError(unitree, "nominal: {base_position: [0, 0, 0.33]}\n"),
-            "p.yaml: end_effector: cannot be inferred: no leaf link below an actuated joint that "
-            "is not a foot; name the frame the operator moves");
   const std::string anybotics = robotUrdf("anybotics_style");
   const std::string nominal = "nominal: {base_position: [0, 0, 0.4839]}\n";
   EXPECT_EQ(profileError(anybotics, "ft_sensor: sensor_cage\n" + nominal),
@@ -479,6 +477,27 @@ TEST(RobotProfile, AJointTheNominalLeavesOutIsCheckedAtItsDefault) {
   EXPECT_EQ(profileError(robotUrdf("unitree_style"), yaml), "p.yaml: " + line);
 }
 
+TEST(RobotProfile, TheSetupRefusesWhatTheCheckRefusesByTheSameLines) {
+  // Feet 5 cm above the ground: a problem of the check alone until the setup ran the same check.
+  const std::string yaml =
+      "end_effector: head\nnominal: {base_position: [0, 0, 0.3813], joints: {FR_thigh_joint: 0.8, "
+      "FR_calf_joint: -1.5, FL_thigh_joint: 0.8, FL_calf_joint: -1.5, RR_thigh_joint: 0.8, "
+      "RR_calf_joint: -1.5, RL_thigh_joint: 0.8, RL_calf_joint: -1.5}}\n";
+  const RobotProfile p = robotProfileFromString(robotUrdf("unitree_style"), yaml, "p.yaml");
+  const std::vector<std::string> problems = checkRobotSetup(p, profileModelUnchecked(p));
+  ASSERT_EQ(problems.size(), 4u) << ::testing::PrintToString(problems);
+  EXPECT_TRUE(hasLineStartingWith(problems, "foot 'FR_foot': its lowest point is at z = 0.04999"))
+      << ::testing::PrintToString(problems);
+  try {
+    const RobotSetup setup(p);
+    ADD_FAILURE() << "the setup took a robot the check refuses";
+  } catch (const ProfileError& e) {
+    EXPECT_EQ(std::string(e.what()), "p.yaml: " + problems.front() +
+                                         " (and 3 more problems: tether_robot_check --urdf " +
+                                         p.urdf_path + " lists them)");
+  }
+}
+
 TEST(RobotProfile, ALeafOnALegIsNeverTheEndEffector) {
   // A makers' habit: a collision link hanging from the shank beside the foot, a leaf three leg
   // joints deep, deeper than anything else that is not a foot.
@@ -499,9 +518,14 @@ TEST(RobotProfile, ALeafOnALegIsNeverTheEndEffector) {
 </robot>)",
                                         "tether_calflower.urdf");
   const std::string nominal = "nominal: {base_position: [0, 0, 0.3313]}\n";
-  EXPECT_EQ(profileError(urdf, nominal),
-            "p.yaml: end_effector: cannot be inferred: no leaf link below an actuated joint that "
-            "is not a foot; name the frame the operator moves");
+  // Inferred: not the calf's leaf (it hangs from a leg) but the body, the root link.
+  const RobotProfile inferred = robotProfileFromString(urdf, nominal, "p.yaml");
+  EXPECT_EQ(inferred.end_effector, "base");
+  EXPECT_TRUE(hasLineStartingWith(inferred.inferred,
+                                  "end_effector: base (no arm: no leaf link below an actuated "
+                                  "joint that is not on a leg; the operator moves the body)"))
+      << ::testing::PrintToString(inferred.inferred);
+  EXPECT_TRUE(inferred.arm_joints.empty());
   EXPECT_EQ(profileError(urdf, "end_effector: FR_calflower\n" + nominal),
             "p.yaml: end_effector: link 'FR_calflower' is moved by 'FR_hip_joint', a joint of the "
             "leg of foot 'FR_foot' (a leg joint is never an arm joint; name a link the arm moves)");

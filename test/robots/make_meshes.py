@@ -90,3 +90,9 @@ for i, (r, h) in enumerate(ARM):
         write_stl(out("arm7", "link_%d.stl" % i), mesh)
     else:
         write_obj(out("arm7", "link_%d.obj" % i), mesh)
+
+# Go2 style (a ROS package layout, meshes through package://go2_style/meshes/): the trunk, the
+# thigh and the calf.
+write_stl(out("go2_style", "base.stl"), box(0.3762, 0.0935, 0.114))
+write_stl(out("go2_style", "thigh.stl"), box(0.034, 0.0245, 0.213, cz=-0.1065))
+write_stl(out("go2_style", "calf.stl"), box(0.024, 0.016, 0.213, cz=-0.1065))

@@ -20,12 +20,17 @@ struct TestRobot {
   const char* urdf;
   double circle_radius;  // m: an arm's end effector anywhere near home; a body on its legs less
   double circle_hz;      // a body on its legs lags behind x_d in proportion to its speed
+  double max_median;     // m: the median tracking error allowed
 };
 
+// A body on its legs: a 2 cm circle within 2 mm (the forces shifting between the feet and the joint
+// limits' pull towards mid-range held it to a quarter of the excursion until the legged problem
+// adapted both to a body end effector); an arm's end effector 4 cm within 5 mm.
 const TestRobot kRobots[] = {
-    {"unitree_style", "test/robots/unitree_style/unitree_style.urdf", 0.02, 0.0625},
-    {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf", 0.04, 0.125},
-    {"arm7", "test/robots/arm7/arm7.urdf", 0.04, 0.125},
+    {"unitree_style", "test/robots/unitree_style/unitree_style.urdf", 0.02, 0.0625, 0.002},
+    {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf", 0.04, 0.125, 0.005},
+    {"arm7", "test/robots/arm7/arm7.urdf", 0.04, 0.125, 0.005},
+    {"go2_style", "test/robots/go2_style/urdf/go2_style.urdf", 0.02, 0.0625, 0.002},
 };
 
 class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
@@ -62,7 +67,7 @@ TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
   EXPECT_GT(rig.server().mpc()->numPublished(), 500u);  // about 66 Hz for 11 s
 }
 
-TEST_P(BringYourOwnRobot, TracksACircleWithinFiveMillimetres) {
+TEST_P(BringYourOwnRobot, TracksACircle) {
   test::LockstepRig rig(test::serverSettingsFor(GetParam().urdf));
   rig.run(1.0);
   const Eigen::Vector3d center = rig.eePosition();
@@ -90,7 +95,7 @@ TEST_P(BringYourOwnRobot, TracksACircleWithinFiveMillimetres) {
   const double median = errors[errors.size() / 2], max = errors.back();
   std::printf("%s circle r = %.2f m at %.4f Hz: tracking error median %.4f m, max %.4f m\n",
               GetParam().name, radius, GetParam().circle_hz, median, max);
-  EXPECT_LT(median, 0.005);
+  EXPECT_LT(median, GetParam().max_median);
   EXPECT_EQ(rig.server().mode(), ServerMode::kRunning);
   const ServerCounters c = rig.server().counters();
   EXPECT_EQ(c.dampings, 0u);

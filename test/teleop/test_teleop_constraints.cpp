@@ -11,8 +11,11 @@
 #include <gtest/gtest.h>
 
 #include "robot_server/mpc/real_time_iteration.hpp"
+#include "robot_server/ocp/quadratic_model.hpp"
 #include "robot_server/ocp/relaxed_barrier.hpp"
+#include "robot_server/ocp/term_data.hpp"
 #include "robot_server/server/server_settings.hpp"
+#include "robot_server/teleop/arm_model.hpp"
 #include "robot_server/teleop/kinematics_cache.hpp"
 #include "robot_server/teleop/legged_model.hpp"
 #include "robot_server/teleop/oracle_controller.hpp"
@@ -64,6 +67,48 @@ TEST(CageBarrier, RelaxedBarrierDerivativesMatchFiniteDifferencesAndJoinAtDelta)
   const double curvature = b.mu / (b.delta * b.delta);
   const double h_stop = (2.0 * b.delta * curvature - pull) / (curvature + w);
   EXPECT_GT(h_stop, -0.5 * legged.collision_margin);
+}
+
+TEST(JointLimitBarrier, AMarginLeavesTheInteriorFlatAndJoinsTheBarrierSmoothly) {
+  const RelaxedBarrier b = deploySettings().legged.task.limit_barrier;
+  const double lower = -1.0, upper = 1.0, margin = 0.3;
+  const BoxBarrierCost plain({{false, 0, lower, upper, 0.0}}, b);
+  const BoxBarrierCost flat({{false, 0, lower, upper, margin}}, b);
+  TermData data;
+  const Vector u = Vector::Zero(1);
+  auto value = [&](const BoxBarrierCost& cost, double z) {
+    return cost.value(0.0, Vector::Constant(1, z), u, data);
+  };
+  auto model = [&](const BoxBarrierCost& cost, double z) {
+    QuadraticModel m(1, 1);
+    cost.addQuadraticApproximation(0.0, Vector::Constant(1, z), u, 1.0, data, m);
+    return m;
+  };
+  // No margin: the relaxed barrier of both sides, whose pull reaches the middle.
+  EXPECT_EQ(value(plain, 0.4), b.value(0.4 - lower) + b.value(upper - 0.4));
+  EXPECT_GT(std::abs(model(plain, 0.4).dx(0)), 0.05);
+  // With it: nothing between the margins, not even a pull.
+  for (const double z : {-0.69, -0.3, 0.0, 0.4, 0.69}) {
+    EXPECT_EQ(value(flat, z), 0.0) << z;
+    EXPECT_EQ(model(flat, z).dx(0), 0.0) << z;
+    EXPECT_EQ(model(flat, z).dxx(0, 0), 0.0) << z;
+  }
+  // Within a margin of a limit: the barrier less its value and slope at the margin (zero value and
+  // slope where it starts), so the same curvature; derivatives match central differences.
+  const double h = 1e-6;
+  for (const double z : {-0.95, -0.8, -0.71, 0.71, 0.85, 0.99, 1.01}) {
+    const double side = z < 0.0 ? z - lower : upper - z;
+    const double expected =
+        b.value(side) - b.value(margin) - b.derivative(margin) * (side - margin);
+    EXPECT_NEAR(value(flat, z), expected, 1e-12) << z;
+    const QuadraticModel m = model(flat, z);
+    EXPECT_NEAR(m.dx(0), (value(flat, z + h) - value(flat, z - h)) / (2 * h), 1e-5) << z;
+    EXPECT_NEAR(m.dxx(0, 0), b.secondDerivative(side), 1e-12) << z;
+    EXPECT_GT(value(flat, z), 0.0) << z;  // a cost only, near the limit
+  }
+  // Continuous in value and slope where the margin begins.
+  EXPECT_NEAR(value(flat, upper - margin - 1e-9), 0.0, 1e-12);
+  EXPECT_NEAR(model(flat, upper - margin - 1e-9).dx(0), 0.0, 1e-8);
 }
 
 TEST(CageBarrier, OpenLoopPlanForATargetAtTheCageCentreKeepsClear) {
