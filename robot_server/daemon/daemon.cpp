@@ -75,11 +75,12 @@ void periodicReport(TeleopServer& server, DdsServerLink& link, std::uint64_t& pu
   published_before = published;
   spdlog::info(
       "robot_server: {} | ee [{:.3f} {:.3f} {:.3f}] x_d [{:.3f} {:.3f} {:.3f}] | policy age "
-      "{:.1f} ms | mpc {:.1f} Hz, {} failures | targets {} accepted, {} rejected, {} from others "
-      "| operator clock {}",
+      "{:.1f} ms | mpc {:.1f} Hz, {} failures, {} restarts | targets {} accepted, {} rejected, {} "
+      "from others | operator clock {}",
       serverModeName(server.mode()), t.ee_position.x(), t.ee_position.y(), t.ee_position.z(),
       t.x_d.x(), t.x_d.y(), t.x_d.z(), t.policy_age * 1e3, mpc_rate,
-      server.mpc() ? server.mpc()->numFailures() : 0, c.targets_accepted,
+      server.mpc() ? server.mpc()->numFailures() : 0,
+      server.mpc() ? server.mpc()->numRestarts() : 0, c.targets_accepted,
       server.targetRejects().total(), link.targetsFromOthers(), server.describeOperatorClock());
 }
 
@@ -96,9 +97,12 @@ void finalReport(const TeleopServer& server, const DdsServerLink& link, const Ra
   std::printf("  wbc           %llu ticks, period median %.1f us, p99 %.1f us, %llu overruns\n",
               ull(c.ticks), period.median_s * 1e6, period.p99_s * 1e6, ull(wbc.overruns()));
   if (server.mpc()) {
-    std::printf("  mpc           %llu calls, %llu published, %llu failures\n",
-                ull(server.mpc()->numCalls()), ull(server.mpc()->numPublished()),
-                ull(server.mpc()->numFailures()));
+    std::printf(
+        "  mpc           %llu calls, %llu published, %llu failures, %llu restarts (%llu "
+        "recovered)\n",
+        ull(server.mpc()->numCalls()), ull(server.mpc()->numPublished()),
+        ull(server.mpc()->numFailures()), ull(server.mpc()->numRestarts()),
+        ull(server.mpc()->numRecoveries()));
   }
   std::printf("  targets       %llu accepted, %llu rejected, %llu from others, %llu clamped\n",
               ull(c.targets_accepted), ull(server.targetRejects().total()),

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/log.hpp"
 #include "common/rate_loop.hpp"
 
 namespace tether {
@@ -76,9 +77,41 @@ void MpcRunner::threadLoop() {
   }
 }
 
+void MpcRunner::sayTrouble(bool restarted, const SolverResult& result) {
+  if (!restarted && result.policy_valid) {
+    if (troubled_calls_ > 0) {
+      spdlog::info("mpc: solving from the warm start again after {} calls that failed or restarted",
+                   troubled_calls_);
+    }
+    troubled_calls_ = 0;
+    return;
+  }
+  if (troubled_calls_++ > 0) return;
+  if (restarted) {
+    spdlog::warn(
+        "mpc: the warm-started solve failed ({}); restarted from the measured state and the "
+        "nominal inputs at regularization {:g}: {}",
+        mpc_.restartReason(), mpc_.settings().restart_regularization,
+        result.policy_valid ? "recovered"
+                            : "failed too (" + result.message +
+                                  "): the next call starts cold, the last policy and then the "
+                                  "posture hold stay in charge");
+  } else {
+    spdlog::warn(
+        "mpc: a cold-started solve failed ({}): the next call starts cold again, the last policy "
+        "and then the posture hold stay in charge",
+        result.message.empty() ? solverStatusName(result.status) : result.message);
+  }
+}
+
 std::ptrdiff_t MpcRunner::solveAndRecord(double t, ConstVectorRef x) {
   const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t restarts_before = mpc_.restarts();
   const SolverResult& result = mpc_.update(t, x);
+  const bool restarted = mpc_.restarts() != restarts_before;
+  if (restarted) num_restarts_.fetch_add(1, std::memory_order_acq_rel);
+  if (restarted && result.policy_valid) num_recoveries_.fetch_add(1, std::memory_order_acq_rel);
+  sayTrouble(restarted, result);
   const double solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   MpcCallRecord record;
@@ -90,6 +123,7 @@ std::ptrdiff_t MpcRunner::solveAndRecord(double t, ConstVectorRef x) {
   record.constraint_violation =
       std::max(result.max_equality_violation, result.max_inequality_violation);
   record.status = result.status;
+  record.restarted = restarted;
   num_calls_.fetch_add(1, std::memory_order_acq_rel);
   if (!result.policy_valid) num_failures_.fetch_add(1, std::memory_order_acq_rel);
   std::lock_guard<std::mutex> lock(records_mutex_);

@@ -38,6 +38,7 @@ struct MpcCallRecord {
   double merit = 0.0;
   double constraint_violation = 0.0;  // max over nodes of |g| (equalities), -h (inequalities)
   SolverStatus status = SolverStatus::kNotSolved;
+  bool restarted = false;  // the warm-started solve failed and the call restarted (status: after)
   bool published = false;
   double publish_time = std::numeric_limits<double>::quiet_NaN();  // s, when it became visible
   /// Age of the policy it replaced at that moment: publish_time - replaced stamp (NaN: first).
@@ -82,6 +83,9 @@ class MpcRunner {
   std::uint64_t numCalls() const { return num_calls_.load(std::memory_order_acquire); }
   std::uint64_t numFailures() const { return num_failures_.load(std::memory_order_acquire); }
   std::uint64_t numPublished() const { return num_published_.load(std::memory_order_acquire); }
+  /// Calls whose warm-started solve failed and that restarted, and those the restart recovered.
+  std::uint64_t numRestarts() const { return num_restarts_.load(std::memory_order_acquire); }
+  std::uint64_t numRecoveries() const { return num_recoveries_.load(std::memory_order_acquire); }
   const RealTimeIterationMpc& mpc() const { return mpc_; }
 
  private:
@@ -89,6 +93,8 @@ class MpcRunner {
   /// Solves and returns the record (its index in records_), or -1 when not recorded.
   std::ptrdiff_t solveAndRecord(double t, ConstVectorRef x);
   void publish(const FeedbackPolicy& policy, std::ptrdiff_t record);
+  /// One line when calls start to fail or restart (why, and what was done), one when they end.
+  void sayTrouble(bool restarted, const SolverResult& result);
 
   RealTimeIterationMpc mpc_;
   Clock& clock_;
@@ -113,6 +119,9 @@ class MpcRunner {
   MpcCallRecord last_record_;
   std::atomic<std::uint64_t> num_calls_{0};
   std::atomic<std::uint64_t> num_failures_{0};
+  std::atomic<std::uint64_t> num_restarts_{0};
+  std::atomic<std::uint64_t> num_recoveries_{0};
+  std::uint64_t troubled_calls_ = 0;  // consecutive calls that failed or restarted (solver side)
 
   // Real-time thread.
   std::thread thread_;

@@ -16,6 +16,10 @@ void MpcSettings::validate() const {
     throw std::invalid_argument("mpc: settings: cold_start_iterations must be >= 1 (got " +
                                 std::to_string(cold_start_iterations) + ")");
   }
+  if (!(restart_regularization >= 0.0)) {
+    throw std::invalid_argument("mpc: settings: restart_regularization must be >= 0 (got " +
+                                std::to_string(restart_regularization) + ")");
+  }
   if (emulated_latency < 0) {
     throw std::invalid_argument("mpc: settings: emulated_latency must be >= 0 ns (got " +
                                 std::to_string(emulated_latency) + ")");
@@ -47,10 +51,24 @@ void RealTimeIterationMpc::warmStart(double t, ConstVectorRef x) {
 }
 
 const SolverResult& RealTimeIterationMpc::update(double t, ConstVectorRef x) {
-  const int iterations =
-      has_plan_ ? settings_.iterations_per_call : settings_.cold_start_iterations;
+  const bool warm = has_plan_;
   warmStart(t, x);
-  const SolverResult& result = solver_.iterate(iterations);
+  const SolverResult* solved =
+      &solver_.iterate(warm ? settings_.iterations_per_call : settings_.cold_start_iterations);
+  if (!solved->policy_valid && warm) {
+    // The plan led nowhere from here: start again from the measured state and the nominal inputs,
+    // more conservatively.
+    ++restarts_;
+    restart_reason_ = solved->message.empty() ? solverStatusName(solved->status) : solved->message;
+    solver_.initialize(t, x, u_cold_start_);
+    solved = &solver_.iterate(settings_.cold_start_iterations, settings_.restart_regularization);
+    if (solved->policy_valid) {
+      ++recoveries_;
+    } else {
+      has_plan_ = false;  // the next call is a cold start
+    }
+  }
+  const SolverResult& result = *solved;
   if (result.policy_valid) {
     solver_.fillPolicy(plan_);
     plan_.setStamp(t, next_id_++);

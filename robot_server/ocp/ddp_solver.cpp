@@ -514,7 +514,7 @@ void DdpSolver::recordNominal() {
   result_.max_inequality_violation = ws_.total.max_inequality_violation;
 }
 
-const SolverResult& DdpSolver::iterate(int max_iterations) {
+const SolverResult& DdpSolver::iterate(int max_iterations, double initial_regularization) {
   result_.status = SolverStatus::kNotSolved;
   result_.message.clear();
   result_.iterations = 0;
@@ -528,7 +528,7 @@ const SolverResult& DdpSolver::iterate(int max_iterations) {
     return result_;
   }
   result_.status = SolverStatus::kMaxIterations;
-  double regularization = 0.0;
+  double regularization = initial_regularization;
   bool need_lq = true;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     IterationInfo info;

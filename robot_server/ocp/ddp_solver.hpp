@@ -158,8 +158,9 @@ class DdpSolver {
   // ---- step by step (MPC, benchmarks) ----
   void initialize(double t0, ConstVectorRef x0, ConstMatrixRef u_guess);
   void initialize(double t0, ConstVectorRef x0, const FeedbackPolicy& guess);
-  /// Up to max_iterations iterations from the current nominal.
-  const SolverResult& iterate(int max_iterations);
+  /// Up to max_iterations iterations from the current nominal, the Levenberg-Marquardt
+  /// regularization starting at initial_regularization (0: none until a step needs it).
+  const SolverResult& iterate(int max_iterations, double initial_regularization = 0.0);
   void computeLqApproximation();
   enum class BackwardPassResult { kOk, kNotPositiveDefinite, kRankDeficient };
   BackwardPassResult backwardPass(double regularization);

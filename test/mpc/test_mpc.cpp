@@ -2,6 +2,8 @@
 // the allocation-free hot path of a real-time iteration.
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -110,6 +112,96 @@ LockstepRun runLockstep(int threads, int calls) {
   }
   run.records = runner.records();
   return run;
+}
+
+/// A point mass whose actuator model is defined only within |u| <= 100 (NaN beyond, as a model
+/// evaluated outside its range): x = (p, v), dv/dt = u.
+class BoundedActuator final : public ContinuousSystem {
+ public:
+  int stateDim() const override { return 2; }
+  int inputDim() const override { return 1; }
+  void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
+            VectorRef dxdt) const override {
+    dxdt(0) = x(1);
+    dxdt(1) = std::abs(u(0)) <= 100.0 ? u(0) : std::numeric_limits<double>::quiet_NaN();
+  }
+  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
+                 MatrixRef A, MatrixRef B) const override {
+    flow(t, x, u, data, dxdt);
+    A << 0.0, 1.0, 0.0, 0.0;
+    B << 0.0, 1.0;
+  }
+};
+
+std::shared_ptr<OptimalControlProblem> boundedActuatorProblem() {
+  auto system =
+      std::make_shared<DiscretizedSystem>(std::make_shared<BoundedActuator>(), Integrator::kRk4);
+  auto problem = std::make_shared<OptimalControlProblem>(system);
+  problem->addStageCost("home",
+                        std::make_shared<QuadraticStageCost>(
+                            Vector(Eigen::Vector2d(10.0, 1.0)).asDiagonal().toDenseMatrix(),
+                            Matrix::Identity(1, 1) * 0.01, Vector::Zero(2), Vector::Zero(1)));
+  problem->addTerminalCost(
+      "home_final",
+      std::make_shared<QuadraticTerminalCost>(
+          Vector(Eigen::Vector2d(100.0, 10.0)).asDiagonal().toDenseMatrix(), Vector::Zero(2)));
+  return problem;
+}
+
+TEST(MpcRecovery, AFailedWarmStartRestartsFromTheMeasuredStateAndRecovers) {
+  MpcSettings settings = pendulumSettings(1);
+  settings.cold_start_iterations = 30;
+  RealTimeIterationMpc mpc(boundedActuatorProblem(), settings, Matrix::Zero(1, kN));
+  Vector x(2);
+  x << 0.1, 0.0;
+  ASSERT_TRUE(mpc.update(0.0, x).policy_valid);
+  // Far from the plan: its feedback u_bar + K dx asks the actuator beyond its range, the warm
+  // start's rollout is not finite, and without a restart the call would give nothing.
+  x << 50.0, 0.0;
+  mpc.warmStart(0.01, x);
+  ASSERT_FALSE(mpc.solver().states().allFinite());
+  const SolverResult& recovered = mpc.update(0.01, x);
+  EXPECT_TRUE(recovered.policy_valid);
+  EXPECT_EQ(mpc.restarts(), 1u);
+  EXPECT_EQ(mpc.recoveries(), 1u);
+  EXPECT_NE(mpc.restartReason().find("is not finite"), std::string::npos) << mpc.restartReason();
+  // The new plan starts at the measured state and heads home within the actuator's range.
+  EXPECT_EQ(mpc.plan().nominalStates()(0, 0), 50.0);
+  EXPECT_LT(mpc.plan().nominalStates()(0, kN), 50.0);
+  EXPECT_LE(mpc.plan().nominalInputs().cwiseAbs().maxCoeff(), 100.0);
+  // A state nothing can be solved from: the restart fails too, the plan is dropped ...
+  x << std::numeric_limits<double>::quiet_NaN(), 0.0;
+  EXPECT_FALSE(mpc.update(0.02, x).policy_valid);
+  EXPECT_EQ(mpc.restarts(), 2u);
+  EXPECT_EQ(mpc.recoveries(), 1u);
+  EXPECT_FALSE(mpc.hasPlan());
+  // ... and the next good state is a cold start (no restart counted), which solves.
+  x << 0.2, 0.0;
+  EXPECT_TRUE(mpc.update(0.03, x).policy_valid);
+  EXPECT_EQ(mpc.restarts(), 2u);
+  EXPECT_TRUE(mpc.hasPlan());
+}
+
+TEST(MpcRecovery, TheRunnerCountsRestartsAndMarksTheirRecords) {
+  SimClock clock(0);
+  MpcSettings settings = pendulumSettings(1);
+  MpcRunner runner(boundedActuatorProblem(), settings, Matrix::Zero(1, kN), clock,
+                   ClockMode::kLockstep);
+  Vector x(2);
+  x << 0.1, 0.0;
+  runner.trigger(0.0, x);
+  clock.advance(secondsToNs(0.01));
+  x << 50.0, 0.0;
+  runner.trigger(0.01, x);
+  EXPECT_EQ(runner.numCalls(), 2u);
+  EXPECT_EQ(runner.numRestarts(), 1u);
+  EXPECT_EQ(runner.numRecoveries(), 1u);
+  EXPECT_EQ(runner.numFailures(), 0u);
+  EXPECT_EQ(runner.numPublished(), 2u);
+  const std::vector<MpcCallRecord> records = runner.records();
+  ASSERT_EQ(records.size(), 2u);
+  EXPECT_FALSE(records[0].restarted);
+  EXPECT_TRUE(records[1].restarted);
 }
 
 TEST(MpcDeterminism, SameInputsGiveBitIdenticalPolicies) {
