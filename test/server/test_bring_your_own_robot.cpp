@@ -1,6 +1,7 @@
 // Robots Tether never shipped, from their URDF and a short profile (test/robots): the in-process
-// simulator stands each one and the robot server, driven by a test operator in lockstep, tracks a
-// circle with its end effector. The same seed-free lockstep gives the same numbers anywhere.
+// simulator stands each one, the robot server, driven by a test operator in lockstep, tracks a
+// circle with its end effector, and a legged one trots in place. The same seed-free lockstep gives
+// the same numbers anywhere.
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,10 @@ struct TestRobot {
   double circle_radius;  // m: an arm's end effector anywhere near home; a body on its legs less
   double circle_hz;      // a body on its legs lags behind x_d in proportion to its speed
   double max_median;     // m: the median tracking error allowed
+  // Trots in place within bounds. Not yet the ANYmal-sized robot with its arm: its MPC plan pitches
+  // the base forward through the trot (0.43 rad and 12 cm down in 10 s; the feet stay put),
+  // whatever the posture, momentum and force weights.
+  bool trots = true;
 };
 
 // A body on its legs: a 2 cm circle within 2 mm (the forces shifting between the feet and the joint
@@ -28,7 +33,8 @@ struct TestRobot {
 // adapted both to a body end effector); an arm's end effector 4 cm within 5 mm.
 const TestRobot kRobots[] = {
     {"unitree_style", "test/robots/unitree_style/unitree_style.urdf", 0.02, 0.0625, 0.002},
-    {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf", 0.04, 0.125, 0.005},
+    {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf", 0.04, 0.125, 0.005,
+     false},
     {"arm7", "test/robots/arm7/arm7.urdf", 0.04, 0.125, 0.005},
     {"go2_style", "test/robots/go2_style/urdf/go2_style.urdf", 0.02, 0.0625, 0.002},
 };
@@ -101,6 +107,64 @@ TEST_P(BringYourOwnRobot, TracksACircle) {
   EXPECT_EQ(c.dampings, 0u);
   EXPECT_EQ(c.qp_failures, 0u);
   EXPECT_GT(c.targets_accepted, 3000u);  // one per WBC tick for 10 s or more
+}
+
+TEST_P(BringYourOwnRobot, TrotsInPlaceTenSecondsAfterStanding) {
+  ServerSettings settings = test::serverSettingsFor(GetParam().urdf);
+  if (!settings.robot->floating()) GTEST_SKIP() << "no legs";
+  if (!GetParam().trots) GTEST_SKIP() << "its trot in place is known to drift (kRobots)";
+  settings.teleop.legged.gait.type = GaitType::kTrot;
+  settings.teleop.legged.gait.start_time = 3.0;  // on the server clock (the rig starts at 1 s)
+  test::LockstepRig rig(settings);
+  rig.run(1.0);
+  const Eigen::Vector3d base0 = rig.world().state().base_pose_world.translation;
+  const std::vector<std::string>& feet = rig.world().settings().foot_links;
+  std::vector<Eigen::Vector3d> feet0;
+  for (const std::string& foot : feet) feet0.push_back(rig.world().linkPose(foot).translation);
+  double max_height = 0.0, max_base_xy = 0.0, max_tilt = 0.0, max_lift = 0.0, max_slip = 0.0;
+  int touchdowns = 0;
+  std::vector<bool> was_contact(feet.size(), true);
+  rig.run(12.0, {}, [&] {
+    if (rig.now() < 3.0) return;
+    const SimState& state = rig.world().state();
+    const Eigen::Vector3d base = state.base_pose_world.translation;
+    max_height = std::max(max_height, std::abs(base.z() - base0.z()));
+    max_base_xy = std::max(max_base_xy, (base - base0).head<2>().norm());
+    const Eigen::Vector3d z_base = state.base_pose_world.rotation.col(2);
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(z_base.z(), -1.0, 1.0)));
+    for (std::size_t k = 0; k < feet.size(); ++k) {
+      const Eigen::Vector3d p = rig.world().linkPose(feet[k]).translation;
+      max_lift = std::max(max_lift, p.z() - feet0[k].z());
+      const bool contact = state.feet[k].in_contact;
+      if (contact) max_slip = std::max(max_slip, (p - feet0[k]).head<2>().norm());
+      if (contact && !was_contact[k]) ++touchdowns;
+      was_contact[k] = contact;
+    }
+  });
+  const MpcRunner& mpc = *rig.server().mpc();
+  std::printf(
+      "%s trots in place 10 s: base height within %.4f m, horizontally within %.4f m, tilt up to "
+      "%.3f rad, feet lifted up to %.4f m, standing feet within %.4f m of where they stood, %d "
+      "touch-downs; mpc %llu calls, %llu failures, %llu restarts (%llu recovered)\n",
+      GetParam().name, max_height, max_base_xy, max_tilt, max_lift, max_slip, touchdowns,
+      static_cast<unsigned long long>(mpc.numCalls()),
+      static_cast<unsigned long long>(mpc.numFailures()),
+      static_cast<unsigned long long>(mpc.numRestarts()),
+      static_cast<unsigned long long>(mpc.numRecoveries()));
+  const ServerCounters c = rig.server().counters();
+  EXPECT_EQ(c.dampings, 0u);
+  EXPECT_EQ(c.qp_failures, 0u);
+  EXPECT_EQ(mpc.numFailures(), 0u);
+  const double swing = settings.teleop.legged.gait.swing_height;
+  EXPECT_GT(max_lift, 0.6 * swing);
+  EXPECT_LT(max_lift, 1.5 * swing);
+  EXPECT_LT(max_height, 0.03);
+  EXPECT_LT(max_base_xy, 0.03);
+  EXPECT_LT(max_slip, 0.02);
+  EXPECT_LT(max_tilt, 0.2);
+  // Every foot stepped: 10 s of trot at the gait's period, each foot lands once per cycle.
+  const int cycles = static_cast<int>(10.0 / settings.teleop.legged.gait.period);
+  EXPECT_GE(touchdowns, static_cast<int>(feet.size()) * (cycles - 1));
 }
 
 INSTANTIATE_TEST_SUITE_P(TestRobots, BringYourOwnRobot, ::testing::ValuesIn(kRobots),
