@@ -68,9 +68,9 @@ def write_obj(path, mesh):
 
 
 def out(robot, name):
-    directory = os.path.join(HERE, robot, "meshes")
-    os.makedirs(directory, exist_ok=True)
-    return os.path.join(directory, name)
+    path = os.path.join(HERE, robot, "meshes", name)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    return path
 
 
 # Unitree style: the trunk and the thigh (the thigh hangs down from its joint).
@@ -96,3 +96,15 @@ for i, (r, h) in enumerate(ARM):
 write_stl(out("go2_style", "base.stl"), box(0.3762, 0.0935, 0.114))
 write_stl(out("go2_style", "thigh.stl"), box(0.034, 0.0245, 0.213, cz=-0.1065))
 write_stl(out("go2_style", "calf.stl"), box(0.024, 0.016, 0.213, cz=-0.1065))
+
+# Panda style (franka_description's layout, package://panda_style/meshes/collision/): the base, a
+# housing around each joint's axis or along the link to the next joint, the hand and its fingers.
+PANDA = [("link0", cylinder(0.07, 0.18, cz=0.09)), ("link1", cylinder(0.06, 0.18, cz=-0.08)),
+         ("link2", cylinder(0.055, 0.11)), ("link3", cylinder(0.055, 0.18, cz=-0.11)),
+         ("link4", cylinder(0.055, 0.11)), ("link5", cylinder(0.05, 0.2, cz=-0.2)),
+         ("link6", cylinder(0.05, 0.1)), ("link7", cylinder(0.045, 0.08, cz=0.04)),
+         ("hand", box(0.05, 0.2, 0.06, cz=0.03)),
+         ("finger_left", box(0.02, 0.015, 0.045, cy=0.0085, cz=0.0225)),
+         ("finger_right", box(0.02, 0.015, 0.045, cy=-0.0085, cz=0.0225))]
+for name, mesh in PANDA:
+    write_stl(out("panda_style", "collision/%s.stl" % name), mesh)

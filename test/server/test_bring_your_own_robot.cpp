@@ -31,6 +31,7 @@ const TestRobot kRobots[] = {
     {"anybotics_style", "test/robots/anybotics_style/anybotics_style.urdf", 0.04, 0.125, 0.005},
     {"arm7", "test/robots/arm7/arm7.urdf", 0.04, 0.125, 0.005},
     {"go2_style", "test/robots/go2_style/urdf/go2_style.urdf", 0.02, 0.0625, 0.002},
+    {"panda_style", "test/robots/panda_style/panda_style.urdf", 0.04, 0.125, 0.005},
 };
 
 class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
