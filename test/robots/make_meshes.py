@@ -108,3 +108,13 @@ PANDA = [("link0", cylinder(0.07, 0.18, cz=0.09)), ("link1", cylinder(0.06, 0.18
          ("finger_right", box(0.02, 0.015, 0.045, cy=-0.0085, cz=0.0225))]
 for name, mesh in PANDA:
     write_stl(out("panda_style", "collision/%s.stl" % name), mesh)
+
+# B1 style with a Z1 arm (package://b1z1_style/meshes/): the trunk, hip, thigh and calf visuals,
+# the arm's upper arm and forearm (each from its joint towards the next) and the gripper's fixed jaw.
+write_stl(out("b1z1_style", "trunk.stl"), box(0.647, 0.3, 0.15))
+write_stl(out("b1z1_style", "hip.stl"), cylinder(0.07, 0.09))
+write_stl(out("b1z1_style", "thigh.stl"), box(0.05, 0.06, 0.35, cz=-0.175))
+write_stl(out("b1z1_style", "calf.stl"), box(0.04, 0.03, 0.35, cz=-0.175))
+write_stl(out("b1z1_style", "z1_link02.stl"), box(0.27, 0.05, 0.055, cx=-0.175))
+write_stl(out("b1z1_style", "z1_link03.stl"), box(0.2, 0.045, 0.045, cx=0.1, cz=0.028))
+write_stl(out("b1z1_style", "z1_gripper_stator.stl"), box(0.1, 0.05, 0.03, cx=0.05, cz=-0.015))
