@@ -554,13 +554,38 @@ void readSpheres(RobotProfile& p, const Reader& r, const ConfigNode& sc) {
   }
 }
 
-/// self_collision.obstacles: the root link's box and cylinder collisions.
+/// The root link and every link welded to it by fixed joints (the base's rigid body: a massless
+/// root's trunk, a head, a sensor cage), root first, then depth first.
+std::vector<int> baseBodyLinks(const ParsedUrdf& urdf) {
+  std::vector<int> out{urdf.root};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (const int j : urdf.links[out[i]].child_joints) {
+      if (urdf.joints[j].kind == UrdfJointKind::kFixed) out.push_back(urdf.joints[j].child_link);
+    }
+  }
+  return out;
+}
+
+/// self_collision.obstacles: the box and cylinder collisions of the base's rigid body, but the
+/// arm's mount (the link its first joint hangs from: its first links touch it by design).
 void inferObstacles(RobotProfile& p, const Reader& r) {
-  p.collision_obstacles = urdfObstacles(r.urdf, r.urdf.root);
+  const std::vector<int> body = baseBodyLinks(r.urdf);
+  for (const int link : body) {
+    bool mount = false;
+    for (const std::string& name : p.arm_joints) {
+      mount = mount || r.urdf.joints[r.tree.jointIndex(name)].parent_link == link;
+    }
+    if (mount && link != r.urdf.root) continue;
+    for (CollisionObstacle& o : urdfObstacles(r.urdf, link)) {
+      p.collision_obstacles.push_back(std::move(o));
+    }
+  }
+  const std::string where =
+      body.size() == 1 ? r.root_name : r.root_name + " and the links fixed to it";
   p.inferred.push_back("self_collision.obstacles: " + describeObstacles(p.collision_obstacles) +
                        (p.collision_obstacles.empty()
-                            ? " (" + r.root_name + " has no box or cylinder collision)"
-                            : " (" + r.root_name + "'s box and cylinder collision)"));
+                            ? " (no box or cylinder collision on " + where + ")"
+                            : " (the box and cylinder collisions of " + where + ")"));
 }
 
 /// One entry of self_collision.obstacles (key names it): a box, a cylinder, or the link's URDF

@@ -29,9 +29,10 @@
 //     spheres: [{link: ee, radius: 0.04}, ...]   # arm bodies kept away from the obstacles;
 //                                                # inferred: the end effector, the F/T link and the
 //                                                # arm link two joints above the end effector
-//     obstacles:                        # body-fixed shapes; inferred: the base link's collision
+//     obstacles:                        # body-fixed shapes; inferred: the collision
 //       - {link: base, box: [0.6, 0.3, 0.15], xyz: [0, 0, 0]}        # primitives (boxes and
-//       - {link: lidar_cage, cylinder: {radius: 0.08, length: 0.12}} # cylinders along z)
+//       - {link: lidar_cage, cylinder: {radius: 0.08, length: 0.12}} # cylinders along z) of the
+//                                       # base link and the links fixed to it, not the arm's mount
 //       - {link: base, from_urdf: true}   # that link's URDF box and cylinder collisions
 //                                         # (any shape: also euler_zyx; an empty list: none)
 //     exclude: [[LF_THIGH, base], ...]  # link pairs the simulator never collides (an SRDF's

@@ -287,8 +287,12 @@ TEST(RobotProfile, ShippedQuadrupedProfileIsTodaysCodePath) {
   EXPECT_EQ(inferred.gait_groups, p.gait_groups);
   EXPECT_EQ(inferred.end_effector, p.end_effector);
   EXPECT_EQ(inferred.arm_joints, p.arm_joints);
-  ASSERT_EQ(inferred.collision_obstacles.size(), 1u);  // the base's URDF box
+  // The base body's URDF shapes: the base box and the LiDAR cage (fixed to it), not the arm's
+  // mount cylinder.
+  ASSERT_EQ(inferred.collision_obstacles.size(), 2u);
   EXPECT_EQ(inferred.collision_obstacles[0].size, box.size);
+  EXPECT_EQ(inferred.collision_obstacles[1].link, "lidar_cage");
+  EXPECT_EQ(inferred.collision_obstacles[1].size, cage.size);
   ASSERT_EQ(inferred.collision_spheres.size(), 2u);  // no F/T inferred: ee and arm_link5
   EXPECT_EQ(inferred.collision_spheres[1].link, "arm_link5");
   EXPECT_TRUE(checkRobotProfile(p, model).empty());
@@ -496,6 +500,38 @@ TEST(RobotProfile, TheSetupRefusesWhatTheCheckRefusesByTheSameLines) {
                                          " (and 3 more problems: tether_robot_check --urdf " +
                                          p.urdf_path + " lists them)");
   }
+}
+
+TEST(RobotProfile, InferredObstaclesComeFromTheWholeBaseBody) {
+  // Go2 style: the base's box and, on a fixed joint, the head's cylinder (its sphere is no
+  // obstacle shape); nothing from the legs.
+  const RobotProfile go2 =
+      loadRobotProfile(source("test/robots/go2_style/urdf/go2_style.urdf"),
+                       source("test/robots/go2_style/urdf/go2_style.profile.yaml"));
+  ASSERT_EQ(go2.collision_obstacles.size(), 2u);
+  EXPECT_EQ(go2.collision_obstacles[0].link, "base");
+  EXPECT_EQ(go2.collision_obstacles[0].kind, CollisionObstacle::Kind::kBox);
+  EXPECT_EQ(go2.collision_obstacles[1].link, "Head_upper");
+  EXPECT_EQ(go2.collision_obstacles[1].kind, CollisionObstacle::Kind::kCylinder);
+  EXPECT_DOUBLE_EQ(go2.collision_obstacles[1].size.x(), 0.05);
+  EXPECT_TRUE(hasLineStartingWith(go2.inferred,
+                                  "self_collision.obstacles: base box 0.3762 x 0.0935 x 0.114, "
+                                  "Head_upper cylinder r 0.05 h 0.09 (the box and cylinder "
+                                  "collisions of base and the links fixed to it)"))
+      << ::testing::PrintToString(go2.inferred);
+  // A massless root whose trunk (on a fixed joint) has a box: the trunk's box, not none.
+  const std::string urdf = writeVariant(readText(robotUrdf("unitree_style")),
+                                        R"(<mesh filename="meshes/trunk.stl" scale="1 1 1"/>
+      </geometry>
+    </collision>)",
+                                        R"(<box size="0.3762 0.0935 0.114"/>
+      </geometry>
+    </collision>)",
+                                        "tether_trunk_box.urdf");
+  const RobotProfile trunk =
+      robotProfileFromString(urdf, "nominal: {base_position: [0, 0, 0.3313]}\n", "p.yaml");
+  ASSERT_EQ(trunk.collision_obstacles.size(), 1u);
+  EXPECT_EQ(trunk.collision_obstacles[0].link, "trunk");
 }
 
 TEST(RobotProfile, ALeafOnALegIsNeverTheEndEffector) {

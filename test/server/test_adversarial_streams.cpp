@@ -294,8 +294,8 @@ TEST(AdversarialStreams, MalformedFloodGrowsTheLogByAFewKilobytesPerSecond) {
   qos.transient_local = false;
   qos.depth = 1;
   Topic<tether_EmergencyStop> topic(victim, "tether/adv_log/estop", qos);
+  std::atomic<std::uint64_t> valid{0};  // outlives the reader whose callback counts in it
   Reader<tether_EmergencyStop> reader(victim, topic);
-  std::atomic<std::uint64_t> valid{0};
   reader.onData([&](const tether_EmergencyStop& s, const dds_sample_info_t&) {
     if (std::string(s.source) == "real") valid.fetch_add(1);
   });

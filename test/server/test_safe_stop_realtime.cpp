@@ -159,6 +159,12 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
   test::ChildProcess server({TETHER_REAL_ROBOT_SERVER_EXE, "--sim", "dds", "--domain", "217",
                              "--duration", "60", "--hold-on-exit", "0.2"},
                             false, server_log);
+  // What the state reader's callback writes to outlives the reader (declared first, destroyed
+  // last): Cyclone's thread may call it until the reader is deleted.
+  const auto t0 = WallClock::now();
+  std::mutex mutex;
+  std::vector<ForceSample> forces;
+  forces.reserve(200000);
   Participant participant(217);
   Topic<tether_TeleopTarget> target_topic(participant, "sim");
   Topic<tether_RobotStatus> status_topic(participant, "sim");
@@ -168,10 +174,6 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
   Reader<tether_RobotState> states(participant, state_topic);
   SteadyClock clock;
   ControlClient control(participant, "sim", "test_operator", clock);
-  const auto t0 = WallClock::now();
-  std::mutex mutex;
-  std::vector<ForceSample> forces;
-  forces.reserve(200000);
   states.onData([&](const tether_RobotState& s, const dds_sample_info_t&) {
     std::lock_guard<std::mutex> lock(mutex);
     if (forces.size() < forces.capacity())
