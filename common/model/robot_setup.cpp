@@ -45,9 +45,24 @@ void addLeggedProblems(const RobotProfile& profile, const RobotModel& model,
   }
 }
 
-ToolLoad toolLoadOf(const RobotProfile& profile) {
-  if (!profile.ft_sensor) return {};
-  return toolLoadOf(parseUrdf(profile.urdf_path), *profile.ft_sensor);
+/// The frame a foot stands on: where its collision sphere's <origin> puts the centre, added to the
+/// model as "<foot>_contact" (the foot frame's orientation) when the origin moves it off the foot
+/// frame; the foot frame itself otherwise. The ground pushes through the sphere, so a contact
+/// placed at a frame the sphere is offset from would act with the wrong lever arm.
+int contactFrame(RobotModel& model, const ParsedUrdf& urdf, const std::string& foot) {
+  const int frame = model.frameIndex(foot);
+  const int link = urdf.findLink(foot);
+  if (link < 0) return frame;
+  for (const UrdfCollision& c : urdf.links[static_cast<std::size_t>(link)].collisions) {
+    if (c.kind != UrdfGeometryKind::kSphere) continue;
+    if (c.link_to_shape.translation.isZero(0.0)) return frame;
+    Transform offset;
+    offset.translation = c.link_to_shape.translation;
+    const Frame& f = model.frames[static_cast<std::size_t>(frame)];
+    model.frames.push_back(Frame{foot + "_contact", f.body, f.placement * offset});
+    return model.numFrames() - 1;
+  }
+  return frame;
 }
 
 }  // namespace
@@ -80,11 +95,13 @@ RobotSetup::RobotSetup(RobotProfile profile)
   }
   ee_frame_ = model_.frameIndex(profile_.end_effector);
   if (profile_.ft_sensor) ft_frame_ = model_.frameIndex(*profile_.ft_sensor);
-  tool_load_ = toolLoadOf(profile_);
+  const ParsedUrdf urdf = parseUrdf(profile_.urdf_path);
+  if (profile_.ft_sensor) tool_load_ = toolLoadOf(urdf, *profile_.ft_sensor);
   if (!profile_.floating()) return;
   LeggedSetup legged;
-  for (const std::string& foot : profile_.feet)
-    legged.foot_frames.push_back(model_.frameIndex(foot));
+  for (const std::string& foot : profile_.feet) {
+    legged.foot_frames.push_back(contactFrame(model_, urdf, foot));
+  }
   legged.base_frame = model_.frameIndex(profile_.base_link);
   legged_ = std::move(legged);
 }

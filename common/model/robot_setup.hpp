@@ -19,8 +19,10 @@ namespace tether {
 /// What a floating-base robot stands on.
 struct LeggedSetup {
   static constexpr int kMaxFeet = 8;
-  std::vector<int> foot_frames;  // the profile's feet, in the order of the force blocks
-  int base_frame = -1;           // the URDF's root link
+  // The profile's feet, in the order of the force blocks: each foot's contact frame, at its
+  // collision sphere's centre ("<foot>_contact" where the sphere is offset from the foot frame).
+  std::vector<int> foot_frames;
+  int base_frame = -1;  // the URDF's root link
 };
 
 class RobotSetup {

@@ -62,7 +62,11 @@ struct LeggedBuild {
 void setUpCentroidalModel(const RobotSetup& robot, TeleopOcp& ocp, CentroidalModelInfo& info) {
   ocp.model = std::make_shared<SharedRobotModel>(robot.model());
   const RobotModel& model = ocp.model->model();
-  info = CentroidalModelInfo::create(ocp.model, robot.profile().feet);
+  std::vector<std::string> contacts;  // the feet's contact frames (RobotSetup::footFrames)
+  for (const int frame : robot.footFrames()) {
+    contacts.push_back(model.frames[static_cast<std::size_t>(frame)].name);
+  }
+  info = CentroidalModelInfo::create(ocp.model, contacts);
   ocp.ee_frame = robot.eeFrame();
   ocp.q_offset = 6;
   ocp.x_nominal = Vector::Zero(info.stateDim());

@@ -38,8 +38,7 @@ const TestRobot kRobots[] = {
     {"arm7", "test/robots/arm7/arm7.urdf", 0.04, 0.125, 0.005},
     {"go2_style", "test/robots/go2_style/urdf/go2_style.urdf", 0.02, 0.0625, 0.002},
     {"panda_style", "test/robots/panda_style/panda_style.urdf", 0.04, 0.125, 0.005},
-    // b1z1_style: its base creeps 3.3 cm in 10 s (the feet's contact at the frame, not the sphere).
-    // {"b1z1_style", "test/robots/b1z1_style/b1z1_style.urdf", 0.04, 0.125, 0.005},
+    {"b1z1_style", "test/robots/b1z1_style/b1z1_style.urdf", 0.04, 0.125, 0.005},
 };
 
 class BringYourOwnRobot : public ::testing::TestWithParam<TestRobot> {};
