@@ -1,5 +1,11 @@
 include(GoogleTest)
 
+# The sanitizer build runs several times slower: its timeouts are that much longer.
+set(TETHER_TEST_TIMEOUT_FACTOR 1)
+if(TETHER_SANITIZE)
+  set(TETHER_TEST_TIMEOUT_FACTOR 4)
+endif()
+
 # tether_add_test(<name> LABEL unit|integration|stress SOURCES <files>... DEPS <targets>...
 #                 [TIMEOUT seconds] [SERIAL])
 # A GoogleTest executable whose cases are each a ctest test carrying the label. SERIAL: each case
@@ -12,6 +18,7 @@ function(tether_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${TETHER_TEST_TIMEOUT_FACTOR}")
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE TETHER_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -65,6 +72,7 @@ function(tether_add_bench name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${TETHER_TEST_TIMEOUT_FACTOR}")
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   tether_target_options(${name})
