@@ -114,25 +114,6 @@ LockstepRun runLockstep(int threads, int calls) {
   return run;
 }
 
-/// A point mass whose actuator model is defined only within |u| <= 100 (NaN beyond, as a model
-/// evaluated outside its range): x = (p, v), dv/dt = u.
-class BoundedActuator final : public ContinuousSystem {
- public:
-  int stateDim() const override { return 2; }
-  int inputDim() const override { return 1; }
-  void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
-            VectorRef dxdt) const override {
-    dxdt(0) = x(1);
-    dxdt(1) = std::abs(u(0)) <= 100.0 ? u(0) : std::numeric_limits<double>::quiet_NaN();
-  }
-  void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
-                 MatrixRef A, MatrixRef B) const override {
-    flow(t, x, u, data, dxdt);
-    A << 0.0, 1.0, 0.0, 0.0;
-    B << 0.0, 1.0;
-  }
-};
-
 std::shared_ptr<OptimalControlProblem> boundedActuatorProblem() {
   auto system =
       std::make_shared<DiscretizedSystem>(std::make_shared<BoundedActuator>(), Integrator::kRk4);

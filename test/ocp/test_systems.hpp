@@ -2,6 +2,7 @@
 // Systems and helpers shared by the ocp and mpc tests.
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -61,15 +62,18 @@ class Pendulum final : public ContinuousSystem {
   double mass_ = 1.0, length_ = 1.0, gravity_ = 9.81, damping_ = 0.1;
 };
 
-/// Point mass on a line: x = (p, v), dv/dt = u.
+/// Point mass on a line: x = (p, v), dv/dt = u. max_input: its actuator model is defined only
+/// within |u| <= max_input (NaN beyond, as a model evaluated outside its range).
 class DoubleIntegrator final : public ContinuousSystem {
  public:
+  explicit DoubleIntegrator(double max_input = std::numeric_limits<double>::infinity())
+      : max_input_(max_input) {}
   int stateDim() const override { return 2; }
   int inputDim() const override { return 1; }
   void flow(double, ConstVectorRef x, ConstVectorRef u, SystemData*,
             VectorRef dxdt) const override {
     dxdt(0) = x(1);
-    dxdt(1) = u(0);
+    dxdt(1) = std::abs(u(0)) <= max_input_ ? u(0) : std::numeric_limits<double>::quiet_NaN();
   }
   void linearize(double t, ConstVectorRef x, ConstVectorRef u, SystemData* data, VectorRef dxdt,
                  MatrixRef A, MatrixRef B) const override {
@@ -77,6 +81,9 @@ class DoubleIntegrator final : public ContinuousSystem {
     A << 0.0, 1.0, 0.0, 0.0;
     B << 0.0, 1.0;
   }
+
+ private:
+  double max_input_;
 };
 
 /// The benchmark's synthetic system: random but stable, nonlinear, with dense Jacobians:
