@@ -1,5 +1,6 @@
 #include "robot_server/teleop/arm_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -93,6 +94,34 @@ void BoxBarrierCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVe
   }
 }
 
+std::vector<double> jointLimitMargins(const RobotModel& model, int ee_frame,
+                                      const std::vector<int>& foot_frames, bool all) {
+  constexpr double kMarginOfRange = 0.2;
+  auto moves = [&](int body, int frame) {
+    const std::vector<int>& s =
+        model
+            .supports[static_cast<std::size_t>(model.frames[static_cast<std::size_t>(frame)].body)];
+    return std::find(s.begin(), s.end(), body) != s.end();
+  };
+  std::vector<double> margins(model.joint_limits.size(), 0.0);
+  bool any = false;
+  for (std::size_t j = 0; j < margins.size(); ++j) {
+    const JointLimits& l = model.joint_limits[j];
+    if (!std::isfinite(l.lower) || !std::isfinite(l.upper)) continue;
+    const int body = model.num_base_dofs + static_cast<int>(j);
+    bool task = moves(body, ee_frame);
+    for (const int foot : foot_frames) task = task || moves(body, foot);
+    if (!all && task) continue;
+    // Never as far in as the nominal: there the barrier stays flat.
+    const double q0 = model.nominal_configuration(body);
+    const double room = std::min(q0 - l.lower, l.upper - q0);
+    margins[j] = std::min(kMarginOfRange * (l.upper - l.lower), 0.5 * room);
+    if (!(margins[j] > 0.0)) margins[j] = 0.0;
+    any = true;
+  }
+  return any ? margins : std::vector<double>{};
+}
+
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
                     int v_offset, const RelaxedBarrier& barrier,
                     const std::vector<double>& position_margins) {
@@ -155,7 +184,8 @@ TeleopOcp buildArmOcp(const RobotSetup& robot, const ArmTaskSettings& settings,
                             std::make_shared<QuadraticStageCost>(
                                 std::move(Q), Matrix::Identity(n, n) * task.joint_velocity_weight,
                                 std::move(x_ref), Vector::Zero(n)));
-  addJointLimits(*ocp.problem, model, 0, 0, task.limit_barrier);
+  addJointLimits(*ocp.problem, model, 0, 0, task.limit_barrier,
+                 jointLimitMargins(model, ocp.ee_frame, {}, false));
   return ocp;
 }
 

@@ -63,6 +63,15 @@ class BoxBarrierCost final : public StageCost {
 /// Joint position limits on the state block [q_offset + base dofs, ...) and velocity limits
 /// |v_j| <= v_max on the input block [v_offset, v_offset + n), n the actuated joints, as one
 /// BoxBarrierCost named "joint_limits"; continuous joints get no position limit.
+/// The joints' position-limit margins for addJointLimits: 20 % of the joint's range, or half the
+/// nominal's distance to its nearer limit if less (the nominal in the flat), for every joint when
+/// all, else for each joint that moves neither the end effector nor a foot (a
+/// gripper's fingers, a head): such a joint is held at its nominal, which the barrier's pull
+/// towards mid-range would move it from; 0 (the relaxed barrier over the whole range) elsewhere.
+/// Empty when no joint gets one.
+std::vector<double> jointLimitMargins(const RobotModel& model, int ee_frame,
+                                      const std::vector<int>& foot_frames, bool all);
+
 /// position_margins: per actuated joint, its position bound's margin (empty: 0 for all).
 void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int q_offset,
                     int v_offset, const RelaxedBarrier& barrier,

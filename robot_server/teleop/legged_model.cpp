@@ -34,8 +34,6 @@ Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef
 
 namespace {
 
-constexpr double kJointLimitBodyMargin = 0.2;
-
 /// What the add* steps share while one legged problem is built.
 struct LeggedBuild {
   LeggedBuild(const RobotProfile& robot_profile, const LeggedTaskSettings& task_settings,
@@ -152,23 +150,19 @@ double contactForceWeight(LeggedBuild& b) {
   return scaled;
 }
 
-/// The joints' position-limit margins: with the body the end effector, each limit acts only within
-/// 20 % of its joint's range of it: its pull elsewhere (-mu/h, reaching into the
-/// middle of the range) would hold the legs, and so the body, towards mid-range; with an arm, none
-/// (the relaxed barrier over the whole range).
+/// The joints' position-limit margins (jointLimitMargins): with the body the end effector, every
+/// joint's (a pull towards mid-range of the legs would hold the body back), said as an
+/// adaptation; with an arm, only the joints that move neither it nor a foot.
 std::vector<double> jointLimitMargins(LeggedBuild& b) {
-  if (!eeOnBase(b)) return {};
-  std::vector<double> margins;
-  for (const JointLimits& l : b.model.joint_limits) {
-    margins.push_back(std::isfinite(l.lower) && std::isfinite(l.upper)
-                          ? kJointLimitBodyMargin * (l.upper - l.lower)
-                          : 0.0);
+  const bool body = eeOnBase(b);
+  std::vector<double> margins =
+      tether::jointLimitMargins(b.model, b.out.ocp.ee_frame, b.info.foot_frames, body);
+  if (body) {
+    b.out.adaptations.push_back(
+        "joint limits: each acts only near its limit (within 20 % of its range, or half its "
+        "nominal's distance to it) and not at all between (the operator moves the body: a pull "
+        "towards mid-range would hold it back)");
   }
-  b.out.adaptations.push_back(
-      "joint limits: each acts within " +
-      std::to_string(static_cast<int>(100 * kJointLimitBodyMargin)) +
-      " % of its range of a limit and not at all between (the operator moves the body: a pull "
-      "towards mid-range would hold it back)");
   return margins;
 }
 

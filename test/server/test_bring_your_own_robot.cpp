@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "robot_server/teleop/arm_model.hpp"
 #include "test/server/server_test_util.hpp"
 
 namespace tether {
@@ -58,6 +59,24 @@ TEST_P(BringYourOwnRobot, StandsTenSecondsUnderAZeroCommand) {
         std::max(max_drift, (rig.world().state().base_pose_world.translation - base0).norm());
   });
   const double ee_moved = (rig.eePosition() - ee0).norm();
+  // Joints in neither the arm nor a leg (a gripper) hold their nominal.
+  const RobotModel& model = setup.model();
+  const std::vector<int> off_task = [&] {
+    std::vector<int> out;
+    const std::vector<double> margins =
+        jointLimitMargins(model, setup.eeFrame(), setup.footFrames(), false);
+    for (std::size_t j = 0; j < margins.size(); ++j) {
+      if (margins[j] > 0.0) out.push_back(static_cast<int>(j));
+    }
+    return out;
+  }();
+  for (const int j : off_task) {
+    const double q = rig.world().state().joint_position(j);
+    const double nominal = model.nominal_configuration(model.num_base_dofs + j);
+    std::printf("%s: %s (in neither the arm nor a leg) at %.4f, nominal %.4f\n", GetParam().name,
+                model.joint_names[static_cast<std::size_t>(j)].c_str(), q, nominal);
+    EXPECT_NEAR(q, nominal, 0.02) << model.joint_names[static_cast<std::size_t>(j)];
+  }
   std::printf("%s stands 10 s: base drift %.5f m, end effector moved %.5f m, %llu MPC updates\n",
               GetParam().name, max_drift, ee_moved,
               static_cast<unsigned long long>(rig.server().mpc()->numPublished()));
