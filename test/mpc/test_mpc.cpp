@@ -114,9 +114,10 @@ LockstepRun runLockstep(int threads, int calls) {
   return run;
 }
 
+/// A point mass whose actuator model is defined only within |u| <= 100, driven home.
 std::shared_ptr<OptimalControlProblem> boundedActuatorProblem() {
-  auto system =
-      std::make_shared<DiscretizedSystem>(std::make_shared<BoundedActuator>(), Integrator::kRk4);
+  auto system = std::make_shared<DiscretizedSystem>(std::make_shared<test::DoubleIntegrator>(100.0),
+                                                    Integrator::kRk4);
   auto problem = std::make_shared<OptimalControlProblem>(system);
   problem->addStageCost("home",
                         std::make_shared<QuadraticStageCost>(
