@@ -194,6 +194,20 @@ class CycloneLogBudget {
     lane.last[n] = '\0';
   }
 
+  /// Logs the lines each lane holds back since its last summary (at the process's exit: those
+  /// of a flood's last seconds are otherwise never told).
+  void flush() {
+    std::lock_guard lock(mutex_);
+    const TimeNs now = clock_.now();
+    for (Lane* lane : {&errors_, &others_}) {
+      if (lane->suppressed == 0) continue;
+      spdlog::log(lane->level,
+                  "Cyclone DDS: {} more log lines suppressed in the last {:.0f} s (last: {})",
+                  lane->suppressed, nsToSeconds(now - lane->first_suppressed), lane->last);
+      lane->suppressed = 0;
+    }
+  }
+
   CycloneLogCounts counts() {
     std::lock_guard lock(mutex_);
     return {forwarded_, suppressed_};
@@ -239,6 +253,10 @@ void routeCycloneLog() {
     // The same function and argument for both sinks: Cyclone then writes a line that is both
     // logged and traced once.
     dds_set_log_sink(&writeCycloneLog, &cycloneLogBudget());
+    // The held-back count is told at exit too. spdlog's registry exists before this handler is
+    // registered, so it is destroyed after the handler runs.
+    spdlog::default_logger();
+    std::atexit([] { cycloneLogBudget().flush(); });
     // A configuration of the user's may trace to a file or stderr at any verbosity: a flood of
     // malformed samples from a peer would then grow that output without bound. Its trace goes
     // through the budget too unless the user asks for Cyclone's own output.

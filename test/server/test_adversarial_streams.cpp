@@ -314,8 +314,8 @@ TEST(AdversarialStreams, MalformedFloodGrowsTheLogByAFewKilobytesPerSecond) {
     SteadyClock clock;
     const TimeNs start = clock.now();
     test::ChildProcess peer(
-        {TETHER_HOSTILE_PEER_EXE, std::to_string(kDomain), "tether/adv_log/estop",
-         std::to_string(kSeconds), std::to_string(kFloodPerMs)},
+        {TETHER_HOSTILE_PEER_EXE, std::to_string(kDomain), std::to_string(kSeconds),
+         std::to_string(kFloodPerMs), "--valid", "estop:tether/adv_log/estop"},
         false, out);
     exit_code = peer.wait(kSeconds + 20.0);
     flood_ns = clock.now() - start;
