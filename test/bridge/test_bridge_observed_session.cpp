@@ -21,11 +21,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "common/rotations.hpp"
 #include "protocol/dds.hpp"
+#include "test/bridge/observation_configuration.hpp"
 #include "test/bridge/session_util.hpp"
 #include "test/protocol/child_process.hpp"
 #include "tether_source_paths.hpp"
@@ -62,26 +61,6 @@ struct Published {
   std::map<std::uint64_t, tether_RobotObservation> observed;
   std::map<std::uint64_t, tether_OperatorRendered> rendered;
 };
-
-/// The model's configuration of an observation, as model_info --base floating takes it: the base
-/// position, its ZYX Euler angles (yaw, pitch, roll) from the quaternion, the joints.
-std::string configurationOf(const tether_RobotObservation& o) {
-  const tether_Pose& p = o.base_pose_world;
-  const Eigen::Quaterniond q(p.orientation[0], p.orientation[1], p.orientation[2],
-                             p.orientation[3]);
-  const Eigen::Vector3d euler = quaternionToEulerZyx(q);
-  std::vector<double> values = {p.position[0], p.position[1], p.position[2],
-                                euler(0),      euler(1),      euler(2)};
-  for (std::uint32_t i = 0; i < o.num_joints; ++i) values.push_back(o.q[i]);
-  std::string text;
-  for (double v : values) {
-    char buffer[40];
-    std::snprintf(buffer, sizeof(buffer), "%.17g", v);
-    if (!text.empty()) text += ',';
-    text += buffer;
-  }
-  return text;
-}
 
 TEST(BridgeObservedSession, TheRobotIsShownFromTheServersEstimateWithoutADriver) {
   const std::string dir = std::string(TETHER_SOURCE_DIR) + "/build/test-output-bridge-observed";
@@ -205,8 +184,9 @@ TEST(BridgeObservedSession, TheRobotIsShownFromTheServersEstimateWithoutADriver)
     const auto it = published.observed.find(pair["joint_states"]["seq"].get<std::uint64_t>());
     if (it == published.observed.end()) continue;  // this test's reader missed it
     const tether_RobotObservation& o = it->second;
-    const std::string text = capture(std::string(TETHER_MODEL_INFO_EXE) + " --urdf " + kUrdf +
-                                     " --base floating --q " + configurationOf(o));
+    const std::string text =
+        capture(std::string(TETHER_MODEL_INFO_EXE) + " --urdf " + kUrdf + " --base floating --q " +
+                test::commaSeparated(test::configurationOf(o)));
     const json info = json::parse(text, nullptr, false);
     ASSERT_FALSE(info.is_discarded()) << text.substr(0, 400);
     std::map<std::string, json> tf;

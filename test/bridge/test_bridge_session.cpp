@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol/dds.hpp"
+#include "test/bridge/observation_configuration.hpp"
 #include "test/bridge/session_util.hpp"
 #include "test/protocol/child_process.hpp"
 #include "tether_source_paths.hpp"
@@ -83,6 +84,7 @@ struct Published {
   std::mutex mutex;
   std::map<std::uint64_t, tether_WrenchFeedback> wrench;
   std::map<std::uint64_t, tether_RobotStatus> status;
+  std::map<std::uint64_t, tether_RobotObservation> observed;
 };
 
 TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
@@ -99,6 +101,8 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
   Topic<tether_RobotStatus> status_topic(participant, "sim");
   Reader<tether_WrenchFeedback> wrench_reader(participant, wrench_topic);
   Reader<tether_RobotStatus> status_reader(participant, status_topic);
+  Topic<tether_RobotObservation> observed_topic(participant, "sim");
+  Reader<tether_RobotObservation> observed_reader(participant, observed_topic);
   Published published;
   ReceiveThread receive(participant);
   receive.add(wrench_reader, [&](const tether_WrenchFeedback& w, const dds_sample_info_t&) {
@@ -108,6 +112,10 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
   receive.add(status_reader, [&](const tether_RobotStatus& s, const dds_sample_info_t&) {
     std::lock_guard<std::mutex> lock(published.mutex);
     published.status[s.seq] = s;
+  });
+  receive.add(observed_reader, [&](const tether_RobotObservation& o, const dds_sample_info_t&) {
+    std::lock_guard<std::mutex> lock(published.mutex);
+    published.observed[o.seq] = o;
   });
   receive.start();
 
@@ -214,25 +222,38 @@ TEST(BridgeSession, OfficialClientsSeeTheRobotAsItPublished) {
   EXPECT_NE(readText(dir + "/bridge.log").find("/tf and /joint_states from the driver's state"),
             std::string::npos)
       << readText(dir + "/bridge.log");
-  for (const json& pair : w["pairs"]) {  // those of the operator's time: the server was up
+  // Those of the operator's time came while the server was up: from its estimate, whose
+  // configuration /joint_states carries as the server published it (this test's reader, by seq),
+  // so that /tf below is the model's forward kinematics of the estimate.
+  std::size_t estimates_matched = 0;
+  for (const json& pair : w["pairs"]) {
     bool with_x_d = false;
     for (const json& t : pair["tf"]["transforms"]) with_x_d |= t["child_frame_id"] == "x_d";
     if (with_x_d) {
       EXPECT_EQ(pair["joint_states"]["source"], "observed");
     }
+    if (pair["joint_states"]["source"] != "observed") continue;
+    std::lock_guard<std::mutex> lock(published.mutex);
+    const auto it = published.observed.find(pair["joint_states"]["seq"].get<std::uint64_t>());
+    if (it == published.observed.end()) continue;  // this test's reader missed it
+    const std::vector<double> estimate = test::configurationOf(it->second);
+    const json& q = pair["joint_states"]["q"];
+    ASSERT_EQ(q.size(), estimate.size());
+    for (std::size_t k = 0; k < estimate.size(); ++k) {
+      EXPECT_NEAR(q[k].get<double>(), estimate[k], 1e-12) << "coordinate " << k;
+    }
+    ++estimates_matched;
   }
+  std::printf("/joint_states: %zu pairs matched to the server's estimate by seq\n",
+              estimates_matched);
+  EXPECT_GE(estimates_matched, 2u);
 
   // /tf against model_info for the same state, every link, to 1e-9 m.
   ASSERT_GE(w["pairs"].size(), 4u);
   std::size_t with_target = 0;
   for (const json& pair : w["pairs"]) {
-    std::string q;
-    for (const json& v : pair["joint_states"]["q"]) {
-      char buffer[40];
-      std::snprintf(buffer, sizeof(buffer), "%.17g", v.get<double>());
-      if (!q.empty()) q += ',';
-      q += buffer;
-    }
+    const std::string q =
+        test::commaSeparated(pair["joint_states"]["q"].get<std::vector<double>>());
     const std::string text = capture(std::string(TETHER_MODEL_INFO_EXE) + " --urdf " + kUrdf +
                                      " --base floating --q " + q);
     const json info = json::parse(text, nullptr, false);
