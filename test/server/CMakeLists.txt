@@ -23,8 +23,10 @@ tether_add_test(test_server_secure LABEL integration TIMEOUT 300
   SOURCES test_server_secure.cpp DEPS tether_protocol nlohmann_json::nlohmann_json)
 target_compile_definitions(test_server_secure PRIVATE
   TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server_sim>" TETHER_PEER_EXE="$<TARGET_FILE:tether_protocol_peer>"
-  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>" TETHER_BRIDGE_EXE="$<TARGET_FILE:tether_bridge_app>")
-add_dependencies(test_server_secure robot_server_sim tether_protocol_peer sim_robot tether_bridge_app)
+  TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>" TETHER_BRIDGE_EXE="$<TARGET_FILE:tether_bridge_app>"
+  TETHER_OPERATOR_STATION_EXE="$<TARGET_FILE:operator_station>")
+add_dependencies(test_server_secure robot_server_sim tether_protocol_peer sim_robot tether_bridge_app
+                 operator_station)
 # The server's DDS robot client against the simulator's DDS side in one process on DDS domains
 # 185-187, which no other Tether test uses.
 tether_add_test(test_dds_robot_client LABEL integration SOURCES test_dds_robot_client.cpp

@@ -150,6 +150,41 @@ TEST(ServerSecure, TheBridgeWatchesASecureSessionAndWritesNothing) {
   tether_RobotObservation observation{};
   EXPECT_TRUE(test::waitFor([&] { return bridge_reader.takeLatest(observation); }, 10.0));
   EXPECT_FALSE(test::waitFor([&] { return sim_reader.takeLatest(observation); }, 3.0));
+  // What a secure operator station renders: the bridge's identity reads it, another operator's
+  // and the robot server's do not (the station's side refuses to match them), over 3 s of it.
+  const std::string operator_log = dir + "test-output-secure-bridge-operator.log";
+  ChildProcess op({TETHER_OPERATOR_STATION_EXE, "--link", "dds", "--secure", "--pki", pki.dir(),
+                   "--domain", "220", "--device", "sim", "--motion", "circle", "--duration", "6"},
+                  false, operator_log);
+  Participant as_other(220, SecurityOptions::fromPkiDir(pki.dir(), "operator_station_2"));
+  Participant as_robot(220, SecurityOptions::fromPkiDir(pki.dir(), "robot_server"));
+  Topic<tether_OperatorRendered> bridge_rendered(as_bridge, "sim");
+  Topic<tether_OperatorRendered> other_rendered(as_other, "sim");
+  Topic<tether_OperatorRendered> robot_rendered(as_robot, "sim");
+  Reader<tether_OperatorRendered> bridge_rendered_reader(as_bridge, bridge_rendered);
+  Reader<tether_OperatorRendered> other_reader(as_other, other_rendered);
+  Reader<tether_OperatorRendered> robot_reader(as_robot, robot_rendered);
+  tether_OperatorRendered rendered{};
+  EXPECT_TRUE(test::waitFor([&] { return bridge_rendered_reader.takeLatest(rendered); }, 10.0))
+      << test::readFile(operator_log);
+  std::uint64_t bridge_got = 0, other_got = 0, robot_got = 0;
+  test::waitFor(
+      [&] {
+        bridge_got += bridge_rendered_reader.takeLatest(rendered) ? 1 : 0;
+        other_got += other_reader.takeLatest(rendered) ? 1 : 0;
+        robot_got += robot_reader.takeLatest(rendered) ? 1 : 0;
+        return false;
+      },
+      3.0);
+  std::printf(
+      "operator_rendered over 3 s: the bridge's identity read %llu, another operator's %llu, the "
+      "robot server's %llu\n",
+      static_cast<unsigned long long>(bridge_got), static_cast<unsigned long long>(other_got),
+      static_cast<unsigned long long>(robot_got));
+  EXPECT_GT(bridge_got, 50u);
+  EXPECT_EQ(other_got, 0u);
+  EXPECT_EQ(robot_got, 0u);
+  EXPECT_EQ(op.wait(20.0), 0) << test::readFile(operator_log);
   server.terminate();
   EXPECT_EQ(server.wait(15.0), 0) << test::readFile(server_log);
 }
