@@ -11,16 +11,6 @@
 
 namespace tether {
 
-double GamepadDevice::Axis::normalized(double deadzone) const {
-  const double centre = 0.5 * (minimum + maximum);
-  const double half = 0.5 * (maximum - minimum);
-  if (half <= 0) return 0.0;
-  const double u = std::clamp((value - centre) / half, -1.0, 1.0);
-  if (std::abs(u) <= deadzone) return 0.0;
-  return std::copysign((std::abs(u) - deadzone) / (1.0 - deadzone),
-                       u);  // continuous past the deadzone
-}
-
 GamepadDevice::GamepadDevice(const Clock& clock, GamepadParameters parameters)
     : clock_(clock), parameters_(std::move(parameters)) {
   if (!(parameters_.max_speed_m_s > 0) ||
@@ -34,7 +24,7 @@ GamepadDevice::~GamepadDevice() {
   close();
 }
 
-GamepadDevice::Axis* GamepadDevice::axis(int code) {
+EvdevAxis* GamepadDevice::axis(int code) {
   switch (code) {
     case ABS_X:
       return &x_;
@@ -48,11 +38,7 @@ GamepadDevice::Axis* GamepadDevice::axis(int code) {
 }
 
 void GamepadDevice::setAxisRange(int code, int minimum, int maximum) {
-  if (Axis* a = axis(code)) {
-    a->minimum = minimum;
-    a->maximum = maximum;
-    a->value = (minimum + maximum) / 2;
-  }
+  if (EvdevAxis* a = axis(code)) a->setRange(minimum, maximum);
 }
 
 void GamepadDevice::open() {
@@ -76,7 +62,7 @@ void GamepadDevice::close() {
 
 void GamepadDevice::applyEvent(const input_event& event) {
   if (event.type == EV_ABS) {
-    if (Axis* a = axis(event.code)) a->value = event.value;
+    if (EvdevAxis* a = axis(event.code)) a->value = event.value;
   } else if (event.type == EV_KEY) {
     const int bit = event.code == BTN_SOUTH ? 0 : event.code == BTN_EAST ? 1 : -1;
     if (bit >= 0) {

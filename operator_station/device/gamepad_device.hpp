@@ -8,6 +8,7 @@
 #include <linux/input.h>
 
 #include "common/clock.hpp"
+#include "operator_station/device/evdev_axis.hpp"
 #include "operator_station/device/haptic_device.hpp"
 
 namespace tether {
@@ -43,17 +44,13 @@ class GamepadDevice final : public HapticDevice {
   void integrate(double dt_s);
 
  private:
-  struct Axis {
-    int minimum = -32768, maximum = 32767, value = 0;
-    double normalized(double deadzone) const;
-  };
-  Axis* axis(int code);
+  EvdevAxis* axis(int code);
 
   const Clock& clock_;
   GamepadParameters parameters_;
   int fd_ = -1;
   TimeNs last_read_ = 0;
-  Axis x_, y_, ry_;
+  EvdevAxis x_, y_, ry_;
   std::uint32_t buttons_ = 0;
   Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();

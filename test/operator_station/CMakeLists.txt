@@ -2,6 +2,9 @@ tether_add_test(test_operator_station LABEL unit
   SOURCES test_device_human.cpp test_teleop.cpp test_loop_and_io.cpp test_robot_link_monitor.cpp
   test_contact_shaping.cpp test_vendor_devices.cpp
   DEPS tether_operator_station)
+# The operator's base command: the rate band at the workspace edge, the gamepad and keyboard inputs.
+tether_add_test(test_base_command LABEL unit SOURCES test_base_command.cpp
+  DEPS tether_operator_station)
 
 # Test doubles of the vendors' libraries, named as the SDKs name theirs (libdhd.so, libHD.so), in
 # a directory of their own: the Force Dimension and Touch backends load them through the same
