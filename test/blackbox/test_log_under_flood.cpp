@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -58,14 +57,20 @@ struct CycloneLines {
 
 CycloneLines cycloneLines(const std::string& text) {
   CycloneLines lines;
-  static const std::regex summary("Cyclone DDS: ([0-9]+) more log lines suppressed");
   std::size_t at = 0;
   while ((at = text.find(": deserialization tether/", at)) != std::string::npos) {
     ++lines.forwarded;
     ++at;
   }
-  for (std::sregex_iterator it(text.begin(), text.end(), summary), end; it != end; ++it) {
-    lines.suppressed += std::stol((*it)[1].str());
+  const std::string summary = "Cyclone DDS: ";
+  const std::string suppressed = " more log lines suppressed";
+  for (at = text.find(suppressed); at != std::string::npos; at = text.find(suppressed, at + 1)) {
+    const std::size_t start = text.rfind(summary, at);
+    if (start == std::string::npos) continue;
+    const std::string count = text.substr(start + summary.size(), at - start - summary.size());
+    if (!count.empty() && count.find_first_not_of("0123456789") == std::string::npos) {
+      lines.suppressed += std::stol(count);
+    }
   }
   return lines;
 }
