@@ -380,6 +380,9 @@ void RobotView::publishOperatorForce(std::uint64_t wall_ns) {
                     {"measured_force", vec3(r.measured_force_world)},
                     {"wrench_seq", r.wrench_seq},
                     {"passivity_cut", vec3(r.passivity_cut_world)},
+                    {"torque", vec3(r.torque_world)},
+                    {"measured_torque", vec3(r.measured_torque_world)},
+                    {"passivity_torque_cut", vec3(r.passivity_torque_cut_world)},
                     {"clutch_engaged", r.clutch_engaged},
                     {"deadman_held", r.deadman_held}}
                    .dump());

@@ -214,13 +214,17 @@ ChannelSchema eeReferenceSchema() {
 
 ChannelSchema operatorForceSchema() {
   return make("tether.OperatorForce",
-              "the force the operator's device renders, in F_w and robot newtons",
+              "the force and the torque about the tool point the operator's device renders, in "
+              "F_w, robot newtons and newton metres",
               {{"seq", integer()},
                {"stamp_ns", integer()},
                {"force", vector3()},
                {"measured_force", vector3()},
                {"wrench_seq", integer()},
                {"passivity_cut", vector3()},
+               {"torque", vector3()},
+               {"measured_torque", vector3()},
+               {"passivity_torque_cut", vector3()},
                {"clutch_engaged", boolean()},
                {"deadman_held", boolean()}});
 }

@@ -25,6 +25,12 @@ rendering:                   # robot F/T force -> device force
   ramp_s: 0.5
   feedback_timeout_s: 0.1    # watchdog: feedback older than this fades out
   fade_s: 0.2
+  # The torque about the tool point, on a device that renders torque (else dropped, said once);
+  # filtered, ramped and faded as the force.
+  torque_scale: 0.15         # device N m per robot N m
+  torque_deadband_nm: 0.005
+  max_torque_nm: 0.5         # the device's own limit replaces it when it gives one
+  torque_engage_below_nm: 0.05
 
 passivity:                   # keeps contact stable under network delay (README "Passivity")
   layer: two_port            # off | one_port | two_port. two_port: time-domain passivity of the

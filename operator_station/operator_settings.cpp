@@ -79,6 +79,19 @@ void readRendering(const ConfigNode& node, OperatorSettings& s) {
   r.feedback_timeout_s =
       node.getOr<double>("feedback_timeout_s", r.feedback_timeout_s, kPositive, "must be > 0");
   r.fade_s = node.getOr<double>("fade_s", r.fade_s, kPositive, "must be > 0");
+  // The torque about the tool point: its own scale, deadband, limit and engagement; the filter,
+  // ramp and watchdog are the force's.
+  auto& t = s.loop.torque_rendering;
+  t.scale = node.getOr<double>("torque_scale", t.scale, kNonNegative, "must be >= 0");
+  t.deadband_n =
+      node.getOr<double>("torque_deadband_nm", t.deadband_n, kNonNegative, "must be >= 0");
+  t.max_force_n = node.getOr<double>("max_torque_nm", t.max_force_n, kPositive, "must be > 0");
+  t.engage_below_n =
+      node.getOr<double>("torque_engage_below_nm", t.engage_below_n, kPositive, "must be > 0");
+  t.lowpass_cutoff_hz = r.lowpass_cutoff_hz;
+  t.ramp_s = r.ramp_s;
+  t.feedback_timeout_s = r.feedback_timeout_s;
+  t.fade_s = r.fade_s;
 }
 
 void readPassivity(const ConfigNode& node, OperatorSettings& s) {

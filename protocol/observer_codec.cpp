@@ -67,15 +67,22 @@ const char* observedModeName(tether_ServerMode mode) {
   return "unknown";
 }
 
-std::optional<ContentError> check(const tether_OperatorRendered& m, double max_force_n) {
+std::optional<ContentError> check(const tether_OperatorRendered& m, double max_force_n,
+                                  double max_torque_nm) {
   ContentCheck c;
   c.finite("force_world", m.force_world, 3);
   c.finite("measured_force_world", m.measured_force_world, 3);
   c.finite("passivity_cut_world", m.passivity_cut_world, 3);
+  c.finite("torque_world", m.torque_world, 3);
+  c.finite("measured_torque_world", m.measured_torque_world, 3);
+  c.finite("passivity_torque_cut_world", m.passivity_torque_cut_world, 3);
   if (!c.finiteSoFar()) return c.verdict();
   c.norm("force_world", m.force_world, 3, max_force_n);
   c.norm("measured_force_world", m.measured_force_world, 3, max_force_n);
   c.norm("passivity_cut_world", m.passivity_cut_world, 3, max_force_n);
+  c.norm("torque_world", m.torque_world, 3, max_torque_nm);
+  c.norm("measured_torque_world", m.measured_torque_world, 3, max_torque_nm);
+  c.norm("passivity_torque_cut_world", m.passivity_torque_cut_world, 3, max_torque_nm);
   return c.verdict();
 }
 

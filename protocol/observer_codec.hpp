@@ -30,7 +30,9 @@ const char* observedModeName(tether_ServerMode mode);
 
 // ---- OperatorRendered ----
 
-/// The forces finite and each within max_force_n.
-std::optional<ContentError> check(const tether_OperatorRendered& m, double max_force_n = 1e4);
+/// The forces and torques finite, each force within max_force_n and each torque within
+/// max_torque_nm.
+std::optional<ContentError> check(const tether_OperatorRendered& m, double max_force_n = 1e4,
+                                  double max_torque_nm = 1e4);
 
 }  // namespace tether

@@ -33,9 +33,13 @@ std::optional<ContentError> check(const tether_TeleopTarget& m, const TargetLimi
   if (m.has_acceleration) c.finite("a_d", m.a_d, 3);
   c.finite("energy_in", m.energy_in, 3);
   c.finite("energy_out", m.energy_out, 3);
+  c.finite("energy_rot_in", m.energy_rot_in, 3);
+  c.finite("energy_rot_out", m.energy_rot_out, 3);
   if (!c.finiteSoFar()) return c.verdict();
   c.nonNegative("energy_in", m.energy_in, 3, limits.max_energy_j);
   c.nonNegative("energy_out", m.energy_out, 3, limits.max_energy_j);
+  c.nonNegative("energy_rot_in", m.energy_rot_in, 3, limits.max_energy_j);
+  c.nonNegative("energy_rot_out", m.energy_rot_out, 3, limits.max_energy_j);
   const std::int32_t frame = rawFrame(m);
   c.require("frame", frame == tether_FRAME_WORLD || frame == tether_FRAME_ROBOT_YAW);
   c.norm("x_d", m.x_d, 3, limits.max_position_m);

@@ -7,6 +7,11 @@
 //   operator (M):  P_m = -F_c . dx_d / dt   F_c the force rendered on the hand (robot newtons, F_w)
 //   robot    (S):  P_s = +F_e . dx_cmd / dt F_e the measured contact force, x_cmd the applied
 //   target
+// and per rotational axis alike, with the torque about the tool point and the orientation
+// target's rotation (rotation vectors of F_w): P_m = -tau_c . dtheta_d / dt, P_s = +tau_e .
+// dtheta_cmd / dt. The rotational axes are three more axes of the same bookkeeping (their own
+// counters, budgets and controllers: a rotational damper at the hand, a slowed orientation target
+// at the robot); with no torque and no rotation they hold zero and change nothing.
 // Each port observes its input energy E_in and output energy E_out (non-decreasing, cumulative)
 // and sends E_in in every packet; the receiver keeps the largest total received, so a lost packet
 // costs nothing (the next one restates it) and a reordered or duplicated one changes nothing.
@@ -46,7 +51,8 @@
 
 namespace tether {
 
-/// Axes of the bookkeeping: x, y, z of F_w (the translational wrench and target).
+/// Axes of each half of the bookkeeping: x, y, z of F_w (the translational wrench and target; the
+/// rotational half has as many).
 constexpr int kEnergyAxes = 3;
 
 /// How the teleoperation loop keeps contact passive.
@@ -109,8 +115,10 @@ class PortEnergy {
 struct EnergyPacket {
   std::uint64_t session = 0;         // the sender's session id
   std::uint64_t paired_session = 0;  // the receiver's session the counters pair with (0: none)
-  std::array<double, kEnergyAxes> energy_in{};   // the sender's advertised input energy [J]
-  std::array<double, kEnergyAxes> energy_out{};  // its cumulative output energy (telemetry)
+  std::array<double, kEnergyAxes> energy_in{};      // the sender's advertised input energy [J]
+  std::array<double, kEnergyAxes> energy_out{};     // its cumulative output energy (telemetry)
+  std::array<double, kEnergyAxes> energy_rot_in{};  // the same per rotational axis
+  std::array<double, kEnergyAxes> energy_rot_out{};
 };
 
 /// What receive() did with a packet.
@@ -135,6 +143,7 @@ class PeerEnergy {
   std::uint64_t ownSession() const { return own_session_; }
   std::uint64_t peerSession() const { return peer_session_; }
   const Eigen::Array3d& credited() const { return credited_; }
+  const Eigen::Array3d& creditedRotation() const { return credited_rot_; }
   std::uint64_t capped() const { return capped_; }
   std::uint64_t malformed() const { return malformed_; }
   std::uint64_t peerChanges() const { return peer_changes_; }
@@ -144,6 +153,7 @@ class PeerEnergy {
   double max_rate_w_;
   std::uint64_t peer_session_ = 0;
   Eigen::Array3d credited_ = Eigen::Array3d::Zero();
+  Eigen::Array3d credited_rot_ = Eigen::Array3d::Zero();
   TimeNs last_credit_ = 0;
   std::uint64_t capped_ = 0, malformed_ = 0, peer_changes_ = 0;
 };
@@ -185,6 +195,15 @@ struct TwoPortSettings {
   double drift_free_max_speed_m_s = 0.2;
   double drift_contact_force_n = 3.0;  // above the tool's own inertial residue
   double drift_deadband_m = 0.0002;
+  // The rotational axes. Operator side: the damper on the hand's rotation (N m s/rad at the
+  // handle), engaged like the translational one below damping_level_j. Robot side: the orientation
+  // target's drift closes at drift_gain_per_s (drift_free_gain_per_s out of contact), at most this
+  // fast; in contact while |tau_e| >= drift_contact_torque_nm.
+  double rotation_damping_nms_per_rad = 0.05;
+  double drift_max_angular_speed_rad_s = 0.2;
+  double drift_free_max_angular_speed_rad_s = 1.0;
+  double drift_contact_torque_nm = 0.05;
+  double drift_deadband_rad = 0.002;
   void validate() const;  // throws std::invalid_argument naming the setting
 };
 /// The robot side's defaults: a reserve of 0.5 J per axis.
@@ -200,6 +219,14 @@ PassivityLayer readPassivityLayer(const ConfigNode& node);
 enum class TwoPortEnd { kOperator, kRobot };
 TwoPortSettings readTwoPortSettings(const ConfigNode& node, TwoPortEnd end,
                                     TwoPortSettings defaults = {});
+
+/// What the robot's passivity controller did this tick on the orientation target.
+struct RobotRotationTick {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // the orientation to apply (F_w)
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();  // Log(R_operator R_applied'), after the tick
+  bool limited = false;                             // the operator's rotation was cut
+};
 
 /// What the robot's passivity controller did this tick.
 struct RobotPortTick {
@@ -219,24 +246,38 @@ class RobotPortPassivity {
   void receive(const EnergyPacket& packet, TimeNs now);
   /// The applied target restarts at x_md (the first target, after a hold): no motion, no energy.
   void restart(const Eigen::Vector3d& x_md);
-  /// The robot stopped following (a hold): the next update() restarts at its target.
-  void stop() { started_ = false; }
+  /// The robot stopped following (a hold): the next update() and updateRotation() restart at
+  /// their targets.
+  void stop() {
+    started_ = false;
+    rotation_started_ = false;
+  }
   /// One tick of length dt: the operator's (governed) target x_md, v_md and the measured contact
   /// force f_e (F_w), the one this tick's wrench carries.
   RobotPortTick update(const Eigen::Vector3d& x_md, const Eigen::Vector3d& v_md,
                        const Eigen::Vector3d& f_e, double dt);
+  /// The rotational axes of one tick: the operator's orientation target R_md, omega_md and the
+  /// measured contact torque about the tool point tau_e (F_w). The applied orientation turns
+  /// against tau_e no more than the operator's input allows, as update() moves the position.
+  RobotRotationTick updateRotation(const Eigen::Matrix3d& R_md, const Eigen::Vector3d& omega_md,
+                                   const Eigen::Vector3d& tau_e, double dt);
   /// The energy fields this end sends.
   EnergyPacket packet() const;
 
   const PortEnergy& energy() const { return own_; }
+  const PortEnergy& rotationEnergy() const { return own_rot_; }
   const PeerEnergy& peer() const { return peer_; }
   const Eigen::Vector3d& appliedTarget() const { return x_cmd_; }
 
  private:
   TwoPortSettings settings_;
   PortEnergy own_;
+  PortEnergy own_rot_;
   PeerEnergy peer_;
   bool started_ = false;
+  bool rotation_started_ = false;
+  Eigen::Matrix3d R_cmd_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R_md_prev_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d x_cmd_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d x_md_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_contact_normal_ = Eigen::Vector3d::Zero();  // F_e's direction, unit
@@ -248,9 +289,11 @@ class OperatorPortPassivity {
  public:
   /// robot_per_hand_damping: the arm's damping in the port's units per N s/m at the handle,
   /// 1 / (position scale x force scale): the port's flow is the target (robot metres), its effort
-  /// the force in robot newtons.
+  /// the force in robot newtons. robot_per_hand_rotation_damping likewise for the rotational
+  /// axes, 1 / torque scale (the orientation target turns as the handle does).
   OperatorPortPassivity(const TwoPortSettings& settings, std::uint64_t session,
-                        double robot_per_hand_damping = 0.0);
+                        double robot_per_hand_damping = 0.0,
+                        double robot_per_hand_rotation_damping = 0.0);
 
   /// A wrench packet's energy fields at time now.
   void receive(const EnergyPacket& packet, TimeNs now);
@@ -259,12 +302,20 @@ class OperatorPortPassivity {
   /// handle (the arm's margin counts only then). Returns the force to render.
   Eigen::Vector3d update(const Eigen::Vector3d& f_wanted, const Eigen::Vector3d& dx_d, double dt,
                          bool hand_on = false);
+  /// The rotational axes of one tick: the torque the renderer wants about the tool point
+  /// tau_wanted (robot newton metres, F_w) and the orientation target's rotation since the last
+  /// tick dtheta_d (a rotation vector, F_w). Returns the torque to render. No arm margin is
+  /// credited on these axes.
+  Eigen::Vector3d updateRotation(const Eigen::Vector3d& tau_wanted, const Eigen::Vector3d& dtheta_d,
+                                 double dt);
   /// The energy fields this end sends.
   EnergyPacket packet() const;
 
   const PortEnergy& energy() const { return own_; }
+  const PortEnergy& rotationEnergy() const { return own_rot_; }
   const PeerEnergy& peer() const { return peer_; }
   std::uint64_t limitedTicks() const { return limited_ticks_; }
+  std::uint64_t rotationLimitedTicks() const { return rotation_limited_ticks_; }
 
  private:
   /// The arm's certain dissipation this tick per axis at hand velocity v (port units):
@@ -272,13 +323,17 @@ class OperatorPortPassivity {
   Eigen::Array3d armMargin(const Eigen::Vector3d& v, double dt);
 
   TwoPortSettings settings_;
-  double arm_damping_;  // in the port's units
-  double damper_;       // the damper at the handle, in the port's units
+  double arm_damping_;      // in the port's units
+  double damper_;           // the damper at the handle, in the port's units
+  double rotation_damper_;  // the rotational one, in the port's units
   PortEnergy own_;
+  PortEnergy own_rot_;
   PeerEnergy peer_;
   Eigen::Array3d scale_ = Eigen::Array3d::Ones();
+  Eigen::Array3d rotation_scale_ = Eigen::Array3d::Ones();
   Eigen::Vector3d v_intended_ = Eigen::Vector3d::Zero();
   std::uint64_t limited_ticks_ = 0;
+  std::uint64_t rotation_limited_ticks_ = 0;
 };
 
 /// The energy fields of a TeleopTarget or WrenchFeedback.
@@ -290,6 +345,8 @@ EnergyPacket energyPacketOf(const Message& m) {
   for (std::size_t i = 0; i < kEnergyAxes; ++i) {
     p.energy_in[i] = m.energy_in[i];
     p.energy_out[i] = m.energy_out[i];
+    p.energy_rot_in[i] = m.energy_rot_in[i];
+    p.energy_rot_out[i] = m.energy_rot_out[i];
   }
   return p;
 }
@@ -300,6 +357,8 @@ void putEnergyPacket(const EnergyPacket& p, Message& m) {
   for (std::size_t i = 0; i < kEnergyAxes; ++i) {
     m.energy_in[i] = p.energy_in[i];
     m.energy_out[i] = p.energy_out[i];
+    m.energy_rot_in[i] = p.energy_rot_in[i];
+    m.energy_rot_out[i] = p.energy_rot_out[i];
   }
 }
 

@@ -70,10 +70,14 @@ std::optional<RejectReason> checkContent(const tether_WrenchFeedback& m,
   c.finite("torque_world", m.torque_world, 3);
   c.finite("energy_in", m.energy_in, 3);
   c.finite("energy_out", m.energy_out, 3);
+  c.finite("energy_rot_in", m.energy_rot_in, 3);
+  c.finite("energy_rot_out", m.energy_rot_out, 3);
   c.finite("target_drift", m.target_drift, 3);
   if (!c.finiteSoFar()) return reasonOf(c.verdict());
   c.nonNegative("energy_in", m.energy_in, 3, limits.max_energy_j);
   c.nonNegative("energy_out", m.energy_out, 3, limits.max_energy_j);
+  c.nonNegative("energy_rot_in", m.energy_rot_in, 3, limits.max_energy_j);
+  c.nonNegative("energy_rot_out", m.energy_rot_out, 3, limits.max_energy_j);
   c.norm("target_drift", m.target_drift, 3, limits.max_drift_m);
   c.norm("force_world", m.force_world, 3, limits.max_force_n);
   c.norm("torque_world", m.torque_world, 3, limits.max_torque_nm);

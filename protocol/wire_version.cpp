@@ -14,6 +14,8 @@ const char* addedIn(std::uint32_t version) {
   switch (version) {
     case 2:
       return "the passivity energy fields";
+    case 3:
+      return "the rotational passivity energy fields";
     default:
       return "the fields of later wire versions";
   }

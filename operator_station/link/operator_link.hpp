@@ -54,6 +54,10 @@ struct RenderedForce {
   Eigen::Vector3d measured_force_world = Eigen::Vector3d::Zero();  // the robot's, rendered from
   std::uint64_t wrench_seq = 0;                                    // that wrench's (0: none)
   Eigen::Vector3d passivity_cut_world = Eigen::Vector3d::Zero();   // what the layer removed
+  // The torque about the tool point likewise, in robot newton metres (zero: none rendered).
+  Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d measured_torque_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d passivity_torque_cut_world = Eigen::Vector3d::Zero();
   bool clutch_engaged = false;
   bool deadman_held = true;
 };

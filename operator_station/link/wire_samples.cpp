@@ -55,6 +55,9 @@ void toWire(const RenderedForce& r, tether_OperatorRendered& out) {
     out.force_world[i] = r.force_world(i);
     out.measured_force_world[i] = r.measured_force_world(i);
     out.passivity_cut_world[i] = r.passivity_cut_world(i);
+    out.torque_world[i] = r.torque_world(i);
+    out.measured_torque_world[i] = r.measured_torque_world(i);
+    out.passivity_torque_cut_world[i] = r.passivity_torque_cut_world(i);
   }
   out.wrench_seq = r.wrench_seq;
   out.clutch_engaged = r.clutch_engaged;

@@ -1,5 +1,6 @@
 #include "operator_station/loop/haptic_loop.hpp"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -21,6 +22,7 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
       clutch_(parameters.clutch_mode),
       coupling_(parameters.coupling),
       renderer_(parameters.rendering),
+      torque_renderer_(parameters.torque_rendering),
       shaping_(parameters.contact_shaping) {
   if (!(parameters_.rate_hz > 0)) throw std::invalid_argument("haptic loop: rate must be > 0");
   if (parameters_.passivity != PassivityLayer::kOff) {
@@ -30,7 +32,10 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
   if (parameters_.passivity == PassivityLayer::kTwoPort) {
     // The arm's damping at the handle in the port's units: x_d = s x_h, F_device = s_f F_c.
     const double s_ps_f = parameters_.coupling.scale * parameters_.rendering.scale;
-    two_port_.emplace(parameters_.two_port, newEnergySession(), s_ps_f > 0 ? 1.0 / s_ps_f : 0.0);
+    // The rotational axes: the orientation target turns as the handle does, tau_device = s_t tau_c.
+    const double s_t = parameters_.torque_rendering.scale;
+    two_port_.emplace(parameters_.two_port, newEnergySession(), s_ps_f > 0 ? 1.0 / s_ps_f : 0.0,
+                      s_t > 0 ? 1.0 / s_t : 0.0);
   }
   round_trips_.reserve(kMaxRoundTrips);
   row_.resize(recorderColumns().size());
@@ -57,6 +62,7 @@ void HapticLoop::tick() {
   state_.t_s = nsToSeconds(now - t0_);
   state_.device = device_.read();
   ++counters_.ticks;
+  if (!specs_read_) readTorqueSpecs();
 
   if (link_.takeRobotPose(pose_)) {
     T_wr_ = yawFrame(pose_.base_world);
@@ -116,6 +122,7 @@ void HapticLoop::tick() {
     }
   }
   state_.force_world = have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero();
+  state_.torque_world = have_wrench_ ? wrench_.torque_world : Eigen::Vector3d::Zero();
   state_.feedback_age_s = have_wrench_ ? nsToSeconds(now - wrench_.received_ns)
                                        : std::numeric_limits<double>::infinity();
 
@@ -127,22 +134,14 @@ void HapticLoop::tick() {
   command = applyPassivity(command, new_wrench, now);
   state_.force_device = command;
   state_.rendering = renderer_.state();
-  device_.commandForce(command);
-  // For observers, in F_w and robot newtons; the link publishes it off this thread.
-  const double s_f = parameters_.rendering.scale;
-  const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
-  const double to_robot = s_f > 0 ? 1.0 / s_f : 0.0;
-  RenderedForce& r = state_.rendered;
-  r.seq = ++rendered_seq_;
-  r.stamp_ns = now;
-  r.force_world = deviceToWorldVector(T_wr_, R_rh, command) * to_robot;
-  r.measured_force_world = state_.force_world;
-  r.wrench_seq = have_wrench_ ? wrench_.seq : 0;
-  r.passivity_cut_world =
-      deviceToWorldVector(T_wr_, R_rh, rendered_before_passivity - command) * to_robot;
-  r.clutch_engaged = state_.clutch_engaged;
-  r.deadman_held = state_.deadman_held;
-  link_.publishRendered(r);
+  const Eigen::Vector3d torque = renderTorque();
+  state_.torque_device = torque;
+  if (renders_torque_) {
+    device_.commandWrench(command, torque);
+  } else {
+    device_.commandForce(command);
+  }
+  publishRendered(command, rendered_before_passivity - command, torque, torque_cut_, now);
   counters_.max_force_n = std::max(counters_.max_force_n, command.norm());
   counters_.sum_force_n += command.norm();
   record();
@@ -179,6 +178,76 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
   state_.passivity_energy = passivity_->energy();
   state_.passivity_damping = passivity_->damping();
   return out;
+}
+
+Eigen::Vector3d HapticLoop::renderTorque() {
+  torque_cut_.setZero();
+  const ForceRenderingParameters& p = parameters_.torque_rendering;
+  if (!renders_torque_) {
+    if (!said_torque_dropped_ && p.scale * state_.torque_world.norm() > p.deadband_n) {
+      said_torque_dropped_ = true;
+      spdlog::warn(
+          "operator_station: the robot measures {:.3f} N m about the tool point, but device '{}' "
+          "renders no torque: the torque is dropped",
+          state_.torque_world.norm(), device_.name());
+    }
+    return Eigen::Vector3d::Zero();
+  }
+  const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
+  const Eigen::Vector3d torque_h = worldToDeviceVector(T_wr_, R_rh, state_.torque_world);
+  Eigen::Vector3d torque = torque_renderer_.update(dt_, torque_h, state_.feedback_age_s);
+  if (!state_.deadman_held) torque.setZero();
+  if (two_port_ && two_port_->peer().peerSession() != 0 && p.scale > 0) {
+    // The rotational port in robot units and F_w, its flow the orientation target's rotation: the
+    // handle's (the orientation target follows it one to one), none without an orientation.
+    const DeviceReading& d = state_.device;
+    const Eigen::Vector3d dtheta_d =
+        d.has_orientation
+            ? Eigen::Vector3d(deviceToWorldVector(T_wr_, R_rh, d.angular_velocity_rad_s) * dt_)
+            : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d tau_c = deviceToWorldVector(T_wr_, R_rh, torque) / p.scale;
+    const Eigen::Vector3d out =
+        worldToDeviceVector(T_wr_, R_rh, two_port_->updateRotation(tau_c, dtheta_d, dt_)) * p.scale;
+    torque_cut_ = torque - out;
+    torque = out;
+  }
+  return torque;
+}
+
+void HapticLoop::publishRendered(const Eigen::Vector3d& force, const Eigen::Vector3d& force_cut,
+                                 const Eigen::Vector3d& torque, const Eigen::Vector3d& torque_cut,
+                                 TimeNs now) {
+  // For observers, in F_w and robot units; the link publishes it off this thread.
+  const double s_f = parameters_.rendering.scale;
+  const double s_t = parameters_.torque_rendering.scale;
+  const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
+  const double to_robot = s_f > 0 ? 1.0 / s_f : 0.0;
+  const double to_robot_torque = s_t > 0 ? 1.0 / s_t : 0.0;
+  RenderedForce& r = state_.rendered;
+  r.seq = ++rendered_seq_;
+  r.stamp_ns = now;
+  r.force_world = deviceToWorldVector(T_wr_, R_rh, force) * to_robot;
+  r.measured_force_world = state_.force_world;
+  r.wrench_seq = have_wrench_ ? wrench_.seq : 0;
+  r.passivity_cut_world = deviceToWorldVector(T_wr_, R_rh, force_cut) * to_robot;
+  r.torque_world = deviceToWorldVector(T_wr_, R_rh, torque) * to_robot_torque;
+  r.measured_torque_world = state_.torque_world;
+  r.passivity_torque_cut_world = deviceToWorldVector(T_wr_, R_rh, torque_cut) * to_robot_torque;
+  r.clutch_engaged = state_.clutch_engaged;
+  r.deadman_held = state_.deadman_held;
+  link_.publishRendered(r);
+}
+
+void HapticLoop::readTorqueSpecs() {
+  specs_read_ = true;
+  const DeviceSpecs specs = device_.specs();
+  renders_torque_ = specs.renders_torque;
+  if (renders_torque_ && specs.max_torque_nm > 0) {
+    ForceRenderingParameters p = parameters_.torque_rendering;
+    p.max_force_n = specs.max_torque_nm;
+    parameters_.torque_rendering = p;
+    torque_renderer_ = ForceRenderer(p);
+  }
 }
 
 bool HapticLoop::handOn() const {

@@ -1,8 +1,8 @@
 #pragma once
 // One tick of the operator station at the haptic rate:
 //   device.read -> clutch -> coupling x_d, v_d in F_r -> F_w with the robot's yaw frame -> send
-//   -> newest wrench -> F_w to F_h -> force rendering -> passivity layer (one-port at the device,
-//   or the operator side of the two-port TDPA) -> device force.
+//   -> newest wrench -> F_w to F_h -> force (and torque) rendering -> passivity layer (one-port at
+//   the device, or the operator side of the two-port TDPA) -> device force (and torque).
 // The loop never waits on the network; it allocates nothing per tick once running.
 
 #include <cstdint>
@@ -33,6 +33,10 @@ struct HapticLoopParameters {
   bool hand_always_on = false;
   CouplingParameters coupling;
   ForceRenderingParameters rendering;
+  // The torque about the tool point, rendered alike (units N m: scale in device N m per robot
+  // N m, deadband_n, max_force_n and engage_below_n in N m) on a device that renders torque; its
+  // max_force_n is the device's max_torque_nm when the device gives one.
+  ForceRenderingParameters torque_rendering = defaultTorqueRendering();
   PassivityLayer passivity = PassivityLayer::kOff;
   // one_port: the device port's controller (and two_port's fallback while the robot sends no
   // energy); two_port: protocol/two_port_passivity.hpp.
@@ -58,6 +62,8 @@ struct HapticTickState {
   RenderingState rendering = RenderingState::kWaitingForFeedback;
   double passivity_energy = 0.0;
   double passivity_damping = 0.0;
+  Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();   // newest measured torque (tool point)
+  Eigen::Vector3d torque_device = Eigen::Vector3d::Zero();  // commanded to the device, F_h
   RenderedForce rendered;  // what the device rendered, as the link publishes it for observers
 };
 
@@ -88,13 +94,25 @@ class HapticLoop {
   const PassivityController* passivity() const { return passivity_ ? &*passivity_ : nullptr; }
   const OperatorPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
   const ForceRenderer& renderer() const { return renderer_; }
+  const ForceRenderer& torqueRenderer() const { return torque_renderer_; }
+  /// Whether the device renders torque (else the measured torque is dropped, said once).
+  bool rendersTorque() const { return renders_torque_; }
   const Transform& robotYawFrame() const { return T_wr_; }
 
  private:
   void record();
   bool handOn() const;
+  /// On the first tick: whether the device renders torque, and its limit.
+  void readTorqueSpecs();
   /// The passivity layer on the device force of this tick (F_h, device newtons).
   Eigen::Vector3d applyPassivity(const Eigen::Vector3d& command, bool new_wrench, TimeNs now);
+  /// The torque of this tick (F_h, device N m): rendered, then the two-port layer's rotational
+  /// axes (after applyPassivity() took this tick's wrench); zero on a device without torque.
+  Eigen::Vector3d renderTorque();
+  /// What the device rendered, for observers (F_w, robot units).
+  void publishRendered(const Eigen::Vector3d& force, const Eigen::Vector3d& force_cut,
+                       const Eigen::Vector3d& torque, const Eigen::Vector3d& torque_cut,
+                       TimeNs now);
 
   const Clock& clock_;
   HapticDevice& device_;
@@ -105,6 +123,11 @@ class HapticLoop {
   ClutchState clutch_;
   PositionCoupling coupling_;
   ForceRenderer renderer_;
+  ForceRenderer torque_renderer_;
+  bool specs_read_ = false;  // the device's torque specs, read on the first tick (after open())
+  bool renders_torque_ = false;
+  bool said_torque_dropped_ = false;
+  Eigen::Vector3d torque_cut_ = Eigen::Vector3d::Zero();  // this tick's, device N m
   std::optional<PassivityController> passivity_;
   std::optional<OperatorPortPassivity> two_port_;
   bool warned_unpaired_ = false;

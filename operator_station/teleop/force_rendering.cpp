@@ -22,6 +22,15 @@ const char* toString(RenderingState state) {
   return "unknown";
 }
 
+ForceRenderingParameters defaultTorqueRendering() {
+  ForceRenderingParameters p;
+  p.scale = 0.15;
+  p.deadband_n = 0.005;
+  p.max_force_n = 0.5;
+  p.engage_below_n = 0.05;
+  return p;
+}
+
 ForceRenderer::ForceRenderer(ForceRenderingParameters parameters) : parameters_(parameters) {
   const auto& p = parameters_;
   if (!(p.scale >= 0) || !(p.lowpass_cutoff_hz >= 0) || !(p.deadband_n >= 0) ||

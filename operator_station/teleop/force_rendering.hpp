@@ -23,6 +23,10 @@ struct ForceRenderingParameters {
   double fade_s = 0.2;
 };
 
+/// The torque's rendering (the same chain, in N m): scale 0.15 device N m per robot N m, deadband
+/// 0.005 N m, saturated at 0.5 N m, engaged below 0.05 N m.
+ForceRenderingParameters defaultTorqueRendering();
+
 enum class RenderingState {
   kWaitingForFeedback,
   kWaitingForSmallForce,

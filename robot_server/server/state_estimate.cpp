@@ -84,12 +84,15 @@ void StateEstimator::updateKinematics() {
   if (ft_frame_ < 0) {
     s.contact_force.setZero();
     s.contact_torque.setZero();
+    s.contact_torque_tool.setZero();
     return;
   }
   s.contact_force = sample_.ft_force;
   s.contact_torque = sample_.ft_torque;
-  tool_.compensate(data_.frame_placement[ft_frame_].rotation, m.gravity_world, s.contact_force,
-                   s.contact_torque);
+  const Transform& sensor = data_.frame_placement[ft_frame_];
+  tool_.compensate(sensor.rotation, m.gravity_world, s.contact_force, s.contact_torque);
+  s.contact_torque_tool =
+      s.contact_torque - (s.ee_position - sensor.translation).cross(s.contact_force);
 }
 
 }  // namespace tether

@@ -27,6 +27,9 @@ struct MeasuredState {
   Eigen::Matrix3Xd feet;  // per foot, its position
   Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();   // at the F/T sensor, tool removed
   Eigen::Vector3d contact_torque = Eigen::Vector3d::Zero();  // about the sensor origin
+  // The same wrench's torque about the tool point (the end effector): tau - r x f, r from the
+  // sensor to the end effector. What the wrench feedback carries.
+  Eigen::Vector3d contact_torque_tool = Eigen::Vector3d::Zero();
 };
 
 enum class StateStatus : std::uint8_t {

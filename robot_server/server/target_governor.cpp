@@ -55,7 +55,8 @@ EnergyPacket TargetGovernor::energyPacket() const {
 const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldReason forced,
                                             TimeNs now, const Eigen::Vector3d& ee_position,
                                             const YawFrame& frame,
-                                            const Eigen::Vector3d& contact_force) {
+                                            const Eigen::Vector3d& contact_force,
+                                            const Eigen::Vector3d& contact_torque) {
   applied_.entered_hold = false;
   applied_.clamped = false;
   applied_.passivity_limited = false;
@@ -85,6 +86,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
   if (shape_extras_) {
     const bool as_sent = !applied_.clamped && s == 1.0 && !applied_.passivity_limited;
     state.extras = operatorExtras(frame, as_sent, s);
+    applyRotationPassivity(contact_torque, state.extras);
   }
   applied_.seq = target_.sample.seq;
   applied_.stamp = target_.sample.stamp_ns;
@@ -115,6 +117,17 @@ void TargetGovernor::applyPassivity(const Eigen::Vector3d& contact_force, Eigen:
   v = tick.v;
   applied_.drift = tick.drift;
   applied_.passivity_limited = tick.limited;
+}
+
+void TargetGovernor::applyRotationPassivity(const Eigen::Vector3d& contact_torque,
+                                            TargetExtras& extras) {
+  if (!two_port_ || target_.sample.energy.session == 0) return;  // applyPassivity said why
+  // theta_d = Log(R_d R_ref'): the rotations between ticks and the drift are R_ref's alike.
+  const RobotRotationTick tick =
+      two_port_->updateRotation(so3Exp(extras.theta_d), extras.omega_d, contact_torque, tick_s_);
+  extras.theta_d = so3Log(tick.R);
+  extras.omega_d = tick.omega;
+  applied_.passivity_limited = applied_.passivity_limited || tick.limited;
 }
 
 HoldReason TargetGovernor::holdReason(HoldReason forced, TimeNs now) const {

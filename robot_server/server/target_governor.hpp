@@ -73,11 +73,12 @@ class TargetGovernor {
   /// This tick's target. newest: the sample received since the last call (nullptr: none new);
   /// forced: a hold the server imposes (kShutdown, kEstop; kNone: none); ee_position: the measured
   /// end-effector (F_w), where a hold freezes x_d; frame: the robot's yaw frame, for the workspace
-  /// and targets sent in it; contact_force: the measured contact force (F_w) this tick's wrench
-  /// carries.
+  /// and targets sent in it; contact_force, contact_torque: the measured contact force and torque
+  /// about the tool point (F_w) this tick's wrench carries.
   const AppliedTarget& update(const ReceivedTarget* newest, HoldReason forced, TimeNs now,
                               const Eigen::Vector3d& ee_position, const YawFrame& frame,
-                              const Eigen::Vector3d& contact_force = Eigen::Vector3d::Zero());
+                              const Eigen::Vector3d& contact_force = Eigen::Vector3d::Zero(),
+                              const Eigen::Vector3d& contact_torque = Eigen::Vector3d::Zero());
   const AppliedTarget& applied() const { return applied_; }
   /// The newest valid sample received, followed or not (sample.seq 0: none yet).
   const ReceivedTarget& newestReceived() const { return target_; }
@@ -96,6 +97,8 @@ class TargetGovernor {
   TargetExtras operatorExtras(const YawFrame& frame, bool as_sent, double s) const;
   /// The two-port layer on the governed target x, v (F_w): the applied target and its velocity.
   void applyPassivity(const Eigen::Vector3d& contact_force, Eigen::Vector3d& x, Eigen::Vector3d& v);
+  /// Its rotational axes on the orientation target (theta_d, omega_d) of the MPC's extras.
+  void applyRotationPassivity(const Eigen::Vector3d& contact_torque, TargetExtras& extras);
 
   SafetySettings safety_;
   bool shape_extras_;

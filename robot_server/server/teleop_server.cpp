@@ -152,7 +152,8 @@ void TeleopServer::tick() {
     forced = HoldReason::kTargetSilent;  // none was read meanwhile
   }
   const AppliedTarget& target = governor_.update(inbox_.newest(), forced, now, measured.ee_position,
-                                                 measured.base, measured.contact_force);
+                                                 measured.base, measured.contact_force,
+                                                 measured.contact_torque_tool);
   countTarget(target);
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, measured.x, target.state)) reference_.onNewPolicy();
@@ -366,7 +367,7 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
   const MeasuredState& measured = estimator_.state();
   for (int i = 0; i < 3; ++i) {
     wrench_.force_world[i] = measured.contact_force(i);
-    wrench_.torque_world[i] = measured.contact_torque(i);
+    wrench_.torque_world[i] = measured.contact_torque_tool(i);
   }
   wrench_.seq += 1;
   // Stamped as it leaves the tick, not at the tick's start: the stamp is one of the operator's four

@@ -266,6 +266,9 @@ TEST(BridgeObservedSession, TheRobotIsShownFromTheServersEstimateWithoutADriver)
       EXPECT_EQ(m["force"][axes[i]].get<double>(), r.force_world[i]);
       EXPECT_EQ(m["measured_force"][axes[i]].get<double>(), r.measured_force_world[i]);
       EXPECT_EQ(m["passivity_cut"][axes[i]].get<double>(), r.passivity_cut_world[i]);
+      EXPECT_EQ(m["torque"][axes[i]].get<double>(), r.torque_world[i]);
+      EXPECT_EQ(m["measured_torque"][axes[i]].get<double>(), r.measured_torque_world[i]);
+      EXPECT_EQ(m["passivity_torque_cut"][axes[i]].get<double>(), r.passivity_torque_cut_world[i]);
     }
     // (stamp_ns not compared: a JavaScript number holds 53 bits, a monotonic stamp may need more)
     EXPECT_EQ(m["wrench_seq"].get<std::uint64_t>(), r.wrench_seq);

@@ -20,6 +20,9 @@ tether_add_test(test_observer_streams LABEL unit SOURCES test_observer_streams.c
 # The two-port passivity layer on synthetic signals and a delayed virtual wall (unit).
 tether_add_test(test_two_port_passivity LABEL unit SOURCES test_two_port_passivity.cpp
   DEPS tether_protocol)
+# Its rotational axes: torque x rotation at both ports, a delayed torsional wall (unit).
+tether_add_test(test_two_port_rotation LABEL unit SOURCES test_two_port_rotation.cpp
+  DEPS tether_protocol)
 # The two-clock offset and drift estimator against a simulated pair of clocks and link (unit).
 tether_add_test(test_clock_sync LABEL unit SOURCES test_clock_sync.cpp DEPS tether_protocol)
 

@@ -215,6 +215,14 @@ TEST(ObserverCodec, ARenderedForceIsCheckedByField) {
   r.measured_force_world[1] = 0.0;
   r.force_world[0] = 2e4;
   EXPECT_EQ(describe(*check(r)), "out_of_bounds in force_world");
+  r.force_world[0] = 3.0;
+  r.torque_world[2] = 0.4;
+  EXPECT_FALSE(check(r, 1e4, 0.5).has_value());
+  r.passivity_torque_cut_world[1] = std::nan("");
+  EXPECT_EQ(describe(*check(r)), "not_a_number in passivity_torque_cut_world");
+  r.passivity_torque_cut_world[1] = 0.0;
+  r.measured_torque_world[0] = 0.6;  // |measured| 0.6 N m over the 0.5 N m bound
+  EXPECT_EQ(describe(*check(r, 1e4, 0.5)), "out_of_bounds in measured_torque_world");
 }
 
 }  // namespace
