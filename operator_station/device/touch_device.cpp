@@ -35,15 +35,18 @@ constexpr HDenum kCurrentTransform = 0x2052;     // HD_CURRENT_TRANSFORM (16, co
 constexpr HDenum kCurrentAngularVel = 0x2053;    // HD_CURRENT_ANGULAR_VELOCITY (3, rad/s)
 constexpr HDenum kUsableWorkspace = 0x2551;      // HD_USABLE_WORKSPACE_DIMENSIONS (6, mm)
 constexpr HDenum kInputDof = 0x2553;             // HD_INPUT_DOF (int)
+constexpr HDenum kOutputDof = 0x2554;            // HD_OUTPUT_DOF (int)
 constexpr HDenum kUpdateRate = 0x2600;           // HD_UPDATE_RATE (int, Hz)
 constexpr HDenum kNominalMaxStiffness = 0x2602;  // HD_NOMINAL_MAX_STIFFNESS (N/mm)
 constexpr HDenum kNominalMaxContinuousForce = 0x2604;  // HD_NOMINAL_MAX_CONTINUOUS_FORCE (N)
 constexpr HDenum kNominalMaxDamping = 0x2609;          // HD_NOMINAL_MAX_DAMPING (N s/mm)
-constexpr HDenum kCurrentForce = 0x2700;               // HD_CURRENT_FORCE (3 doubles, N)
-constexpr HDenum kForceOutput = 0x4000;                // HD_FORCE_OUTPUT
-constexpr HDCallbackCode kCallbackDone = 0;            // HD_CALLBACK_DONE
-constexpr HDCallbackCode kCallbackContinue = 1;        // HD_CALLBACK_CONTINUE
-constexpr unsigned short kMaxPriority = 0xFFFF;        // HD_MAX_SCHEDULER_PRIORITY (USHRT_MAX)
+constexpr HDenum kNominalMaxTorque = 0x2623;     // HD_NOMINAL_MAX_TORQUE_CONTINUOUS_FORCE (3, mN m)
+constexpr HDenum kCurrentForce = 0x2700;         // HD_CURRENT_FORCE (3 doubles, N)
+constexpr HDenum kCurrentTorque = 0x2701;        // HD_CURRENT_TORQUE (3 doubles, mN m, Cartesian)
+constexpr HDenum kForceOutput = 0x4000;          // HD_FORCE_OUTPUT
+constexpr HDCallbackCode kCallbackDone = 0;      // HD_CALLBACK_DONE
+constexpr HDCallbackCode kCallbackContinue = 1;  // HD_CALLBACK_CONTINUE
+constexpr unsigned short kMaxPriority = 0xFFFF;  // HD_MAX_SCHEDULER_PRIORITY (USHRT_MAX)
 
 // HD frame (x right, y up, z toward the operator) -> F_h (x forward, y left, z up).
 const Eigen::Matrix3d& hdToFh() {
@@ -164,14 +167,16 @@ void TouchDevice::open() {
   // Forces off before the servo loop runs.
   api_->hdDisable(kForceOutput);
 
-  double force = 0.0, stiffness = 0.0, damping = 0.0, ws[6] = {};
-  int input_dof = 3, rate = 1000;
+  double force = 0.0, stiffness = 0.0, damping = 0.0, ws[6] = {}, torque_mnm[3] = {};
+  int input_dof = 3, output_dof = 3, rate = 1000;
   api_->hdGetDoublev(kNominalMaxContinuousForce, &force);
   api_->hdGetDoublev(kUsableWorkspace, ws);  // min x, y, z, max x, y, z (mm)
   api_->hdGetDoublev(kNominalMaxStiffness, &stiffness);
   api_->hdGetDoublev(kNominalMaxDamping, &damping);
   api_->hdGetIntegerv(kInputDof, &input_dof);
   api_->hdGetIntegerv(kUpdateRate, &rate);
+  api_->hdGetIntegerv(kOutputDof, &output_dof);
+  if (output_dof >= 6) api_->hdGetDoublev(kNominalMaxTorque, torque_mnm);
   const HDErrorInfo query_error = api_->hdGetError();
   const Eigen::Vector3d lo(ws[0], ws[1], ws[2]), hi(ws[3], ws[4], ws[5]);
   if (query_error.errorCode != kHdSuccess || !(force > 0) || !((hi - lo).minCoeff() > 0)) {
@@ -184,19 +189,24 @@ void TouchDevice::open() {
   }
   centre_mm_ = 0.5 * (lo + hi);
   has_orientation_ = input_dof >= 6;  // a gimbal with encoders
+  // A driven gimbal: its weakest axis bounds the Cartesian torque.
+  const double max_torque_nm =
+      output_dof >= 6 ? std::min({torque_mnm[0], torque_mnm[1], torque_mnm[2]}) / 1000.0 : 0.0;
+  const bool torque = max_torque_nm > 0;
   specs_ = DeviceSpecs{.max_force_n = force,
                        .workspace_radius_m = 0.5 * (hi - lo).minCoeff() / 1000.0,
                        .max_stiffness_n_per_m = stiffness * 1000.0,
                        .max_damping_ns_per_m = damping * 1000.0,
                        .button_count = 2,
                        .renders_force = true,
-                       .renders_torque = false,  // 6-DOF Phantoms: gimbal torque not driven
-                       .max_torque_nm = 0.0};
+                       .renders_torque = torque,
+                       .max_torque_nm = torque ? max_torque_nm : 0.0};
   {
     std::lock_guard<std::mutex> lock(mutex_);
     latest_ = DeviceReading{};
     have_reading_ = false;
     command_hd_.setZero();
+    torque_hd_.setZero();
     commanded_ = false;
     ticks_since_command_ = 0;
     forces_on_ = false;
@@ -253,8 +263,10 @@ unsigned int TouchDevice::servo() {
   if (!want_on && forces_on_) api_->hdDisable(kForceOutput);
   forces_on_ = want_on;
   const Eigen::Vector3d f = want_on ? command_hd_ : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d tau = want_on ? torque_hd_ : Eigen::Vector3d::Zero();
   lock.unlock();
   api_->hdSetDoublev(kCurrentForce, f.data());
+  if (specs_.renders_torque) api_->hdSetDoublev(kCurrentTorque, tau.data());
   api_->hdEndFrame(handle_);
   // Every error of this frame (most recent first). A function error can only be the optional
   // angular velocity, which this device then does not give: it is not read again. Any other
@@ -306,6 +318,7 @@ unsigned int TouchDevice::stopCallback(void* self) {
   const double zero[3] = {0.0, 0.0, 0.0};
   device->api_->hdBeginFrame(device->handle_);
   device->api_->hdSetDoublev(kCurrentForce, zero);
+  if (device->specs_.renders_torque) device->api_->hdSetDoublev(kCurrentTorque, zero);
   device->api_->hdEndFrame(device->handle_);
   device->api_->hdDisable(kForceOutput);
   return kCallbackDone;
@@ -347,11 +360,20 @@ DeviceReading TouchDevice::read() {
 }
 
 void TouchDevice::commandForce(const Eigen::Vector3d& force_n) {
+  commandWrench(force_n, Eigen::Vector3d::Zero());
+}
+
+void TouchDevice::commandWrench(const Eigen::Vector3d& force_n, const Eigen::Vector3d& torque_nm) {
   Eigen::Vector3d f = force_n.allFinite() ? force_n : Eigen::Vector3d::Zero();
   if (f.norm() > specs_.max_force_n) f *= specs_.max_force_n / f.norm();
+  Eigen::Vector3d t =
+      specs_.renders_torque && torque_nm.allFinite() ? torque_nm : Eigen::Vector3d::Zero();
+  if (t.norm() > specs_.max_torque_nm) t *= specs_.max_torque_nm / t.norm();
   std::lock_guard<std::mutex> lock(mutex_);
   if (!open_ || faulted_) return;
+  // F_h -> HD: the inverse rotation, for the torque (an axial vector of a proper rotation) alike.
   command_hd_ = hdToFh().transpose() * f;
+  torque_hd_ = hdToFh().transpose() * t * 1000.0;
   commanded_ = true;
   ticks_since_command_ = 0;
 }

@@ -14,9 +14,11 @@
 // (HD_USABLE_WORKSPACE_DIMENSIONS). Forces are off at open (hdDisable(HD_FORCE_OUTPUT)), on while
 // commands arrive (a servo-side watchdog drops them when the loop stops commanding), off at close
 // and for good on any HD error but a query the device does not answer (status kDisconnected
-// until opened again). The device has no
-// gravity compensation to enable (the Touch is balanced mechanically). Stylus button 1 is bit 0
-// of DeviceReading::buttons (the clutch, as in the other backends), button 2 bit 1.
+// until opened again). A device with six output degrees of freedom (HD_OUTPUT_DOF, a 6-DOF
+// Phantom) renders commandWrench's torque as HD_CURRENT_TORQUE (the Cartesian torque, mN m in the
+// HD frame), saturated at its smallest nominal continuous gimbal torque; the others drop it. The
+// device has no gravity compensation to enable (the Touch is balanced mechanically). Stylus button
+// 1 is bit 0 of DeviceReading::buttons (the clutch, as in the other backends), button 2 bit 1.
 
 #include <mutex>
 #include <string>
@@ -47,6 +49,7 @@ class TouchDevice final : public HapticDevice {
   void close() override;
   DeviceReading read() override;
   void commandForce(const Eigen::Vector3d& force_n) override;
+  void commandWrench(const Eigen::Vector3d& force_n, const Eigen::Vector3d& torque_nm) override;
   void enableForces(bool enable) override;
   DeviceSpecs specs() const override { return specs_; }
   DeviceStatus status() const override;
@@ -83,6 +86,7 @@ class TouchDevice final : public HapticDevice {
   DeviceReading latest_;
   bool have_reading_ = false;
   Eigen::Vector3d command_hd_ = Eigen::Vector3d::Zero();  // newest command, HD frame (N)
+  Eigen::Vector3d torque_hd_ = Eigen::Vector3d::Zero();   // its torque, HD frame (mN m)
   bool commanded_ = false;
   long ticks_since_command_ = 0;
   bool software_enabled_ = true;

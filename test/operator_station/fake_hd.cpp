@@ -7,8 +7,10 @@
 // (0, 20, 10) mm, so a backend that forgets it is off by 20 mm), continuous force 0.88 N, peak
 // force 3.3 N (forces are clamped there, as HD_MAX_FORCE_CLAMPING does), the handle stays inside
 // the usable workspace, two stylus buttons, force reaches the handle at hdEndFrame only while
-// HD_FORCE_OUTPUT is enabled. A triggered fault pushes HD_DEVICE_FAULT at the next hdEndFrame and
-// drops the force output, as the driver does when the device is lost.
+// HD_FORCE_OUTPUT is enabled. With six output degrees of freedom (fakeHdSetOutputDof) it is a
+// Phantom Premium 6-DOF whose gimbal renders HD_CURRENT_TORQUE (mN m). A triggered fault pushes
+// HD_DEVICE_FAULT at the next hdEndFrame and drops the force output, as the driver does when the
+// device is lost.
 
 #include <algorithm>
 #include <atomic>
@@ -59,6 +61,9 @@ struct Device {
   int buttons = 0;
   double pending_force[3] = {0, 0, 0};
   double rendered_force[3] = {0, 0, 0};
+  int output_dof = 3;  // 6: a Phantom Premium 6-DOF, whose gimbal renders HD_CURRENT_TORQUE
+  double pending_torque[3] = {0, 0, 0};   // mN m, HD frame
+  double rendered_torque[3] = {0, 0, 0};  // mN m, HD frame
   long frames = 0;
   std::vector<Callback> callbacks;
   HDSchedulerHandle next_handle = 1;
@@ -118,6 +123,7 @@ void hdDisableDevice(HHD) {
   g.initialized = false;
   g.force_output = false;
   std::memset(g.rendered_force, 0, sizeof g.rendered_force);
+  std::memset(g.rendered_torque, 0, sizeof g.rendered_torque);
 }
 
 void hdMakeCurrentDevice(HHD) {}
@@ -155,6 +161,7 @@ void hdDisable(unsigned int cap) {
   if (cap == 0x4000) {
     g.force_output = false;
     std::memset(g.rendered_force, 0, sizeof g.rendered_force);
+    std::memset(g.rendered_torque, 0, sizeof g.rendered_torque);
   }
 }
 
@@ -163,6 +170,7 @@ void hdBeginFrame(HHD) {
   if (g.in_frame) pushError(kIllegalBegin);
   g.in_frame = true;
   std::memset(g.pending_force, 0, sizeof g.pending_force);
+  std::memset(g.pending_torque, 0, sizeof g.pending_torque);
 }
 
 void hdEndFrame(HHD) {
@@ -176,12 +184,14 @@ void hdEndFrame(HHD) {
   }
   if (!g.force_output) {
     std::memset(g.rendered_force, 0, sizeof g.rendered_force);
+    std::memset(g.rendered_torque, 0, sizeof g.rendered_torque);
     return;
   }
   const double* f = g.pending_force;
   const double n = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
   const double s = n > 3.3 ? 3.3 / n : 1.0;  // HD_NOMINAL_MAX_FORCE, clamped
   for (int i = 0; i < 3; ++i) g.rendered_force[i] = f[i] * s;
+  std::memcpy(g.rendered_torque, g.pending_torque, sizeof g.pending_torque);
 }
 
 void hdGetDoublev(unsigned int name, double* out) {
@@ -218,6 +228,12 @@ void hdGetDoublev(unsigned int name, double* out) {
     case 0x2609:  // HD_NOMINAL_MAX_DAMPING (N s/mm)
       out[0] = 0.003;
       return;
+    case 0x2623:  // HD_NOMINAL_MAX_TORQUE_CONTINUOUS_FORCE (mN m per gimbal axis)
+      if (g.output_dof < 6) break;
+      out[0] = 188.0;
+      out[1] = 188.0;
+      out[2] = 48.0;
+      return;
     default:
       break;
   }
@@ -234,7 +250,7 @@ void hdGetIntegerv(unsigned int name, int* out) {
       out[0] = 6;
       return;
     case 0x2554:  // HD_OUTPUT_DOF
-      out[0] = 3;
+      out[0] = g.output_dof;
       return;
     case 0x2600:  // HD_UPDATE_RATE
       out[0] = 1000;
@@ -248,6 +264,10 @@ void hdSetDoublev(unsigned int name, const double* in) {
   std::lock_guard<std::recursive_mutex> lock(g.mutex);
   if (name == 0x2700) {  // HD_CURRENT_FORCE
     std::memcpy(g.pending_force, in, sizeof g.pending_force);
+    return;
+  }
+  if (name == 0x2701 && g.output_dof >= 6) {  // HD_CURRENT_TORQUE (mN m), a driven gimbal only
+    std::memcpy(g.pending_torque, in, sizeof g.pending_torque);
     return;
   }
   pushError(kInvalidEnum);
@@ -325,6 +345,9 @@ void fakeHdReset() {
   g.buttons = 0;
   std::memset(g.pending_force, 0, sizeof g.pending_force);
   std::memset(g.rendered_force, 0, sizeof g.rendered_force);
+  g.output_dof = 3;
+  std::memset(g.pending_torque, 0, sizeof g.pending_torque);
+  std::memset(g.rendered_torque, 0, sizeof g.rendered_torque);
   g.frames = 0;
   g.callbacks.clear();
 }
@@ -371,6 +394,16 @@ void fakeHdTriggerFault() {
 void fakeHdRenderedForce(double out[3]) {
   std::lock_guard<std::recursive_mutex> lock(g.mutex);
   std::memcpy(out, g.rendered_force, sizeof g.rendered_force);
+}
+/// 6: a 6-DOF Phantom whose gimbal is driven (HD_CURRENT_TORQUE); 3: a Touch (the default).
+void fakeHdSetOutputDof(int dof) {
+  std::lock_guard<std::recursive_mutex> lock(g.mutex);
+  g.output_dof = dof;
+}
+/// The torque the last frame rendered (mN m, HD frame).
+void fakeHdRenderedTorque(double out[3]) {
+  std::lock_guard<std::recursive_mutex> lock(g.mutex);
+  std::memcpy(out, g.rendered_torque, sizeof g.rendered_torque);
 }
 int fakeHdForceOutputEnabled() {
   std::lock_guard<std::recursive_mutex> lock(g.mutex);

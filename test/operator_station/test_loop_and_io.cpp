@@ -14,6 +14,7 @@
 #include "operator_station/link/loopback_spring_wall.hpp"
 #include "operator_station/loop/haptic_loop.hpp"
 #include "operator_station/operator_settings.hpp"
+#include "test/util/log_capture.hpp"
 #include "tether_source_paths.hpp"
 
 namespace tether {
@@ -452,6 +453,156 @@ TEST(HapticLoop, ReleasingTheDeadmanButtonDecouplesAndZeroesTheForceAtOnce) {
   run(0b01, 300);
   EXPECT_LT((loop.state().target.x_d_world - x_d_engaged).norm(),
             3 * 0.02 * 1e-3 + 1e-12);  // frozen
+}
+
+// A robot turned a quarter turn about z that measures a constant torque about the tool point.
+class TorqueLink final : public OperatorLink {
+ public:
+  TorqueLink(const Clock& clock, const Eigen::Vector3d& torque) : clock_(clock), torque_(torque) {}
+  void publishTarget(const TargetCommand&) override {}
+  void publishRendered(const RenderedForce& r) override { rendered = r; }
+  bool takeWrench(WrenchSample& out) override {
+    out = WrenchSample{};
+    out.seq = ++seq_;
+    out.stamp_ns = out.received_ns = clock_.now();
+    out.torque_world = torque_;
+    return true;
+  }
+  bool takeRobotPose(RobotPoseSample& out) override {
+    out = RobotPoseSample{};
+    out.received_ns = clock_.now();
+    out.base_world.rotation = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+    out.ee_world = Eigen::Vector3d(0.5, 0.0, 0.5);
+    out.running = true;
+    return true;
+  }
+  std::string describe() const override { return "torque"; }
+  RenderedForce rendered;
+
+ private:
+  const Clock& clock_;
+  Eigen::Vector3d torque_;
+  std::uint64_t seq_ = 0;
+};
+
+// A handle held still that records the wrench commanded to it.
+class WrenchDevice final : public HapticDevice {
+ public:
+  explicit WrenchDevice(bool renders_torque) : renders_torque_(renders_torque) {}
+  void open() override {}
+  void close() override {}
+  DeviceReading read() override { return {}; }
+  void commandForce(const Eigen::Vector3d& f) override {
+    force = f;
+    ++force_commands;
+  }
+  void commandWrench(const Eigen::Vector3d& f, const Eigen::Vector3d& t) override {
+    force = f;
+    torque = t;
+    ++wrench_commands;
+  }
+  void enableForces(bool) override {}
+  DeviceSpecs specs() const override {
+    return {.max_force_n = 10.0, .renders_torque = renders_torque_, .max_torque_nm = 0.03};
+  }
+  DeviceStatus status() const override { return {true, ForceOffCause::kNone}; }
+  std::string name() const override { return renders_torque_ ? "wrist" : "stylus"; }
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  int force_commands = 0, wrench_commands = 0;
+
+ private:
+  bool renders_torque_;
+};
+
+TEST(HapticLoop, TheTorqueAboutTheToolPointIsRenderedInTheDeviceFrameScaledAndSaturated) {
+  // F_w -> F_h through the robot's yaw (a quarter turn) and a coupling yawed by another quarter:
+  // (0.1, -0.05, 0.08) N m in F_w is (-0.1, 0.05, 0.08) N m in F_h (a half turn about z).
+  SimClock clock;
+  const Eigen::Vector3d tau_w(0.1, -0.05, 0.08);
+  TorqueLink link(clock, tau_w);
+  WrenchDevice device(true);
+  HapticLoopParameters p = loopParameters();
+  p.coupling.device_to_robot = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+  p.torque_rendering.scale = 0.2;
+  p.torque_rendering.engage_below_n = 1.0;  // engage at once (the torque is there from the start)
+  p.torque_rendering.ramp_s = 0.01;
+  HapticLoop loop(clock, device, link, p);
+  for (int k = 0; k < 500; ++k) {
+    loop.tick();
+    clock.advance(kMs);
+  }
+  EXPECT_TRUE(loop.rendersTorque());
+  EXPECT_EQ(device.force_commands, 0);
+  EXPECT_EQ(device.wrench_commands, 500);
+  // Scaled by 0.2 (0.0283 N m), less the deadband of 0.005 N m along it: below the device's
+  // 0.03 N m.
+  const Eigen::Vector3d tau_h = 0.2 * Eigen::Vector3d(-0.1, 0.05, 0.08);
+  const Eigen::Vector3d expected = tau_h * (1.0 - 0.005 / tau_h.norm());
+  EXPECT_LT((device.torque - expected).norm(), 1e-9) << device.torque.transpose();
+  // Observers get it back in F_w and robot newton metres, beside what it came from.
+  EXPECT_LT((link.rendered.torque_world - expected.norm() / tau_h.norm() * tau_w).norm(), 1e-9);
+  EXPECT_EQ(link.rendered.measured_torque_world, tau_w);
+  EXPECT_EQ(link.rendered.passivity_torque_cut_world, Eigen::Vector3d::Zero());
+
+  // Twice the torque: saturated at the device's 0.03 N m, along itself.
+  SimClock clock2;
+  TorqueLink strong(clock2, 2.0 * tau_w);
+  WrenchDevice device2(true);
+  HapticLoop loop2(clock2, device2, strong, p);
+  for (int k = 0; k < 500; ++k) {
+    loop2.tick();
+    clock2.advance(kMs);
+  }
+  EXPECT_NEAR(device2.torque.norm(), 0.03, 1e-12);
+  EXPECT_LT((device2.torque.normalized() - tau_h.normalized()).norm(), 1e-9);
+}
+
+TEST(HapticLoop, ADeviceWithoutTorqueSaysOnceThatTheTorqueIsDropped) {
+  test::LogCapture log;
+  SimClock clock;
+  TorqueLink link(clock, Eigen::Vector3d(0.0, 0.0, 0.2));
+  WrenchDevice device(false);
+  HapticLoop loop(clock, device, link, loopParameters());
+  for (int k = 0; k < 300; ++k) {
+    loop.tick();
+    clock.advance(kMs);
+  }
+  EXPECT_FALSE(loop.rendersTorque());
+  EXPECT_EQ(device.wrench_commands, 0);
+  EXPECT_EQ(device.force_commands, 300);
+  EXPECT_EQ(link.rendered.torque_world, Eigen::Vector3d::Zero());
+  EXPECT_EQ(link.rendered.measured_torque_world, Eigen::Vector3d(0.0, 0.0, 0.2));
+  const std::vector<std::string> said = log.linesWith("renders no torque", spdlog::level::warn);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0],
+            "operator_station: the robot measures 0.200 N m about the tool point, but device "
+            "'stylus' renders no torque: the torque is dropped");
+}
+
+TEST(OperatorSettings, TheTorqueRenderingKeysAreRead) {
+  const auto errorOf = [&](const std::string& name, const std::string& text) {
+    const std::string path = writeFile(name, text);
+    try {
+      loadOperatorSettings(path);
+    } catch (const ConfigError& e) {
+      return std::string(e.what()).substr(path.size());
+    }
+    return std::string("no error");
+  };
+  const OperatorSettings s = loadOperatorSettings(
+      writeFile("torque.yaml",
+                "rendering:\n  torque_scale: 0.3\n  torque_deadband_nm: 0.01\n"
+                "  max_torque_nm: 0.2\n  torque_engage_below_nm: 0.02\n  ramp_s: 0.4\n"));
+  const ForceRenderingParameters& t = s.loop.torque_rendering;
+  EXPECT_EQ(t.scale, 0.3);
+  EXPECT_EQ(t.deadband_n, 0.01);
+  EXPECT_EQ(t.max_force_n, 0.2);
+  EXPECT_EQ(t.engage_below_n, 0.02);
+  EXPECT_EQ(t.ramp_s, 0.4);  // the force's
+  EXPECT_EQ(errorOf("torque2.yaml", "rendering:\n  torque_scale: -1\n"),
+            ": rendering.torque_scale must be >= 0 (got -1)");
+  EXPECT_EQ(errorOf("torque3.yaml", "rendering:\n  torque_scaling: 1\n"),
+            ": unknown key rendering.torque_scaling (line 2)");
 }
 
 }  // namespace

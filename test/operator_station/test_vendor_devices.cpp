@@ -371,6 +371,46 @@ TEST_F(Touch, CommandedForceArrivesInTheHdFrameSaturatedAndTheWatchdogDropsIt) {
   EXPECT_EQ(device.status().cause, ForceOffCause::kWatchdog);
 }
 
+TEST_F(Touch, ATouchDropsTheTorqueASixDofPhantomRendersItInMilliNewtonMetresInTheHdFrame) {
+  const auto torque = [&] {
+    double t[3];
+    fake.fn<void(double*)>("fakeHdRenderedTorque")(t);
+    return v3(t);
+  };
+  {
+    TouchDevice touch(options());  // three output degrees of freedom: no torque
+    touch.open();
+    EXPECT_FALSE(touch.specs().renders_torque);
+    touch.commandWrench(Eigen::Vector3d(0.3, 0.2, 0.1), Eigen::Vector3d(0.01, 0.0, 0.0));
+    EXPECT_TRUE(eventually([&] { return rendered().isApprox(Eigen::Vector3d(-0.2, 0.1, -0.3)); }));
+    EXPECT_EQ(torque(), Eigen::Vector3d::Zero());
+  }
+  fake.fn<void(int)>("fakeHdSetOutputDof")(6);
+  TouchDevice phantom(options());
+  phantom.open();
+  const DeviceSpecs s = phantom.specs();
+  EXPECT_TRUE(s.renders_torque);
+  EXPECT_DOUBLE_EQ(s.max_torque_nm, 0.048);  // the weakest gimbal axis, 48 mN m
+  // F_h (x forward, y left, z up) -> HD (x right, y up, z toward the operator), N m -> mN m:
+  // (0.01, 0.02, 0.03) N m is (-20, 30, -10) mN m.
+  phantom.commandWrench(Eigen::Vector3d(0.3, 0.2, 0.1), Eigen::Vector3d(0.01, 0.02, 0.03));
+  EXPECT_TRUE(eventually([&] { return torque().isApprox(Eigen::Vector3d(-20, 30, -10), 1e-12); }))
+      << torque().transpose();
+  EXPECT_TRUE(rendered().isApprox(Eigen::Vector3d(-0.2, 0.1, -0.3), 1e-12));
+  // Saturated along itself at 48 mN m; a non-finite torque is refused (zero), the force kept.
+  phantom.commandWrench(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.1));
+  EXPECT_TRUE(eventually([&] { return torque().isApprox(Eigen::Vector3d(0, 48, 0), 1e-12); }))
+      << torque().transpose();
+  phantom.commandWrench(Eigen::Vector3d(0.3, 0.2, 0.1), Eigen::Vector3d(NAN, 0.0, 0.0));
+  EXPECT_TRUE(eventually([&] { return torque() == Eigen::Vector3d::Zero(); }));
+  EXPECT_TRUE(rendered().isApprox(Eigen::Vector3d(-0.2, 0.1, -0.3), 1e-12));
+  // No command for 50 ms: the torque goes off with the force.
+  phantom.commandWrench(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.01, 0.0, 0.0));
+  EXPECT_TRUE(eventually([&] { return torque().norm() > 0; }));
+  EXPECT_TRUE(eventually([&] { return forceOutput() == 0; }));
+  EXPECT_EQ(torque(), Eigen::Vector3d::Zero());
+}
+
 TEST_F(Touch, ForcesGoOffWhenDisabledAndAtClose) {
   TouchDevice device(options());
   device.open();
