@@ -102,13 +102,13 @@ TEST(RobotLinkMonitor, OnlyARobotOfAnotherWireVersionThereIsRefusedAndNamed) {
       s.monitor.line(s.seen(100 * kMs)),
       "robot 'sim' speaks Tether wire version 1: refused, nothing read from it (participant " +
           participant.str() +
-          ", writes tether/sim/wrench); upgrade it to wire version 2; forces faded");
+          ", writes tether/sim/wrench); upgrade it to wire version 3; forces faded");
   EXPECT_STREQ(robotLinkStateName(s.monitor.state()), "wire_version_refused");
   // Its status (same name and type in both versions) arrives and is accepted: still refused.
   EXPECT_EQ(s.run(100 * kMs, 200 * kMs, true, true), RobotLinkState::kWireVersionRefused);
   // Without the refusal's details, the version is still said.
   s.refused_robot = nullptr;
-  EXPECT_NE(s.monitor.line(s.seen(200 * kMs)).find("another Tether wire version than 2: refused"),
+  EXPECT_NE(s.monitor.line(s.seen(200 * kMs)).find("another Tether wire version than 3: refused"),
             std::string::npos);
   // A current robot_server matched as well: the usual states (up: its samples arrive).
   s.matched = 1;

@@ -54,10 +54,10 @@ TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics)
   ASSERT_EQ(target.size(), 1u);
   EXPECT_EQ(
       target[0],
-      "robot_server: refused an operator station speaking Tether wire version 1 (participant " +
+      "robot_server: refused an operator station speaking Tether wire version 2 (participant " +
           guid +
-          ", writes tether/wvsrv/target without the passivity energy fields): upgrade it to "
-          "wire version 2");
+          ", writes tether/wvsrv/target_v2 without the rotational passivity energy fields): "
+          "upgrade it to wire version 3");
   const std::vector<std::string> wrench =
       log.linesWith("tether/wvsrv/wrench_v2", spdlog::level::err);
   ASSERT_EQ(wrench.size(), 1u);
