@@ -28,7 +28,7 @@ rendering:                   # robot F/T force -> device force
   # The torque about the tool point, on a device that renders torque (else dropped, said once);
   # filtered, ramped and faded as the force.
   torque_scale: 0.15         # device N m per robot N m
-  torque_deadband_nm: 0.005
+  torque_deadband_nm: 0.002
   max_torque_nm: 0.5         # the device's own limit replaces it when it gives one
   torque_engage_below_nm: 0.05
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
 #include "operator_station/device/device_factory.hpp"
 
 namespace tether {
@@ -59,6 +61,10 @@ ExperimentWorld::ExperimentWorld(WorldConfig config)
   HapticLoopParameters loop = config_.op.loop;
   loop.hand_always_on = config_.human != nullptr;
   loop_ = std::make_unique<HapticLoop>(clock_, *device_, *link_, loop);
+  if (config_.orientation_target) {
+    ee_rotation_at_start_ = robot_->world().linkPose(ee_link_).rotation;
+    link_->setTargetCompletion([this](tether_TeleopTarget& t) { completeTarget(t); });
+  }
   start_ = clock_.now();
   next_haptic_ = start_;
   holds_at_start_ = server_->counters().holds;
@@ -150,6 +156,21 @@ void ExperimentWorld::advance(TimeNs end, const std::function<bool(const WorldSa
   if (clock_.now() < end) clock_.set(end);
 }
 
+void ExperimentWorld::completeTarget(tether_TeleopTarget& target) const {
+  const DeviceReading& d = loop_->state().device;
+  const Eigen::Matrix3d R_wh =
+      loop_->robotYawFrame().rotation * config_.op.loop.coupling.device_to_robot;
+  const Eigen::Matrix3d R_h = d.orientation.normalized().toRotationMatrix();
+  const Eigen::Quaterniond R_d(R_wh * R_h * R_wh.transpose() * ee_rotation_at_start_);
+  const Eigen::Vector3d omega_d = R_wh * d.angular_velocity_rad_s;
+  target.has_orientation = true;
+  target.orientation_d[0] = R_d.w();
+  target.orientation_d[1] = R_d.x();
+  target.orientation_d[2] = R_d.y();
+  target.orientation_d[3] = R_d.z();
+  for (int i = 0; i < 3; ++i) target.omega_d[i] = omega_d(i);
+}
+
 void ExperimentWorld::record() {
   const TickRecord& tick = server_->lastTick();
   const HapticTickState& op = loop_->state();
@@ -166,6 +187,14 @@ void ExperimentWorld::record() {
                           op.force_device) /
       config_.op.loop.rendering.scale;
   s.drift = Eigen::Vector3d(w.target_drift[0], w.target_drift[1], w.target_drift[2]);
+  s.torque = Eigen::Vector3d(w.torque_world[0], w.torque_world[1], w.torque_world[2]);
+  const double torque_scale = config_.op.loop.torque_rendering.scale;
+  if (torque_scale > 0) {
+    s.torque_rendered_world =
+        deviceToWorldVector(loop_->robotYawFrame(), config_.op.loop.coupling.device_to_robot,
+                            op.torque_device) /
+        torque_scale;
+  }
   s.mode = tick.mode;
   s.operator_known = op.robot_known;
   s.clutch = op.clutch_engaged;

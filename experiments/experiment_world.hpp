@@ -45,6 +45,10 @@ struct WorldConfig {
   double settle_s = 0.5;     // the robot alone (no operator) before the handle is taken
   bool record_cage = false;  // the arm's clearance to the LiDAR cage per sample
   double expected_s = 30.0;  // run time to reserve samples for (beyond it they still record)
+  /// The operator's target carries the handle's orientation (the twist experiments): the end
+  /// effector's orientation when the operator took the handle, turned as the handle has turned
+  /// since (F_h to F_w by the loop's yaw frame and coupling), and the handle's angular velocity.
+  bool orientation_target = false;
 };
 
 /// One server tick. Positions and forces in F_w.
@@ -59,6 +63,10 @@ struct WorldSample {
   Eigen::Vector3d force_rendered_world = Eigen::Vector3d::Zero();
   // The two-port layer: the operator's target as the robot received it - the applied one.
   Eigen::Vector3d drift = Eigen::Vector3d::Zero();
+  // The torque about the tool point fed back, and the one rendered in robot newton metres and F_w
+  // (zero on a device without torque).
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_rendered_world = Eigen::Vector3d::Zero();
   ServerMode mode = ServerMode::kHold;
   bool operator_known = false;  // the haptic loop knows the robot (targets flow)
   bool clutch = false;
@@ -104,6 +112,8 @@ class ExperimentWorld {
  private:
   void advance(TimeNs end, const std::function<bool(const WorldSample&)>* stop, bool* stopped);
   void record();
+  /// The orientation target of a target leaving now (WorldConfig::orientation_target).
+  void completeTarget(tether_TeleopTarget& target) const;
 
   WorldConfig config_;
   SimClock clock_;
@@ -118,6 +128,7 @@ class ExperimentWorld {
   std::uint64_t holds_at_start_ = 0;
   std::uint64_t fade_ticks_ = 0;
   std::vector<WorldSample> samples_;
+  Eigen::Matrix3d ee_rotation_at_start_ = Eigen::Matrix3d::Identity();  // F_w
   // Cage geometry (base frame) and the arm's sphere links.
   BaseCylinder cage_;
   std::vector<std::string> sphere_links_;

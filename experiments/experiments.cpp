@@ -16,7 +16,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Detrended (least-squares line removed) standard deviation of y over x.
+}  // namespace
+
 double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, std::size_t begin,
                     std::size_t end) {
   const std::size_t n = end - begin;
@@ -60,7 +61,6 @@ WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
   return config;
 }
 
-/// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
 Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
   SimClock clock;
   SimSettings s = sim;
@@ -68,8 +68,6 @@ Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
   InProcessRobot robot(s, clock);
   return robot.world().linkPose("ee").translation;
 }
-
-}  // namespace
 
 const char* toString(ContactPush push) {
   switch (push) {

@@ -89,6 +89,15 @@ struct BaseSettings {
 };
 BaseSettings loadBaseSettings(const ExperimentOptions& options);
 
+/// The world of a run in `mode`: the base settings, the options' passivity layer at both ends and
+/// impairment, the robot's target freshness limit raised to the link's delay.
+WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode);
+/// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
+Eigen::Vector3d nominalEndEffector(const SimSettings& sim);
+/// Detrended (least-squares line removed) standard deviation of y over x on [begin, end).
+double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, std::size_t begin,
+                    std::size_t end);
+
 /// Quantile q in [0, 1] of values (linear interpolation between order statistics); NaN if empty.
 double quantile(std::vector<double> values, double q);
 /// Standard deviation (population) of values; 0 for fewer than two.

@@ -41,6 +41,7 @@ std::string InProcessLink::describe() const {
 
 void InProcessLink::publishTarget(const TargetCommand& target) {
   toWire(target, outgoing_);
+  if (complete_target_) complete_target_(outgoing_);
   up_.submit(outgoing_, clock_.now());
   ++counters_.targets_sent;
 }

@@ -12,6 +12,7 @@
 //   link.nextDue();                    // the next target delivery, an event of its own
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -55,6 +56,11 @@ class InProcessLink final : public OperatorLink {
   std::optional<TimeNs> nextDue() const { return up_.nextDue(); }
 
   const InProcessLinkCounters& counters() const { return counters_; }
+  /// Completes each target as it leaves (after the station's own fields): the twist experiments'
+  /// orientation target. Empty: the targets go as the station made them.
+  void setTargetCompletion(std::function<void(tether_TeleopTarget&)> complete) {
+    complete_target_ = std::move(complete);
+  }
   const ImpairmentModel& upModel() const { return up_.model(); }
   const ImpairmentModel& downModel() const { return wrench_down_.model(); }
 
@@ -68,6 +74,7 @@ class InProcessLink final : public OperatorLink {
   ImpairmentStage<tether_WrenchFeedback> wrench_down_;
   ImpairmentStage<tether_RobotStatus> status_down_;
   tether_TeleopTarget outgoing_{};
+  std::function<void(tether_TeleopTarget&)> complete_target_;
   tether_RobotStatus status_{};
   InProcessLinkCounters counters_;
 };

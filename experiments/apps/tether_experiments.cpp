@@ -22,6 +22,7 @@
 #include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
+#include "experiments/twist_contact.hpp"
 #include "protocol/impairment_cli.hpp"
 
 namespace {
@@ -138,6 +139,40 @@ int runPassivitySweep(const ExperimentOptions& o, const std::vector<PassivityCel
   return 0;
 }
 
+/// The twist against a contact at 0 and 25 ms one way, the modes side by side: DIR/twist.md and
+/// DIR/twist.json.
+int runTwistSweep(ExperimentOptions o, const std::string& out) {
+  std::vector<TwistResult> results;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const double delay_ms : {0.0, 25.0}) {
+    o.impairment = LinkImpairment{};
+    o.impairment.up.delay = o.impairment.down.delay = secondsToNs(delay_ms * 1e-3);
+    for (ControllerMode mode : o.modes) {
+      results.push_back(runTwist(o, mode));
+      const TwistResult& r = results.back();
+      std::fprintf(stderr,
+                   "[%6.1f s] twist %2.0f ms %-13s %d/%zu unstable, torque %.3f N m, "
+                   "rendered/measured %.3f (worst %.3f)\n",
+                   since(t0), delay_ms, controllerModeName(mode), r.unstable_trials,
+                   r.trials.size(), r.mean_measured_torque_nm, r.mean_rendered_over_measured,
+                   r.worst_rendered_over_measured);
+    }
+  }
+  std::filesystem::create_directories(out);
+  const std::string table = twistTableMarkdown(results);
+  for (const auto& [name, text] :
+       {std::pair{(std::filesystem::path(out) / "twist.md").string(), table},
+        std::pair{(std::filesystem::path(out) / "twist.json").string(), twistJson(results)}}) {
+    std::FILE* f = std::fopen(name.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + name);
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
+  std::printf("%swrote twist.md and twist.json to %s in %.0f s\n", table.c_str(), out.c_str(),
+              since(t0));
+  return 0;
+}
+
 /// The network-impairment sweep: DIR/table.md and DIR/sweep.png.
 int runImpairmentSweep(const ExperimentOptions& o, bool full, const std::string& out) {
   std::vector<SweepRow> rows;
@@ -210,7 +245,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
-      ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short"}));
+      ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short", "twist"}));
   app.add_option("--trajectory", o.trajectory_csv,
                  "free motion: the operator's intended motion, CSV t,x,y,z[,clutch] in F_h");
   addImpairmentOptions(app, impair);
@@ -221,9 +256,10 @@ int main(int argc, char** argv) {
   app.add_option("--trials", o.contact_trials, "contact trials per mode")
       ->check(CLI::PositiveNumber);
   std::string passivity = "off";
-  app.add_option("--passivity", passivity,
-                 "the passivity layer: off, one_port (at the device) or two_port (both ends)")
-      ->check(CLI::IsMember({"off", "one_port", "two_port"}));
+  CLI::Option* passivity_option =
+      app.add_option("--passivity", passivity,
+                     "the passivity layer: off, one_port (at the device) or two_port (both ends)")
+          ->check(CLI::IsMember({"off", "one_port", "two_port"}));
   std::string contact_push = toString(o.contact_push);
   app.add_option("--contact-push", contact_push,
                  "contact trials: into_surface (goal beyond the surface, the paper's trial) or "
@@ -259,6 +295,13 @@ int main(int argc, char** argv) {
     o.passivity = parsePassivityLayer(passivity);
     o.impairment = impair.parse();
     o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
+    if (sweep == "twist") {
+      if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
+        throw std::invalid_argument("--sweep twist sets the delays itself; drop --impair");
+      // The twist is the rotational passivity axes' experiment: two_port unless told otherwise.
+      if (passivity_option->count() == 0) o.passivity = PassivityLayer::kTwoPort;
+      return runTwistSweep(o, out);
+    }
     if (sweep == "passivity" || sweep == "passivity_short") {
       if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
         throw std::invalid_argument("--sweep sets the impairments itself; drop --impair");

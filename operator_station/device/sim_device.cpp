@@ -21,6 +21,10 @@ SimDevice::SimDevice(Clock& clock, SimDeviceParameters parameters,
       !(parameters_.step_s > 0)) {
     throw std::invalid_argument("sim device: mass, damping and step must be > 0");
   }
+  if (!(parameters_.rotation_inertia_kg_m2 >= 0) ||
+      !(parameters_.rotation_damping_nms_per_rad > 0)) {
+    throw std::invalid_argument("sim device: rotation inertia >= 0 and its damping > 0");
+  }
 }
 
 void SimDevice::open() {
@@ -33,6 +37,7 @@ void SimDevice::open() {
 void SimDevice::close() {
   open_ = false;
   commanded_force_.setZero();
+  commanded_torque_.setZero();
 }
 
 ForceOffCause SimDevice::offCause(double t) const {
@@ -60,6 +65,23 @@ void SimDevice::step(double t) {
   const double mass = parameters_.mass_kg + (human_ ? human_->handMass() : 0.0);
   integrateMassDamper(mass, parameters_.damping_ns_per_m, rendered_force_ + human_force_ + wall,
                       parameters_.step_s, position_, velocity_);
+  if (parameters_.rotation_inertia_kg_m2 > 0) {
+    // The wrist: the same exact step about each axis (the handle's inertia isotropic), the
+    // orientation turned by the step's rotation.
+    rendered_torque_ =
+        offCause(t) == ForceOffCause::kNone ? commanded_torque_ : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d hand =
+        human_ ? human_->torque(t, orientation_, angular_velocity_) : Eigen::Vector3d::Zero();
+    Eigen::Vector3d turned = Eigen::Vector3d::Zero();
+    integrateMassDamper(parameters_.rotation_inertia_kg_m2,
+                        parameters_.rotation_damping_nms_per_rad, rendered_torque_ + hand,
+                        parameters_.step_s, turned, angular_velocity_);
+    if (turned.norm() > 0) {
+      orientation_ =
+          (Eigen::Quaterniond(Eigen::AngleAxisd(turned.norm(), turned.normalized())) * orientation_)
+              .normalized();
+    }
+  }
   // Over-speed latches until the handle is slow again (as the safety of real devices does).
   const double speed = velocity_.norm();
   if (speed > parameters_.max_speed_m_s) over_speed_ = true;
@@ -76,6 +98,11 @@ DeviceReading SimDevice::read() {
   }
   reading.position_m = position_;
   reading.velocity_m_s = velocity_;
+  if (parameters_.rotation_inertia_kg_m2 > 0) {
+    reading.has_orientation = true;
+    reading.orientation = orientation_;
+    reading.angular_velocity_rad_s = angular_velocity_;
+  }
   if (human_ && human_->clutchHeld(sim_time_)) reading.buttons |= 1u << parameters_.clutch_button;
   return reading;
 }
@@ -86,6 +113,14 @@ void SimDevice::commandForce(const Eigen::Vector3d& force_n) {
   const double max = parameters_.specs.max_force_n;
   if (commanded_force_.norm() > max) commanded_force_ *= max / commanded_force_.norm();
   last_command_time_ = nsToSeconds(clock_.now() - t0_);
+}
+
+void SimDevice::commandWrench(const Eigen::Vector3d& force_n, const Eigen::Vector3d& torque_nm) {
+  commandForce(force_n);
+  if (!open_ || !parameters_.specs.renders_torque) return;
+  commanded_torque_ = torque_nm.allFinite() ? torque_nm : Eigen::Vector3d::Zero();
+  const double max = parameters_.specs.max_torque_nm;
+  if (commanded_torque_.norm() > max) commanded_torque_ *= max / commanded_torque_.norm();
 }
 
 void SimDevice::enableForces(bool enable) {

@@ -27,6 +27,11 @@ struct SimDeviceParameters {
   double watchdog_s = 0.05;    // forces off when not commanded for this long
   double step_s = 0.001;       // integration step
   int clutch_button = 0;       // which button the human's clutch presses
+  // The handle's rotation (a wrist): its inertia about the handle (0: no rotation, no orientation
+  // read, no torque rendered) and the damping that stabilizes it; torque is rendered when the
+  // specs say renders_torque.
+  double rotation_inertia_kg_m2 = 0.0;
+  double rotation_damping_nms_per_rad = 0.01;
 };
 
 class SimDevice final : public HapticDevice {
@@ -39,6 +44,7 @@ class SimDevice final : public HapticDevice {
   void close() override;
   DeviceReading read() override;
   void commandForce(const Eigen::Vector3d& force_n) override;
+  void commandWrench(const Eigen::Vector3d& force_n, const Eigen::Vector3d& torque_nm) override;
   void enableForces(bool enable) override;
   DeviceSpecs specs() const override { return parameters_.specs; }
   DeviceStatus status() const override;
@@ -47,6 +53,8 @@ class SimDevice final : public HapticDevice {
   /// The force the device rendered on the handle in the last step (F_h).
   const Eigen::Vector3d& renderedForce() const { return rendered_force_; }
   const Eigen::Vector3d& humanForce() const { return human_force_; }
+  /// The torque the device rendered on the handle in the last step (F_h).
+  const Eigen::Vector3d& renderedTorque() const { return rendered_torque_; }
   /// Starts the handle at position with zero velocity (before open()).
   void setInitialPosition(const Eigen::Vector3d& position) { position_ = position; }
 
@@ -68,6 +76,10 @@ class SimDevice final : public HapticDevice {
   Eigen::Vector3d commanded_force_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d rendered_force_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d human_force_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d angular_velocity_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d commanded_torque_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rendered_torque_ = Eigen::Vector3d::Zero();
 };
 
 /// One exact step of m dv/dt = F - b v with F held constant: returns (x, v) after dt.

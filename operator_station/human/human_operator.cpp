@@ -107,6 +107,20 @@ Eigen::Vector3d HumanOperatorModel::force(double t, const Eigen::Vector3d& x,
   return k * lateral_error - d * v + n * (push_->target_force_n * ramp);
 }
 
+Eigen::Vector3d HumanOperatorModel::torque(double t, const Eigen::Quaterniond& q,
+                                           const Eigen::Vector3d& w) const {
+  if (!twist_) return Eigen::Vector3d::Zero();
+  const TwistParameters& p = *twist_;
+  const bool turning = t >= p.start_s && t < p.start_s + p.duration_s;
+  const double angle_intended = p.rate_rad_s * std::clamp(t - p.start_s, 0.0, p.duration_s);
+  const Eigen::Quaterniond intended(Eigen::AngleAxisd(angle_intended, p.axis));
+  const Eigen::AngleAxisd error(intended * q.conjugate());  // in F_h
+  const double angle = error.angle() > M_PI ? error.angle() - 2.0 * M_PI : error.angle();
+  const Eigen::Vector3d w_intended =
+      turning ? Eigen::Vector3d(p.rate_rad_s * p.axis) : Eigen::Vector3d::Zero();
+  return p.stiffness_nm_per_rad * angle * error.axis() + p.damping_nms_per_rad * (w_intended - w);
+}
+
 bool HumanOperatorModel::clutchHeld(double t) const {
   return trajectory_ ? trajectory_->sample(t).clutch : true;
 }

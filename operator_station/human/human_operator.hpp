@@ -10,6 +10,7 @@
 #include <optional>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "operator_station/human/intended_trajectory.hpp"
 
@@ -45,6 +46,18 @@ struct PushParameters {
   double ramp_s = 0.3;
 };
 
+/// A twist of the wrist: from start_s for duration_s the hand means to turn the handle steadily
+/// about axis (F_h) at rate_rad_s, then holds; it pulls the handle toward that rotation through a
+/// wrist stiffness and damping.
+struct TwistParameters {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit
+  double rate_rad_s = 0.3;
+  double start_s = 0.0;
+  double duration_s = 2.0;
+  double stiffness_nm_per_rad = 2.0;  // a relaxed wrist holding a stylus
+  double damping_nms_per_rad = 0.05;
+};
+
 class HumanOperatorModel {
  public:
   HumanOperatorModel(HandParameters hand, std::unique_ptr<IntendedTrajectory> trajectory);
@@ -55,6 +68,11 @@ class HumanOperatorModel {
   Eigen::Vector3d force(double t, const Eigen::Vector3d& x, const Eigen::Vector3d& v,
                         const Eigen::Vector3d& felt_force);
   bool clutchHeld(double t) const;
+  /// The wrist: from now on the hand also twists the handle (torque()).
+  void setTwist(const TwistParameters& twist) { twist_ = twist; }
+  /// The hand's torque on the handle (F_h) at time t, the handle at orientation q turning at w;
+  /// zero without a twist.
+  Eigen::Vector3d torque(double t, const Eigen::Quaterniond& q, const Eigen::Vector3d& w) const;
   /// The intended position the hand pulls toward (for recording and tests).
   Eigen::Vector3d intendedPosition(double t) const;
   double handMass() const { return hand_.mass_kg; }
@@ -69,6 +87,7 @@ class HumanOperatorModel {
   HandParameters hand_;
   std::unique_ptr<IntendedTrajectory> trajectory_;
   std::optional<PushParameters> push_;
+  std::optional<TwistParameters> twist_;
   std::array<double, 3> grip_phase_{};  // of the grip's three slow components
   std::optional<double> contact_time_;
   Eigen::Vector3d contact_position_ = Eigen::Vector3d::Zero();

@@ -25,7 +25,7 @@ const char* toString(RenderingState state) {
 ForceRenderingParameters defaultTorqueRendering() {
   ForceRenderingParameters p;
   p.scale = 0.15;
-  p.deadband_n = 0.005;
+  p.deadband_n = 0.002;
   p.max_force_n = 0.5;
   p.engage_below_n = 0.05;
   return p;

@@ -24,7 +24,7 @@ struct ForceRenderingParameters {
 };
 
 /// The torque's rendering (the same chain, in N m): scale 0.15 device N m per robot N m, deadband
-/// 0.005 N m, saturated at 0.5 N m, engaged below 0.05 N m.
+/// 0.002 N m, saturated at 0.5 N m, engaged below 0.05 N m.
 ForceRenderingParameters defaultTorqueRendering();
 
 enum class RenderingState {

@@ -534,10 +534,10 @@ TEST(HapticLoop, TheTorqueAboutTheToolPointIsRenderedInTheDeviceFrameScaledAndSa
   EXPECT_TRUE(loop.rendersTorque());
   EXPECT_EQ(device.force_commands, 0);
   EXPECT_EQ(device.wrench_commands, 500);
-  // Scaled by 0.2 (0.0283 N m), less the deadband of 0.005 N m along it: below the device's
+  // Scaled by 0.2 (0.0283 N m), less the deadband of 0.002 N m along it: below the device's
   // 0.03 N m.
   const Eigen::Vector3d tau_h = 0.2 * Eigen::Vector3d(-0.1, 0.05, 0.08);
-  const Eigen::Vector3d expected = tau_h * (1.0 - 0.005 / tau_h.norm());
+  const Eigen::Vector3d expected = tau_h * (1.0 - 0.002 / tau_h.norm());
   EXPECT_LT((device.torque - expected).norm(), 1e-9) << device.torque.transpose();
   // Observers get it back in F_w and robot newton metres, beside what it came from.
   EXPECT_LT((link.rendered.torque_world - expected.norm() / tau_h.norm() * tau_w).norm(), 1e-9);
