@@ -185,3 +185,57 @@ TEST(IntendedTrajectories, SmoothRandomIsSeededAndBounded) {
 
 }  // namespace
 }  // namespace tether
+
+namespace tether {
+namespace {
+
+// The wrist: the hand turns the handle steadily at r about z (stiffness k, damping d), the device's
+// inertia I and damping b with a rendered torque tau. At steady rotation the handle lags the
+// intended angle by (b r - tau) / k.
+TEST(SimDevice, TheHandsSteadyTwistLagsByTheDampingLessTheRenderedTorqueOverTheWristStiffness) {
+  for (const double tau : {0.0, 0.02}) {
+    SimClock clock;
+    SimDeviceParameters p;
+    p.rotation_inertia_kg_m2 = 2e-4;
+    p.rotation_damping_nms_per_rad = 0.01;
+    p.specs.renders_torque = true;
+    p.specs.max_torque_nm = 0.5;
+    auto human = std::make_shared<HumanOperatorModel>(
+        HandParameters{},
+        std::make_unique<SampledTrajectory>(
+            std::vector<SampledTrajectory::Point>{{0.0, Eigen::Vector3d::Zero(), true},
+                                                  {10.0, Eigen::Vector3d::Zero(), true}},
+            "still"));
+    TwistParameters twist;  // 2 N m/rad, 0.05 N m s/rad
+    twist.rate_rad_s = 0.3;
+    twist.start_s = 0.0;
+    twist.duration_s = 5.0;
+    human->setTwist(twist);
+    SimDevice device(clock, p, human);
+    device.open();
+    DeviceReading r;
+    for (int k = 1; k <= 1500; ++k) {
+      device.commandWrench(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, tau));
+      clock.advance(kMs);
+      r = device.read();
+    }
+    ASSERT_TRUE(r.has_orientation);
+    const Eigen::AngleAxisd turned(r.orientation);
+    const double angle = turned.axis().z() > 0 ? turned.angle() : -turned.angle();
+    const double lag = (0.01 * 0.3 - tau) / 2.0;
+    EXPECT_NEAR(angle, 0.3 * 1.5 - lag, 1e-5) << tau;
+    EXPECT_NEAR(r.angular_velocity_rad_s.z(), 0.3, 1e-6);
+    EXPECT_NEAR(device.renderedTorque().z(), tau, 1e-15);
+  }
+  // Without a wrist the handle reads no orientation and renders no torque.
+  SimClock clock;
+  SimDevice plain(clock, SimDeviceParameters{}, nullptr);
+  plain.open();
+  plain.commandWrench(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 0.1));
+  clock.advance(kMs);
+  EXPECT_FALSE(plain.read().has_orientation);
+  EXPECT_EQ(plain.renderedTorque(), Eigen::Vector3d::Zero());
+}
+
+}  // namespace
+}  // namespace tether

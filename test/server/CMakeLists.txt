@@ -79,3 +79,6 @@ target_compile_definitions(test_safe_stop_realtime PRIVATE
   TETHER_REAL_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
   TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>")
 add_dependencies(test_safe_stop_realtime robot_server sim_robot)
+# The wrench's torque about the tool point and the governor's rotational passivity axes (unit).
+tether_add_test(test_robot_port_rotation LABEL unit SOURCES test_robot_port_rotation.cpp
+  DEPS tether_robot_server)
