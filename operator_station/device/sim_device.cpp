@@ -110,6 +110,7 @@ DeviceReading SimDevice::read() {
 void SimDevice::commandForce(const Eigen::Vector3d& force_n) {
   if (!open_) return;
   commanded_force_ = force_n.allFinite() ? force_n : Eigen::Vector3d::Zero();
+  commanded_torque_.setZero();  // a force alone: no torque until commandWrench says one
   const double max = parameters_.specs.max_force_n;
   if (commanded_force_.norm() > max) commanded_force_ *= max / commanded_force_.norm();
   last_command_time_ = nsToSeconds(clock_.now() - t0_);

@@ -39,6 +39,8 @@ TargetSample sampleTarget() {
   s.energy.paired_session = 4;
   s.energy.energy_in = {0.5, 1.5, 2.5};
   s.energy.energy_out = {0.25, 0.0, 1.0};
+  s.energy.energy_rot_in = {0.125, 0.0625, 3.5};
+  s.energy.energy_rot_out = {0.0, 0.75, 0.375};
   return s;
 }
 
@@ -52,6 +54,8 @@ TEST(TargetCodec, RoundTripIsExact) {
   EXPECT_EQ(wire.a_d[2], -3.0);
   EXPECT_EQ(wire.energy_session, 9u);
   EXPECT_EQ(wire.energy_in[2], 2.5);
+  EXPECT_EQ(wire.energy_rot_in[2], 3.5);
+  EXPECT_EQ(wire.energy_rot_out[1], 0.75);
   TargetSample back;
   ASSERT_FALSE(decode(wire, TargetLimits{}, back));
   EXPECT_EQ(back.seq, s.seq);
@@ -72,6 +76,8 @@ TEST(TargetCodec, RoundTripIsExact) {
   EXPECT_EQ(back.energy.paired_session, 4u);
   EXPECT_EQ(back.energy.energy_in, s.energy.energy_in);
   EXPECT_EQ(back.energy.energy_out, s.energy.energy_out);
+  EXPECT_EQ(back.energy.energy_rot_in, s.energy.energy_rot_in);
+  EXPECT_EQ(back.energy.energy_rot_out, s.energy.energy_rot_out);
   // F_w round trips too.
   TargetSample world = s;
   world.frame = TargetFrame::kWorld;
@@ -104,6 +110,10 @@ TEST(TargetCodec, EachMalformedFieldIsRefusedByName) {
        "energy_in"},
       {[](tether_TeleopTarget& m) { m.energy_out[0] = 2e9; }, RejectReason::kOutOfBounds,
        "energy_out"},
+      {[](tether_TeleopTarget& m) { m.energy_rot_in[2] = kNaN; }, RejectReason::kNotANumber,
+       "energy_rot_in"},
+      {[](tether_TeleopTarget& m) { m.energy_rot_out[1] = -0.5; }, RejectReason::kOutOfBounds,
+       "energy_rot_out"},
       // A peer's 7 where the enum has 0 and 1: written as the integer the wire carries (a value
       // outside the enum cannot be made in C++ without undefined behaviour).
       {[](tether_TeleopTarget& m) {

@@ -130,6 +130,14 @@ TEST(ProtocolValidation, NanOutranksInfAndBounds) {
   EXPECT_EQ(checkContent(w, WrenchLimits{}), RejectReason::kOutOfBounds);
   w.force_world[0] = 2000.0;
   EXPECT_EQ(checkContent(w, WrenchLimits{}), std::nullopt);
+  // The rotational passivity energy is checked as the translational.
+  w.energy_rot_in[1] = kNaN;
+  EXPECT_EQ(checkContent(w, WrenchLimits{}), RejectReason::kNotANumber);
+  w.energy_rot_in[1] = -1.0;
+  EXPECT_EQ(checkContent(w, WrenchLimits{}), RejectReason::kOutOfBounds);
+  w.energy_rot_in[1] = 0.0;
+  w.energy_rot_out[0] = kInf;
+  EXPECT_EQ(checkContent(w, WrenchLimits{}), RejectReason::kInfinite);
 }
 
 TEST(ProtocolValidation, JointArraysBeyondNumJointsIgnored) {
