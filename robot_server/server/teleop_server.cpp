@@ -151,9 +151,9 @@ void TeleopServer::tick() {
   } else if (resumed) {
     forced = HoldReason::kTargetSilent;  // none was read meanwhile
   }
-  const AppliedTarget& target = governor_.update(inbox_.newest(), forced, now, measured.ee_position,
-                                                 measured.base, measured.contact_force,
-                                                 measured.contact_torque_tool);
+  const AppliedTarget& target =
+      governor_.update(inbox_.newest(), forced, now, measured.ee_position, measured.base,
+                       measured.contact_force, measured.contact_torque_tool);
   countTarget(target);
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, measured.x, target.state)) reference_.onNewPolicy();
