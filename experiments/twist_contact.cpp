@@ -33,7 +33,7 @@ constexpr double kTorqueDeadband = 0.0005;  // device N m
 constexpr double kWristInertia = 2e-4;       // kg m^2
 constexpr double kWristDamping = 0.005;      // N m s/rad, the device's own
 constexpr double kWristMaxTorque = 0.5;      // N m
-constexpr double kTorqueGrowthFloor = 0.05;  // N m: oscillations below are not growth
+constexpr double kTorqueGrowthFloor = 0.01;  // N m: smaller oscillations are not growth
 
 /// A JSON number (null when not finite).
 std::string num(double v) {

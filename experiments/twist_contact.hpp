@@ -35,7 +35,7 @@ struct TwistTrial {
 };
 
 /// Unstable: the force is (judgeContact(), the steady push's criteria), or |tau|'s detrended
-/// oscillation grows (last 0.5 s > 1.5 x the first and > 0.05 N m), or no contact.
+/// oscillation grows (last 0.5 s > 1.5 x the first and > 0.01 N m), or no contact.
 void judgeTwist(TwistTrial& trial);
 TwistTrial runTwistTrial(const ExperimentOptions& options, ControllerMode mode, std::uint64_t seed);
 
