@@ -244,7 +244,9 @@ int main(int argc, char** argv) {
   app.add_option("--only", only, "run one experiment")
       ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
-  app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
+  app.add_option("--sweep", sweep,
+                 "a sweep instead of the experiments: impairments (full, short), passivity "
+                 "(passivity, passivity_short) or the twist against a contact (twist)")
       ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short", "twist"}));
   app.add_option("--trajectory", o.trajectory_csv,
                  "free motion: the operator's intended motion, CSV t,x,y,z[,clutch] in F_h");
