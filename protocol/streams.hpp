@@ -41,7 +41,7 @@ bool streamCarriesWireVersion(Stream stream);
 const char* streamBaseName(Stream stream);
 
 /// The <stream> part of the topic name: the base name, with "_v<kWireVersion>" for the streams
-/// that carry the wire version ("target_v2", "wrench_v2", "status", ...).
+/// that carry the wire version ("target_v3", "wrench_v3", "status", ...).
 const char* streamName(Stream stream);
 
 /// "tether/<robot>/<stream>". Throws std::invalid_argument naming the robot when it is empty or

@@ -9,9 +9,9 @@ add_dependencies(test_blackbox robot_server sim_robot link_emulator operator_sta
 # under Tether's Cyclone configuration and a user's (domains 215, 216; WebSocket ports 18615,
 # 18616): each log grows by less than 100 kB.
 add_executable(test_log_under_flood test_log_under_flood.cpp)
-target_link_libraries(test_log_under_flood PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(test_log_under_flood PRIVATE tether_protocol nlohmann_json::nlohmann_json GTest::gtest
+                      GTest::gtest_main)
 tether_target_options(test_log_under_flood)
-target_include_directories(test_log_under_flood PRIVATE ${PROJECT_SOURCE_DIR} ${TETHER_GENERATED_DIR})
 target_compile_definitions(test_log_under_flood PRIVATE
   TETHER_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>" TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>"
   TETHER_OPERATOR_STATION_EXE="$<TARGET_FILE:operator_station>"

@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "protocol/streams.hpp"
 #include "test/bridge/session_util.hpp"
 #include "test/protocol/child_process.hpp"
 #include "tether_source_paths.hpp"
@@ -118,8 +119,8 @@ void floodTheSession(int domain, const std::string& environment, const std::stri
 
   // Every stream of tether/sim/, under the names this wire version uses.
   const std::vector<std::string> streams = {
-      "tether::TeleopTarget:tether/sim/target_v2",
-      "tether::WrenchFeedback:tether/sim/wrench_v2",
+      "tether::TeleopTarget:" + topicName("sim", Stream::kTarget),
+      "tether::WrenchFeedback:" + topicName("sim", Stream::kWrench),
       "tether::RobotStatus:tether/sim/status",
       "tether::RobotState:tether/sim/state",
       "tether::JointCommand:tether/sim/command",
