@@ -16,6 +16,11 @@ coupling:                    # x_d = x_d0 + scale * R_rh (x_h - x_h0), in the ro
   target_min_robot: [-0.2, -1.0, 0.0]   # workspace limits on x_d in F_r
   target_max_robot: [1.5, 1.0, 1.5]
   reanchor: last_target      # on clutch-in: last_target (no jump) or end_effector (the paper)
+  orientation: true          # a device with a wrist turns R_d: R_d = Exp(s_R Log(R_rh dR_h R_rh')) R_d0
+  rotation_scale: 1.0        # s_R: robot radians per device radian of the turn since clutch-in
+  send_acceleration: true    # a_d = scale R_rh a_h (the robot uses it with mpc.augment_acceleration)
+  acceleration_cutoff_hz: 10 # a device that measures no acceleration: its velocity differentiated
+                             # and low-passed here, 1 / (2 pi f_c) late (15.9 ms at 10 Hz)
 
 rendering:                   # robot F/T force -> device force
   scale: 0.15                # device N per robot N (stable against the 5 kN/m loopback wall)

@@ -66,6 +66,8 @@ safety:
   max_target_speed: 1.5          # m/s
   workspace_min_robot: [-0.4, -0.8, -0.5]   # box for x_d in the robot's yaw frame (m)
   workspace_max_robot: [1.4, 0.8, 1.2]
+  max_orientation_angle_rad: 1.2 # R_d at most this far from the nominal end-effector orientation
+  max_target_angular_speed: 6.0  # rad/s: omega_d is clamped to it
   state_timeout_s: 0.1           # robot state silent beyond this: no command is sent (the server
                                  # cannot control without it; the driver's own fallback holds)
   log_interval_s: 1.0

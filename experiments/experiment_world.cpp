@@ -157,7 +157,11 @@ void ExperimentWorld::record() {
   s.t = now();
   s.x_cmd = op.target.x_d_world;
   s.x_applied = tick.x_d;
-  s.ee_true = robot_->world().linkPose(ee_link_).translation;
+  const auto ee = robot_->world().linkPose(ee_link_);
+  s.ee_true = ee.translation;
+  s.R_ee_true = ee.rotation;
+  s.has_orientation = op.target.has_orientation;
+  if (s.has_orientation) s.R_cmd = op.target.orientation_d_world.toRotationMatrix();
   const tether_WrenchFeedback& w = server_->wrench();
   s.force = Eigen::Vector3d(w.force_world[0], w.force_world[1], w.force_world[2]);
   s.force_device = op.force_device;

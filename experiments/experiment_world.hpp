@@ -53,7 +53,12 @@ struct WorldSample {
   Eigen::Vector3d x_cmd = Eigen::Vector3d::Zero();      // the operator's newest x_d, as sent
   Eigen::Vector3d x_applied = Eigen::Vector3d::Zero();  // the target the server applied
   Eigen::Vector3d ee_true = Eigen::Vector3d::Zero();    // the simulator's end-effector
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();      // F/T contact force fed back (tool removed)
+  // The orientations: the operator's newest R_d as sent (the identity while it sends none) and
+  // the simulator's end effector.
+  Eigen::Matrix3d R_cmd = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R_ee_true = Eigen::Matrix3d::Identity();
+  bool has_orientation = false;                     // the operator sends an orientation
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // F/T contact force fed back (tool removed)
   Eigen::Vector3d force_device = Eigen::Vector3d::Zero();  // rendered on the handle (F_h)
   // The rendered force in robot newtons and F_w (force_device / rendering scale, rotated).
   Eigen::Vector3d force_rendered_world = Eigen::Vector3d::Zero();

@@ -42,6 +42,17 @@ double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, 
   return std::sqrt(ss / n);
 }
 
+/// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
+Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
+  SimClock clock;
+  SimSettings s = sim;
+  s.block_enabled = false;
+  InProcessRobot robot(s, clock);
+  return robot.world().linkPose("ee").translation;
+}
+
+}  // namespace
+
 WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
   const BaseSettings base = loadBaseSettings(options);
   WorldConfig config;
@@ -59,17 +70,6 @@ WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode) {
       std::max(config.server.safety.target_max_age_s, nsToSeconds(up.delay + 3 * up.jitter) + 0.05);
   return config;
 }
-
-/// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
-Eigen::Vector3d nominalEndEffector(const SimSettings& sim) {
-  SimClock clock;
-  SimSettings s = sim;
-  s.block_enabled = false;
-  InProcessRobot robot(s, clock);
-  return robot.world().linkPose("ee").translation;
-}
-
-}  // namespace
 
 const char* toString(ContactPush push) {
   switch (push) {

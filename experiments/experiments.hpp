@@ -88,6 +88,9 @@ struct BaseSettings {
   OperatorSettings op;
 };
 BaseSettings loadBaseSettings(const ExperimentOptions& options);
+/// One run's world: the base settings in the controller mode, the options' passivity layer and
+/// link impairments.
+WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode);
 
 /// Quantile q in [0, 1] of values (linear interpolation between order statistics); NaN if empty.
 double quantile(std::vector<double> values, double q);

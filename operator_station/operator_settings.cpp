@@ -65,6 +65,12 @@ void readCoupling(const ConfigNode& node, OperatorSettings& s) {
       "must be last_target or end_effector");
   c.reanchor =
       reanchor == "last_target" ? ReanchorSource::kLastTarget : ReanchorSource::kEndEffector;
+  c.orientation = node.getOr<bool>("orientation", c.orientation);
+  c.rotation_scale =
+      node.getOr<double>("rotation_scale", c.rotation_scale, kPositive, "must be > 0");
+  c.send_acceleration = node.getOr<bool>("send_acceleration", c.send_acceleration);
+  c.acceleration_cutoff_hz = node.getOr<double>("acceleration_cutoff_hz", c.acceleration_cutoff_hz,
+                                                kPositive, "must be > 0");
 }
 
 void readRendering(const ConfigNode& node, OperatorSettings& s) {

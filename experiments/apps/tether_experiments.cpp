@@ -1,12 +1,14 @@
 // tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
-//   tether_experiments --out DIR [--only free_motion|contact|constraint]
+//   tether_experiments --out DIR [--only free_motion|contact|constraint|orientation|acceleration]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity LAYER]
 //                      [--contact-push into_surface|felt_contact_ramp] [--contact-speed M/S]
 //   tether_experiments --sweep full|short --out DIR [--modes augmented] [--duration S]
 // Writes DIR/results.json, DIR/details.json and CSV traces, and prints the table; --sweep runs
-// the network-impairment sweep instead and writes DIR/table.md and DIR/sweep.png.
+// the network-impairment sweep instead and writes DIR/table.md and DIR/sweep.png. The extensions
+// run only when named: --only orientation (DIR/orientation.json), --only acceleration
+// (DIR/acceleration.json, each mode without and with a_d).
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +21,7 @@
 
 #include "common/config.hpp"
 #include "common/log.hpp"
+#include "experiments/extension_experiments.hpp"
 #include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
@@ -165,8 +168,44 @@ int runImpairmentSweep(const ExperimentOptions& o, bool full, const std::string&
   return 0;
 }
 
+/// The extensions' experiments (--only orientation | acceleration), each mode side by side.
+int runExtension(const ExperimentOptions& o, const std::string& only, const std::string& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> files;
+  std::string table;
+  if (only == "orientation") {
+    OrientationMotion motion;
+    std::vector<OrientationResult> results;
+    for (ControllerMode mode : o.modes) {
+      results.push_back(runOrientation(o, mode, motion));
+      std::fprintf(stderr, "[%6.1f s] orientation %-13s median angle %.4f rad\n", since(t0),
+                   controllerModeName(mode), results.back().median_angle_rad);
+    }
+    files = writeOrientationResults(results, motion, out);
+    table = orientationTable(results);
+  } else {
+    ReversalMotion motion;
+    std::vector<ReversalResult> results;
+    for (ControllerMode mode : o.modes) {
+      for (bool a_d : {false, true}) {
+        results.push_back(runReversals(o, mode, a_d, motion));
+        std::fprintf(stderr,
+                     "[%6.1f s] reversals   %-13s a_d %-3s median %.4f m, overshoot %.4f m\n",
+                     since(t0), controllerModeName(mode), a_d ? "yes" : "no",
+                     results.back().median_error_m, results.back().mean_overshoot_m);
+      }
+    }
+    files = writeReversalResults(results, motion, out);
+    table = reversalTable(results);
+  }
+  std::printf("%swrote %zu files to %s in %.1f s\n", table.c_str(), files.size(), out.c_str(),
+              since(t0));
+  return 0;
+}
+
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
 int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out) {
+  if (only == "orientation" || only == "acceleration") return runExtension(o, only, out);
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -207,7 +246,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--only", only, "run one experiment")
-      ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
+      ->check(
+          CLI::IsMember({"free_motion", "contact", "constraint", "orientation", "acceleration"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
       ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short"}));

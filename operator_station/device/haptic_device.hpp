@@ -40,6 +40,10 @@ struct DeviceReading {
   bool has_orientation = false;
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();   // handle in F_h
   Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();  // F_h
+  /// Whether the device knows the handle's acceleration (the simulated device, from its
+  /// dynamics); when false the haptic loop estimates it from the velocity.
+  bool has_acceleration = false;
+  Eigen::Vector3d acceleration_m_s2 = Eigen::Vector3d::Zero();  // F_h
 };
 
 class HapticDevice {

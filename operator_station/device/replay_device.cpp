@@ -21,6 +21,9 @@ DeviceReading ReplayDevice::read() {
   reading.position_m = s.position;
   reading.velocity_m_s = s.velocity;
   reading.buttons = s.clutch ? 1u : 0u;
+  reading.has_orientation = s.has_orientation;
+  reading.orientation = s.orientation;
+  reading.angular_velocity_rad_s = s.angular_velocity;
   return reading;
 }
 

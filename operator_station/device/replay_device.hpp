@@ -1,6 +1,7 @@
 #pragma once
 // A device whose handle follows a recorded trajectory exactly (no dynamics, no force output):
-// for tests and for replaying a session's operator motion against a robot.
+// for tests and for replaying a session's operator motion against a robot. A trajectory with
+// quaternion columns gives the handle an orientation (slerp between samples).
 
 #include "common/clock.hpp"
 #include "operator_station/device/haptic_device.hpp"

@@ -58,8 +58,10 @@ void SimDevice::step(double t) {
            parameters_.wall_damping_ns_per_m * n.dot(velocity_) * n;
   }
   const double mass = parameters_.mass_kg + (human_ ? human_->handMass() : 0.0);
-  integrateMassDamper(mass, parameters_.damping_ns_per_m, rendered_force_ + human_force_ + wall,
-                      parameters_.step_s, position_, velocity_);
+  const Eigen::Vector3d force = rendered_force_ + human_force_ + wall;
+  integrateMassDamper(mass, parameters_.damping_ns_per_m, force, parameters_.step_s, position_,
+                      velocity_);
+  acceleration_ = (force - parameters_.damping_ns_per_m * velocity_) / mass;
   // Over-speed latches until the handle is slow again (as the safety of real devices does).
   const double speed = velocity_.norm();
   if (speed > parameters_.max_speed_m_s) over_speed_ = true;
@@ -76,7 +78,15 @@ DeviceReading SimDevice::read() {
   }
   reading.position_m = position_;
   reading.velocity_m_s = velocity_;
+  reading.has_acceleration = true;
+  reading.acceleration_m_s2 = acceleration_;
   if (human_ && human_->clutchHeld(sim_time_)) reading.buttons |= 1u << parameters_.clutch_button;
+  if (human_ && parameters_.wrist) {
+    const IntendedSample intended = human_->intended(sim_time_);
+    reading.has_orientation = intended.has_orientation;
+    reading.orientation = intended.orientation;
+    reading.angular_velocity_rad_s = intended.angular_velocity;
+  }
   return reading;
 }
 

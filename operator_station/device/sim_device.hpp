@@ -2,7 +2,8 @@
 // The simulated haptic device: the paper's device model M dv_h/dt + C v_h = f_hf + f_hu + B v_h
 // (gravity pre-compensated, B a stabilizing damping -b I), with a constant isotropic mass so that
 // C = 0, driven by the human-operator model. It advances to the clock's time on every read(), in
-// fixed steps, integrating each step exactly for the forces held over it.
+// fixed steps, integrating each step exactly for the forces held over it. Its wrist is a passive
+// gimbal that the hand turns as it means to (the intended orientation, exactly).
 
 #include <memory>
 
@@ -27,6 +28,9 @@ struct SimDeviceParameters {
   double watchdog_s = 0.05;    // forces off when not commanded for this long
   double step_s = 0.001;       // integration step
   int clutch_button = 0;       // which button the human's clutch presses
+  /// The wrist: the reading carries the handle's orientation when the operator's motion has one
+  /// (a motion without an orientation leaves the device position-only).
+  bool wrist = true;
 };
 
 class SimDevice final : public HapticDevice {
@@ -68,6 +72,7 @@ class SimDevice final : public HapticDevice {
   Eigen::Vector3d commanded_force_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d rendered_force_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d human_force_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration_ = Eigen::Vector3d::Zero();  // at the end of the last step
 };
 
 /// One exact step of m dv/dt = F - b v with F held constant: returns (x, v) after dt.

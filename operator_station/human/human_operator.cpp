@@ -80,6 +80,16 @@ Eigen::Vector3d HumanOperatorModel::intendedPosition(double t) const {
          std::min(push_->max_travel_m, push_->approach_speed_m_s * std::max(0.0, t));
 }
 
+IntendedSample HumanOperatorModel::intended(double t) const {
+  if (trajectory_) return trajectory_->sample(t);
+  IntendedSample s;
+  s.position = intendedPosition(t);
+  const bool travelling =
+      !contact_time_ && push_->approach_speed_m_s * std::max(0.0, t) < push_->max_travel_m;
+  if (travelling) s.velocity = push_->direction * push_->approach_speed_m_s;
+  return s;
+}
+
 Eigen::Vector3d HumanOperatorModel::force(double t, const Eigen::Vector3d& x,
                                           const Eigen::Vector3d& v,
                                           const Eigen::Vector3d& felt_force) {

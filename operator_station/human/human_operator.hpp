@@ -57,6 +57,9 @@ class HumanOperatorModel {
   bool clutchHeld(double t) const;
   /// The intended position the hand pulls toward (for recording and tests).
   Eigen::Vector3d intendedPosition(double t) const;
+  /// The whole intended sample at t: position, velocity, acceleration and, for a motion with an
+  /// orientation, the wrist's (approach-and-push: the approach, no orientation).
+  IntendedSample intended(double t) const;
   double handMass() const { return hand_.mass_kg; }
   /// The grip factor at time t (stiffness and damping are the hand's times this).
   double gripFactor(double t) const;

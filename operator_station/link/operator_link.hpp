@@ -6,6 +6,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "common/clock.hpp"
 #include "common/se3.hpp"
@@ -13,12 +14,19 @@
 
 namespace tether {
 
-/// The paper's target (x_d, v_d) in F_w, as the operator sends it at the haptic rate.
+/// The paper's target (x_d, v_d) in F_w, as the operator sends it at the haptic rate, with the
+/// extensions of its discussion: the orientation R_d and angular velocity omega_d (a device with
+/// a wrist) and the acceleration a_d.
 struct TargetCommand {
   std::uint64_t seq = 0;
   TimeNs stamp_ns = 0;
   Eigen::Vector3d x_d_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_d_world = Eigen::Vector3d::Zero();
+  bool has_orientation = false;
+  Eigen::Quaterniond orientation_d_world = Eigen::Quaterniond::Identity();  // R_d
+  Eigen::Vector3d omega_d_world = Eigen::Vector3d::Zero();                  // [rad/s]
+  bool has_acceleration = false;
+  Eigen::Vector3d a_d_world = Eigen::Vector3d::Zero();  // [m/s^2]
   bool clutch_engaged = false;
   EnergyPacket energy;  // the operator port's two-port passivity counters (session 0: layer off)
 };
@@ -42,6 +50,7 @@ struct RobotPoseSample {
   TimeNs received_ns = 0;
   Transform base_world;
   Eigen::Vector3d ee_world = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ee_rotation_world = Eigen::Matrix3d::Identity();
   bool running = false;
 };
 

@@ -14,7 +14,19 @@ void toWire(const TargetCommand& target, tether_TeleopTarget& out) {
     out.x_d[i] = target.x_d_world(i);
     out.v_d[i] = target.v_d_world(i);
   }
-  out.orientation_d[0] = 1.0;
+  out.has_orientation = target.has_orientation;
+  const Eigen::Quaterniond& q = target.orientation_d_world;
+  out.orientation_d[0] = target.has_orientation ? q.w() : 1.0;
+  if (target.has_orientation) {
+    out.orientation_d[1] = q.x();
+    out.orientation_d[2] = q.y();
+    out.orientation_d[3] = q.z();
+    for (int i = 0; i < 3; ++i) out.omega_d[i] = target.omega_d_world(i);
+  }
+  out.has_acceleration = target.has_acceleration;
+  if (target.has_acceleration) {
+    for (int i = 0; i < 3; ++i) out.a_d[i] = target.a_d_world(i);
+  }
   putEnergyPacket(target.energy, out);
 }
 
@@ -44,6 +56,9 @@ RobotPoseSample robotPoseFromWire(const tether_RobotStatus& m, TimeNs received) 
       Eigen::Vector3d(base.position[0], base.position[1], base.position[2]);
   out.ee_world = Eigen::Vector3d(m.ee_pose_world.position[0], m.ee_pose_world.position[1],
                                  m.ee_pose_world.position[2]);
+  const auto& ee = m.ee_pose_world.orientation;
+  const Eigen::Quaterniond q_ee(ee[0], ee[1], ee[2], ee[3]);
+  out.ee_rotation_world = q_ee.normalized().toRotationMatrix();
   out.running = m.mode == tether_ROBOT_MODE_RUNNING;
   return out;
 }

@@ -8,13 +8,13 @@
 
 namespace tether {
 
-/// The target as a TeleopTarget in F_w (no orientation or acceleration extension).
+/// The target as a TeleopTarget in F_w, its orientation and acceleration when it has them.
 void toWire(const TargetCommand& target, tether_TeleopTarget& out);
 /// What the device rendered as an OperatorRendered (the observer stream).
 void toWire(const RenderedForce& rendered, tether_OperatorRendered& out);
 /// A received wrench, stamped with the operator clock's time of reception.
 WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs received);
-/// The robot's base pose and end effector from a received status.
+/// The robot's base pose and end-effector pose from a received status.
 RobotPoseSample robotPoseFromWire(const tether_RobotStatus& m, TimeNs received);
 
 }  // namespace tether

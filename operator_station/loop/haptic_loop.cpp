@@ -20,6 +20,8 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
       t0_(clock.now()),
       clutch_(parameters.clutch_mode),
       coupling_(parameters.coupling),
+      orientation_(parameters.coupling),
+      acceleration_(1.0 / parameters.rate_hz, parameters.coupling.acceleration_cutoff_hz),
       renderer_(parameters.rendering),
       shaping_(parameters.contact_shaping) {
   if (!(parameters_.rate_hz > 0)) throw std::invalid_argument("haptic loop: rate must be > 0");
@@ -61,7 +63,11 @@ void HapticLoop::tick() {
   if (link_.takeRobotPose(pose_)) {
     T_wr_ = yawFrame(pose_.base_world);
     state_.ee_world = pose_.ee_world;
-    if (!state_.robot_known) coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
+    ee_rotation_world_ = pose_.ee_rotation_world;
+    if (!state_.robot_known) {
+      coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
+      orientation_.reset(T_wr_.rotation.transpose() * ee_rotation_world_);
+    }
     state_.robot_known = true;
   }
   if (!state_.robot_known) {
@@ -77,6 +83,11 @@ void HapticLoop::tick() {
   state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
   if (clutch_.justEngaged()) {
     coupling_.engage(state_.device.position_m, worldToRobotPoint(T_wr_, state_.ee_world));
+    if (state_.device.has_orientation && parameters_.coupling.orientation) {
+      orientation_.engage(state_.device.orientation,
+                          T_wr_.rotation.transpose() * ee_rotation_world_);
+    }
+    acceleration_.reset();
     ++counters_.clutch_engagements;
   }
   const TargetRobotFrame& target =
@@ -86,6 +97,8 @@ void HapticLoop::tick() {
   hand_x_d_world_ = robotToWorldPoint(T_wr_, target.x_d);
   state_.target.x_d_world = hand_x_d_world_;
   state_.target.v_d_world = T_wr_.rotation * target.v_d;
+  coupleOrientation();
+  coupleAcceleration(target);
   if (two_port_) {
     shaping_.update(hand_x_d_world_, T_wr_.rotation * target.v_d,
                     have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero(), round_trip_s_,
@@ -146,6 +159,50 @@ void HapticLoop::tick() {
   counters_.max_force_n = std::max(counters_.max_force_n, command.norm());
   counters_.sum_force_n += command.norm();
   record();
+}
+
+void HapticLoop::coupleOrientation() {
+  // A device without a wrist (or orientation off) sends none: the robot keeps its fixed one.
+  TargetCommand& out = state_.target;
+  const bool engaged = state_.clutch_engaged && state_.device.has_orientation;
+  const OrientationTargetRobotFrame& r =
+      orientation_.update(state_.device.orientation, state_.device.angular_velocity_rad_s, engaged);
+  out.has_orientation = parameters_.coupling.orientation && orientation_.anchored();
+  if (!out.has_orientation) return;
+  out.orientation_d_world = Eigen::Quaterniond(T_wr_.rotation * r.R_d).normalized();
+  out.omega_d_world = T_wr_.rotation * r.omega_d;
+}
+
+void HapticLoop::coupleAcceleration(const TargetRobotFrame& target) {
+  TargetCommand& out = state_.target;
+  out.has_acceleration = parameters_.coupling.send_acceleration;
+  if (!out.has_acceleration) return;
+  const DeviceReading& d = state_.device;
+  if (!said_acceleration_source_) {
+    said_acceleration_source_ = true;
+    if (d.has_acceleration) {
+      spdlog::info("operator_station: a_d is the device's own handle acceleration (no delay)");
+    } else {
+      spdlog::info(
+          "operator_station: the device measures no acceleration: a_d is its velocity "
+          "differentiated and low-passed at {} Hz, {:.1f} ms late",
+          parameters_.coupling.acceleration_cutoff_hz, 1e3 * acceleration_.delaySeconds());
+    }
+  }
+  const Eigen::Vector3d a_h =
+      d.has_acceleration ? d.acceleration_m_s2 : acceleration_.update(d.velocity_m_s);
+  Eigen::Vector3d a_r = Eigen::Vector3d::Zero();
+  if (state_.clutch_engaged) {
+    a_r = parameters_.coupling.scale * (parameters_.coupling.device_to_robot * a_h);
+    const CouplingParameters& c = parameters_.coupling;
+    for (int i = 0; i < 3; ++i) {
+      // Held at a workspace limit: the target does not accelerate along this axis.
+      const bool held =
+          target.x_d(i) == c.target_min_robot(i) || target.x_d(i) == c.target_max_robot(i);
+      if (held) a_r(i) = 0.0;
+    }
+  }
+  out.a_d_world = T_wr_.rotation * a_r;
 }
 
 Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool new_wrench,

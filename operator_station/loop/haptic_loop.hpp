@@ -1,6 +1,7 @@
 #pragma once
 // One tick of the operator station at the haptic rate:
-//   device.read -> clutch -> coupling x_d, v_d in F_r -> F_w with the robot's yaw frame -> send
+//   device.read -> clutch -> coupling x_d, v_d (R_d, omega_d, a_d) in F_r -> F_w with the robot's
+//   yaw frame -> send
 //   -> newest wrench -> F_w to F_h -> force rendering -> passivity layer (one-port at the device,
 //   or the operator side of the two-port TDPA) -> device force.
 // The loop never waits on the network; it allocates nothing per tick once running.
@@ -13,6 +14,7 @@
 #include "common/csv_recorder.hpp"
 #include "operator_station/device/haptic_device.hpp"
 #include "operator_station/link/operator_link.hpp"
+#include "operator_station/teleop/acceleration_estimate.hpp"
 #include "operator_station/teleop/clutch.hpp"
 #include "operator_station/teleop/contact_shaping.hpp"
 #include "operator_station/teleop/force_rendering.hpp"
@@ -93,6 +95,9 @@ class HapticLoop {
  private:
   void record();
   bool handOn() const;
+  /// Steps 4-5 beyond the position: R_d, omega_d and a_d of this tick into state_.target (F_w).
+  void coupleOrientation();
+  void coupleAcceleration(const TargetRobotFrame& target);
   /// The passivity layer on the device force of this tick (F_h, device newtons).
   Eigen::Vector3d applyPassivity(const Eigen::Vector3d& command, bool new_wrench, TimeNs now);
 
@@ -104,6 +109,10 @@ class HapticLoop {
   TimeNs t0_;
   ClutchState clutch_;
   PositionCoupling coupling_;
+  OrientationCoupling orientation_;
+  AccelerationEstimate acceleration_;
+  bool said_acceleration_source_ = false;
+  Eigen::Matrix3d ee_rotation_world_ = Eigen::Matrix3d::Identity();
   ForceRenderer renderer_;
   std::optional<PassivityController> passivity_;
   std::optional<OperatorPortPassivity> two_port_;

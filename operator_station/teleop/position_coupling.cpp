@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "common/rotations.hpp"
+
 namespace tether {
 
 PositionCoupling::PositionCoupling(CouplingParameters parameters) : parameters_(parameters) {
@@ -12,6 +14,9 @@ PositionCoupling::PositionCoupling(CouplingParameters parameters) : parameters_(
   }
   if ((parameters_.target_min_robot.array() > parameters_.target_max_robot.array()).any()) {
     throw std::invalid_argument("position coupling: workspace limits min must be <= max");
+  }
+  if (!(parameters_.rotation_scale > 0)) {
+    throw std::invalid_argument("position coupling: rotation_scale must be > 0");
   }
 }
 
@@ -45,6 +50,48 @@ const TargetRobotFrame& PositionCoupling::update(const Eigen::Vector3d& x_h,
       target_.limited = true;
     }
   }
+  return target_;
+}
+
+OrientationCoupling::OrientationCoupling(CouplingParameters parameters) : parameters_(parameters) {
+  if (!(parameters_.rotation_scale > 0)) {
+    throw std::invalid_argument("orientation coupling: rotation_scale must be > 0");
+  }
+}
+
+void OrientationCoupling::reset(const Eigen::Matrix3d& R_d_robot) {
+  target_ = {};
+  target_.R_d = R_d_robot;
+  R_d0_ = R_d_robot;
+  anchored_ = false;
+}
+
+void OrientationCoupling::engage(const Eigen::Quaterniond& R_h, const Eigen::Matrix3d& ee_robot) {
+  R_h0_ = R_h.normalized().toRotationMatrix();
+  R_d0_ = parameters_.reanchor == ReanchorSource::kLastTarget ? target_.R_d : ee_robot;
+  anchored_ = true;
+}
+
+const OrientationTargetRobotFrame& OrientationCoupling::update(const Eigen::Quaterniond& R_h,
+                                                               const Eigen::Vector3d& omega_h,
+                                                               bool engaged) {
+  if (!engaged || !anchored_) {
+    target_.omega_d.setZero();
+    return target_;
+  }
+  const Eigen::Matrix3d& R_rh = parameters_.device_to_robot;
+  const double s = parameters_.rotation_scale;
+  const Eigen::Matrix3d turn =
+      R_rh * (R_h.normalized().toRotationMatrix() * R_h0_.transpose()) * R_rh.transpose();
+  const Eigen::Vector3d omega_r = R_rh * omega_h;
+  if (s == 1.0) {
+    target_.R_d = turn * R_d0_;
+    target_.omega_d = omega_r;
+    return target_;
+  }
+  const Eigen::Vector3d phi = so3Log(turn);
+  target_.R_d = so3Exp(s * phi) * R_d0_;
+  target_.omega_d = s * (so3LeftJacobian(s * phi) * (so3LeftJacobianInverse(phi) * omega_r));
   return target_;
 }
 

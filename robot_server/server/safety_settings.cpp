@@ -1,5 +1,6 @@
 #include "robot_server/server/safety_settings.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace tether {
@@ -22,6 +23,9 @@ constexpr SettingsField<SafetySettings> kFields[] = {
     {"max_target_speed", &S::max_target_speed, Bound::positive()},
     {"workspace_min_robot", &S::workspace_min_robot},
     {"workspace_max_robot", &S::workspace_max_robot},
+    {"max_orientation_angle_rad", &S::max_orientation_angle_rad,
+     Bound::within(0.0, M_PI, "must be within [0, pi] rad")},
+    {"max_target_angular_speed", &S::max_target_angular_speed, Bound::positive()},
     {"state_timeout_s", &S::state_timeout_s, Bound::positive()},
     {"log_interval_s", &S::log_interval_s, Bound::positive()},
     {"lower_after_s", &S::lower_after_s, Bound::nonNegative()},

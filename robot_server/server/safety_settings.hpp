@@ -28,6 +28,10 @@ struct SafetySettings {
   /// Workspace of x_d in the robot's yaw frame F_r (origin at the base): clamped to the box.
   Eigen::Vector3d workspace_min_robot = Eigen::Vector3d(-0.4, -0.8, -0.5);
   Eigen::Vector3d workspace_max_robot = Eigen::Vector3d(1.4, 0.8, 1.2);
+  /// The orientation target (mpc.augment_orientation): R_d at most this angle from the nominal
+  /// end-effector orientation (clamped along the geodesic), omega_d at most this fast.
+  double max_orientation_angle_rad = 1.2;
+  double max_target_angular_speed = 6.0;  // rad/s
   double state_timeout_s = 0.05;  // robot state silent beyond this: no command (the driver holds)
   double log_interval_s = 1.0;    // rate limit of repeated warnings
   StopBehaviour stop = StopBehaviour::kSafe;

@@ -150,7 +150,8 @@ void ServerStatus::fill(tether_RobotStatus& status, ControllerMode mode, const M
   status.stamp_ns = now;
   status.mode = wireMode(s.tick.mode);
   status.controller_mode = wireMode(mode);
-  toPose(s.tick.ee_position, Eigen::Quaterniond::Identity(), status.ee_pose_world);
+  toPose(s.tick.ee_position, Eigen::Quaterniond(s.tick.ee_rotation).normalized(),
+         status.ee_pose_world);
   toPose(s.tick.base_position, s.observed.base_orientation, status.base_pose_world);
   if (mpc != nullptr) {
     updateMpcRate(*mpc, now);

@@ -60,8 +60,9 @@ struct TickRecord {
   HoldReason hold_reason = HoldReason::kNoOperator;
   Eigen::Vector3d x_d = Eigen::Vector3d::Zero();  // applied target (F_w)
   Eigen::Vector3d v_d = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();   // measured (F_w)
-  Eigen::Vector3d ee_reference = Eigen::Vector3d::Zero();  // where the WBC's reference puts it
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();      // measured (F_w)
+  Eigen::Matrix3d ee_rotation = Eigen::Matrix3d::Identity();  // measured (F_w)
+  Eigen::Vector3d ee_reference = Eigen::Vector3d::Zero();     // where the WBC's reference puts it
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();
   double base_yaw = 0.0;                                    // rad
   Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();  // F/T, tool weight removed (F_w)

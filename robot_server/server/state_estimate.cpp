@@ -75,6 +75,7 @@ void StateEstimator::updateKinematics() {
   }
   updateFramePlacements(m, data_);
   s.ee_position = data_.frame_placement[ee_frame_].translation;
+  s.ee_rotation = data_.frame_placement[ee_frame_].rotation;
   for (std::size_t k = 0; k < foot_frames_.size(); ++k) {
     s.feet.col(static_cast<Eigen::Index>(k)) = data_.frame_placement[foot_frames_[k]].translation;
   }

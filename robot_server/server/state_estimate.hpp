@@ -23,6 +23,7 @@ struct MeasuredState {
   Eigen::VectorXd q, v;  // floating base as position + ZYX Euler angles (yaw unwrapped), v = dq/dt
   Eigen::VectorXd x;     // the MPC's state: (h_com, q) for a floating base, q for a fixed one
   Eigen::Vector3d ee_position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ee_rotation = Eigen::Matrix3d::Identity();
   YawFrame base;          // the base position and yaw (zero for a fixed base)
   Eigen::Matrix3Xd feet;  // per foot, its position
   Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();   // at the F/T sensor, tool removed

@@ -84,7 +84,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
   state.v_d = v;
   if (shape_extras_) {
     const bool as_sent = !applied_.clamped && s == 1.0 && !applied_.passivity_limited;
-    state.extras = operatorExtras(frame, as_sent, s);
+    state.extras = operatorExtras(frame, as_sent, s, now);
   }
   applied_.seq = target_.sample.seq;
   applied_.stamp = target_.sample.stamp_ns;
@@ -210,7 +210,26 @@ double TargetGovernor::blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v)
   return s;
 }
 
-TargetExtras TargetGovernor::operatorExtras(const YawFrame& frame, bool as_sent, double s) const {
+bool TargetGovernor::clampOrientation(TargetExtras& extras) const {
+  bool clamped = false;
+  const double angle = extras.theta_d.norm();
+  if (angle > safety_.max_orientation_angle_rad) {
+    // theta_d is the turn from the nominal orientation: shortened along the same geodesic, and
+    // held there (no angular velocity) as a position held at the workspace's face.
+    extras.theta_d *= safety_.max_orientation_angle_rad / angle;
+    extras.omega_d.setZero();
+    clamped = true;
+  }
+  const double speed = extras.omega_d.norm();
+  if (speed > safety_.max_target_angular_speed) {
+    extras.omega_d *= safety_.max_target_angular_speed / speed;
+    clamped = true;
+  }
+  return clamped;
+}
+
+TargetExtras TargetGovernor::operatorExtras(const YawFrame& frame, bool as_sent, double s,
+                                            TimeNs now) {
   // mpc.augment_*: a_d only while the sample is followed as sent (dropped when clamped or
   // blending); the orientation blends in along the geodesic from the held one, omega_d alike.
   const TargetSample& op = target_.sample;
@@ -219,6 +238,16 @@ TargetExtras TargetGovernor::operatorExtras(const YawFrame& frame, bool as_sent,
   TargetExtras extras =
       targetExtras(rotation_ref_, op.has_acceleration && as_sent, R_f * op.a_d, op.has_orientation,
                    Eigen::Quaterniond(R_f) * op.orientation_d, R_f * op.omega_d);
+  if (op.has_orientation && clampOrientation(extras)) {
+    extras.a_d.setZero();
+    if (!applied_.clamped && warn_throttle_.allow(now)) {
+      spdlog::warn(
+          "robot_server: target #{} orientation clamped to {:.2f} rad from the nominal / "
+          "{:.1f} rad/s",
+          op.seq, safety_.max_orientation_angle_rad, safety_.max_target_angular_speed);
+    }
+    applied_.clamped = true;
+  }
   if (s < 1.0) {
     const Eigen::Matrix3d R_from = so3Exp(theta_blend_from_);
     const Eigen::Matrix3d R_op = so3Exp(extras.theta_d);

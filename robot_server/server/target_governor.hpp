@@ -93,7 +93,10 @@ class TargetGovernor {
   void resume(TimeNs now);
   /// Into s of the resume blend (1: the operator's target as it is).
   double blend(TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);
-  TargetExtras operatorExtras(const YawFrame& frame, bool as_sent, double s) const;
+  TargetExtras operatorExtras(const YawFrame& frame, bool as_sent, double s, TimeNs now);
+  /// The orientation target within safety.max_orientation_angle_rad of the nominal and the
+  /// angular speed limit; returns whether it clamped.
+  bool clampOrientation(TargetExtras& extras) const;
   /// The two-port layer on the governed target x, v (F_w): the applied target and its velocity.
   void applyPassivity(const Eigen::Vector3d& contact_force, Eigen::Vector3d& x, Eigen::Vector3d& v);
 

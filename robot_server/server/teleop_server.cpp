@@ -201,6 +201,7 @@ void TeleopServer::recordMeasurement(bool fresh) {
   if (!fresh) return;
   const MeasuredState& measured = estimator_.state();
   last_.ee_position = measured.ee_position;
+  last_.ee_rotation = measured.ee_rotation;
   last_.base_position = measured.base.origin;
   last_.base_yaw = measured.base.yaw;
   last_.contact_force = measured.contact_force;
