@@ -104,7 +104,11 @@ mpc:
   threads: 2                 # workers of the LQ approximation
   oracle_iterations: 30      # oracle (benchmark only): iterations per WBC tick
   augment_acceleration: false  # a_d as a further augmented state (the target's acceleration)
-  augment_orientation: false   # (theta_d, omega_d): the end-effector orientation target, 6-DoF
+  acceleration_decay_s: 0.1    # ... predicted to decay over the horizon with this time constant
+                               # (0: held; a held a_d carries the prediction metres away in 1 s)
+  augment_orientation: true    # (theta_d, omega_d): the end-effector orientation target, 6-DoF,
+                               # followed when the operator sends one; a position-only operator
+                               # keeps the fixed orientation (the same figures as with it off)
 
 # The MPC's terms for a fixed-base robot (arm) and a floating-base one (legged_manipulator: any
 # legged robot, with or without an arm). The robot's parts (end effector, feet, friction,

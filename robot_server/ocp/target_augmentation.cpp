@@ -1,5 +1,6 @@
 #include "robot_server/ocp/target_augmentation.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -17,6 +18,9 @@ TargetAugmentedSystem::TargetAugmentedSystem(std::shared_ptr<const DiscreteSyste
                                              TargetExtensions extensions)
     : system_(std::move(system)), prediction_(prediction) {
   if (!system_) throw std::invalid_argument("ocp: TargetAugmentedSystem needs a system");
+  if (!(extensions.acceleration_decay_s >= 0.0)) {
+    throw std::invalid_argument("ocp: TargetAugmentedSystem: acceleration_decay_s must be >= 0");
+  }
   if (target_dim <= 0) {
     throw std::invalid_argument("ocp: TargetAugmentedSystem: target_dim must be > 0 (got " +
                                 std::to_string(target_dim) + ")");
@@ -36,11 +40,12 @@ void TargetAugmentedSystem::stepTarget(double dt, ConstVectorRef x, VectorRef x_
   x_next.segment(vo, m) = x.segment(vo, m);
   if (layout_.extensions.acceleration) {
     const int ao = layout_.adOffset();
+    const AccelerationStep c = accelerationStep(dt);
     if (moving) {
-      x_next.segment(n, m) += (0.5 * dt * dt) * x.segment(ao, m);
-      x_next.segment(vo, m) += dt * x.segment(ao, m);
+      x_next.segment(n, m) += c.to_position * x.segment(ao, m);
+      x_next.segment(vo, m) += c.to_velocity * x.segment(ao, m);
     }
-    x_next.segment(ao, m) = x.segment(ao, m);
+    x_next.segment(ao, m) = (moving ? c.decay : 1.0) * x.segment(ao, m);
   }
   if (layout_.extensions.orientation) {
     const int to = layout_.thetaOffset(), wo = layout_.omegaOffset();
@@ -52,6 +57,15 @@ void TargetAugmentedSystem::stepTarget(double dt, ConstVectorRef x, VectorRef x_
     }
     x_next.segment<3>(wo) = omega;
   }
+}
+
+TargetAugmentedSystem::AccelerationStep TargetAugmentedSystem::accelerationStep(double dt) const {
+  const double tau = layout_.extensions.acceleration_decay_s;
+  if (!(tau > 0.0)) return {0.5 * dt * dt, dt, 1.0};
+  // a(s) = a e^(-s / tau) integrated exactly over the step.
+  const double decay = std::exp(-dt / tau);
+  const double to_velocity = tau * (1.0 - decay);
+  return {tau * (dt - to_velocity), to_velocity, decay};
 }
 
 void TargetAugmentedSystem::step(double t, double dt, ConstVectorRef x, ConstVectorRef u,
@@ -79,8 +93,10 @@ void TargetAugmentedSystem::linearize(double t, double dt, ConstVectorRef x, Con
   // Rows and columns relative to the augmented block.
   A_aug.block(0, m, m, m).diagonal().setConstant(dt);
   if (layout_.extensions.acceleration) {
-    A_aug.block(0, 2 * m, m, m).diagonal().setConstant(0.5 * dt * dt);
-    A_aug.block(m, 2 * m, m, m).diagonal().setConstant(dt);
+    const AccelerationStep c = accelerationStep(dt);
+    A_aug.block(0, 2 * m, m, m).diagonal().setConstant(c.to_position);
+    A_aug.block(m, 2 * m, m, m).diagonal().setConstant(c.to_velocity);
+    A_aug.block(2 * m, 2 * m, m, m).diagonal().setConstant(c.decay);
   }
   if (layout_.extensions.orientation) {
     // theta' = Log(Exp(omega dt) Exp(theta)), with Exp(phi + d) = Exp(J_l(phi) d) Exp(phi) and

@@ -5,7 +5,9 @@
 //
 // The paper's discussion proposes two extensions, each behind a flag (off: the layout, the
 // dynamics and everything downstream are exactly the paper's):
-// - acceleration: x' = (x, x_d, v_d, a_d), dv_d/dt = a_d, da_d/dt = 0;
+// - acceleration: x' = (x, x_d, v_d, a_d), dv_d/dt = a_d, da_d/dt = 0, or with a decay time tau
+//   da_d/dt = -a_d / tau (an operator's acceleration is brief: held over a 1 s horizon it would
+//   carry the predicted target metres away);
 // - orientation: (theta_d, omega_d) appended, the orientation target R_d = Exp(theta_d) R_ref as a
 //   rotation vector relative to a fixed orientation R_ref (the task's nominal one) and omega_d its
 //   angular velocity in the world frame, dR_d/dt = [omega_d]x R_d, domega_d/dt = 0.
@@ -28,7 +30,9 @@ namespace tether {
 /// The optional blocks after (x_d, v_d).
 struct TargetExtensions {
   bool acceleration = false;  // a_d (target_dim) after v_d
-  bool orientation = false;   // (theta_d, omega_d) in R^6 after the translational blocks
+  /// tau of da_d/dt = -a_d / tau over the horizon (0: a_d held constant).
+  double acceleration_decay_s = 0.0;
+  bool orientation = false;  // (theta_d, omega_d) in R^6 after the translational blocks
 
   bool any() const { return acceleration || orientation; }
 };
@@ -86,6 +90,11 @@ class TargetAugmentedSystem final : public DiscreteSystem {
 
  private:
   void stepTarget(double dt, ConstVectorRef x, VectorRef x_next) const;
+  /// Over one step, what a_d adds to x_d and v_d and what is left of it.
+  struct AccelerationStep {
+    double to_position, to_velocity, decay;
+  };
+  AccelerationStep accelerationStep(double dt) const;
 
   std::shared_ptr<const DiscreteSystem> system_;
   TargetAugmentation layout_;

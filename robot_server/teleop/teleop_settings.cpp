@@ -99,7 +99,9 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
 
   TargetExtensions augment;
   augment.acceleration = mpc.getOr<bool>("augment_acceleration", false);
-  augment.orientation = mpc.getOr<bool>("augment_orientation", false);
+  augment.orientation = mpc.getOr<bool>("augment_orientation", true);
+  augment.acceleration_decay_s = mpc.getOr<double>("acceleration_decay_s", 0.1, nonNegative,
+                                                   "must be >= 0 (0: a_d held over the horizon)");
 
   readTask(root.childOr("arm"), s.arm.task);
   s.arm.task.augment = augment;

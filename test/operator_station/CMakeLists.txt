@@ -1,6 +1,6 @@
 tether_add_test(test_operator_station LABEL unit
   SOURCES test_device_human.cpp test_teleop.cpp test_loop_and_io.cpp test_robot_link_monitor.cpp
-  test_contact_shaping.cpp test_vendor_devices.cpp
+  test_contact_shaping.cpp test_vendor_devices.cpp test_orientation_acceleration.cpp
   DEPS tether_operator_station)
 
 # Test doubles of the vendors' libraries, named as the SDKs name theirs (libdhd.so, libHD.so), in

@@ -54,9 +54,9 @@ TEST(TrajectoryCsv, ReadsAndResamples) {
 
 TEST(TrajectoryCsv, ErrorsNameLineAndColumn) {
   EXPECT_EQ(csvError("time,x,y,z\n0,0,0,0\n"),
-            ":1:1: header column 1 must be 't' (header must be t,x,y,z[,clutch])");
+            ":1:1: header column 1 must be 't' (header must be t,x,y,z[,clutch][,qw,qx,qy,qz])");
   EXPECT_EQ(csvError("t,x,y\n0,0,0\n"),
-            ":1:4: header column 4 must be 'z' (header must be t,x,y,z[,clutch])");
+            ":1:4: header column 4 must be 'z' (header must be t,x,y,z[,clutch][,qw,qx,qy,qz])");
   EXPECT_EQ(csvError("t,x,y,z\n0,0,0,0\n0.1,0.01,abc,0\n"),
             ":3:3: 'abc' is not a finite number (column y)");
   EXPECT_EQ(csvError("t,x,y,z\n0,0,0,0\n0.1,0.01,0\n"), ":3:4: expected 4 values, found 3");
