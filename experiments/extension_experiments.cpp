@@ -49,18 +49,24 @@ OrientationResult runOrientation(const ExperimentOptions& options, ControllerMod
       options.seed, motion.radius_m, motion.max_angle_rad, motion.move_s, motion.hold_s);
   const PoseReachSequence& poses = *trajectory;
   config.human = std::make_shared<HumanOperatorModel>(config.op.hand, std::move(trajectory));
+  config.op.sim_device.wrist = motion.wrist;
   config.expected_s = options.warmup_s + motion.duration_s;
   ExperimentWorld world(std::move(config));
   world.run(options.warmup_s + motion.duration_s);
 
   OrientationResult r;
   r.mode = mode;
+  r.wrist = motion.wrist;
   std::vector<double> angles, positions;
   for (const WorldSample& s : world.samples()) {
     if (s.t >= options.warmup_s && s.mode != ServerMode::kRunning) r.left_running = true;
     if (s.t < options.warmup_s || !s.operator_known) continue;
-    if (!s.has_orientation) throw std::runtime_error("orientation: the operator sent no R_d");
-    const double angle = rotationAngle(s.R_ee_true * s.R_cmd.transpose());
+    if (s.has_orientation != motion.wrist) {
+      throw std::runtime_error(motion.wrist ? "orientation: the operator sent no R_d"
+                                            : "orientation: a device without a wrist sent R_d");
+    }
+    const double angle =
+        motion.wrist ? rotationAngle(s.R_ee_true * s.R_cmd.transpose()) : std::nan("");
     const double position = (s.ee_true - s.x_cmd).norm();
     const bool moving = poses.moving(s.t);
     r.t.push_back(s.t);
@@ -68,13 +74,13 @@ OrientationResult runOrientation(const ExperimentOptions& options, ControllerMod
     r.position.push_back(position);
     r.moving.push_back(moving);
     if (!moving) continue;
-    angles.push_back(angle);
+    if (motion.wrist) angles.push_back(angle);
     positions.push_back(position);
   }
-  if (angles.empty()) throw std::runtime_error("orientation: no moving sample was scored");
+  if (positions.empty()) throw std::runtime_error("orientation: no moving sample was scored");
   r.median_angle_rad = quantile(angles, 0.5);
   r.p90_angle_rad = quantile(angles, 0.9);
-  r.max_angle_rad = maxOf(angles);
+  r.max_angle_rad = angles.empty() ? std::nan("") : maxOf(angles);
   r.median_position_m = quantile(positions, 0.5);
   r.p90_position_m = quantile(positions, 0.9);
   return r;
@@ -147,19 +153,19 @@ std::vector<std::string> writeOrientationResults(const std::vector<OrientationRe
       num(motion.duration_s));
   for (std::size_t k = 0; k < results.size(); ++k) {
     const OrientationResult& r = results[k];
+    const std::string name =
+        fmt::format("{}{}", controllerModeName(r.mode), r.wrist ? "" : "_position_only");
     json += fmt::format(
         "{}\n    \"{}\": {{\"median_angle_rad\": {}, \"p90_angle_rad\": {}, \"max_angle_rad\": {}, "
         "\"median_position_m\": {}, \"p90_position_m\": {}, \"left_running\": {}}}",
-        k ? "," : "", controllerModeName(r.mode), num(r.median_angle_rad), num(r.p90_angle_rad),
-        num(r.max_angle_rad), num(r.median_position_m), num(r.p90_position_m),
-        r.left_running ? "true" : "false");
+        k ? "," : "", name, num(r.median_angle_rad), num(r.p90_angle_rad), num(r.max_angle_rad),
+        num(r.median_position_m), num(r.p90_position_m), r.left_running ? "true" : "false");
     std::string csv = "t,moving,angle_error_rad,position_error_m\n";
     for (std::size_t i = 0; i < r.t.size(); ++i) {
       csv += fmt::format("{:.4f},{},{:.6g},{:.6g}\n", r.t[i], r.moving[i] ? 1 : 0, r.angle[i],
                          r.position[i]);
     }
-    const auto path =
-        std::filesystem::path(dir) / fmt::format("orientation_{}.csv", controllerModeName(r.mode));
+    const auto path = std::filesystem::path(dir) / fmt::format("orientation_{}.csv", name);
     writeText(path, csv);
     files.push_back(path.string());
   }
@@ -210,12 +216,12 @@ std::vector<std::string> writeReversalResults(const std::vector<ReversalResult>&
 }
 
 std::string orientationTable(const std::vector<OrientationResult>& results) {
-  std::string out = fmt::format("  {:<14} {:>12} {:>10} {:>10} {:>12}\n", "mode", "angle median",
-                                "p90", "max", "position med");
+  std::string out = fmt::format("  {:<14} {:>5} {:>12} {:>10} {:>10} {:>12}\n", "mode", "wrist",
+                                "angle median", "p90", "max", "position med");
   for (const OrientationResult& r : results) {
-    out += fmt::format("  {:<14} {:>12.4f} {:>10.4f} {:>10.4f} {:>12.4f}\n",
-                       controllerModeName(r.mode), r.median_angle_rad, r.p90_angle_rad,
-                       r.max_angle_rad, r.median_position_m);
+    out += fmt::format("  {:<14} {:>5} {:>12.4f} {:>10.4f} {:>10.4f} {:>12.4f}\n",
+                       controllerModeName(r.mode), r.wrist ? "yes" : "no", r.median_angle_rad,
+                       r.p90_angle_rad, r.max_angle_rad, r.median_position_m);
   }
   return out;
 }

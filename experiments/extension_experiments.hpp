@@ -21,6 +21,9 @@ struct OrientationMotion {
   double move_s = 0.8;         // minimum jerk
   double hold_s = 0.4;
   double duration_s = 6.0;  // scored, after the warm-up
+  /// false: the simulated device has no wrist (position only, today's fixed orientation): the
+  /// position figures to compare with (the angles are then NaN).
+  bool wrist = true;
 };
 
 struct OrientationResult {
@@ -30,6 +33,7 @@ struct OrientationResult {
   double median_position_m = 0.0, p90_position_m = 0.0;
   std::vector<double> t, angle, position;  // every scored sample
   std::vector<bool> moving;
+  bool wrist = true;
   bool left_running = false;
 };
 OrientationResult runOrientation(const ExperimentOptions& options, ControllerMode mode,

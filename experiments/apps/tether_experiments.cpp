@@ -169,22 +169,27 @@ int runImpairmentSweep(const ExperimentOptions& o, bool full, const std::string&
 }
 
 /// The extensions' experiments (--only orientation | acceleration), each mode side by side.
-int runExtension(const ExperimentOptions& o, const std::string& only, const std::string& out) {
+int runExtension(const ExperimentOptions& o, const std::string& only, const std::string& out,
+                 const OrientationMotion& pose, const ReversalMotion& strokes) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> files;
   std::string table;
   if (only == "orientation") {
-    OrientationMotion motion;
+    const OrientationMotion& motion = pose;
     std::vector<OrientationResult> results;
     for (ControllerMode mode : o.modes) {
       results.push_back(runOrientation(o, mode, motion));
       std::fprintf(stderr, "[%6.1f s] orientation %-13s median angle %.4f rad\n", since(t0),
                    controllerModeName(mode), results.back().median_angle_rad);
     }
+    // The same motion from a device without a wrist: today's position figures, to compare with.
+    OrientationMotion position_only = motion;
+    position_only.wrist = false;
+    results.push_back(runOrientation(o, ControllerMode::kAugmented, position_only));
     files = writeOrientationResults(results, motion, out);
     table = orientationTable(results);
   } else {
-    ReversalMotion motion;
+    const ReversalMotion& motion = strokes;
     std::vector<ReversalResult> results;
     for (ControllerMode mode : o.modes) {
       for (bool a_d : {false, true}) {
@@ -204,8 +209,11 @@ int runExtension(const ExperimentOptions& o, const std::string& only, const std:
 }
 
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
-int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out) {
-  if (only == "orientation" || only == "acceleration") return runExtension(o, only, out);
+int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out,
+                   const OrientationMotion& pose, const ReversalMotion& strokes) {
+  if (only == "orientation" || only == "acceleration") {
+    return runExtension(o, only, out, pose, strokes);
+  }
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -286,6 +294,19 @@ int main(int argc, char** argv) {
                  "--sweep passivity: layers, comma-separated (default: the table's)");
   app.add_option("--sweep-tasks", sweep_tasks,
                  "--sweep passivity: contact tasks, comma-separated (steady_push, tap, slide)");
+  OrientationMotion pose;
+  ReversalMotion strokes;
+  app.add_option("--pose-move", pose.move_s, "orientation: seconds of each reach")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--pose-hold", pose.hold_s, "orientation: seconds held between reaches")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--pose-angle", pose.max_angle_rad, "orientation: largest turn of the wrist (rad)")
+      ->check(CLI::Range(0.01, 3.0));
+  app.add_option("--reversal-time", strokes.reversal_s,
+                 "acceleration: seconds the velocity takes to reverse")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--stroke-speed", strokes.speed_m_s, "acceleration: device stroke speed (m/s)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, logLevelNames());
   try {
     app.parse(argc, argv);
@@ -313,7 +334,7 @@ int main(int argc, char** argv) {
         throw std::invalid_argument("--sweep sets the impairments itself; drop --impair");
       return runImpairmentSweep(o, sweep == "full", out);
     }
-    return runExperiments(o, only, out);
+    return runExperiments(o, only, out, pose, strokes);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "tether_experiments: config %s\n", e.what());
     return 2;

@@ -4,11 +4,21 @@
 #include <stdexcept>
 
 #include "common/log.hpp"
+#include "protocol/validation.hpp"
 
 namespace tether {
 namespace {
 constexpr std::size_t kMaxRoundTrips = 200'000;
+
+/// v shortened to at most 0.99 of the wire's bound (a target beyond it would be refused whole);
+/// returns whether it was.
+bool saturate(Eigen::Vector3d& v, double bound) {
+  const double limit = 0.99 * bound;
+  if (!(v.norm() > limit)) return false;
+  v *= limit / v.norm();
+  return true;
 }
+}  // namespace
 
 HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& link,
                        HapticLoopParameters parameters)
@@ -171,6 +181,11 @@ void HapticLoop::coupleOrientation() {
   if (!out.has_orientation) return;
   out.orientation_d_world = Eigen::Quaterniond(T_wr_.rotation * r.R_d).normalized();
   out.omega_d_world = T_wr_.rotation * r.omega_d;
+  if (saturate(out.omega_d_world, TargetLimits{}.max_angular_velocity_radps) && !said_saturated_) {
+    said_saturated_ = true;
+    spdlog::warn("operator_station: omega_d saturated at the wire's bound ({} rad/s)",
+                 TargetLimits{}.max_angular_velocity_radps);
+  }
 }
 
 void HapticLoop::coupleAcceleration(const TargetRobotFrame& target) {
@@ -203,6 +218,12 @@ void HapticLoop::coupleAcceleration(const TargetRobotFrame& target) {
     }
   }
   out.a_d_world = T_wr_.rotation * a_r;
+  // A hand shaken in contact can exceed what the wire accepts: the target would be refused whole.
+  if (saturate(out.a_d_world, TargetLimits{}.max_acceleration_mps2) && !said_saturated_) {
+    said_saturated_ = true;
+    spdlog::warn("operator_station: a_d saturated at the wire's bound ({} m/s^2)",
+                 TargetLimits{}.max_acceleration_mps2);
+  }
 }
 
 Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool new_wrench,

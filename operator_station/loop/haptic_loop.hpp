@@ -112,6 +112,7 @@ class HapticLoop {
   OrientationCoupling orientation_;
   AccelerationEstimate acceleration_;
   bool said_acceleration_source_ = false;
+  bool said_saturated_ = false;  // a_d or omega_d beyond the wire's bound, said once
   Eigen::Matrix3d ee_rotation_world_ = Eigen::Matrix3d::Identity();
   ForceRenderer renderer_;
   std::optional<PassivityController> passivity_;

@@ -4,3 +4,6 @@ tether_add_test(test_experiments LABEL integration TIMEOUT 300
 # The two-port layer's transparency figures in lockstep (about 50 contact trials).
 tether_add_test(test_transparency LABEL integration TIMEOUT 600
   SOURCES test_transparency.cpp DEPS tether_experiments)
+# The extensions (orientation, target acceleration) in lockstep on short motions (about 30 s).
+tether_add_test(test_extensions LABEL integration TIMEOUT 300
+  SOURCES test_extensions.cpp DEPS tether_experiments)

@@ -309,3 +309,34 @@ TEST(HapticLoop, TheSimDeviceSendsItsHandlesAccelerationScaledIntoTheTarget) {
 
 }  // namespace
 }  // namespace tether
+
+namespace tether {
+namespace {
+
+TEST(HapticLoop, AnAccelerationBeyondTheWiresBoundIsSaturatedNotRefused) {
+  // A step in the replayed velocity (0 to 1 m/s within a millisecond, x 3 coupling): the
+  // estimate's first ticks are far beyond the 50 m/s^2 a target may carry.
+  const std::string csv = "t,x,y,z\n0,0,0,0\n0.5,0,0,0\n0.501,0.001,0,0\n0.6,0.1,0,0\n";
+  SimClock clock;
+  ReplayDevice device(clock, loadTrajectoryCsv(writeFile("step.csv", csv)));
+  LoopbackSpringWall link(clock, SpringWallParameters{});
+  HapticLoopParameters p;
+  p.coupling.scale = 3.0;
+  HapticLoop loop(clock, device, link, p);
+  device.open();
+  double largest = 0.0;
+  for (int k = 0; k <= 600; ++k) {
+    loop.tick();
+    const TargetCommand& target = loop.state().target;
+    largest = std::max(largest, target.a_d_world.norm());
+    tether_TeleopTarget wire;
+    toWire(target, wire);
+    TargetSample decoded;
+    ASSERT_FALSE(decode(wire, TargetLimits{}, decoded).has_value()) << k;
+    clock.advance(kMs);
+  }
+  EXPECT_NEAR(largest, 0.99 * TargetLimits{}.max_acceleration_mps2, 1e-9);
+}
+
+}  // namespace
+}  // namespace tether
