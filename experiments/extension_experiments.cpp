@@ -43,8 +43,8 @@ std::string num(double v) {
 OrientationResult runOrientation(const ExperimentOptions& options, ControllerMode mode,
                                  const OrientationMotion& motion) {
   WorldConfig config = baseWorld(options, mode);
-  config.server.teleop.legged.task.augment.orientation = true;
-  config.server.teleop.arm.task.augment.orientation = true;
+  config.server.teleop.legged.task.augment.orientation = motion.augment_orientation;
+  config.server.teleop.arm.task.augment.orientation = motion.augment_orientation;
   auto trajectory = std::make_unique<PoseReachSequence>(
       options.seed, motion.radius_m, motion.max_angle_rad, motion.move_s, motion.hold_s);
   const PoseReachSequence& poses = *trajectory;

@@ -24,6 +24,8 @@ struct OrientationMotion {
   /// false: the simulated device has no wrist (position only, today's fixed orientation): the
   /// position figures to compare with (the angles are then NaN).
   bool wrist = true;
+  /// The server's mpc.augment_orientation (false: the paper's state, the orientation ignored).
+  bool augment_orientation = true;
 };
 
 struct OrientationResult {

@@ -18,6 +18,10 @@ TargetAugmentedSystem::TargetAugmentedSystem(std::shared_ptr<const DiscreteSyste
                                              TargetExtensions extensions)
     : system_(std::move(system)), prediction_(prediction) {
   if (!system_) throw std::invalid_argument("ocp: TargetAugmentedSystem needs a system");
+  if (!(extensions.orientation_target_weight >= 0.0)) {
+    throw std::invalid_argument(
+        "ocp: TargetAugmentedSystem: orientation_target_weight must be >= 0");
+  }
   if (!(extensions.acceleration_decay_s >= 0.0)) {
     throw std::invalid_argument("ocp: TargetAugmentedSystem: acceleration_decay_s must be >= 0");
   }
@@ -56,6 +60,9 @@ void TargetAugmentedSystem::stepTarget(double dt, ConstVectorRef x, VectorRef x_
       x_next.segment<3>(to) = theta;
     }
     x_next.segment<3>(wo) = omega;
+    if (layout_.hasOrientationEngaged()) {
+      x_next(layout_.orientationEngagedOffset()) = x(layout_.orientationEngagedOffset());
+    }
   }
 }
 

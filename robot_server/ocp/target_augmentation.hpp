@@ -10,7 +10,10 @@
 //   carry the predicted target metres away);
 // - orientation: (theta_d, omega_d) appended, the orientation target R_d = Exp(theta_d) R_ref as a
 //   rotation vector relative to a fixed orientation R_ref (the task's nominal one) and omega_d its
-//   angular velocity in the world frame, dR_d/dt = [omega_d]x R_d, domega_d/dt = 0.
+//   angular velocity in the world frame, dR_d/dt = [omega_d]x R_d, domega_d/dt = 0; with an
+//   orientation target weight, one more entry s_o after omega_d: 1 while the operator sends an
+//   orientation, 0 while it sends none, constant over the horizon (a parameter the orientation
+//   cost's weight depends on: a position-only operator keeps the fixed orientation's weight).
 // Why a rotation vector about R_ref and not ZYX Euler angles: a gripper pointing down is at the
 // Euler chart's pitch singularity, where T(theta) is singular; the rotation vector is singular
 // only at |theta_d| = 2 pi (its chart jumps at pi, far from any operator's wrist motion), is
@@ -30,9 +33,12 @@ namespace tether {
 /// The optional blocks after (x_d, v_d).
 struct TargetExtensions {
   bool acceleration = false;  // a_d (target_dim) after v_d
+  bool orientation = false;   // (theta_d, omega_d) in R^6 after the translational blocks
   /// tau of da_d/dt = -a_d / tau over the horizon (0: a_d held constant).
   double acceleration_decay_s = 0.0;
-  bool orientation = false;  // (theta_d, omega_d) in R^6 after the translational blocks
+  /// > 0: the orientation block ends with s_o, and the orientation cost weighs the operator's
+  /// R_d with this weight while s_o = 1 (the task's own weight while s_o = 0).
+  double orientation_target_weight = 0.0;
 
   bool any() const { return acceleration || orientation; }
 };
@@ -51,9 +57,17 @@ struct TargetAugmentation {
   /// Valid when extensions.orientation.
   int thetaOffset() const { return base_dim + translationalDim(); }
   int omegaOffset() const { return thetaOffset() + 3; }
+  /// Valid when hasOrientationEngaged(): s_o.
+  int orientationEngagedOffset() const { return omegaOffset() + 3; }
+  bool hasOrientationEngaged() const {
+    return extensions.orientation && extensions.orientation_target_weight > 0.0;
+  }
   /// (x_d, v_d[, a_d]).
   int translationalDim() const { return (extensions.acceleration ? 3 : 2) * target_dim; }
-  int augmentedDim() const { return translationalDim() + (extensions.orientation ? 6 : 0); }
+  int augmentedDim() const {
+    return translationalDim() + (extensions.orientation ? 6 : 0) +
+           (hasOrientationEngaged() ? 1 : 0);
+  }
   int stateDim() const { return base_dim + augmentedDim(); }
   /// The indices of the augmented block in x', in order: what FeedbackPolicy::evaluateSubset
   /// takes.

@@ -25,9 +25,13 @@ void ArmKinematicSystem::linearize(double, ConstVectorRef, ConstVectorRef u, Sys
 void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
                                    const FrameInState& ee, double weight) {
   if (ocp.layout.extensions.orientation) {
-    problem.addStageCost("ee_orientation",
-                         std::make_shared<EndEffectorOrientationTargetCost>(
-                             ee, ocp.ee_rotation_ref, ocp.layout.thetaOffset(), weight));
+    const TargetAugmentation& layout = ocp.layout;
+    problem.addStageCost(
+        "ee_orientation",
+        std::make_shared<EndEffectorOrientationTargetCost>(
+            ee, ocp.ee_rotation_ref, layout.thetaOffset(), weight,
+            layout.hasOrientationEngaged() ? layout.orientationEngagedOffset() : -1,
+            layout.extensions.orientation_target_weight));
   } else {
     problem.addStageCost("ee_orientation", std::make_shared<EndEffectorOrientationCost>(
                                                ee, ocp.ee_rotation_ref, weight));

@@ -127,17 +127,26 @@ void EndEffectorOrientationCost::addQuadraticApproximation(double, ConstVectorRe
 
 EndEffectorOrientationTargetCost::EndEffectorOrientationTargetCost(FrameInState ee,
                                                                    Eigen::Matrix3d rotation_ref,
-                                                                   int theta_offset, double weight)
+                                                                   int theta_offset, double weight,
+                                                                   int engaged_offset,
+                                                                   double target_weight)
     : ee_(std::move(ee)),
       rotation_ref_(rotation_ref),
       theta_offset_(theta_offset),
-      weight_(weight) {
+      weight_(weight),
+      engaged_offset_(engaged_offset),
+      target_weight_(target_weight) {
   requireFrame(ee_, "EndEffectorOrientationTargetCost");
   if (theta_offset_ < 0) {
     throw std::invalid_argument(
         "teleop: EndEffectorOrientationTargetCost: theta_offset must be >= 0 (got " +
         std::to_string(theta_offset_) + ")");
   }
+}
+
+double EndEffectorOrientationTargetCost::weightAt(ConstVectorRef x) const {
+  if (engaged_offset_ < 0) return weight_;
+  return weight_ + x(engaged_offset_) * (target_weight_ - weight_);
 }
 
 Eigen::Matrix3d EndEffectorOrientationTargetCost::targetRotation(ConstVectorRef x) const {
@@ -151,7 +160,8 @@ std::unique_ptr<TermData> EndEffectorOrientationTargetCost::createData(SharedDat
 double EndEffectorOrientationTargetCost::value(double, ConstVectorRef x, ConstVectorRef,
                                                TermData& data) const {
   KinematicsCache& cache = kinematicsAt(ee_, x, data);
-  return 0.5 * weight_ * (cache.placement(ee_.frame).rotation - targetRotation(x)).squaredNorm();
+  return 0.5 * weightAt(x) *
+         (cache.placement(ee_.frame).rotation - targetRotation(x)).squaredNorm();
 }
 
 void EndEffectorOrientationTargetCost::addQuadraticApproximation(double, ConstVectorRef x,
@@ -177,7 +187,7 @@ void EndEffectorOrientationTargetCost::addQuadraticApproximation(double, ConstVe
     G_theta.col(k) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dR.data());
   }
   const Eigen::Map<const Eigen::Matrix<double, 9, 1>> e(E.data());
-  const double w = scale * weight_;
+  const double w = scale * weightAt(x);
   model.value += 0.5 * w * e.squaredNorm();
   model.dx.segment(qo, nq).noalias() += w * (G.transpose() * e);
   model.dx.segment<3>(to).noalias() += w * (G_theta.transpose() * e);

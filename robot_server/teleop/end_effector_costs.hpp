@@ -62,10 +62,13 @@ class EndEffectorOrientationCost final : public StageCost {
 /// x[theta_offset, theta_offset + 3) (the augmented orientation target of target_augmentation.hpp).
 /// At theta_d = 0 it is EndEffectorOrientationCost. Gauss-Newton on the nine entries of R_ee - R_d
 /// (dR_ee/dq_k = [omega_k]x R_ee, dR_d/dtheta_k = [J_l(theta_d) e_k]x R_d), exact gradient.
+/// With engaged_offset >= 0 the weight is w + s_o (target_weight - w), s_o = x[engaged_offset]
+/// the operator's orientation switch (a parameter: its derivatives are not formed).
 class EndEffectorOrientationTargetCost final : public StageCost {
  public:
   EndEffectorOrientationTargetCost(FrameInState ee, Eigen::Matrix3d rotation_ref, int theta_offset,
-                                   double weight);
+                                   double weight, int engaged_offset = -1,
+                                   double target_weight = 0.0);
   std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
   double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
@@ -76,8 +79,12 @@ class EndEffectorOrientationTargetCost final : public StageCost {
  private:
   FrameInState ee_;
   Eigen::Matrix3d rotation_ref_;
+  double weightAt(ConstVectorRef x) const;
+
   int theta_offset_;
   double weight_;
+  int engaged_offset_;
+  double target_weight_;
 };
 
 }  // namespace tether

@@ -59,6 +59,12 @@ void readTask(const ConfigNode& node, EndEffectorTaskSettings& task) {
   task.limit_barrier = readBarrier(node, "limit_barrier", task.limit_barrier);
 }
 
+/// The orientation cost's weight while the operator sends an orientation (0: the task's
+/// ee_orientation_weight whatever the operator sends).
+double readOrientationTargetWeight(const ConfigNode& node) {
+  return node.getOr<double>("ee_orientation_target_weight", 0.0, nonNegative, "must be >= 0");
+}
+
 }  // namespace
 
 int TeleopMpcSettings::numNodes() const {
@@ -103,12 +109,15 @@ TeleopSettings readTeleopSettings(const ConfigNode& root) {
   augment.acceleration_decay_s = mpc.getOr<double>("acceleration_decay_s", 0.1, nonNegative,
                                                    "must be >= 0 (0: a_d held over the horizon)");
 
-  readTask(root.childOr("arm"), s.arm.task);
+  const ConfigNode arm = root.childOr("arm");
+  readTask(arm, s.arm.task);
   s.arm.task.augment = augment;
+  s.arm.task.augment.orientation_target_weight = readOrientationTargetWeight(arm);
 
   const ConfigNode legged = root.childOr("legged_manipulator");
   readTask(legged, s.legged.task);
   s.legged.task.augment = augment;
+  s.legged.task.augment.orientation_target_weight = readOrientationTargetWeight(legged);
   s.legged.contact_force_weight = legged.getOr<double>(
       "contact_force_weight", s.legged.contact_force_weight, positive, "must be > 0");
   s.legged.base_position_weight = legged.getOr<double>(

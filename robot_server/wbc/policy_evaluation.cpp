@@ -16,6 +16,7 @@ TargetExtras targetExtras(const Eigen::Matrix3d& rotation_ref, bool has_accelera
   if (has_orientation) {
     out.theta_d = so3Log(orientation_d.normalized().toRotationMatrix() * rotation_ref.transpose());
     out.omega_d = omega_d;
+    out.orientation_engaged = 1.0;
   }
   return out;
 }
@@ -55,6 +56,9 @@ void TeleopPolicyEvaluator::observation(ConstVectorRef x, const TargetState& tar
       x_aug.segment<3>(layout_.omegaOffset()).setZero();
     } else {
       x_aug.segment<3>(layout_.omegaOffset()) = extras.omega_d;
+    }
+    if (layout_.hasOrientationEngaged()) {
+      x_aug(layout_.orientationEngagedOffset()) = extras.orientation_engaged;
     }
   }
 }

@@ -20,6 +20,7 @@ struct TargetExtras {
   Eigen::Vector3d a_d = Eigen::Vector3d::Zero();      // target acceleration [m/s^2]
   Eigen::Vector3d theta_d = Eigen::Vector3d::Zero();  // TeleopOcp::orientationTarget(R_d)
   Eigen::Vector3d omega_d = Eigen::Vector3d::Zero();  // target angular velocity [rad/s]
+  double orientation_engaged = 0.0;  // s_o: 1 while the operator sends an orientation
 };
 
 /// One operator target in F_w, as the augmented states x' = (x, x_d, v_d[, a_d][, theta_d,

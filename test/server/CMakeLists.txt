@@ -79,3 +79,6 @@ target_compile_definitions(test_safe_stop_realtime PRIVATE
   TETHER_REAL_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"
   TETHER_SIM_ROBOT_EXE="$<TARGET_FILE:sim_robot>")
 add_dependencies(test_safe_stop_realtime robot_server sim_robot)
+# The target governor on an operator's orientation: the angle and angular-speed limits (unit).
+tether_add_test(test_target_governor_orientation LABEL unit
+  SOURCES test_target_governor_orientation.cpp DEPS tether_robot_server)

@@ -111,6 +111,41 @@ TEST(TargetAugmentationExtensions, LayoutPlacesTheBlocksAfterTheirPredecessors) 
   EXPECT_EQ(both.indices(), expected);
 }
 
+TEST(TargetAugmentationExtensions, ADecayingAccelerationIsIntegratedExactlyAndLinearizedSo) {
+  // da/dt = -a / tau: a(T) = a0 e^(-T/tau), v(T) = v0 + a0 tau (1 - e^(-T/tau)),
+  // x(T) = x0 + v0 T + a0 tau (T - tau (1 - e^(-T/tau))).
+  auto inner =
+      std::make_shared<DiscretizedSystem>(std::make_shared<test::Nonlinear>(), Integrator::kRk4);
+  TargetExtensions extensions{true, false};
+  extensions.acceleration_decay_s = 0.1;
+  const TargetAugmentedSystem system(inner, 3, TargetPrediction::kConstantVelocity, extensions);
+  const TargetAugmentation& l = system.layout();
+  const int n = system.stateDim();
+  Vector x = Vector::Zero(n);
+  const Eigen::Vector3d x_d(0.3, -0.2, 0.5), v_d(0.1, 0.4, -0.3), a_d(-1.0, 0.5, 2.0);
+  x.segment<3>(l.xdOffset()) = x_d;
+  x.segment<3>(l.vdOffset()) = v_d;
+  x.segment<3>(l.adOffset()) = a_d;
+  const Vector u = Vector::Zero(2);
+  auto data = system.createData();
+  const double dt = 0.02, tau = 0.1;
+  Vector x_next(n);
+  Matrix A(n, n), B(n, 2);
+  system.linearize(0.0, dt, x, u, data.get(), x_next, A, B);
+  // The target block is linear: its rows of A reproduce the step exactly.
+  const Vector predicted = A.bottomRows(l.augmentedDim()) * x;
+  EXPECT_LT((predicted - x_next.tail(l.augmentedDim())).cwiseAbs().maxCoeff(), 1e-15);
+  for (int k = 0; k < 50; ++k) {
+    system.step(0.0, dt, x, u, data.get(), x_next);
+    x = x_next;
+  }
+  const double T = 1.0, e = std::exp(-T / tau);
+  EXPECT_LT((x.segment<3>(l.adOffset()) - a_d * e).norm(), 1e-14);
+  EXPECT_LT((x.segment<3>(l.vdOffset()) - (v_d + a_d * tau * (1 - e))).norm(), 1e-13);
+  EXPECT_LT((x.segment<3>(l.xdOffset()) - (x_d + T * v_d + a_d * tau * (T - tau * (1 - e)))).norm(),
+            1e-13);
+}
+
 TEST(TargetAugmentationExtensions, StepIntegratesEveryBlockExactly) {
   auto inner =
       std::make_shared<DiscretizedSystem>(std::make_shared<test::Nonlinear>(), Integrator::kRk4);
@@ -313,6 +348,38 @@ TEST(ArmTeleopExtensions, OrientationTargetCostAtZeroIsTheFixedOrientationCost) 
   x.segment<3>(on.layout.thetaOffset()) = Eigen::Vector3d(0.0, 0.0, 0.5);
   EXPECT_NEAR(target.value(0.0, x, u, *target.createData()), 2.0 * 5.0 * (1.0 - std::cos(0.5)),
               1e-12);
+}
+
+TEST(ArmTeleopExtensions, TheOperatorsOrientationSwitchSelectsTheOrientationWeight) {
+  // s_o = 0 (no orientation sent): the task's weight w; s_o = 1: the target weight W, value,
+  // gradient and Hessian alike; the layout carries s_o after omega_d.
+  TargetExtensions extensions{false, true};
+  extensions.orientation_target_weight = 300.0;
+  const TeleopOcp on = armOcp(ControllerMode::kAugmented, extensions);
+  ASSERT_TRUE(on.layout.hasOrientationEngaged());
+  EXPECT_EQ(on.layout.augmentedDim(), 6 + 7);
+  EXPECT_EQ(on.layout.orientationEngagedOffset(), on.layout.omegaOffset() + 3);
+  const FrameInState ee{on.model, on.ee_frame, 0};
+  const EndEffectorOrientationTargetCost plain(ee, on.ee_rotation_ref, on.layout.thetaOffset(),
+                                               5.0);
+  const EndEffectorOrientationTargetCost switched(ee, on.ee_rotation_ref, on.layout.thetaOffset(),
+                                                  5.0, on.layout.orientationEngagedOffset(), 300.0);
+  Vector x = Vector::Zero(on.layout.stateDim());
+  x.head(6) = on.x_nominal + Vector::Constant(6, 0.2);
+  x.segment<3>(on.layout.thetaOffset()) = Eigen::Vector3d(0.1, -0.2, 0.3);
+  const Vector u = Vector::Zero(6);
+  for (const double s_o : {0.0, 1.0}) {
+    x(on.layout.orientationEngagedOffset()) = s_o;
+    const double ratio = s_o == 0.0 ? 1.0 : 300.0 / 5.0;
+    QuadraticModel a(x.size(), 6), b(x.size(), 6);
+    plain.addQuadraticApproximation(0.0, x, u, 1.0, *plain.createData(), a);
+    switched.addQuadraticApproximation(0.0, x, u, 1.0, *switched.createData(), b);
+    EXPECT_GT(a.value, 1e-3);
+    EXPECT_NEAR(b.value, ratio * a.value, 1e-12 * ratio);
+    EXPECT_NEAR(switched.value(0.0, x, u, *switched.createData()), b.value, 1e-12 * ratio);
+    EXPECT_LT((b.dx - ratio * a.dx).cwiseAbs().maxCoeff(), 1e-10 * ratio);
+    EXPECT_LT((b.dxx - ratio * a.dxx).cwiseAbs().maxCoeff(), 1e-10 * ratio);
+  }
 }
 
 TEST(ArmTeleopExtensions, FlagsOffKeepThePaperProblemAndZeroExtrasGiveItsSolution) {
@@ -602,7 +669,7 @@ TEST(ArmTeleopExtensions, TargetExtrasFromAnOperatorSample) {
   EXPECT_LT((targetExtras(R_ref, false, a, true, q_long, w).theta_d - rot).norm(), 1e-12);
 }
 
-TEST(TeleopSettingsExtensions, FlagsReadFromMpcForBothRobotsAndDefaultOff) {
+TEST(TeleopSettingsExtensions, FlagsReadFromMpcForBothRobotsOrientationOnByDefault) {
   auto read = [](const std::string& text) {
     const ConfigFile file = ConfigFile::fromString(text, "robot.yaml");
     TeleopSettings s = readTeleopSettings(file.root());
@@ -610,15 +677,28 @@ TEST(TeleopSettingsExtensions, FlagsReadFromMpcForBothRobotsAndDefaultOff) {
     return s;
   };
   const std::string base = "mpc: {mode: augmented, horizon: 1.0, node_spacing: 0.02";
-  const TeleopSettings off = read(base + "}");
+  // The orientation block is on unless turned off (an operator without a wrist sends none and
+  // keeps the fixed orientation); the acceleration is off unless turned on.
+  const TeleopSettings defaults = read(base + "}");
+  EXPECT_TRUE(defaults.arm.task.augment.orientation && defaults.legged.task.augment.orientation);
+  EXPECT_FALSE(defaults.arm.task.augment.acceleration || defaults.legged.task.augment.acceleration);
+  EXPECT_EQ(defaults.legged.task.augment.acceleration_decay_s, 0.1);
+  EXPECT_EQ(defaults.legged.task.augment.orientation_target_weight, 0.0);
+  const TeleopSettings off = read(base + ", augment_orientation: false}");
   EXPECT_FALSE(off.arm.task.augment.any());
   EXPECT_FALSE(off.legged.task.augment.any());
-  const TeleopSettings acc = read(base + ", augment_acceleration: true}");
+  const TeleopSettings acc =
+      read(base + ", augment_acceleration: true, augment_orientation: false, " +
+           "acceleration_decay_s: 0.2}");
   EXPECT_TRUE(acc.arm.task.augment.acceleration && acc.legged.task.augment.acceleration);
   EXPECT_FALSE(acc.arm.task.augment.orientation || acc.legged.task.augment.orientation);
-  const TeleopSettings rot = read(base + ", augment_orientation: true}");
+  EXPECT_EQ(acc.arm.task.augment.acceleration_decay_s, 0.2);
+  const TeleopSettings rot =
+      read(base + "}\nlegged_manipulator: {ee_orientation_target_weight: 300}");
   EXPECT_TRUE(rot.arm.task.augment.orientation && rot.legged.task.augment.orientation);
   EXPECT_FALSE(rot.arm.task.augment.acceleration);
+  EXPECT_EQ(rot.legged.task.augment.orientation_target_weight, 300.0);
+  EXPECT_EQ(rot.arm.task.augment.orientation_target_weight, 0.0);
   std::string error;
   try {
     read(base + ", augment_orientation: sideways}");

@@ -110,5 +110,20 @@ TEST(TeleopLockstepExtensions, TheOrientationTargetBlendsInOnResumeAsThePosition
       theta_early, t_early - t_first, blend_s, theta_operator);
 }
 
+TEST(TeleopLockstepExtensions, TheStatusReportsTheEndEffectorsMeasuredOrientation) {
+  // What the operator's orientation coupling starts from: the end effector as measured, not the
+  // identity (the arm's nominal end effector points elsewhere).
+  test::LockstepRig rig(test::serverSettingsFor(test::kArmUrdf));
+  rig.run(0.5);
+  tether_RobotStatus status{};
+  rig.server().fillStatus(status);
+  const auto& q = status.ee_pose_world.orientation;
+  const Eigen::Matrix3d R_status =
+      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Matrix3d R_sim = rig.world().linkPose("ee").rotation;
+  EXPECT_GT(rotationAngle(R_sim), 0.1);
+  EXPECT_LT(rotationAngle(R_status * R_sim.transpose()), 1e-3);
+}
+
 }  // namespace
 }  // namespace tether
