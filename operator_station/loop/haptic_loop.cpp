@@ -181,8 +181,9 @@ void HapticLoop::coupleOrientation() {
   if (!out.has_orientation) return;
   out.orientation_d_world = Eigen::Quaterniond(T_wr_.rotation * r.R_d).normalized();
   out.omega_d_world = T_wr_.rotation * r.omega_d;
-  if (saturate(out.omega_d_world, TargetLimits{}.max_angular_velocity_radps) && !said_saturated_) {
-    said_saturated_ = true;
+  if (saturate(out.omega_d_world, TargetLimits{}.max_angular_velocity_radps) &&
+      !said_omega_saturated_) {
+    said_omega_saturated_ = true;
     spdlog::warn("operator_station: omega_d saturated at the wire's bound ({} rad/s)",
                  TargetLimits{}.max_angular_velocity_radps);
   }
@@ -219,8 +220,8 @@ void HapticLoop::coupleAcceleration(const TargetRobotFrame& target) {
   }
   out.a_d_world = T_wr_.rotation * a_r;
   // A hand shaken in contact can exceed what the wire accepts: the target would be refused whole.
-  if (saturate(out.a_d_world, TargetLimits{}.max_acceleration_mps2) && !said_saturated_) {
-    said_saturated_ = true;
+  if (saturate(out.a_d_world, TargetLimits{}.max_acceleration_mps2) && !said_a_saturated_) {
+    said_a_saturated_ = true;
     spdlog::warn("operator_station: a_d saturated at the wire's bound ({} m/s^2)",
                  TargetLimits{}.max_acceleration_mps2);
   }

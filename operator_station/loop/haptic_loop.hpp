@@ -112,7 +112,8 @@ class HapticLoop {
   OrientationCoupling orientation_;
   AccelerationEstimate acceleration_;
   bool said_acceleration_source_ = false;
-  bool said_saturated_ = false;  // a_d or omega_d beyond the wire's bound, said once
+  bool said_a_saturated_ = false;  // a_d beyond the wire's bound, said once
+  bool said_omega_saturated_ = false;
   Eigen::Matrix3d ee_rotation_world_ = Eigen::Matrix3d::Identity();
   ForceRenderer renderer_;
   std::optional<PassivityController> passivity_;
