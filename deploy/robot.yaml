@@ -66,6 +66,8 @@ safety:
   max_target_speed: 1.5          # m/s
   workspace_min_robot: [-0.4, -0.8, -0.5]   # box for x_d in the robot's yaw frame (m)
   workspace_max_robot: [1.4, 0.8, 1.2]
+  max_orientation_angle_rad: 1.2 # R_d at most this far from the nominal end-effector orientation
+  max_target_angular_speed: 6.0  # rad/s: omega_d is clamped to it
   state_timeout_s: 0.1           # robot state silent beyond this: no command is sent (the server
                                  # cannot control without it; the driver's own fallback holds)
   log_interval_s: 1.0
@@ -102,7 +104,11 @@ mpc:
   threads: 2                 # workers of the LQ approximation
   oracle_iterations: 30      # oracle (benchmark only): iterations per WBC tick
   augment_acceleration: false  # a_d as a further augmented state (the target's acceleration)
-  augment_orientation: false   # (theta_d, omega_d): the end-effector orientation target, 6-DoF
+  acceleration_decay_s: 0.1    # ... predicted to decay over the horizon with this time constant
+                               # (0: held; a held a_d carries the prediction metres away in 1 s)
+  augment_orientation: true    # (theta_d, omega_d): the end-effector orientation target, 6-DoF,
+                               # followed when the operator sends one; a position-only operator
+                               # keeps the fixed orientation (the same figures as with it off)
 
 # The MPC's terms for a fixed-base robot (arm) and a floating-base one (legged_manipulator: any
 # legged robot, with or without an arm). The robot's parts (end effector, feet, friction,
@@ -110,6 +116,8 @@ mpc:
 arm:
   ee_position_weight: [1000, 1000, 1000]   # Q_ee,p (1/m^2 s); 200 leaves ~1 cm against the posture
   ee_orientation_weight: 5.0            # Q_ee,o on ||R - R_ref||_F^2
+  ee_orientation_target_weight: 300     # ... on ||R - R_d||_F^2 while the operator sends R_d
+                                        # (mpc.augment_orientation; 0: ee_orientation_weight)
   joint_posture_weight: 0.5             # soft nominal posture
   joint_velocity_weight: 0.5            # R on v_j
   limit_barrier: {mu: 0.1, delta: 0.02} # joint position and velocity limits
@@ -117,6 +125,7 @@ arm:
 legged_manipulator:
   ee_position_weight: [1000, 1000, 1000]
   ee_orientation_weight: 5.0
+  ee_orientation_target_weight: 300
   joint_posture_weight: 0.5
   joint_velocity_weight: 0.5
   limit_barrier: {mu: 0.1, delta: 0.02}

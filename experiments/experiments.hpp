@@ -88,10 +88,10 @@ struct BaseSettings {
   OperatorSettings op;
 };
 BaseSettings loadBaseSettings(const ExperimentOptions& options);
-
-/// The world of a run in `mode`: the base settings, the options' passivity layer at both ends and
-/// impairment, the robot's target freshness limit raised to the link's delay.
+/// One run's world: the base settings in the controller mode, the options' passivity layer and
+/// link impairments.
 WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode);
+
 /// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
 Eigen::Vector3d nominalEndEffector(const SimSettings& sim);
 /// Detrended (least-squares line removed) standard deviation of y over x on [begin, end).

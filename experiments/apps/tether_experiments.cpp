@@ -1,12 +1,14 @@
 // tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
-//   tether_experiments --out DIR [--only free_motion|contact|constraint]
+//   tether_experiments --out DIR [--only free_motion|contact|constraint|orientation|acceleration]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity LAYER]
 //                      [--contact-push into_surface|felt_contact_ramp] [--contact-speed M/S]
 //   tether_experiments --sweep full|short --out DIR [--modes augmented] [--duration S]
 // Writes DIR/results.json, DIR/details.json and CSV traces, and prints the table; --sweep runs
-// the network-impairment sweep instead and writes DIR/table.md and DIR/sweep.png.
+// the network-impairment sweep instead and writes DIR/table.md and DIR/sweep.png. The extensions
+// run only when named: --only orientation (DIR/orientation.json), --only acceleration
+// (DIR/acceleration.json, each mode without and with a_d).
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +21,7 @@
 
 #include "common/config.hpp"
 #include "common/log.hpp"
+#include "experiments/extension_experiments.hpp"
 #include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
@@ -200,8 +203,52 @@ int runImpairmentSweep(const ExperimentOptions& o, bool full, const std::string&
   return 0;
 }
 
+/// The extensions' experiments (--only orientation | acceleration), each mode side by side.
+int runExtension(const ExperimentOptions& o, const std::string& only, const std::string& out,
+                 const OrientationMotion& pose, const ReversalMotion& strokes) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> files;
+  std::string table;
+  if (only == "orientation") {
+    const OrientationMotion& motion = pose;
+    std::vector<OrientationResult> results;
+    for (ControllerMode mode : o.modes) {
+      results.push_back(runOrientation(o, mode, motion));
+      std::fprintf(stderr, "[%6.1f s] orientation %-13s median angle %.4f rad\n", since(t0),
+                   controllerModeName(mode), results.back().median_angle_rad);
+    }
+    // The same motion from a device without a wrist: today's position figures, to compare with.
+    OrientationMotion position_only = motion;
+    position_only.wrist = false;
+    results.push_back(runOrientation(o, ControllerMode::kAugmented, position_only));
+    files = writeOrientationResults(results, motion, out);
+    table = orientationTable(results);
+  } else {
+    const ReversalMotion& motion = strokes;
+    std::vector<ReversalResult> results;
+    for (ControllerMode mode : o.modes) {
+      for (bool a_d : {false, true}) {
+        results.push_back(runReversals(o, mode, a_d, motion));
+        std::fprintf(stderr,
+                     "[%6.1f s] reversals   %-13s a_d %-3s median %.4f m, overshoot %.4f m\n",
+                     since(t0), controllerModeName(mode), a_d ? "yes" : "no",
+                     results.back().median_error_m, results.back().mean_overshoot_m);
+      }
+    }
+    files = writeReversalResults(results, motion, out);
+    table = reversalTable(results);
+  }
+  std::printf("%swrote %zu files to %s in %.1f s\n", table.c_str(), files.size(), out.c_str(),
+              since(t0));
+  return 0;
+}
+
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
-int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out) {
+int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out,
+                   const OrientationMotion& pose, const ReversalMotion& strokes) {
+  if (only == "orientation" || only == "acceleration") {
+    return runExtension(o, only, out, pose, strokes);
+  }
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -242,7 +289,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--only", only, "run one experiment")
-      ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
+      ->check(
+          CLI::IsMember({"free_motion", "contact", "constraint", "orientation", "acceleration"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep,
                  "a sweep instead of the experiments: impairments (full, short), passivity "
@@ -284,6 +332,19 @@ int main(int argc, char** argv) {
                  "--sweep passivity: layers, comma-separated (default: the table's)");
   app.add_option("--sweep-tasks", sweep_tasks,
                  "--sweep passivity: contact tasks, comma-separated (steady_push, tap, slide)");
+  OrientationMotion pose;
+  ReversalMotion strokes;
+  app.add_option("--pose-move", pose.move_s, "orientation: seconds of each reach")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--pose-hold", pose.hold_s, "orientation: seconds held between reaches")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--pose-angle", pose.max_angle_rad, "orientation: largest turn of the wrist (rad)")
+      ->check(CLI::Range(0.01, 3.0));
+  app.add_option("--reversal-time", strokes.reversal_s,
+                 "acceleration: seconds the velocity takes to reverse")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--stroke-speed", strokes.speed_m_s, "acceleration: device stroke speed (m/s)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, logLevelNames());
   try {
     app.parse(argc, argv);
@@ -318,7 +379,7 @@ int main(int argc, char** argv) {
         throw std::invalid_argument("--sweep sets the impairments itself; drop --impair");
       return runImpairmentSweep(o, sweep == "full", out);
     }
-    return runExperiments(o, only, out);
+    return runExperiments(o, only, out, pose, strokes);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "tether_experiments: config %s\n", e.what());
     return 2;

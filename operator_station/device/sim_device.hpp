@@ -2,7 +2,8 @@
 // The simulated haptic device: the paper's device model M dv_h/dt + C v_h = f_hf + f_hu + B v_h
 // (gravity pre-compensated, B a stabilizing damping -b I), with a constant isotropic mass so that
 // C = 0, driven by the human-operator model. It advances to the clock's time on every read(), in
-// fixed steps, integrating each step exactly for the forces held over it.
+// fixed steps, integrating each step exactly for the forces held over it. Its wrist is a passive
+// gimbal that the hand turns as it means to (the intended orientation, exactly).
 
 #include <memory>
 
@@ -27,11 +28,15 @@ struct SimDeviceParameters {
   double watchdog_s = 0.05;    // forces off when not commanded for this long
   double step_s = 0.001;       // integration step
   int clutch_button = 0;       // which button the human's clutch presses
-  // The handle's rotation (a wrist): its inertia about the handle (0: no rotation, no orientation
-  // read, no torque rendered) and the damping that stabilizes it; torque is rendered when the
-  // specs say renders_torque.
+  /// The handle's rotation (a wrist), one of two kinds:
+  /// - rotation_inertia_kg_m2 > 0: a rigid handle of that inertia about its centre, with the
+  ///   damping that stabilizes it, turned by the hand's torque and the rendered torque (rendered
+  ///   when the specs say renders_torque);
+  /// - otherwise, with wrist, the handle turns exactly as the operator's motion intends (a motion
+  ///   without an orientation leaves the device position-only).
   double rotation_inertia_kg_m2 = 0.0;
   double rotation_damping_nms_per_rad = 0.01;
+  bool wrist = true;
 };
 
 class SimDevice final : public HapticDevice {
@@ -80,6 +85,7 @@ class SimDevice final : public HapticDevice {
   Eigen::Vector3d angular_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d commanded_torque_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d rendered_torque_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration_ = Eigen::Vector3d::Zero();  // at the end of the last step
 };
 
 /// One exact step of m dv/dt = F - b v with F held constant: returns (x, v) after dt.

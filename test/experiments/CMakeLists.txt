@@ -7,3 +7,6 @@ tether_add_test(test_transparency LABEL integration TIMEOUT 600
 # The twist against a contact: its torque rendered and stable at 25 ms (6 trials, about 30 s).
 tether_add_test(test_twist LABEL integration TIMEOUT 300
   SOURCES test_twist.cpp DEPS tether_experiments)
+# The extensions (orientation, target acceleration) in lockstep on short motions (about 30 s).
+tether_add_test(test_extensions LABEL integration TIMEOUT 300
+  SOURCES test_extensions.cpp DEPS tether_experiments)

@@ -84,3 +84,6 @@ add_dependencies(test_safe_stop_realtime robot_server sim_robot)
 # The wrench's torque about the tool point and the governor's rotational passivity axes (unit).
 tether_add_test(test_robot_port_rotation LABEL unit SOURCES test_robot_port_rotation.cpp
   DEPS tether_robot_server)
+# The target governor on an operator's orientation: the angle and angular-speed limits (unit).
+tether_add_test(test_target_governor_orientation LABEL unit
+  SOURCES test_target_governor_orientation.cpp DEPS tether_robot_server)
