@@ -51,6 +51,7 @@ void RealTimeIterationMpc::warmStart(double t, ConstVectorRef x) {
 }
 
 const SolverResult& RealTimeIterationMpc::update(double t, ConstVectorRef x) {
+  solver_.problem().preSolve();
   const bool warm = has_plan_;
   warmStart(t, x);
   const SolverResult* solved =

@@ -126,6 +126,11 @@ OptimalControlProblem& OptimalControlProblem::setSharedDataFactory(SharedDataFac
   return *this;
 }
 
+OptimalControlProblem& OptimalControlProblem::setPreSolve(PreSolve pre_solve) {
+  pre_solve_ = std::move(pre_solve);
+  return *this;
+}
+
 std::unique_ptr<SharedData> OptimalControlProblem::createSharedData() const {
   return shared_data_factory_ ? shared_data_factory_() : nullptr;
 }

@@ -99,6 +99,14 @@ class OptimalControlProblem {
   /// A new shared data object (null without a factory).
   std::unique_ptr<SharedData> createSharedData() const;
 
+  /// What a solver's caller runs before each solve, on its thread, before any term is evaluated
+  /// (e.g. taking the newest walk plan the terms then read); nothing by default.
+  using PreSolve = std::function<void()>;
+  OptimalControlProblem& setPreSolve(PreSolve pre_solve);
+  void preSolve() const {
+    if (pre_solve_) pre_solve_();
+  }
+
  private:
   void requireNewName(const std::string& name, const char* kind) const;
   void requireDims(const std::string& name, const StateInputConstraint& term);
@@ -114,6 +122,7 @@ class OptimalControlProblem {
   int multiplier_rows_ = 0;
   int max_constraint_dim_ = 0;
   SharedDataFactory shared_data_factory_;
+  PreSolve pre_solve_;
 };
 
 /// One solver worker's data of a problem: the shared data, the dynamics' data, one data object per

@@ -77,6 +77,11 @@ ServerSettings readServerSettings(const ConfigNode& root) {
   s.two_port = readTwoPortSettings(passivity, TwoPortEnd::kRobot, s.two_port);
   s.security = readSecurityOptions(root.childOr("security"), "robot_server");
   s.network = readDdsNetwork(root.childOr("network"));
+  const ConfigNode walk = root.childOr("walk");
+  s.walk = readWalkSettings(walk);
+  if (s.walk.enabled && !s.robot->floating()) {
+    walk.fail("enabled", "a fixed-base robot cannot walk (" + s.urdf() + ")");
+  }
   return s;
 }
 

@@ -15,6 +15,7 @@
 #include "protocol/two_port_passivity.hpp"
 #include "robot_server/server/safety_settings.hpp"
 #include "robot_server/teleop/teleop_settings.hpp"
+#include "robot_server/teleop/walk_plan.hpp"
 #include "robot_server/wbc/wbc_settings.hpp"
 
 namespace tether {
@@ -39,6 +40,7 @@ struct ServerSettings {
   PassivityLayer passivity = PassivityLayer::kOff;
   TwoPortSettings two_port = robotTwoPortDefaults();
   TeleopSettings teleop;
+  WalkSettings walk;  // the `walk:` map (off: the robot stands where it is)
 
   /// The robot (server.urdf, server.profile or --urdf, --profile), built once by selectRobot and
   /// shared by every copy of the settings.

@@ -42,7 +42,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
       robot_(robot_interface),
       clock_(clock),
       tick_period_(static_cast<TimeNs>(std::llround(1e9 / settings_.wbc.rate_hz))),
-      problem_(setupOf(settings_), settings_.teleop),
+      problem_(setupOf(settings_), settings_.teleop, settings_.walk),
       policy_(ocp(), settings_.teleop.mpc, secondsToNs(settings_.mpc_latency_s), clock_, mode),
       wbc_(robot(), settings_.wbc),
       estimator_(robot(), secondsToNs(settings_.safety.state_timeout_s)),
@@ -67,6 +67,13 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
                mode == ClockMode::kLockstep ? "lockstep" : "real-time", estimator_.tool().mass);
   if (const LeggedOcp* legged = problem_.legged()) {
     for (const std::string& line : legged->adaptations) spdlog::info("robot_server: mpc: {}", line);
+    if (legged->walk) {
+      follower_ = std::make_unique<BaseFollower>(legged->walk, nsToSeconds(tick_period_));
+      spdlog::info(
+          "robot_server: walk: on; the base follows a target beyond {:.2f} m of the arm's reach at "
+          "<= {:.2f} m/s, trotting while it moves",
+          settings_.walk.reach_radius, settings_.walk.speed);
+    }
   }
   if (settings_.safety.stop == StopBehaviour::kDamping) {
     spdlog::info("robot_server: an e-stop damps the joints (safety.stop: damping)");
@@ -154,6 +161,12 @@ void TeleopServer::tick() {
   const AppliedTarget& target = governor_.update(inbox_.newest(), forced, now, measured.ee_position,
                                                  measured.base, measured.contact_force);
   countTarget(target);
+  if (follower_) {
+    BaseMeasurement base;
+    base.pose << measured.base.origin.head<2>(), measured.base.yaw;
+    base.velocity = measured.v.head<2>();
+    follower_->update(t, base, measured.feet, target.state.x_d, target.state.v_d);
+  }
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, measured.x, target.state)) reference_.onNewPolicy();
   last_.mpc_time = seconds(mpc_start, WallClock::now());
@@ -295,6 +308,7 @@ void TeleopServer::enter(ServerMode next, const char* why) {
 }
 
 void TeleopServer::forgetPlan() {
+  if (follower_) follower_->reset();  // standing again, from where the robot is
   wbc_.resetExternalWrench();  // when the WBC runs again, its filter starts from a fresh sample
   reference_.releasePosture();
   safe_stop_.reset();  // an e-stop still engaged stops anew from the posture the robot has then

@@ -34,6 +34,7 @@
 #include "robot_server/server/state_estimate.hpp"
 #include "robot_server/server/target_governor.hpp"
 #include "robot_server/server/target_inbox.hpp"
+#include "robot_server/teleop/base_follower.hpp"
 #include "robot_server/teleop/teleop_problem.hpp"
 #include "robot_server/wbc/policy_evaluation.hpp"
 #include "robot_server/wbc/policy_reference.hpp"
@@ -54,6 +55,8 @@ class TeleopServer {
   const TeleopOcp& ocp() const { return problem_.ocp(); }
   /// The problem built for this robot (for a legged one, what it adapted to the robot).
   const TeleopProblem& problem() const { return problem_; }
+  /// The base follower when walking (walk.enabled), else nullptr.
+  const BaseFollower* follower() const { return follower_.get(); }
   const RobotModel& model() const { return robot().model(); }
   TimeNs tickPeriod() const { return tick_period_; }
 
@@ -147,6 +150,7 @@ class TeleopServer {
   WholeBodyController wbc_;
   StateEstimator estimator_;
   PolicyReference reference_;
+  std::unique_ptr<BaseFollower> follower_;  // walking (walk.enabled); null otherwise
   SafeStop safe_stop_;
   TargetGovernor governor_;
   TargetInbox inbox_;

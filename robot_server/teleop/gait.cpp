@@ -104,8 +104,13 @@ double GaitSchedule::swingDuration() const {
 
 FootPhase GaitSchedule::footPhase(int foot, double t) const {
   if (foot < 0) throw std::invalid_argument("gait: foot must be >= 0");
+  if (settings_.type == GaitType::kStanding) return {};
+  return footPhase(foot, t, GaitWindow{settings_.start_time});
+}
+
+FootPhase GaitSchedule::footPhase(int foot, double t, const GaitWindow& window) const {
+  if (foot < 0) throw std::invalid_argument("gait: foot must be >= 0");
   FootPhase out;
-  if (settings_.type == GaitType::kStanding) return out;
   if (static_cast<std::size_t>(foot) >= foot_group_.size()) {
     throw std::invalid_argument("gait: foot " + std::to_string(foot) + " not in [0, " +
                                 std::to_string(foot_group_.size()) + ")");
@@ -113,15 +118,25 @@ FootPhase GaitSchedule::footPhase(int foot, double t) const {
   const int group = foot_group_[static_cast<std::size_t>(foot)];
   if (group < 0) return out;  // never swings
   const double T = settings_.period;
-  if (t < settings_.start_time - kPhaseTolerance * T) return out;  // standing until the start
+  if (t < window.start - kPhaseTolerance * T) return out;  // standing until the start
+  if (t >= window.stop - kPhaseTolerance * T) return out;  // and from the stop on
   // Group 0 swings first, in [0, 1 - duty) of the cycle; group g a fraction g / G later.
   const double offset = static_cast<double>(group) / num_groups_;
-  const double phase = cyclePhase(t, settings_.start_time, T, offset);
+  const double phase = cyclePhase(t, window.start, T, offset);
   const double swing = 1.0 - settings_.duty;
   if (phase < swing - kPhaseTolerance) {
     out.contact = false;
     out.swing_phase = phase / swing;
   }
+  return out;
+}
+
+SwingTimes GaitSchedule::swingTimes(int foot, double t, const GaitWindow& window) const {
+  const FootPhase p = footPhase(foot, t, window);
+  const double T = trotSwingDuration();
+  SwingTimes out;
+  out.liftoff = t - p.swing_phase * T;
+  out.touchdown = out.liftoff + T;
   return out;
 }
 
@@ -145,13 +160,24 @@ double GaitSchedule::swingAccelerationReference(int foot, double t) const {
 SwingFootReference GaitSchedule::swingFootReference(int foot, double t,
                                                     const Eigen::Vector3d& liftoff,
                                                     const Eigen::Vector3d& touchdown) const {
+  return swingPath(footPhase(foot, t), swingDuration(), liftoff, touchdown);
+}
+
+SwingFootReference GaitSchedule::swingFootReference(int foot, double t, const GaitWindow& window,
+                                                    const Eigen::Vector3d& liftoff,
+                                                    const Eigen::Vector3d& touchdown) const {
+  return swingPath(footPhase(foot, t, window), trotSwingDuration(), liftoff, touchdown);
+}
+
+SwingFootReference GaitSchedule::swingPath(const FootPhase& p, double T,
+                                           const Eigen::Vector3d& liftoff,
+                                           const Eigen::Vector3d& touchdown) const {
   SwingFootReference out;
-  const FootPhase p = footPhase(foot, t);
   if (p.contact) {
     out.position = touchdown;
     return out;
   }
-  const double s = p.swing_phase, T = swingDuration();
+  const double s = p.swing_phase;
   const double blend = s * s * (3.0 - 2.0 * s);
   const double blend_rate = 6.0 * s * (1.0 - s) / T;
   const double blend_curvature = (6.0 - 12.0 * s) / (T * T);

@@ -4,6 +4,7 @@
 // groups: the diagonal pairs of a quadruped alternate), with a smooth swing height profile for
 // the swing feet. Foot order as the force blocks of u (the profile's feet).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,19 @@ struct SwingFootReference {
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
 };
 
+/// When a trot runs, in absolute time: the gait's phase 0 at start, every foot in contact before
+/// start and from stop on (a stop on a cycle boundary cuts no swing short).
+struct GaitWindow {
+  double start = 0.0;
+  double stop = std::numeric_limits<double>::infinity();
+};
+
+/// A swing's lift-off and touch-down times.
+struct SwingTimes {
+  double liftoff = 0.0;
+  double touchdown = 0.0;
+};
+
 /// Contact state of one foot at one time.
 struct FootPhase {
   bool contact = true;
@@ -68,6 +82,13 @@ class GaitSchedule {
   static std::vector<int> footGroups(int num_feet, const std::vector<std::vector<int>>& groups);
 
   FootPhase footPhase(int foot, double t) const;
+  /// The trot's phase in the window instead of the settings' start time (a trot's structure:
+  /// period, duty, groups; the settings' type is not read).
+  FootPhase footPhase(int foot, double t, const GaitWindow& window) const;
+  /// Of the swing foot is in at t (in the window): when it lifted off and when it touches down.
+  SwingTimes swingTimes(int foot, double t, const GaitWindow& window) const;
+  /// The trot's swing duration, (1 - duty) period, whatever the settings' type.
+  double trotSwingDuration() const { return (1.0 - settings_.duty) * settings_.period; }
   bool inContact(int foot, double t) const { return footPhase(foot, t).contact; }
   int numGroups() const { return num_groups_; }
   /// Swing foot height above its lift-off height, z_ref(s(t)) (0 in stance).
@@ -82,8 +103,16 @@ class GaitSchedule {
   /// time derivatives. In stance: p_td at rest.
   SwingFootReference swingFootReference(int foot, double t, const Eigen::Vector3d& liftoff,
                                         const Eigen::Vector3d& touchdown) const;
+  /// The same in the window (a trot's swing duration).
+  SwingFootReference swingFootReference(int foot, double t, const GaitWindow& window,
+                                        const Eigen::Vector3d& liftoff,
+                                        const Eigen::Vector3d& touchdown) const;
 
  private:
+  SwingFootReference swingPath(const FootPhase& phase, double swing_duration,
+                               const Eigen::Vector3d& liftoff,
+                               const Eigen::Vector3d& touchdown) const;
+
   GaitSettings settings_;
   std::vector<int> foot_group_;
   int num_groups_ = 0;

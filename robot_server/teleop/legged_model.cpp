@@ -8,6 +8,7 @@
 
 #include "robot_server/ocp/target_augmentation.hpp"
 #include "robot_server/teleop/end_effector_costs.hpp"
+#include "robot_server/teleop/walk_terms.hpp"
 
 namespace tether {
 
@@ -118,6 +119,12 @@ Vector postureWeights(const LeggedBuild& b) {
   // nominal posture on them is one more pull on the body.
   q_diag.segment(12, nj).setConstant(ee_on_base ? 0.0 : b.settings.task.joint_posture_weight);
   q_diag.segment<3>(9).setConstant(b.settings.base_orientation_weight);
+  // Walking, the base's (x, y, yaw) and horizontal momentum follow the walk plan instead.
+  if (b.out.walk) {
+    q_diag.segment<2>(6).setZero();
+    q_diag(9) = 0.0;
+    q_diag.head<2>().setZero();
+  }
   return q_diag;
 }
 
@@ -189,6 +196,11 @@ void addPostureCosts(LeggedBuild& b) {
 /// Standing keeps a foot's contact terms always active; a trot switches them by the foot's
 /// contact state at the node's absolute time.
 Activity stanceOf(const LeggedBuild& b, int foot) {
+  if (b.out.walk) {
+    return Activity{[walk = b.out.walk, foot](double t) {
+      return inContact(walk->model(), walk->solvePlan(), foot, t);
+    }};
+  }
   if (b.settings.gait.type == GaitType::kStanding) return Activity::always();
   return Activity{[gait = b.out.gait_schedule, foot](double t) {
     return gait->inContact(foot, t);
@@ -196,6 +208,11 @@ Activity stanceOf(const LeggedBuild& b, int foot) {
 }
 
 Activity swingOf(const LeggedBuild& b, int foot) {
+  if (b.out.walk) {
+    return Activity{[walk = b.out.walk, foot](double t) {
+      return !inContact(walk->model(), walk->solvePlan(), foot, t);
+    }};
+  }
   return Activity{[gait = b.out.gait_schedule, foot](double t) {
     return !gait->inContact(foot, t);
   }};
@@ -205,7 +222,7 @@ Activity swingOf(const LeggedBuild& b, int foot) {
 /// "<foot>_swing_normal_velocity" (the ground is flat at the feet's height in the nominal pose).
 void addFootConstraints(LeggedBuild& b) {
   const int nf = b.info.num_feet;
-  const bool walking = b.settings.gait.type != GaitType::kStanding;
+  const bool walking = b.settings.gait.type != GaitType::kStanding || b.out.walk;
   for (int i = 0; i < nf; ++i) {
     const std::string& foot = b.robot.feet[static_cast<std::size_t>(i)];
     b.problem.addProjectedEquality(foot + "_stance_velocity",
@@ -215,6 +232,15 @@ void addFootConstraints(LeggedBuild& b) {
     b.problem.addProjectedEquality(foot + "_swing_force",
                                    std::make_shared<SwingFootForceConstraint>(b.info.inputDim(), i),
                                    swingOf(b, i));
+    if (b.out.walk) {
+      b.problem.addProjectedEquality(
+          foot + "_swing_path",
+          std::make_shared<SwingFootPathConstraint>(
+              b.info, i, b.out.walk, b.out.walk->model().settings.swing_position_gain,
+              b.settings.gait.swing_position_gain),
+          swingOf(b, i));
+      continue;
+    }
     b.problem.addProjectedEquality(foot + "_swing_normal_velocity",
                                    std::make_shared<SwingFootVelocityConstraint>(
                                        b.info, i, b.out.gait_schedule,
@@ -222,6 +248,15 @@ void addFootConstraints(LeggedBuild& b) {
                                        b.settings.gait.swing_position_gain),
                                    swingOf(b, i));
   }
+}
+
+/// Walking: "base_tracking", the base on the walk plan's reference, and the plan taken at the
+/// start of each solve.
+void addBaseTracking(LeggedBuild& b) {
+  if (!b.out.walk) return;
+  b.problem.addStageCost("base_tracking",
+                         std::make_shared<BaseTrackingCost>(b.out.walk, b.info.mass));
+  b.problem.setPreSolve([walk = b.out.walk] { walk->beginSolve(); });
 }
 
 /// "<foot>_friction_cone" on each stance foot's force (the profile's friction coefficient).
@@ -273,8 +308,37 @@ void addSelfCollision(LeggedBuild& b) {
 
 }  // namespace
 
+WalkModel makeWalkModel(const RobotSetup& robot, const CentroidalModelInfo& info,
+                        const LeggedTaskSettings& settings, const WalkSettings& walk) {
+  WalkModel m;
+  m.settings = walk;
+  GaitSettings trot = settings.gait;
+  trot.type = GaitType::kTrot;
+  m.gait = std::make_shared<const GaitSchedule>(
+      trot, GaitSchedule::footGroups(info.num_feet, robot.profile().gait_groups));
+  const RobotModel& model = robot.model();
+  KinematicsCache nominal(model);
+  nominal.update(model.nominal_configuration);
+  const Eigen::Vector3d base = model.nominal_configuration.head<3>();
+  const double yaw = model.nominal_configuration(3);
+  const Eigen::Matrix3d R_yaw = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  m.num_feet = info.num_feet;
+  double feet_z = 0.0;
+  for (int i = 0; i < info.num_feet; ++i) {
+    const Eigen::Vector3d p = nominal.placement(info.foot_frames[i]).translation;
+    m.foot_offset[i] = (R_yaw.transpose() * (p - base)).head<2>();
+    feet_z += p.z() / info.num_feet;
+  }
+  m.ee_offset =
+      (R_yaw.transpose() * (nominal.placement(robot.eeFrame()).translation - base)).head<2>();
+  RobotData data(model);
+  m.com_height = centerOfMass(model, data, model.nominal_configuration).z() - feet_z;
+  m.gravity = model.gravity_world.norm();
+  return m;
+}
+
 LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& settings,
-                         ControllerMode mode) {
+                         ControllerMode mode, const WalkSettings& walk) {
   if (!robot.floating()) {
     throw std::invalid_argument("teleop: " + robot.profile().urdf_path +
                                 " has a fixed base: it needs the arm problem");
@@ -284,9 +348,13 @@ LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& sett
   makeAugmentedProblem(out.info, settings.task, mode, out.ocp);
   out.gait_schedule = std::make_shared<const GaitSchedule>(
       settings.gait, GaitSchedule::footGroups(out.info.num_feet, robot.profile().gait_groups));
+  if (walk.enabled) {
+    out.walk = std::make_shared<WalkPlanBoard>(makeWalkModel(robot, out.info, settings, walk));
+  }
   LeggedBuild b(robot.profile(), settings, out);
   addEndEffectorCosts(b);
   addPostureCosts(b);
+  addBaseTracking(b);
   addFootConstraints(b);
   addFrictionCones(b);
   addJointLimits(b.problem, b.model, 6, 3 * out.info.num_feet, settings.task.limit_barrier,

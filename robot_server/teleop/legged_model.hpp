@@ -16,6 +16,7 @@
 #include "robot_server/teleop/centroidal_model.hpp"
 #include "robot_server/teleop/gait.hpp"
 #include "robot_server/teleop/legged_constraints.hpp"
+#include "robot_server/teleop/walk_plan.hpp"
 
 namespace tether {
 
@@ -24,6 +25,9 @@ struct LeggedOcp {
   CentroidalModelInfo info;
   std::shared_ptr<const SelfCollisionConstraint> self_collision;  // null: no spheres/obstacles
   std::shared_ptr<const GaitSchedule> gait_schedule;              // never null after buildLeggedOcp
+  /// Walking (walk.enabled): the plan its contact schedule, base and swing terms follow, published
+  /// by the server's BaseFollower; null otherwise.
+  std::shared_ptr<WalkPlanBoard> walk;
   /// What the problem set differently from the settings for this robot, one line each (the server
   /// logs them): with the body the end effector, the contact force weight and the joint limits.
   std::vector<std::string> adaptations;
@@ -37,8 +41,14 @@ struct LeggedOcp {
 Vector gravityCompensatingForces(const CentroidalModelInfo& info, ConstVectorRef q);
 
 /// The problem of a floating-base robot, its feet in the profile's order of the force blocks;
-/// throws std::invalid_argument for a fixed base.
+/// throws std::invalid_argument for a fixed base. With walk.enabled, the walk plan's terms: the
+/// base on its reference instead of the nominal (x, y, yaw) and momentum, the gait and the swing
+/// feet's paths from the plan.
 LeggedOcp buildLeggedOcp(const RobotSetup& robot, const LeggedTaskSettings& settings,
-                         ControllerMode mode);
+                         ControllerMode mode, const WalkSettings& walk = {});
+
+/// The walk plan's robot: the trot of settings.gait, the nominal feet and end effector in F_r.
+WalkModel makeWalkModel(const RobotSetup& robot, const CentroidalModelInfo& info,
+                        const LeggedTaskSettings& settings, const WalkSettings& walk);
 
 }  // namespace tether

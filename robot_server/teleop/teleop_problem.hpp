@@ -14,8 +14,10 @@ namespace tether {
 
 class TeleopProblem {
  public:
-  /// buildLeggedOcp or buildArmOcp with settings.legged or settings.arm in settings.mpc.mode.
-  TeleopProblem(const RobotSetup& robot, const TeleopSettings& settings);
+  /// buildLeggedOcp or buildArmOcp with settings.legged or settings.arm in settings.mpc.mode; walk:
+  /// the legged robot's (a fixed base refuses walk.enabled).
+  TeleopProblem(const RobotSetup& robot, const TeleopSettings& settings,
+                const WalkSettings& walk = {});
 
   const TeleopOcp& ocp() const { return legged_ ? legged_->ocp : *arm_; }
   /// The legged problem; nullptr for a fixed base.

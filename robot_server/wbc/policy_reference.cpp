@@ -54,6 +54,10 @@ void PolicyReference::legReference(double t, ConstVectorRef u, const Eigen::Matr
   reference_.q.tail(nj_) = x_bar_.segment(q_offset + nb, nj_) + joint_offset_;
   centroidal_->update(x_bar_, u, false);
   reference_.v.head(nb) = centroidal_->baseVelocity();
+  if (legged_->walk) {
+    walkingFeet(t, u);
+    return;
+  }
   // Stance feet carry the policy's forces; a swing foot steps in place along the schedule's
   // height profile, from where it lifted off back to its foothold.
   const GaitSchedule& gait = legged_->gait();
@@ -70,6 +74,24 @@ void PolicyReference::legReference(double t, ConstVectorRef u, const Eigen::Matr
         stance ? Eigen::Vector3d(u.segment<3>(3 * k)) : Eigen::Vector3d::Zero();
     if (!stance) {
       const SwingFootReference swing = gait.swingFootReference(k, t, liftoff_[k], foothold_[k]);
+      reference_.foot_position.col(k) = swing.position;
+      reference_.foot_velocity.col(k) = swing.velocity;
+      reference_.foot_acceleration.col(k) = swing.acceleration;
+    }
+  }
+}
+
+void PolicyReference::walkingFeet(double t, ConstVectorRef u) {
+  // The walk plan's contact schedule, and its swing paths from lift-off to the footholds.
+  const WalkModel& walk = legged_->walk->model();
+  const WalkPlan& plan = legged_->walk->wbcPlan();
+  for (int k = 0; k < num_feet_; ++k) {
+    const bool stance = inContact(walk, plan, k, t);
+    reference_.stance[k] = stance;
+    reference_.force.col(k) =
+        stance ? Eigen::Vector3d(u.segment<3>(3 * k)) : Eigen::Vector3d::Zero();
+    if (!stance) {
+      const SwingFootReference swing = swingPath(walk, plan, k, t);
       reference_.foot_position.col(k) = swing.position;
       reference_.foot_velocity.col(k) = swing.velocity;
       reference_.foot_acceleration.col(k) = swing.acceleration;

@@ -45,6 +45,8 @@ class PolicyReference {
 
  private:
   void legReference(double t, ConstVectorRef u, const Eigen::Matrix3Xd& feet);
+  /// The feet while walking (LeggedOcp::walk): the walk plan's schedule and swing paths.
+  void walkingFeet(double t, ConstVectorRef u);
   void endEffectorReference();
   void enterPosture(ConstVectorRef q);
 

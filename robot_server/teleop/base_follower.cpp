@@ -1,0 +1,180 @@
+#include "robot_server/teleop/base_follower.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <spdlog/spdlog.h>
+
+namespace tether {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kArriveYaw = 0.05;       // rad
+constexpr double kStartYaw = 0.1;         // rad: more yaw to go starts the gait
+constexpr double kMinBearingRange = 0.3;  // m: a target nearer the base does not turn it
+constexpr double kArriveLag = 0.05;       // m: the base within it of its reference has arrived
+constexpr double kSettleTime = 2.0;       // s: or the reference at rest this long
+
+Eigen::Matrix2d planar(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return (Eigen::Matrix2d() << c, -s, s, c).finished();
+}
+
+/// One axis towards its goal at most at rate, braking in time at acceleration: the new rate.
+double approach(double error, double rate, double max_rate, double acceleration, double dt) {
+  const double wanted =
+      std::copysign(std::min(max_rate, std::sqrt(2.0 * acceleration * std::abs(error))), error);
+  return rate + std::clamp(wanted - rate, -acceleration * dt, acceleration * dt);
+}
+
+}  // namespace
+
+BaseFollower::BaseFollower(std::shared_ptr<WalkPlanBoard> board, double dt)
+    : board_(std::move(board)), model_(board_->model()), settings_(model_.settings), dt_(dt) {}
+
+void BaseFollower::reset() {
+  started_ = false;
+  walking_ = false;
+  plan_.trot = GaitWindow{kInf};
+}
+
+const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
+                                     const Eigen::Matrix3Xd& feet, const Eigen::Vector3d& x_d,
+                                     const Eigen::Vector3d& v_d) {
+  if (!started_) {
+    started_ = true;
+    plan_.base.pose = base.pose;
+    plan_.base.rate.setZero();
+    plan_.goal = base.pose;
+    at_rest_since_ = t;
+  }
+  plan_.t = t;
+  plan_.base_measured = base.pose;
+  plan_.base_velocity = base.velocity;
+  aimGoal(x_d + settings_.preview_time * v_d);
+  scheduleGait(t, base);
+  moveReference(t, base);
+  trackFeet(t, feet);
+  board_->publish(plan_);
+  return plan_;
+}
+
+void BaseFollower::aimGoal(const Eigen::Vector3d& x_d) {
+  const Eigen::Vector2d target = x_d.head<2>();
+  const Eigen::Vector3d& goal = plan_.goal;
+  const Eigen::Vector2d off_reach =
+      planar(goal.z()).transpose() * (target - goal.head<2>()) - model_.ee_offset;
+  // Standing, a target within the comfortable reach moves nothing; walking, the goal follows it.
+  if (!walking_ && off_reach.norm() <= settings_.reach_radius) return;
+  const Eigen::Vector3d& ref = plan_.base.pose;
+  const Eigen::Vector2d from_base = planar(ref.z()).transpose() * (target - ref.head<2>());
+  double yaw = goal.z();
+  if (from_base.norm() > kMinBearingRange) {
+    const double bearing = std::atan2(from_base.y(), from_base.x());
+    const double heading = ref.z() + bearing;
+    if (std::abs(std::remainder(heading - goal.z(), 2.0 * M_PI)) > settings_.face_bearing) {
+      yaw = heading;
+    }
+  }
+  plan_.goal.z() = yaw;
+  plan_.goal.head<2>() = target - planar(yaw) * model_.ee_offset;
+}
+
+void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
+  const Eigen::Vector3d& ref = plan_.base.pose;
+  const double distance = (plan_.goal.head<2>() - ref.head<2>()).norm();
+  const double yaw_error = std::abs(plan_.goal.z() - ref.z());
+  const bool must_move = distance > settings_.start_distance || yaw_error > kStartYaw;
+  GaitWindow& trot = plan_.trot;
+  const double period = model_.gait->settings().period;
+  if (!walking_) {
+    if (!must_move) return;
+    walking_ = true;
+    ++walks_started_;
+    trot = GaitWindow{t + settings_.lead_time};
+    spdlog::info(
+        "robot_server: walk: the target left the arm's reach; stepping {:.2f} m, turning {:.2f} "
+        "rad to ({:.2f}, {:.2f}, yaw {:.2f})",
+        distance, plan_.goal.z() - ref.z(), plan_.goal.x(), plan_.goal.y(), plan_.goal.z());
+    return;
+  }
+  if (trot.stop < kInf) {  // stopping
+    if (t >= trot.stop) {
+      walking_ = false;
+      trot = GaitWindow{kInf};
+      spdlog::info("robot_server: walk: standing at ({:.2f}, {:.2f}, yaw {:.2f})", base.pose.x(),
+                   base.pose.y(), base.pose.z());
+    } else if (must_move && trot.stop > t + settings_.lead_time) {
+      trot.stop = kInf;  // on again before the stop came
+    }
+    return;
+  }
+  const bool at_rest = plan_.base.rate.norm() < 1e-9;
+  if (!at_rest || must_move) at_rest_since_ = t;
+  const double lag = (base.pose.head<2>() - ref.head<2>()).norm();
+  const bool reference_arrived =
+      distance < settings_.arrive_distance && yaw_error < kArriveYaw && at_rest;
+  if (!reference_arrived) return;
+  if (lag > kArriveLag && t - at_rest_since_ < kSettleTime) return;
+  // The next cycle boundary at least a lead time ahead: every foot down from then on.
+  const double cycles = std::ceil((t + settings_.lead_time - trot.start) / period);
+  trot.stop = trot.start + std::max(1.0, cycles) * period;
+}
+
+void BaseFollower::moveReference(double t, const BaseMeasurement& base) {
+  Eigen::Vector3d& ref = plan_.base.pose;
+  Eigen::Vector3d& rate = plan_.base.rate;
+  const bool stepping = walking_ && t >= plan_.trot.start && t < plan_.trot.stop;
+  // Yaw.
+  const double yaw_error = plan_.goal.z() - ref.z();
+  rate.z() =
+      stepping ? approach(yaw_error, rate.z(), settings_.yaw_rate, settings_.yaw_acceleration, dt_)
+               : 0.0;
+  if (std::abs(rate.z() * dt_) >= std::abs(yaw_error)) {
+    ref.z() = plan_.goal.z();
+    rate.z() = 0.0;
+  } else {
+    ref.z() += rate.z() * dt_;
+  }
+  // Translation: not while much turning is left, nor while the base lags behind; a base ahead of
+  // its reference (the arm pulling it on) takes the reference with it.
+  Eigen::Vector2d to_goal = plan_.goal.head<2>() - ref.head<2>();
+  double distance = to_goal.norm();
+  if (distance > 0.0) {
+    const Eigen::Vector2d direction = to_goal / distance;
+    const double ahead = (base.pose.head<2>() - ref.head<2>()).dot(direction);
+    if (ahead > 0.0) {
+      ref.head<2>() += std::min(ahead, distance) * direction;
+      to_goal = plan_.goal.head<2>() - ref.head<2>();
+      distance = to_goal.norm();
+    }
+  }
+  const double lag =
+      distance > 0.0 ? (ref.head<2>() - base.pose.head<2>()).dot(to_goal) / distance : 0.0;
+  const bool translate =
+      stepping && std::abs(yaw_error) <= settings_.turn_in_place && lag <= settings_.max_lag;
+  Eigen::Vector2d wanted = Eigen::Vector2d::Zero();
+  if (translate && distance > 0.0) {
+    wanted = to_goal / distance *
+             std::min(settings_.speed, std::sqrt(2.0 * settings_.acceleration * distance));
+  }
+  Eigen::Vector2d change = wanted - rate.head<2>();
+  const double max_change = settings_.acceleration * dt_;
+  if (change.norm() > max_change) change *= max_change / change.norm();
+  rate.head<2>() += change;
+  if (rate.head<2>().norm() * dt_ >= distance) {
+    ref.head<2>() = plan_.goal.head<2>();
+    rate.head<2>().setZero();
+  } else {
+    ref.head<2>() += rate.head<2>() * dt_;
+  }
+}
+
+void BaseFollower::trackFeet(double t, const Eigen::Matrix3Xd& feet) {
+  for (int k = 0; k < model_.num_feet; ++k) {
+    if (inContact(model_, plan_, k, t)) plan_.foot_start[k] = feet.col(k);
+  }
+}
+
+}  // namespace tether
