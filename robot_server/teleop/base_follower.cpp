@@ -21,10 +21,17 @@ Eigen::Matrix2d planar(double yaw) {
   return (Eigen::Matrix2d() << c, -s, s, c).finished();
 }
 
+/// The highest speed from which steps of dt, slowing by acceleration dt each, stop within distance:
+/// v^2 / 2a + v dt / 2 <= distance.
+double brakingSpeed(double distance, double acceleration, double dt) {
+  const double half = 0.5 * acceleration * dt;
+  return std::sqrt(half * half + 2.0 * acceleration * distance) - half;
+}
+
 /// One axis towards its goal at most at rate, braking in time at acceleration: the new rate.
 double approach(double error, double rate, double max_rate, double acceleration, double dt) {
   const double wanted =
-      std::copysign(std::min(max_rate, std::sqrt(2.0 * acceleration * std::abs(error))), error);
+      std::copysign(std::min(max_rate, brakingSpeed(std::abs(error), acceleration, dt)), error);
   return rate + std::clamp(wanted - rate, -acceleration * dt, acceleration * dt);
 }
 
@@ -157,7 +164,7 @@ void BaseFollower::moveReference(double t, const BaseMeasurement& base) {
   Eigen::Vector2d wanted = Eigen::Vector2d::Zero();
   if (translate && distance > 0.0) {
     wanted = to_goal / distance *
-             std::min(settings_.speed, std::sqrt(2.0 * settings_.acceleration * distance));
+             std::min(settings_.speed, brakingSpeed(distance, settings_.acceleration, dt_));
   }
   Eigen::Vector2d change = wanted - rate.head<2>();
   const double max_change = settings_.acceleration * dt_;

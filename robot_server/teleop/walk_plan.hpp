@@ -29,7 +29,7 @@ struct WalkSettings {
   double yaw_acceleration = 1.0;  // rad/s^2
   double reach_radius = 0.15;     // m: the target's comfortable horizontal distance from the arm's
                                   // nominal end-effector position (F_r)
-  double face_bearing = 0.8;      // rad: a target farther off the base's heading turns the base
+  double face_bearing = 0.1;      // rad: a target farther off the base's heading turns the base
   double turn_in_place = 0.6;     // rad: with more yaw to go, the base turns before it walks
   double start_distance = 0.05;   // m: the gait starts when the base must move farther
   double arrive_distance = 0.02;  // m: the base has arrived within it (and 0.05 rad)

@@ -15,3 +15,8 @@ tether_add_test(test_teleop_lockstep_extensions LABEL integration TIMEOUT 300
   SOURCES test_teleop_lockstep_extensions.cpp DEPS tether_bringup)
 # The cage constraint with deploy/robot.yaml's barrier (open loop and real-time iteration), the oracle.
 tether_add_test(test_teleop_constraints LABEL unit SOURCES test_teleop_constraints.cpp DEPS tether_robot_server)
+# Walking while teleoperating: the walk plan's base reference, footholds and swing paths; the
+# robot server walking to a target beyond the arm's reach in lockstep.
+tether_add_test(test_teleop_walk LABEL unit SOURCES test_teleop_walk.cpp DEPS tether_robot_server)
+tether_add_test(test_teleop_lockstep_walk LABEL integration TIMEOUT 300
+  SOURCES test_teleop_lockstep_walk.cpp DEPS tether_bringup)
