@@ -17,6 +17,12 @@ coupling:                    # x_d = x_d0 + scale * R_rh (x_h - x_h0), in the ro
   target_max_robot: [1.5, 1.0, 1.5]
   reanchor: last_target      # on clutch-in: last_target (no jump) or end_effector (the paper)
 
+walk:                        # with a robot that walks (deploy/robot.yaml walk.enabled)
+  enabled: false             # true: x_d stays where it was left in F_w while the base moves; each
+                             # clutch stroke couples in F_r as it was at the stroke's start
+  target_min_robot: [-2.5, -2.5, 0.0]   # then the workspace limits on x_d (F_r at the stroke's
+  target_max_robot: [2.5, 2.5, 1.5]     # start), instead of the coupling's
+
 rendering:                   # robot F/T force -> device force
   scale: 0.15                # device N per robot N (stable against the 5 kN/m loopback wall)
   lowpass_cutoff_hz: 30

@@ -133,3 +133,28 @@ legged_manipulator:
   swing_height: 0.05                    # m: swing foot apex above its lift-off height
   gait_start_time: 0.0                  # s: MPC time of the trot's phase 0 (standing before)
   swing_position_gain: 0.0              # 1/s: swing v_z = v_z,ref + k (z_ref - z); keep k dt << 1
+
+# Walking while teleoperating (a floating base): when x_d leaves the arm's comfortable reach, the
+# base follows it on a trot (legged_manipulator's gait_period, gait_duty, swing_height) and stands
+# again when it arrives. Off by default: the robot stays where it stands (the operator station's
+# walk.enabled holds the target in F_w to match).
+walk:
+  enabled: false
+  speed: 0.4                     # m/s: the base reference's speed limit (and acceleration, m/s^2)
+  acceleration: 1.0
+  yaw_rate: 0.6                  # rad/s (and rad/s^2)
+  yaw_acceleration: 1.0
+  reach_radius: 0.15             # m: x_d this far from the arm's nominal end effector (F_r) walks
+  face_bearing: 0.1              # rad: walking to a target farther off the heading turns the base
+  turn_in_place: 0.6             # rad: with more yaw to go, the base turns before it walks
+  start_distance: 0.05           # m: the gait starts when the base must move farther
+  arrive_distance: 0.02          # m: arrived (and 0.05 rad): the trot stops on a cycle boundary
+  lead_time: 0.15                # s: a start or stop is scheduled this far ahead (the MPC sees it)
+  preview_time: 0.5              # s: the base aims where the target will be, x_d + T v_d
+  max_lag: 0.15                  # m: the reference waits while the base lags farther behind
+  capture_gain: 0.5              # footholds: k (v - v_ref) sqrt(h / g) of capture-point feedback
+  max_step: 0.15                 # m: a foothold's reach from the foot's nominal position
+  base_position_weight: 200.0    # MPC: the base (x, y), yaw and CoM velocity on their reference
+  base_yaw_weight: 100.0
+  base_velocity_weight: 20.0
+  swing_position_gain: 5.0       # 1/s: MPC swing feet's horizontal path feedback

@@ -67,6 +67,21 @@ void readCoupling(const ConfigNode& node, OperatorSettings& s) {
       reanchor == "last_target" ? ReanchorSource::kLastTarget : ReanchorSource::kEndEffector;
 }
 
+/// `walk`: the robot walks (its robot.yaml walk.enabled); the target is held in F_w while the base
+/// moves, within these limits about the base at each stroke's start instead of the coupling's.
+void readWalk(const ConfigNode& node, OperatorSettings& s) {
+  auto& c = s.loop.coupling;
+  s.loop.walk = node.getOr<bool>("enabled", false);
+  const Eigen::Vector3d lo = node.getOr<Eigen::Vector3d>("target_min_robot", {-2.5, -2.5, 0.0});
+  const Eigen::Vector3d hi = node.getOr<Eigen::Vector3d>("target_max_robot", {2.5, 2.5, 1.5});
+  if ((lo.array() > hi.array()).any()) {
+    node.fail("target_min_robot", "must be <= target_max_robot on every axis");
+  }
+  if (!s.loop.walk) return;
+  c.target_min_robot = lo;
+  c.target_max_robot = hi;
+}
+
 void readRendering(const ConfigNode& node, OperatorSettings& s) {
   auto& r = s.loop.rendering;
   r.scale = node.getOr<double>("scale", r.scale, kNonNegative, "must be >= 0");
@@ -190,6 +205,7 @@ OperatorSettings loadOperatorSettings(const std::string& path) {
   readLoop(root.childOr("loop"), s);
   readClutch(root.childOr("clutch"), s);
   readCoupling(root.childOr("coupling"), s);
+  readWalk(root.childOr("walk"), s);
   readRendering(root.childOr("rendering"), s);
   readSimDevice(root.childOr("device").childOr("sim"), s);
   s.loop.rendering.max_force_n = s.sim_device.specs.max_force_n;

@@ -1,5 +1,5 @@
 // tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
-//   tether_experiments --out DIR [--only free_motion|contact|constraint]
+//   tether_experiments --out DIR [--only free_motion|contact|constraint|fetch]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity LAYER]
@@ -19,6 +19,7 @@
 
 #include "common/config.hpp"
 #include "common/log.hpp"
+#include "experiments/fetch.hpp"
 #include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
@@ -165,8 +166,24 @@ int runImpairmentSweep(const ExperimentOptions& o, bool full, const std::string&
   return 0;
 }
 
+/// Walking while teleoperating (--only fetch): every mode walking, and augmented standing.
+int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<FetchResult> runs;
+  for (ControllerMode mode : o.modes) {
+    runs.push_back(runFetch(o, mode, true));
+    std::fprintf(stderr, "[%6.1f s] fetch       %-13s walking median %.4f m\n", since(t0),
+                 controllerModeName(mode), runs.back().walking_median_m);
+  }
+  runs.push_back(runFetch(o, ControllerMode::kAugmented, false));
+  const std::string path = writeFetch(runs, out);
+  std::printf("%swrote %s in %.1f s\n", fetchTable(runs).c_str(), path.c_str(), since(t0));
+  return 0;
+}
+
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
 int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out) {
+  if (only == "fetch") return runFetchExperiment(o, out);
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -206,8 +223,8 @@ int main(int argc, char** argv) {
   ImpairmentOptions impair;
   CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
   app.add_option("--out", out, "output directory")->required();
-  app.add_option("--only", only, "run one experiment")
-      ->check(CLI::IsMember({"free_motion", "contact", "constraint"}));
+  app.add_option("--only", only, "run one experiment (fetch, walking, runs only when named)")
+      ->check(CLI::IsMember({"free_motion", "contact", "constraint", "fetch"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep, "the impairment sweep instead of the experiments")
       ->check(CLI::IsMember({"full", "short", "passivity", "passivity_short"}));

@@ -61,7 +61,11 @@ void HapticLoop::tick() {
   if (link_.takeRobotPose(pose_)) {
     T_wr_ = yawFrame(pose_.base_world);
     state_.ee_world = pose_.ee_world;
-    if (!state_.robot_known) coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
+    if (!state_.robot_known) {
+      coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
+      T_coupling_ = T_wr_;
+      hand_x_d_world_ = pose_.ee_world;
+    }
     state_.robot_known = true;
   }
   if (!state_.robot_known) {
@@ -76,18 +80,24 @@ void HapticLoop::tick() {
                         ((state_.device.buttons >> parameters_.deadman_button) & 1u);
   state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
   if (clutch_.justEngaged()) {
-    coupling_.engage(state_.device.position_m, worldToRobotPoint(T_wr_, state_.ee_world));
+    if (parameters_.walk) {
+      // Walking: each stroke couples in the robot's yaw frame as it is now, from the target where
+      // it was left in F_w.
+      T_coupling_ = T_wr_;
+      coupling_.reset(worldToRobotPoint(T_coupling_, hand_x_d_world_));
+    }
+    coupling_.engage(state_.device.position_m, worldToRobotPoint(couplingFrame(), state_.ee_world));
     ++counters_.clutch_engagements;
   }
   const TargetRobotFrame& target =
       coupling_.update(state_.device.position_m, state_.device.velocity_m_s, state_.clutch_engaged);
   state_.target.seq = ++seq_;
   state_.target.stamp_ns = now;
-  hand_x_d_world_ = robotToWorldPoint(T_wr_, target.x_d);
+  hand_x_d_world_ = robotToWorldPoint(couplingFrame(), target.x_d);
   state_.target.x_d_world = hand_x_d_world_;
-  state_.target.v_d_world = T_wr_.rotation * target.v_d;
+  state_.target.v_d_world = couplingFrame().rotation * target.v_d;
   if (two_port_) {
-    shaping_.update(hand_x_d_world_, T_wr_.rotation * target.v_d,
+    shaping_.update(hand_x_d_world_, couplingFrame().rotation * target.v_d,
                     have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero(), round_trip_s_,
                     dt_, state_.target.x_d_world, state_.target.v_d_world);
   }
@@ -119,8 +129,8 @@ void HapticLoop::tick() {
   state_.feedback_age_s = have_wrench_ ? nsToSeconds(now - wrench_.received_ns)
                                        : std::numeric_limits<double>::infinity();
 
-  const Eigen::Vector3d force_h =
-      worldToDeviceVector(T_wr_, parameters_.coupling.device_to_robot, state_.force_world);
+  const Eigen::Vector3d force_h = worldToDeviceVector(
+      couplingFrame(), parameters_.coupling.device_to_robot, state_.force_world);
   Eigen::Vector3d command = renderer_.update(dt_, force_h, state_.feedback_age_s);
   if (!state_.deadman_held) command.setZero();
   const Eigen::Vector3d rendered_before_passivity = command;
@@ -135,11 +145,11 @@ void HapticLoop::tick() {
   RenderedForce& r = state_.rendered;
   r.seq = ++rendered_seq_;
   r.stamp_ns = now;
-  r.force_world = deviceToWorldVector(T_wr_, R_rh, command) * to_robot;
+  r.force_world = deviceToWorldVector(couplingFrame(), R_rh, command) * to_robot;
   r.measured_force_world = state_.force_world;
   r.wrench_seq = have_wrench_ ? wrench_.seq : 0;
   r.passivity_cut_world =
-      deviceToWorldVector(T_wr_, R_rh, rendered_before_passivity - command) * to_robot;
+      deviceToWorldVector(couplingFrame(), R_rh, rendered_before_passivity - command) * to_robot;
   r.clutch_engaged = state_.clutch_engaged;
   r.deadman_held = state_.deadman_held;
   link_.publishRendered(r);
@@ -163,8 +173,9 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
     // motion; the controller scales F_c per axis, which maps back to a device force no larger.
     const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
     const double s_f = parameters_.rendering.scale;
-    const Eigen::Vector3d f_c = deviceToWorldVector(T_wr_, R_rh, command) / s_f;
-    return worldToDeviceVector(T_wr_, R_rh, two_port_->update(f_c, dx_d, dt_, handOn())) * s_f;
+    const Transform& T = couplingFrame();
+    const Eigen::Vector3d f_c = deviceToWorldVector(T, R_rh, command) / s_f;
+    return worldToDeviceVector(T, R_rh, two_port_->update(f_c, dx_d, dt_, handOn())) * s_f;
   }
   if (two_port_ && have_wrench_ && !warned_unpaired_) {
     warned_unpaired_ = true;

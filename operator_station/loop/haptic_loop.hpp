@@ -32,6 +32,11 @@ struct HapticLoopParameters {
   /// operator's arm's passivity margin only while a hand is on the handle.
   bool hand_always_on = false;
   CouplingParameters coupling;
+  /// The robot walks (walk.enabled): x_d stays where the operator left it in F_w while the base
+  /// moves, each clutch stroke coupling in the robot's yaw frame of its start (the coupling's
+  /// limits are then walk.target_min_robot / target_max_robot about the base at the stroke's
+  /// start). Off: the coupling is in the live F_r, x_d moves with the base.
+  bool walk = false;
   ForceRenderingParameters rendering;
   PassivityLayer passivity = PassivityLayer::kOff;
   // one_port: the device port's controller (and two_port's fallback while the robot sends no
@@ -89,6 +94,8 @@ class HapticLoop {
   const OperatorPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
   const ForceRenderer& renderer() const { return renderer_; }
   const Transform& robotYawFrame() const { return T_wr_; }
+  /// The frame the coupling and the rendering work in: F_r, or walking, F_r at the stroke's start.
+  const Transform& couplingFrame() const { return parameters_.walk ? T_coupling_ : T_wr_; }
 
  private:
   void record();
@@ -113,6 +120,7 @@ class HapticLoop {
   Eigen::Vector3d hand_x_d_world_ = Eigen::Vector3d::Zero();  // the target before the shaping
   CsvRecorder* recorder_ = nullptr;
   Transform T_wr_;
+  Transform T_coupling_;  // walking: F_r when the clutch last engaged
   RobotPoseSample pose_;
   WrenchSample wrench_;
   bool have_wrench_ = false;

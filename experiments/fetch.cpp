@@ -1,0 +1,236 @@
+#include "experiments/fetch.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "operator_station/human/intended_trajectory.hpp"
+
+namespace tether {
+namespace {
+
+constexpr double kStroke = 0.1;       // m of hand per clutch stroke (x 3 coupling: 0.3 m of target)
+constexpr double kStrokeS = 1.0;      // s, the hand's stroke with the clutch held
+constexpr double kDwellS = 0.3;       // s, the hand still at each end of a stroke
+constexpr double kReturnS = 0.4;      // s, its way back with the clutch released
+constexpr double kFar = 1.5;          // m of target ahead
+constexpr double kHoldFarS = 4.0;     // s at the far point
+constexpr double kSettleEndS = 6.0;   // s after the last stroke
+constexpr double kBackWithin = 0.03;  // m
+constexpr double kRecordEvery = 0.01;  // s
+
+/// The operator's hand, stroke by stroke: clutch held while it moves by `stroke` along x and rests
+/// (the hand's grip lags the intent), released while it goes back and rests; forward to the far
+/// point, a hold, then the same strokes back.
+std::unique_ptr<SampledTrajectory> indexingStrokes(int strokes, double* duration) {
+  std::vector<SampledTrajectory::Point> p;
+  double t = 0.0;
+  const Eigen::Vector3d home = Eigen::Vector3d::Zero();
+  p.push_back({t, home, false});
+  t += 0.5;
+  p.push_back({t, home, false});
+  for (int pass = 0; pass < 2; ++pass) {
+    const double sign = pass == 0 ? 1.0 : -1.0;
+    for (int k = 0; k < strokes; ++k) {
+      p.push_back({t + 1e-3, home, true});
+      const Eigen::Vector3d end = home + sign * kStroke * Eigen::Vector3d::UnitX();
+      t += kStrokeS;
+      p.push_back({t, end, true});
+      t += kDwellS;
+      p.push_back({t, end, true});
+      p.push_back({t + 1e-3, end, false});
+      t += kReturnS;
+      p.push_back({t, home, false});
+      t += kDwellS;
+      p.push_back({t, home, false});
+    }
+    t += pass == 0 ? kHoldFarS : kSettleEndS;
+    p.push_back({t, home, false});
+  }
+  *duration = t;
+  return std::make_unique<SampledTrajectory>(std::move(p), "fetch: clutch strokes");
+}
+
+double quantileOr(std::vector<double> v, double q) {
+  return v.empty() ? std::nan("") : quantile(std::move(v), q);
+}
+
+/// A stance foot's slip since its touch-down, the base's height and tilt: the simulator's truth.
+struct GroundTruthWatch {
+  const SimWorld& world;
+  std::vector<Eigen::Vector3d> touchdown;
+  std::vector<bool> was_contact;
+  double max_slip = 0.0, min_height = 1e9, max_tilt = 0.0;
+
+  explicit GroundTruthWatch(const SimWorld& w)
+      : world(w), was_contact(w.settings().foot_links.size(), true) {
+    for (const std::string& foot : w.settings().foot_links) {
+      touchdown.push_back(w.linkPose(foot).translation);
+    }
+  }
+  void tick() {
+    const SimState& state = world.state();
+    const Transform& base = state.base_pose_world;
+    min_height = std::min(min_height, base.translation.z());
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(base.rotation(2, 2), -1.0, 1.0)));
+    const std::vector<std::string>& feet = world.settings().foot_links;
+    for (std::size_t k = 0; k < feet.size() && k < state.feet.size(); ++k) {
+      const Eigen::Vector3d p = world.linkPose(feet[k]).translation;
+      const bool contact = state.feet[k].in_contact;
+      if (contact && !was_contact[k]) touchdown[k] = p;
+      if (contact) max_slip = std::max(max_slip, (p - touchdown[k]).head<2>().norm());
+      was_contact[k] = contact;
+    }
+  }
+};
+
+}  // namespace
+
+FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk) {
+  const BaseSettings base = loadBaseSettings(options);
+  WorldConfig config;
+  config.server = base.server;
+  config.server.teleop.mpc.mode = mode;
+  config.server.walk.enabled = walk;
+  config.sim = base.sim;
+  config.sim.block_enabled = false;  // the contact experiments' block stands in the way
+  config.op = base.op;
+  config.op.loop.walk = walk;
+  if (walk) {
+    config.op.loop.coupling.target_min_robot = Eigen::Vector3d(-2.5, -2.5, 0.0);
+    config.op.loop.coupling.target_max_robot = Eigen::Vector3d(2.5, 2.5, 1.5);
+  }
+  config.impairment = options.impairment;
+  const double scale = config.op.loop.coupling.scale;
+  const int strokes = static_cast<int>(std::ceil(kFar / (scale * kStroke) - 1e-9));
+  double duration = 0.0;
+  config.human =
+      std::make_shared<HumanOperatorModel>(config.op.hand, indexingStrokes(strokes, &duration));
+  config.expected_s = duration;
+  ExperimentWorld world(std::move(config));
+  const BaseFollower* follower = world.server().follower();
+  const Eigen::Vector3d start_ee = world.simWorld().linkPose("ee").translation;
+  const Eigen::Vector3d base0 = world.simWorld().state().base_pose_world.translation;
+  const Eigen::Vector3d far = start_ee + strokes * scale * kStroke * Eigen::Vector3d::UnitX();
+  const std::uint64_t calls0 = world.server().mpc()->numCalls();
+  const std::uint64_t failures0 = world.server().mpc()->numFailures();
+  GroundTruthWatch watch(world.simWorld());
+  FetchResult r;
+  r.mode = mode;
+  r.walk = walk;
+  std::vector<double> walking, standing;
+  const double far_hold_end = 0.5 + strokes * (kStrokeS + kReturnS + 2 * kDwellS) + kHoldFarS;
+  double next_record = 0.0, back_since = std::nan("");
+  std::vector<std::pair<double, Eigen::Vector3d>> base_track;
+  world.runUntil(duration, [&](const WorldSample& s) {
+    watch.tick();
+    const Eigen::Vector3d b = world.simWorld().state().base_pose_world.translation;
+    const double error = (s.ee_true - s.x_cmd).norm();
+    const bool stepping = follower && follower->walking();
+    if (s.operator_known && s.t > 0.5) (stepping ? walking : standing).push_back(error);
+    r.base_travel_m = std::max(r.base_travel_m, (b - base0).head<2>().norm());
+    if (s.t >= next_record) {
+      next_record += kRecordEvery;
+      r.t.push_back(s.t);
+      r.base.push_back(b);
+      r.x_cmd.push_back(s.x_cmd);
+      r.ee.push_back(s.ee_true);
+      base_track.emplace_back(s.t, b);
+      if (base_track.size() > 25) {
+        const auto& old = base_track[base_track.size() - 26];
+        r.base_speed_m_s =
+            std::max(r.base_speed_m_s, (b - old.second).head<2>().norm() / (s.t - old.first));
+      }
+    }
+    if (s.t <= far_hold_end) r.far_error_m = (s.ee_true - far).norm();
+    const bool back =
+        s.t > far_hold_end && !stepping && (s.ee_true - start_ee).norm() < kBackWithin;
+    if (!back) {
+      back_since = std::nan("");
+    } else if (std::isnan(back_since)) {
+      back_since = s.t;
+    }
+    r.back_error_m = (s.ee_true - start_ee).norm();
+    return false;
+  });
+  r.back_at_s = std::isnan(back_since) ? std::nan("") : back_since - 0.5;
+  r.walking_median_m = quantileOr(walking, 0.5);
+  r.walking_p90_m = quantileOr(walking, 0.9);
+  r.standing_median_m = quantileOr(standing, 0.5);
+  r.standing_p90_m = quantileOr(standing, 0.9);
+  r.walking_s = static_cast<double>(walking.size()) * nsToSeconds(world.server().tickPeriod());
+  r.max_slip_m = watch.max_slip;
+  r.min_height_m = watch.min_height;
+  r.max_tilt_rad = watch.max_tilt;
+  const double z0 = base0.z();
+  r.fell = !(watch.min_height > 0.8 * z0) || !(watch.max_tilt < 0.5);
+  r.walks = follower ? follower->walksStarted() : 0;
+  r.mpc_calls = world.server().mpc()->numCalls() - calls0;
+  r.mpc_failures = world.server().mpc()->numFailures() - failures0;
+  r.mpc_rate_hz = static_cast<double>(r.mpc_calls) / duration;
+  return r;
+}
+
+std::string fetchTable(const std::vector<FetchResult>& runs) {
+  std::string out = fmt::format(
+      "{:<14} {:>5} | {:>17} | {:>17} | {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>5} {:>6} | {:>4} "
+      "{:>7}\n",
+      "fetch (1.5 m)", "walk", "walking med/p90", "standing med/p90", "far", "back", "travel",
+      "speed", "back@", "fell", "slip", "MPC", "rate");
+  for (const FetchResult& r : runs) {
+    out += fmt::format(
+        "{:<14} {:>5} | {:>8.4f} {:>8.4f} | {:>8.4f} {:>8.4f} | {:>6.3f} {:>6.3f} | {:>6.3f} "
+        "{:>6.3f} {:>6.2f} | {:>5} {:>6.4f} | {:>4} {:>5.1f}Hz\n",
+        controllerModeName(r.mode), r.walk ? "on" : "off", r.walking_median_m, r.walking_p90_m,
+        r.standing_median_m, r.standing_p90_m, r.far_error_m, r.back_error_m, r.base_travel_m,
+        r.base_speed_m_s, r.back_at_s, r.fell ? "yes" : "no", r.max_slip_m, r.mpc_calls,
+        r.mpc_rate_hz);
+  }
+  out +=
+      "errors in m: |ee - x_d| while the gait runs / while every foot is down; far: at the end of "
+      "the hold 1.5 m ahead; back: at the end; travel, speed (m, m/s): the base's farthest and "
+      "fastest; back@: s from the first stroke until back within 3 cm, standing; slip: a stance "
+      "foot's (m); MPC: solves and their rate\n";
+  return out;
+}
+
+std::string writeFetch(const std::vector<FetchResult>& runs, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  const std::string path = (std::filesystem::path(dir) / "fetch.json").string();
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null";
+  };
+  f << "{\"fetch\": [\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const FetchResult& r = runs[i];
+    f << fmt::format(
+        "  {{\"mode\": \"{}\", \"walk\": {}, \"walking_median_m\": {}, \"walking_p90_m\": {}, "
+        "\"standing_median_m\": {}, \"standing_p90_m\": {}, \"walking_s\": {}, \"far_error_m\": "
+        "{}, \"back_error_m\": {}, \"base_travel_m\": {}, \"base_speed_m_s\": {}, \"back_at_s\": "
+        "{}, \"fell\": {}, \"min_height_m\": {}, \"max_tilt_rad\": {}, \"max_slip_m\": {}, "
+        "\"walks\": {}, \"mpc_calls\": {}, \"mpc_failures\": {}, \"mpc_rate_hz\": {}, "
+        "\"base_path\": [",
+        controllerModeName(r.mode), r.walk, num(r.walking_median_m), num(r.walking_p90_m),
+        num(r.standing_median_m), num(r.standing_p90_m), num(r.walking_s), num(r.far_error_m),
+        num(r.back_error_m), num(r.base_travel_m), num(r.base_speed_m_s), num(r.back_at_s), r.fell,
+        num(r.min_height_m), num(r.max_tilt_rad), num(r.max_slip_m), r.walks, r.mpc_calls,
+        r.mpc_failures, num(r.mpc_rate_hz));
+    for (std::size_t k = 0; k < r.t.size(); k += 10) {  // 10 Hz
+      f << fmt::format("{}[{}, {}, {}]", k ? ", " : "", num(r.t[k]), num(r.base[k].x()),
+                       num(r.base[k].y()));
+    }
+    f << "]}" << (i + 1 < runs.size() ? ",\n" : "\n");
+  }
+  f << "]}\n";
+  return path;
+}
+
+}  // namespace tether

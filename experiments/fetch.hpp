@@ -1,0 +1,45 @@
+#pragma once
+// The fetch experiment (walking while teleoperating, lockstep): the simulated operator indexes the
+// target with the clutch, stroke by stroke, to a point 1.5 m ahead of the robot, holds it there,
+// then brings it back; with walk.enabled the base follows on a trot. Per controller mode: the
+// end-effector's error to the operator's target while walking and while standing, the base's
+// path, falls, stance foot slip, the MPC's solves; and the same run with walking off.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "experiments/experiments.hpp"
+
+namespace tether {
+
+struct FetchResult {
+  ControllerMode mode = ControllerMode::kAugmented;
+  bool walk = true;
+  double walking_median_m = 0.0, walking_p90_m = 0.0;    // |ee - x_d| while the gait runs
+  double standing_median_m = 0.0, standing_p90_m = 0.0;  // and while every foot is down
+  double walking_s = 0.0;                                // time the gait ran
+  double far_error_m = 0.0;     // |ee - the far point| at the end of the hold there
+  double back_error_m = 0.0;    // |ee - the start| at the end
+  double base_travel_m = 0.0;   // farthest the base went from its start
+  double base_speed_m_s = 0.0;  // its fastest (0.25 s average)
+  double back_at_s = 0.0;  // after the operator's first stroke: back within 3 cm, standing for good
+  bool fell = false;       // the base below 80 % of its height or tilted beyond 0.5 rad
+  double min_height_m = 0.0, max_tilt_rad = 0.0;
+  double max_slip_m = 0.0;  // a stance foot's horizontal travel since its touch-down
+  std::uint64_t walks = 0;  // gait starts
+  std::uint64_t mpc_calls = 0, mpc_failures = 0;
+  double mpc_rate_hz = 0.0;  // calls per second of simulated time
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> base, x_cmd, ee;  // F_w, one sample per 10 ms
+};
+
+/// One run: mode, with or without walking.
+FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk);
+
+/// The table of the runs and fetch.json (returns its path).
+std::string fetchTable(const std::vector<FetchResult>& runs);
+std::string writeFetch(const std::vector<FetchResult>& runs, const std::string& dir);
+
+}  // namespace tether
