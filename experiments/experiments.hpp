@@ -64,6 +64,7 @@ struct ExperimentOptions {
   double free_motion_bandwidth_hz = 1.0;
   double warmup_s = 1.0;  // not scored: the resume blend from the start-up hold
   int contact_trials = 6;
+  int walk_trials = 5;  // fetch: seeded random targets up to 2 m away
   ContactPush contact_push = ContactPush::kIntoSurface;
   // into_surface only: after the hold the hand goes back to where it started (free space) and
   // the run goes on contact_release_s past the tool leaving the block (the drift's return).

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -16,8 +18,8 @@ namespace tether {
 namespace {
 
 constexpr double kStroke = 0.1;       // m of hand per clutch stroke (x 3 coupling: 0.3 m of target)
-constexpr double kStrokeS = 1.0;      // s, the hand's stroke with the clutch held
-constexpr double kDwellS = 0.3;       // s, the hand still at each end of a stroke
+constexpr double kStrokeS = 0.8;      // s, the hand's stroke with the clutch held
+constexpr double kDwellS = 0.2;       // s, the hand still at each end of a stroke
 constexpr double kReturnS = 0.4;      // s, its way back with the clutch released
 constexpr double kFar = 1.5;          // m of target ahead
 constexpr double kHoldFarS = 4.0;     // s at the far point
@@ -25,33 +27,34 @@ constexpr double kSettleEndS = 6.0;   // s after the last stroke
 constexpr double kBackWithin = 0.03;  // m
 constexpr double kRecordEvery = 0.01;  // s
 
-/// The operator's hand, stroke by stroke: clutch held while it moves by `stroke` along x and rests
-/// (the hand's grip lags the intent), released while it goes back and rests; forward to the far
-/// point, a hold, then the same strokes back.
-std::unique_ptr<SampledTrajectory> indexingStrokes(int strokes, double* duration) {
+/// The operator's hand, stroke by stroke across the device's workspace centre: clutch held while it
+/// moves by kStroke along x and rests (the grip lags the intent), released while it goes back and
+/// rests; forward to the far point, a hold, then the same strokes back.
+std::unique_ptr<SampledTrajectory> indexingStrokes(const Eigen::Vector3d& direction, int strokes,
+                                                   bool and_back, double* duration) {
   std::vector<SampledTrajectory::Point> p;
   double t = 0.0;
-  const Eigen::Vector3d home = Eigen::Vector3d::Zero();
-  p.push_back({t, home, false});
-  t += 0.5;
-  p.push_back({t, home, false});
-  for (int pass = 0; pass < 2; ++pass) {
-    const double sign = pass == 0 ? 1.0 : -1.0;
+  const Eigen::Vector3d half = 0.5 * kStroke * direction;  // within the device's workspace
+  p.push_back({t, Eigen::Vector3d::Zero(), false});
+  for (int pass = 0; pass < (and_back ? 2 : 1); ++pass) {
+    const Eigen::Vector3d from = pass == 0 ? Eigen::Vector3d(-half) : half;
+    const Eigen::Vector3d to = -from;
+    t += 0.5;
+    p.push_back({t, from, false});
     for (int k = 0; k < strokes; ++k) {
-      p.push_back({t + 1e-3, home, true});
-      const Eigen::Vector3d end = home + sign * kStroke * Eigen::Vector3d::UnitX();
+      p.push_back({t + 1e-3, from, true});
       t += kStrokeS;
-      p.push_back({t, end, true});
+      p.push_back({t, to, true});
       t += kDwellS;
-      p.push_back({t, end, true});
-      p.push_back({t + 1e-3, end, false});
+      p.push_back({t, to, true});
+      p.push_back({t + 1e-3, to, false});
       t += kReturnS;
-      p.push_back({t, home, false});
+      p.push_back({t, from, false});
       t += kDwellS;
-      p.push_back({t, home, false});
+      p.push_back({t, from, false});
     }
-    t += pass == 0 ? kHoldFarS : kSettleEndS;
-    p.push_back({t, home, false});
+    t += pass == 0 && and_back ? kHoldFarS : kSettleEndS;
+    p.push_back({t, from, false});
   }
   *duration = t;
   return std::make_unique<SampledTrajectory>(std::move(p), "fetch: clutch strokes");
@@ -92,7 +95,8 @@ struct GroundTruthWatch {
 
 }  // namespace
 
-FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk) {
+/// The experiments' world, walking or not, without the block.
+static WorldConfig walkWorld(const ExperimentOptions& options, ControllerMode mode, bool walk) {
   const BaseSettings base = loadBaseSettings(options);
   WorldConfig config;
   config.server = base.server;
@@ -107,11 +111,16 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
     config.op.loop.coupling.target_max_robot = Eigen::Vector3d(2.5, 2.5, 1.5);
   }
   config.impairment = options.impairment;
+  return config;
+}
+
+FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk) {
+  WorldConfig config = walkWorld(options, mode, walk);
   const double scale = config.op.loop.coupling.scale;
   const int strokes = static_cast<int>(std::ceil(kFar / (scale * kStroke) - 1e-9));
   double duration = 0.0;
-  config.human =
-      std::make_shared<HumanOperatorModel>(config.op.hand, indexingStrokes(strokes, &duration));
+  config.human = std::make_shared<HumanOperatorModel>(
+      config.op.hand, indexingStrokes(Eigen::Vector3d::UnitX(), strokes, true, &duration));
   config.expected_s = duration;
   ExperimentWorld world(std::move(config));
   const BaseFollower* follower = world.server().follower();
@@ -125,7 +134,7 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
   r.mode = mode;
   r.walk = walk;
   std::vector<double> walking, standing;
-  const double far_hold_end = 0.5 + strokes * (kStrokeS + kReturnS + 2 * kDwellS) + kHoldFarS;
+  const double far_hold_end = 1.0 + strokes * (kStrokeS + kReturnS + 2 * kDwellS) + kHoldFarS;
   double next_record = 0.0, back_since = std::nan("");
   std::vector<std::pair<double, Eigen::Vector3d>> base_track;
   world.runUntil(duration, [&](const WorldSample& s) {
@@ -159,6 +168,7 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
     r.back_error_m = (s.ee_true - start_ee).norm();
     return false;
   });
+  // From the first stroke (the hand takes 0.5 s to its start).
   r.back_at_s = std::isnan(back_since) ? std::nan("") : back_since - 0.5;
   r.walking_median_m = quantileOr(walking, 0.5);
   r.walking_p90_m = quantileOr(walking, 0.9);
@@ -175,6 +185,51 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
   r.mpc_failures = world.server().mpc()->numFailures() - failures0;
   r.mpc_rate_hz = static_cast<double>(r.mpc_calls) / duration;
   return r;
+}
+
+std::vector<WalkTrialResult> runWalkTrials(const ExperimentOptions& options, int trials) {
+  std::vector<WalkTrialResult> out;
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> bearing(-M_PI, M_PI), reach(0.5, 2.0);
+  for (int i = 0; i < trials; ++i) {
+    WalkTrialResult r;
+    r.bearing_rad = bearing(rng);
+    const double wanted = reach(rng);
+    WorldConfig config = walkWorld(options, ControllerMode::kAugmented, true);
+    const double per_stroke = config.op.loop.coupling.scale * kStroke;
+    const int strokes = std::max(1, static_cast<int>(std::lround(wanted / per_stroke)));
+    r.distance_m = strokes * per_stroke;
+    double duration = 0.0;
+    const Eigen::Vector3d direction(std::cos(r.bearing_rad), std::sin(r.bearing_rad), 0.0);
+    config.human = std::make_shared<HumanOperatorModel>(
+        config.op.hand, indexingStrokes(direction, strokes, false, &duration));
+    config.expected_s = duration;
+    ExperimentWorld world(std::move(config));
+    const Eigen::Vector3d base0 = world.simWorld().state().base_pose_world.translation;
+    GroundTruthWatch watch(world.simWorld());
+    std::vector<double> walking;
+    const BaseFollower* follower = world.server().follower();
+    world.runUntil(duration, [&](const WorldSample& s) {
+      watch.tick();
+      if (follower->walking()) walking.push_back((s.ee_true - s.x_cmd).norm());
+      r.end_error_m = (s.ee_true - s.x_cmd).norm();
+      return false;
+    });
+    r.base_travel_m =
+        (world.simWorld().state().base_pose_world.translation - base0).head<2>().norm();
+    r.walking_median_m = quantileOr(walking, 0.5);
+    r.walking_p90_m = quantileOr(walking, 0.9);
+    r.max_slip_m = watch.max_slip;
+    r.fell = !(watch.min_height > 0.8 * base0.z()) || !(watch.max_tilt < 0.5);
+    r.standing_at_end = !follower->walking();
+    out.push_back(r);
+    std::fprintf(stderr,
+                 "walk trial %d: %.2f m at %+.2f rad: base moved %.2f m, end error %.4f m, walking "
+                 "median %.4f m, slip %.4f m%s\n",
+                 i + 1, r.distance_m, r.bearing_rad, r.base_travel_m, r.end_error_m,
+                 r.walking_median_m, r.max_slip_m, r.fell ? ", FELL" : "");
+  }
+  return out;
 }
 
 std::string fetchTable(const std::vector<FetchResult>& runs) {
@@ -200,7 +255,8 @@ std::string fetchTable(const std::vector<FetchResult>& runs) {
   return out;
 }
 
-std::string writeFetch(const std::vector<FetchResult>& runs, const std::string& dir) {
+std::string writeFetch(const std::vector<FetchResult>& runs,
+                       const std::vector<WalkTrialResult>& trials, const std::string& dir) {
   std::filesystem::create_directories(dir);
   const std::string path = (std::filesystem::path(dir) / "fetch.json").string();
   std::ofstream f(path);
@@ -228,6 +284,17 @@ std::string writeFetch(const std::vector<FetchResult>& runs, const std::string& 
                        num(r.base[k].y()));
     }
     f << "]}" << (i + 1 < runs.size() ? ",\n" : "\n");
+  }
+  f << "], \"random_targets\": [\n";
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const WalkTrialResult& r = trials[i];
+    f << fmt::format(
+        "  {{\"bearing_rad\": {}, \"distance_m\": {}, \"base_travel_m\": {}, \"end_error_m\": "
+        "{}, \"walking_median_m\": {}, \"walking_p90_m\": {}, \"max_slip_m\": {}, \"fell\": "
+        "{}, \"standing_at_end\": {}}}{}\n",
+        num(r.bearing_rad), num(r.distance_m), num(r.base_travel_m), num(r.end_error_m),
+        num(r.walking_median_m), num(r.walking_p90_m), num(r.max_slip_m), r.fell, r.standing_at_end,
+        i + 1 < trials.size() ? "," : "");
   }
   f << "]}\n";
   return path;

@@ -38,8 +38,22 @@ struct FetchResult {
 /// One run: mode, with or without walking.
 FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk);
 
+/// One seeded trial: the operator strokes the target to a random point up to 2 m away in any
+/// direction (augmented, walking).
+struct WalkTrialResult {
+  double bearing_rad = 0.0, distance_m = 0.0;  // of the target from the end effector's start
+  double base_travel_m = 0.0;
+  double end_error_m = 0.0;  // |ee - x_d| at the end, standing again
+  double walking_median_m = 0.0, walking_p90_m = 0.0;
+  double max_slip_m = 0.0;
+  bool fell = false;
+  bool standing_at_end = false;
+};
+std::vector<WalkTrialResult> runWalkTrials(const ExperimentOptions& options, int trials);
+
 /// The table of the runs and fetch.json (returns its path).
 std::string fetchTable(const std::vector<FetchResult>& runs);
-std::string writeFetch(const std::vector<FetchResult>& runs, const std::string& dir);
+std::string writeFetch(const std::vector<FetchResult>& runs,
+                       const std::vector<WalkTrialResult>& trials, const std::string& dir);
 
 }  // namespace tether

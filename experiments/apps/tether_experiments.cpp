@@ -176,8 +176,21 @@ int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
                  controllerModeName(mode), runs.back().walking_median_m);
   }
   runs.push_back(runFetch(o, ControllerMode::kAugmented, false));
-  const std::string path = writeFetch(runs, out);
-  std::printf("%swrote %s in %.1f s\n", fetchTable(runs).c_str(), path.c_str(), since(t0));
+  const std::vector<WalkTrialResult> trials = runWalkTrials(o, o.walk_trials);
+  const std::string path = writeFetch(runs, trials, out);
+  int falls = 0, standing = 0;
+  double worst_slip = 0.0, worst_end = 0.0;
+  for (const WalkTrialResult& t : trials) {
+    falls += t.fell ? 1 : 0;
+    standing += t.standing_at_end ? 1 : 0;
+    worst_slip = std::max(worst_slip, t.max_slip_m);
+    worst_end = std::max(worst_end, t.end_error_m);
+  }
+  std::printf(
+      "%srandom targets up to 2 m (augmented, seed %llu): %zu trials, %d falls, %d standing at the "
+      "end, largest stance foot slip %.4f m, largest end error %.4f m\nwrote %s in %.1f s\n",
+      fetchTable(runs).c_str(), static_cast<unsigned long long>(o.seed), trials.size(), falls,
+      standing, worst_slip, worst_end, path.c_str(), since(t0));
   return 0;
 }
 
@@ -237,6 +250,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--trials", o.contact_trials, "contact trials per mode")
       ->check(CLI::PositiveNumber);
+  app.add_option("--walk-trials", o.walk_trials,
+                 "fetch: seeded trials of random targets up to 2 m away (augmented, walking)")
+      ->check(CLI::NonNegativeNumber);
   std::string passivity = "off";
   app.add_option("--passivity", passivity,
                  "the passivity layer: off, one_port (at the device) or two_port (both ends)")
