@@ -2,6 +2,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "common/clock.hpp"
@@ -452,6 +453,77 @@ TEST(HapticLoop, ReleasingTheDeadmanButtonDecouplesAndZeroesTheForceAtOnce) {
   run(0b01, 300);
   EXPECT_LT((loop.state().target.x_d_world - x_d_engaged).norm(),
             3 * 0.02 * 1e-3 + 1e-12);  // frozen
+}
+
+}  // namespace
+}  // namespace tether
+
+namespace tether {
+namespace {
+
+/// A robot walking +x at 0.3 m/s (and turning at 0.2 rad/s), its end effector 0.7 m ahead.
+class WalkingRobotLink final : public OperatorLink {
+ public:
+  explicit WalkingRobotLink(SimClock& clock) : clock_(clock) {}
+  void publishTarget(const TargetCommand& t) override { last = t; }
+  bool takeWrench(WrenchSample&) override { return false; }
+  bool takeRobotPose(RobotPoseSample& out) override {
+    const double t = nsToSeconds(clock_.now());
+    out.seq = ++seq_;
+    out.received_ns = clock_.now();
+    out.base_world =
+        Transform{Eigen::AngleAxisd(0.2 * t, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                  Eigen::Vector3d(0.3 * t, 0.0, 0.5)};
+    out.ee_world = out.base_world.transformPoint(Eigen::Vector3d(0.7, 0.0, 0.4));
+    out.running = true;
+    return true;
+  }
+  std::string describe() const override { return "walking"; }
+  TargetCommand last;
+
+ private:
+  SimClock& clock_;
+  std::uint64_t seq_ = 0;
+};
+
+TEST(HapticLoop, WalkingTheTargetStaysInTheWorldWhileTheBaseMovesAndStrokesStartWhereItWasLeft) {
+  // Engaged 0-1 s moving +x, clutch out 1-2 s moving back, engaged again 2-3 s moving +x.
+  std::string csv = "t,x,y,z,clutch\n";
+  for (int k = 0; k <= 3000; k += 10) {
+    const double t = k * 1e-3;
+    const double x = t < 1 ? 0.02 * t : t < 2 ? 0.02 - 0.02 * (t - 1) : 0.02 * (t - 2);
+    csv += fmt::format("{},{},0,0,{}\n", t, x, (t >= 1.0 && t < 2.0) ? 0 : 1);
+  }
+  auto run = [&](bool walk) {
+    SimClock clock;
+    ReplayDevice device(clock, loadTrajectoryCsv(writeFile("walk_replay.csv", csv)));
+    WalkingRobotLink link(clock);
+    HapticLoopParameters p = loopParameters();
+    p.walk = walk;
+    p.coupling.target_min_robot = Eigen::Vector3d::Constant(-10.0);
+    p.coupling.target_max_robot = Eigen::Vector3d::Constant(10.0);
+    HapticLoop loop(clock, device, link, p);
+    device.open();
+    std::vector<Eigen::Vector3d> x_d;
+    for (int k = 0; k <= 3000; ++k) {
+      loop.tick();
+      x_d.push_back(loop.state().target.x_d_world);
+      clock.advance(kMs);
+    }
+    return x_d;
+  };
+  const std::vector<Eigen::Vector3d> walking = run(true), riding = run(false);
+  // Clutched out (1.1 to 1.9 s): held in F_w walking; riding along with the base otherwise.
+  EXPECT_LT((walking[1900] - walking[1100]).norm(), 1e-12);
+  EXPECT_GT((riding[1900] - riding[1100]).norm(), 0.2);
+  // The first stroke from the end effector at 0 s in F_r of its start (the base at rest, yaw 0):
+  // 3 x 0.02 m along x.
+  const Eigen::Vector3d ee0(0.7, 0.0, 0.9);
+  EXPECT_LT((walking[999] - (ee0 + Eigen::Vector3d(3 * 0.02 * 0.999, 0, 0))).norm(), 1e-9);
+  // The second stroke starts where the target was left, along x of F_r at its start (yaw 0.4).
+  const Eigen::Vector3d heading(std::cos(0.4), std::sin(0.4), 0.0);
+  const Eigen::Vector3d expected = walking[1500] + 3 * 0.02 * 0.999 * heading;
+  EXPECT_LT((walking[2999] - expected).norm(), 1e-6);
 }
 
 }  // namespace
