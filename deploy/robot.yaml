@@ -158,3 +158,4 @@ walk:
   base_yaw_weight: 100.0
   base_velocity_weight: 20.0
   swing_position_gain: 5.0       # 1/s: MPC swing feet's horizontal path feedback
+  tool_inertia: true             # the F/T wrench without the tool's inertial force (m a, the gait's)

@@ -1,5 +1,7 @@
 #include "robot_server/server/state_estimate.hpp"
 
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 #include "common/model/dynamics.hpp"
@@ -31,7 +33,8 @@ StateEstimator::StateEstimator(const RobotSetup& robot, TimeNs timeout)
 
 StateStatus StateEstimator::update(RobotInterface& robot, TimeNs now) {
   if (!robot.latestState(sample_)) return StateStatus::kSilent;
-  if (sample_.seq != last_seq_ || !have_state_) {
+  new_sample_ = sample_.seq != last_seq_ || !have_state_;
+  if (new_sample_) {
     last_seq_ = sample_.seq;
     last_time_ = now;
   } else if (now - last_time_ > timeout_) {
@@ -90,6 +93,36 @@ void StateEstimator::updateKinematics() {
   s.contact_torque = sample_.ft_torque;
   tool_.compensate(data_.frame_placement[ft_frame_].rotation, m.gravity_world, s.contact_force,
                    s.contact_torque);
+  if (tool_inertia_ && tool_.mass > 0.0) removeToolInertia();
+}
+
+void StateEstimator::compensateToolInertia(bool on, double cutoff_hz) {
+  tool_inertia_ = on;
+  tool_cutoff_hz_ = cutoff_hz;
+  have_tool_velocity_ = false;
+  tool_acceleration_.setZero();
+}
+
+void StateEstimator::removeToolInertia() {
+  MeasuredState& s = state_;
+  const Eigen::Vector3d r = data_.frame_placement[ft_frame_].rotation * tool_.com_sensor;
+  const RobotData::Matrix6X& J = frameJacobian(model_, data_, ft_frame_);
+  const Eigen::Vector3d v_com = J.topRows<3>() * s.v + (J.bottomRows<3>() * s.v).cross(r);
+  if (new_sample_) {
+    previous_sample_time_ = sample_time_;
+    sample_time_ = last_time_;
+    const double dt = nsToSeconds(sample_time_ - previous_sample_time_);
+    if (have_tool_velocity_ && dt > 0.0) {
+      const double alpha = 1.0 - std::exp(-2.0 * M_PI * tool_cutoff_hz_ * dt);
+      tool_acceleration_ += alpha * ((v_com - tool_velocity_) / dt - tool_acceleration_);
+    }
+    tool_velocity_ = v_com;
+    have_tool_velocity_ = true;
+  }
+  // The sensor carries the tool's weight and its acceleration: F = m g - m a + F_contact.
+  const Eigen::Vector3d inertial = tool_.mass * tool_acceleration_;
+  s.contact_force += inertial;
+  s.contact_torque += r.cross(inertial);
 }
 
 }  // namespace tether

@@ -53,10 +53,15 @@ class StateEstimator {
   bool haveState() const { return have_state_; }
   const std::string& fault() const { return fault_; }
   const ToolLoad& tool() const { return tool_; }
+  /// Removes the tool's inertial force too (walking: the gait's, felt at the sensor): m a_c and
+  /// its moment, a_c the tool's centre of mass acceleration from the measured velocities between
+  /// states, low-pass filtered at cutoff_hz. Off by default (the weight alone).
+  void compensateToolInertia(bool on, double cutoff_hz = 20.0);
 
  private:
   StateStatus decode();
   void updateKinematics();
+  void removeToolInertia();
 
   const RobotModel& model_;
   bool floating_;
@@ -73,6 +78,14 @@ class StateEstimator {
   TimeNs last_time_ = 0;
   bool have_state_ = false;
   double last_yaw_ = 0.0;
+  // The tool's inertial compensation.
+  bool tool_inertia_ = false;
+  double tool_cutoff_hz_ = 20.0;
+  bool new_sample_ = false;
+  TimeNs sample_time_ = 0, previous_sample_time_ = 0;
+  bool have_tool_velocity_ = false;
+  Eigen::Vector3d tool_velocity_ = Eigen::Vector3d::Zero();      // centre of mass, F_w
+  Eigen::Vector3d tool_acceleration_ = Eigen::Vector3d::Zero();  // filtered
   MeasuredState state_;
   std::string fault_;
 };

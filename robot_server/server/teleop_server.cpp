@@ -69,6 +69,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
     for (const std::string& line : legged->adaptations) spdlog::info("robot_server: mpc: {}", line);
     if (legged->walk) {
       follower_ = std::make_unique<BaseFollower>(legged->walk, nsToSeconds(tick_period_));
+      estimator_.compensateToolInertia(settings_.walk.tool_inertia);
       spdlog::info(
           "robot_server: walk: on; the base follows a target beyond {:.2f} m of the arm's reach at "
           "<= {:.2f} m/s, trotting while it moves",

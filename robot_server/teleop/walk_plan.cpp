@@ -27,6 +27,7 @@ constexpr SettingsField<WalkSettings> kWalkFields[] = {
     {"base_yaw_weight", &WalkSettings::base_yaw_weight, Bound::nonNegative()},
     {"base_velocity_weight", &WalkSettings::base_velocity_weight, Bound::nonNegative()},
     {"swing_position_gain", &WalkSettings::swing_position_gain, Bound::nonNegative()},
+    {"tool_inertia", &WalkSettings::tool_inertia},
 };
 
 constexpr SettingsTable<WalkSettings> kWalkTable{"walk.", kWalkFields};

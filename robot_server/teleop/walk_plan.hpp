@@ -42,6 +42,7 @@ struct WalkSettings {
   double base_yaw_weight = 100.0;       // MPC: its yaw
   double base_velocity_weight = 20.0;   // MPC: the CoM's horizontal velocity, h_xy / m
   double swing_position_gain = 5.0;     // 1/s: MPC swing feet's horizontal path feedback
+  bool tool_inertia = true;  // the F/T wrench without the tool's inertial force (the gait's)
 
   static const SettingsTable<WalkSettings>& table();
   /// Throws std::invalid_argument naming the offending field.

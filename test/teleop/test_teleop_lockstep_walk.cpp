@@ -57,14 +57,16 @@ struct WalkTrial {
   bool walking_at_end = true;
   std::uint64_t walks = 0;
   std::uint64_t qp_failures = 0, mpc_failures = 0;
-  double settled_at = std::nan("");  // s since the target started: standing, within 3 cm for good
+  double settled_at = std::nan("");   // s since the target started: standing, within 3 cm for good
+  std::vector<double> walking_force;  // N, |the F/T contact force| while the gait runs (free space)
 };
 
 using TargetPath = std::function<void(double tau, Eigen::Vector3d& x, Eigen::Vector3d& v)>;
 
-WalkTrial walk(const TargetPath& path, double seconds) {
+WalkTrial walk(const TargetPath& path, double seconds, bool tool_inertia = true) {
   ServerSettings settings = test::serverSettingsFor(test::kQuadrupedUrdf);
   settings.walk.enabled = true;
+  settings.walk.tool_inertia = tool_inertia;
   SimSettings sim = test::simSettingsFor(*settings.robot);
   sim.block_enabled = false;  // the contact experiments' block stands 0.9 m ahead
   test::LockstepRig rig(settings, sim, true);
@@ -87,7 +89,10 @@ WalkTrial walk(const TargetPath& path, double seconds) {
       [&] {
         const double error = (rig.eePosition() - rig.server().lastTick().x_d).norm();
         const bool walking = rig.server().follower()->walking();
-        if (walking) out.walking_errors.push_back(error);
+        if (walking) {
+          out.walking_errors.push_back(error);
+          out.walking_force.push_back(rig.server().lastTick().contact_force.norm());
+        }
         if (walking || error > 0.03) {
           out.settled_at = std::nan("");
         } else if (std::isnan(out.settled_at)) {
@@ -164,6 +169,21 @@ TEST(TeleopLockstepWalk, WalkingAfterATargetAtAThirdOfAMetrePerSecondTheEndEffec
     EXPECT_EQ(w.walks, 1u);
     expectStanding(w);
   }
+}
+
+TEST(TeleopLockstepWalk, TheOperatorFeelsLessOfTheGaitWithTheToolsInertiaRemoved) {
+  // In free space the F/T sensor feels only the tool's weight and inertia: the weight is removed
+  // either way, the inertial force of the gait's accelerations only with walk.tool_inertia.
+  const TargetPath ahead = line(Eigen::Vector3d(1.0, 0.0, 0.0), 0.3);
+  const WalkTrial with = walk(ahead, 5.0, true), without = walk(ahead, 5.0, false);
+  const double p90_with = percentile(with.walking_force, 0.9);
+  const double p90_without = percentile(without.walking_force, 0.9);
+  std::printf(
+      "free-space force while walking, p90: %.3f N with the tool's inertia removed, %.3f N "
+      "without\n",
+      p90_with, p90_without);
+  EXPECT_GT(p90_without, 0.2);  // the gait shakes the tool
+  EXPECT_LT(p90_with, 0.6 * p90_without);
 }
 
 TEST(TeleopLockstepWalk, ATargetBehindTheRobotTurnsItAround) {
