@@ -1,6 +1,7 @@
 // bench_mpc: replays a scripted teleoperation target stream (a figure-eight of the end-effector
 // target) through the real-time-iteration MPC of the legged manipulator (deploy/robots/
-// quadruped_manipulator; 1 and 2 threads) and of the fixed-base arm (deploy/robots/arm_fixed_base),
+// quadruped_manipulator; 1 and 2 threads, and walking: trotting forward with walk.enabled) and of
+// the fixed-base arm (deploy/robots/arm_fixed_base),
 // with the MPC settings of deploy/robot.yaml, and prints the MPC cycle time per call.
 // So that the figures compare across machines, each case also times, in the same run, one dense
 // GEMM C = A B (Eigen, double, n x n with n the case's augmented state dimension: the size of the
@@ -150,10 +151,23 @@ int main(int argc, char** argv) {
     }
   }
   // Each case on its own robot, whichever robot the file's server section names.
-  const TeleopSettings settings = loadServerSettings(config).teleop;
-  const LeggedOcp legged =
-      buildLeggedOcp(loadRobotSetup(shippedRobotUrdf("quadruped_manipulator"), ""), settings.legged,
-                     settings.mpc.mode);
+  const ServerSettings server = loadServerSettings(config);
+  const TeleopSettings& settings = server.teleop;
+  const RobotSetup quadruped = loadRobotSetup(shippedRobotUrdf("quadruped_manipulator"), "");
+  const LeggedOcp legged = buildLeggedOcp(quadruped, settings.legged, settings.mpc.mode);
+  // Walking (walk.enabled): trotting forward at 0.3 m/s, the swing paths and base terms active.
+  WalkSettings walk = server.walk;
+  walk.enabled = true;
+  const LeggedOcp walking = buildLeggedOcp(quadruped, settings.legged, settings.mpc.mode, walk);
+  WalkPlan plan;
+  plan.trot = GaitWindow{0.0};
+  plan.base.rate << 0.3, 0.0, 0.0;
+  plan.goal << 10.0, 0.0, 0.0;
+  for (int k = 0; k < walking.walk->model().num_feet; ++k) {
+    const Eigen::Vector2d xy = walking.walk->model().foot_offset[k];
+    plan.foot_start[k] = Eigen::Vector3d(xy.x(), xy.y(), 0.02);
+  }
+  walking.walk->publish(plan);
   const TeleopOcp arm = buildArmOcp(loadRobotSetup(shippedRobotUrdf("arm_fixed_base"), ""),
                                     settings.arm, settings.mpc.mode);
 
@@ -164,6 +178,7 @@ int main(int argc, char** argv) {
   };
   const Case cases[] = {{"legged_manipulator_1thread", &legged.ocp, 1},
                         {"legged_manipulator_2threads", &legged.ocp, 2},
+                        {"legged_walking_1thread", &walking.ocp, 1},
                         {"arm", &arm, 1}};
   std::string out = "{";
   for (const Case& c : cases) {
