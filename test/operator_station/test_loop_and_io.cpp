@@ -2,8 +2,8 @@
 #include <fstream>
 
 #include <fmt/format.h>
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "common/clock.hpp"
 #include "common/config.hpp"
