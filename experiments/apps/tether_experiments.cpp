@@ -1,5 +1,6 @@
 // tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
-//   tether_experiments --out DIR [--only free_motion|contact|constraint|orientation|acceleration]
+//   tether_experiments --out DIR
+//                      [--only free_motion|contact|constraint|orientation|acceleration|fetch]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity LAYER]
@@ -22,6 +23,7 @@
 #include "common/config.hpp"
 #include "common/log.hpp"
 #include "experiments/extension_experiments.hpp"
+#include "experiments/fetch.hpp"
 #include "experiments/passivity_sweep.hpp"
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
@@ -243,12 +245,41 @@ int runExtension(const ExperimentOptions& o, const std::string& only, const std:
   return 0;
 }
 
+/// Walking while teleoperating (--only fetch): every mode walking, and augmented standing.
+int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<FetchResult> runs;
+  for (ControllerMode mode : o.modes) {
+    runs.push_back(runFetch(o, mode, true));
+    std::fprintf(stderr, "[%6.1f s] fetch       %-13s walking median %.4f m\n", since(t0),
+                 controllerModeName(mode), runs.back().walking_median_m);
+  }
+  runs.push_back(runFetch(o, ControllerMode::kAugmented, false));
+  const std::vector<WalkTrialResult> trials = runWalkTrials(o, o.walk_trials);
+  const std::string path = writeFetch(runs, trials, out);
+  int falls = 0, standing = 0;
+  double worst_slip = 0.0, worst_end = 0.0;
+  for (const WalkTrialResult& t : trials) {
+    falls += t.fell ? 1 : 0;
+    standing += t.standing_at_end ? 1 : 0;
+    worst_slip = std::max(worst_slip, t.max_slip_m);
+    worst_end = std::max(worst_end, t.end_error_m);
+  }
+  std::printf(
+      "%srandom targets up to 2 m (augmented, seed %llu): %zu trials, %d falls, %d standing at the "
+      "end, largest stance foot slip %.4f m, largest end error %.4f m\nwrote %s in %.1f s\n",
+      fetchTable(runs).c_str(), static_cast<unsigned long long>(o.seed), trials.size(), falls,
+      standing, worst_slip, worst_end, path.c_str(), since(t0));
+  return 0;
+}
+
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
 int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out,
                    const OrientationMotion& pose, const ReversalMotion& strokes) {
   if (only == "orientation" || only == "acceleration") {
     return runExtension(o, only, out, pose, strokes);
   }
+  if (only == "fetch") return runFetchExperiment(o, out);
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -288,9 +319,10 @@ int main(int argc, char** argv) {
   ImpairmentOptions impair;
   CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
   app.add_option("--out", out, "output directory")->required();
-  app.add_option("--only", only, "run one experiment")
-      ->check(
-          CLI::IsMember({"free_motion", "contact", "constraint", "orientation", "acceleration"}));
+  app.add_option("--only", only,
+                 "run one experiment (orientation, acceleration and fetch run only when named)")
+      ->check(CLI::IsMember(
+          {"free_motion", "contact", "constraint", "orientation", "acceleration", "fetch"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep,
                  "a sweep instead of the experiments: impairments (full, short), passivity "
@@ -305,6 +337,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--trials", o.contact_trials, "contact trials per mode")
       ->check(CLI::PositiveNumber);
+  app.add_option("--walk-trials", o.walk_trials,
+                 "fetch: seeded trials of random targets up to 2 m away (augmented, walking)")
+      ->check(CLI::NonNegativeNumber);
   std::string passivity = "off";
   CLI::Option* passivity_option =
       app.add_option("--passivity", passivity,

@@ -44,10 +44,11 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
   if (parameters_.passivity == PassivityLayer::kTwoPort) {
     // The arm's damping at the handle in the port's units: x_d = s x_h, F_device = s_f F_c.
     const double s_ps_f = parameters_.coupling.scale * parameters_.rendering.scale;
-    // The rotational axes: the orientation target turns as the handle does, tau_device = s_t tau_c.
-    const double s_t = parameters_.torque_rendering.scale;
+    // The rotational axes: the orientation target turns s_R times the handle's turn,
+    // tau_device = s_t tau_c.
+    const double s_rs_t = parameters_.coupling.rotation_scale * parameters_.torque_rendering.scale;
     two_port_.emplace(parameters_.two_port, newEnergySession(), s_ps_f > 0 ? 1.0 / s_ps_f : 0.0,
-                      s_t > 0 ? 1.0 / s_t : 0.0);
+                      s_rs_t > 0 ? 1.0 / s_rs_t : 0.0);
   }
   round_trips_.reserve(kMaxRoundTrips);
   row_.resize(recorderColumns().size());
@@ -83,6 +84,8 @@ void HapticLoop::tick() {
     if (!state_.robot_known) {
       coupling_.reset(worldToRobotPoint(T_wr_, pose_.ee_world));
       orientation_.reset(T_wr_.rotation.transpose() * ee_rotation_world_);
+      T_coupling_ = T_wr_;
+      hand_x_d_world_ = pose_.ee_world;
     }
     state_.robot_known = true;
   }
@@ -98,10 +101,16 @@ void HapticLoop::tick() {
                         ((state_.device.buttons >> parameters_.deadman_button) & 1u);
   state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
   if (clutch_.justEngaged()) {
-    coupling_.engage(state_.device.position_m, worldToRobotPoint(T_wr_, state_.ee_world));
+    if (parameters_.walk) {
+      // Walking: each stroke couples in the robot's yaw frame as it is now, from the target where
+      // it was left in F_w.
+      T_coupling_ = T_wr_;
+      coupling_.reset(worldToRobotPoint(T_coupling_, hand_x_d_world_));
+    }
+    coupling_.engage(state_.device.position_m, worldToRobotPoint(couplingFrame(), state_.ee_world));
     if (state_.device.has_orientation && parameters_.coupling.orientation) {
       orientation_.engage(state_.device.orientation,
-                          T_wr_.rotation.transpose() * ee_rotation_world_);
+                          couplingFrame().rotation.transpose() * ee_rotation_world_);
     }
     acceleration_.reset();
     ++counters_.clutch_engagements;
@@ -110,13 +119,13 @@ void HapticLoop::tick() {
       coupling_.update(state_.device.position_m, state_.device.velocity_m_s, state_.clutch_engaged);
   state_.target.seq = ++seq_;
   state_.target.stamp_ns = now;
-  hand_x_d_world_ = robotToWorldPoint(T_wr_, target.x_d);
+  hand_x_d_world_ = robotToWorldPoint(couplingFrame(), target.x_d);
   state_.target.x_d_world = hand_x_d_world_;
-  state_.target.v_d_world = T_wr_.rotation * target.v_d;
+  state_.target.v_d_world = couplingFrame().rotation * target.v_d;
   coupleOrientation();
   coupleAcceleration(target);
   if (two_port_) {
-    shaping_.update(hand_x_d_world_, T_wr_.rotation * target.v_d,
+    shaping_.update(hand_x_d_world_, couplingFrame().rotation * target.v_d,
                     have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero(), round_trip_s_,
                     dt_, state_.target.x_d_world, state_.target.v_d_world);
   }
@@ -149,8 +158,8 @@ void HapticLoop::tick() {
   state_.feedback_age_s = have_wrench_ ? nsToSeconds(now - wrench_.received_ns)
                                        : std::numeric_limits<double>::infinity();
 
-  const Eigen::Vector3d force_h =
-      worldToDeviceVector(T_wr_, parameters_.coupling.device_to_robot, state_.force_world);
+  const Eigen::Vector3d force_h = worldToDeviceVector(
+      couplingFrame(), parameters_.coupling.device_to_robot, state_.force_world);
   Eigen::Vector3d command = renderer_.update(dt_, force_h, state_.feedback_age_s);
   if (!state_.deadman_held) command.setZero();
   const Eigen::Vector3d rendered_before_passivity = command;
@@ -178,8 +187,8 @@ void HapticLoop::coupleOrientation() {
       orientation_.update(state_.device.orientation, state_.device.angular_velocity_rad_s, engaged);
   out.has_orientation = parameters_.coupling.orientation && orientation_.anchored();
   if (!out.has_orientation) return;
-  out.orientation_d_world = Eigen::Quaterniond(T_wr_.rotation * r.R_d).normalized();
-  out.omega_d_world = T_wr_.rotation * r.omega_d;
+  out.orientation_d_world = Eigen::Quaterniond(couplingFrame().rotation * r.R_d).normalized();
+  out.omega_d_world = couplingFrame().rotation * r.omega_d;
   if (saturate(out.omega_d_world, TargetLimits{}.max_angular_velocity_radps) &&
       !said_omega_saturated_) {
     said_omega_saturated_ = true;
@@ -217,7 +226,7 @@ void HapticLoop::coupleAcceleration(const TargetRobotFrame& target) {
       if (held) a_r(i) = 0.0;
     }
   }
-  out.a_d_world = T_wr_.rotation * a_r;
+  out.a_d_world = couplingFrame().rotation * a_r;
   // A hand shaken in contact can exceed what the wire accepts: the target would be refused whole.
   if (saturate(out.a_d_world, TargetLimits{}.max_acceleration_mps2) && !said_a_saturated_) {
     said_a_saturated_ = true;
@@ -241,8 +250,9 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
     // motion; the controller scales F_c per axis, which maps back to a device force no larger.
     const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
     const double s_f = parameters_.rendering.scale;
-    const Eigen::Vector3d f_c = deviceToWorldVector(T_wr_, R_rh, command) / s_f;
-    return worldToDeviceVector(T_wr_, R_rh, two_port_->update(f_c, dx_d, dt_, handOn())) * s_f;
+    const Transform& T = couplingFrame();
+    const Eigen::Vector3d f_c = deviceToWorldVector(T, R_rh, command) / s_f;
+    return worldToDeviceVector(T, R_rh, two_port_->update(f_c, dx_d, dt_, handOn())) * s_f;
   }
   if (two_port_ && have_wrench_ && !warned_unpaired_) {
     warned_unpaired_ = true;
@@ -273,20 +283,23 @@ Eigen::Vector3d HapticLoop::renderTorque() {
     return Eigen::Vector3d::Zero();
   }
   const Eigen::Matrix3d& R_rh = parameters_.coupling.device_to_robot;
-  const Eigen::Vector3d torque_h = worldToDeviceVector(T_wr_, R_rh, state_.torque_world);
+  const Eigen::Vector3d torque_h = worldToDeviceVector(couplingFrame(), R_rh, state_.torque_world);
   Eigen::Vector3d torque = torque_renderer_.update(dt_, torque_h, state_.feedback_age_s);
   if (!state_.deadman_held) torque.setZero();
   if (two_port_ && two_port_->peer().peerSession() != 0 && p.scale > 0) {
-    // The rotational port in robot units and F_w, its flow the orientation target's rotation: the
-    // handle's (the orientation target follows it one to one), none without an orientation.
+    // The rotational port in robot units and F_w, its flow the orientation target's rotation: s_R
+    // times the handle's (the orientation coupling's scale), none without an orientation.
     const DeviceReading& d = state_.device;
     const Eigen::Vector3d dtheta_d =
         d.has_orientation
-            ? Eigen::Vector3d(deviceToWorldVector(T_wr_, R_rh, d.angular_velocity_rad_s) * dt_)
+            ? Eigen::Vector3d(deviceToWorldVector(couplingFrame(), R_rh, d.angular_velocity_rad_s) *
+                              (parameters_.coupling.rotation_scale * dt_))
             : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d tau_c = deviceToWorldVector(T_wr_, R_rh, torque) / p.scale;
+    const Eigen::Vector3d tau_c = deviceToWorldVector(couplingFrame(), R_rh, torque) / p.scale;
     const Eigen::Vector3d out =
-        worldToDeviceVector(T_wr_, R_rh, two_port_->updateRotation(tau_c, dtheta_d, dt_)) * p.scale;
+        worldToDeviceVector(couplingFrame(), R_rh,
+                            two_port_->updateRotation(tau_c, dtheta_d, dt_)) *
+        p.scale;
     torque_cut_ = torque - out;
     torque = out;
   }
@@ -305,13 +318,14 @@ void HapticLoop::publishRendered(const Eigen::Vector3d& force, const Eigen::Vect
   RenderedForce& r = state_.rendered;
   r.seq = ++rendered_seq_;
   r.stamp_ns = now;
-  r.force_world = deviceToWorldVector(T_wr_, R_rh, force) * to_robot;
+  r.force_world = deviceToWorldVector(couplingFrame(), R_rh, force) * to_robot;
   r.measured_force_world = state_.force_world;
   r.wrench_seq = have_wrench_ ? wrench_.seq : 0;
-  r.passivity_cut_world = deviceToWorldVector(T_wr_, R_rh, force_cut) * to_robot;
-  r.torque_world = deviceToWorldVector(T_wr_, R_rh, torque) * to_robot_torque;
+  r.passivity_cut_world = deviceToWorldVector(couplingFrame(), R_rh, force_cut) * to_robot;
+  r.torque_world = deviceToWorldVector(couplingFrame(), R_rh, torque) * to_robot_torque;
   r.measured_torque_world = state_.torque_world;
-  r.passivity_torque_cut_world = deviceToWorldVector(T_wr_, R_rh, torque_cut) * to_robot_torque;
+  r.passivity_torque_cut_world =
+      deviceToWorldVector(couplingFrame(), R_rh, torque_cut) * to_robot_torque;
   r.clutch_engaged = state_.clutch_engaged;
   r.deadman_held = state_.deadman_held;
   link_.publishRendered(r);
