@@ -27,6 +27,20 @@ walk:                        # with a robot that walks (deploy/robot.yaml walk.e
                              # clutch stroke couples in F_r as it was at the stroke's start
   target_min_robot: [-2.5, -2.5, 0.0]   # then the workspace limits on x_d (F_r at the stroke's
   target_max_robot: [2.5, 2.5, 1.5]     # start), instead of the coupling's
+  rate_band:                 # drive the base with the hand at the device's workspace edge
+    enabled: false           # (walking only): position control inside, rate control in the band
+    workspace_radius_m: 0    # R (0: the device's); the band is the horizontal excursion beyond
+    band_fraction: 0.25      # R (1 - band_fraction), the base's speed growing with it to
+    max_speed_m_s: 0.3       # max_speed_m_s at R; a spring of band_stiffness_n_per_m pushes the
+    max_accel_m_s2: 0.6      # hand back (it feels that it is in the band); the target goes with
+    band_stiffness_n_per_m: 150  # the commanded base motion, and the base walks after it
+    hysteresis_m: 0.002
+    yaw_accel_rad_s2: 1.5    # the yaw rate's rate limit (the second input's yaw)
+  base_input:                # --base-input gamepad[:/dev/input/eventN] | keyboard (w/s, a/d, q/e)
+    max_speed_m_s: 0.3
+    max_yaw_rate_rad_s: 0.6
+    deadzone: 0.1            # gamepad: a fraction of the stick's half range
+    hold_s: 0.6              # keyboard: a press holds its axis this long (key repeat keeps it)
 
 rendering:                   # robot F/T force -> device force
   scale: 0.15                # device N per robot N (stable against the 5 kN/m loopback wall)

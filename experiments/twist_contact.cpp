@@ -90,6 +90,10 @@ TwistTrial runTwistTrial(const ExperimentOptions& options, ControllerMode mode,
   config.server.teleop.arm.task.augment.orientation = true;
   config.server.teleop.legged.task.augment.orientation = true;
   config.server.teleop.legged.task.ee_orientation_weight = kOrientationWeight;
+  // The weight while the operator sends an orientation (robot.yaml's 300 for free motion): the
+  // same, so the twist sees one orientation weight however the target arrives.
+  config.server.teleop.legged.task.augment.orientation_target_weight = kOrientationWeight;
+  config.server.teleop.arm.task.augment.orientation_target_weight = kOrientationWeight;
   config.op.loop.torque_rendering.scale = kTorqueScale;
   config.op.loop.torque_rendering.deadband_n = kTorqueDeadband;
   config.orientation_target = true;

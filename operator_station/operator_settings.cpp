@@ -73,6 +73,40 @@ void readCoupling(const ConfigNode& node, OperatorSettings& s) {
                                                 kPositive, "must be > 0");
 }
 
+/// `walk.rate_band`: the device's workspace edge drives the base (teleop/rate_band.hpp).
+void readRateBand(const ConfigNode& node, OperatorSettings& s) {
+  RateBandParameters& b = s.loop.rate_band;
+  b.enabled = node.getOr<bool>("enabled", b.enabled);
+  b.workspace_radius_m =
+      node.getOr<double>("workspace_radius_m", 0.0, kNonNegative, "must be >= 0 (0: the device's)");
+  b.band_fraction = node.getOr<double>(
+      "band_fraction", b.band_fraction, [](double f) { return f > 0 && f < 1; },
+      "must be in (0, 1)");
+  b.max_speed_m_s = node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kPositive, "must be > 0");
+  b.max_accel_m_s2 =
+      node.getOr<double>("max_accel_m_s2", b.max_accel_m_s2, kPositive, "must be > 0");
+  b.band_stiffness_n_per_m = node.getOr<double>("band_stiffness_n_per_m", b.band_stiffness_n_per_m,
+                                                kNonNegative, "must be >= 0");
+  b.hysteresis_m = node.getOr<double>("hysteresis_m", b.hysteresis_m, kNonNegative, "must be >= 0");
+  s.loop.base_yaw_accel_rad_s2 = node.getOr<double>(
+      "yaw_accel_rad_s2", s.loop.base_yaw_accel_rad_s2, kPositive, "must be > 0");
+  // The rest together (the radius as the device's when 0: checked again once it is known).
+  RateBandParameters check = b;
+  if (check.workspace_radius_m <= 0) check.workspace_radius_m = 0.075;
+  if (const char* problem = check.problem(); problem[0] != '\0') node.fail("hysteresis_m", problem);
+}
+
+/// `walk.base_input`: the second input's limits (--base-input gamepad|keyboard).
+void readBaseInput(const ConfigNode& node, OperatorSettings& s) {
+  BaseInputParameters& b = s.base_input;
+  b.max_speed_m_s = node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kPositive, "must be > 0");
+  b.max_yaw_rate_rad_s =
+      node.getOr<double>("max_yaw_rate_rad_s", b.max_yaw_rate_rad_s, kPositive, "must be > 0");
+  b.deadzone = node.getOr<double>(
+      "deadzone", b.deadzone, [](double d) { return d >= 0 && d < 1; }, "must be in [0, 1)");
+  b.hold_s = node.getOr<double>("hold_s", b.hold_s, kPositive, "must be > 0");
+}
+
 /// `walk`: the robot walks (its robot.yaml walk.enabled); the target is held in F_w while the base
 /// moves, within these limits about the base at each stroke's start instead of the coupling's.
 void readWalk(const ConfigNode& node, OperatorSettings& s) {
@@ -83,6 +117,8 @@ void readWalk(const ConfigNode& node, OperatorSettings& s) {
   if ((lo.array() > hi.array()).any()) {
     node.fail("target_min_robot", "must be <= target_max_robot on every axis");
   }
+  readRateBand(node.childOr("rate_band"), s);
+  readBaseInput(node.childOr("base_input"), s);
   if (!s.loop.walk) return;
   c.target_min_robot = lo;
   c.target_max_robot = hi;

@@ -29,6 +29,7 @@ struct MotionSettings {
 
 struct OperatorSettings {
   HapticLoopParameters loop;
+  BaseInputParameters base_input;  // walk.base_input: the second input's (--base-input) limits
   int realtime_priority = 80;
   double rendered_rate_hz = 100.0;  // tether/<robot>/operator_rendered over DDS (0: off)
   SimDeviceParameters sim_device;

@@ -46,6 +46,7 @@ constexpr TimeNs kStatusLinePeriod = 5 * kNsPerSecond;
 struct Options {
   std::string config = deployFile("operator.yaml");
   std::string device = "sim";
+  std::string base_input;  // "": none
   std::string motion = "random";
   std::uint64_t seed = 1;
   double duration_s = 20.0;
@@ -204,6 +205,26 @@ int run(const Options& o) {
   std::unique_ptr<OperatorLink> link_owner = openLink(o, clock, settings, impairment);
   OperatorLink& link = *link_owner;
   HapticLoop loop(clock, *device, link, settings.loop);
+  std::unique_ptr<BaseInput> base_input;
+  if (!o.base_input.empty()) {
+    try {
+      if (!settings.loop.walk) {
+        throw std::invalid_argument(
+            "it drives a walking robot's base: set walk.enabled: true in the operator config (and "
+            "in the robot's)");
+      }
+      base_input = makeBaseInput(o.base_input, settings.base_input);
+      base_input->open();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr,
+                   "operator_station: --base-input %s: %s (nothing sent: the robot holds)\n",
+                   o.base_input.c_str(), e.what());
+      return 2;
+    }
+    loop.setBaseInput(base_input.get());
+    std::fprintf(stderr, "operator_station: the base is driven by %s too\n",
+                 base_input->name().c_str());
+  }
   std::unique_ptr<CsvRecorder> recorder = openRecorder(o, loop);
   OperatorViewScene scene{o.link == "loopback",
                           settings.loopback.wall_point_world,
@@ -330,6 +351,9 @@ int main(int argc, char** argv) {
   app.add_option("--snapshot", o.snapshot, "save the final operator view as a PNG");
   app.add_flag("--lockstep", o.lockstep,
                "deterministic: a simulated clock, as fast as the machine runs");
+  app.add_option("--base-input", o.base_input,
+                 "walking: a second input driving the base, gamepad[:/dev/input/eventN] or "
+                 "keyboard (needs walk.enabled in --config)");
   app.add_option("--log-level", o.log_level, logLevelNames());
   try {
     app.parse(argc, argv);

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
 #include "common/log.hpp"
 #include "protocol/validation.hpp"
 
@@ -75,7 +77,7 @@ void HapticLoop::tick() {
   state_.t_s = nsToSeconds(now - t0_);
   state_.device = device_.read();
   ++counters_.ticks;
-  if (!specs_read_) readTorqueSpecs();
+  if (!specs_read_) readDeviceSpecs();
 
   if (link_.takeRobotPose(pose_)) {
     T_wr_ = yawFrame(pose_.base_world);
@@ -100,6 +102,9 @@ void HapticLoop::tick() {
   state_.deadman_held = parameters_.deadman_button < 0 ||
                         ((state_.device.buttons >> parameters_.deadman_button) & 1u);
   state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
+  Eigen::Vector3d hand = state_.device.position_m;
+  Eigen::Vector3d hand_v = state_.device.velocity_m_s;
+  if (parameters_.walk) driveBase(now, hand, hand_v);
   if (clutch_.justEngaged()) {
     if (parameters_.walk) {
       // Walking: each stroke couples in the robot's yaw frame as it is now, from the target where
@@ -107,7 +112,7 @@ void HapticLoop::tick() {
       T_coupling_ = T_wr_;
       coupling_.reset(worldToRobotPoint(T_coupling_, hand_x_d_world_));
     }
-    coupling_.engage(state_.device.position_m, worldToRobotPoint(couplingFrame(), state_.ee_world));
+    coupling_.engage(hand, worldToRobotPoint(couplingFrame(), state_.ee_world));
     if (state_.device.has_orientation && parameters_.coupling.orientation) {
       orientation_.engage(state_.device.orientation,
                           couplingFrame().rotation.transpose() * ee_rotation_world_);
@@ -115,8 +120,7 @@ void HapticLoop::tick() {
     acceleration_.reset();
     ++counters_.clutch_engagements;
   }
-  const TargetRobotFrame& target =
-      coupling_.update(state_.device.position_m, state_.device.velocity_m_s, state_.clutch_engaged);
+  const TargetRobotFrame& target = coupling_.update(hand, hand_v, state_.clutch_engaged);
   state_.target.seq = ++seq_;
   state_.target.stamp_ns = now;
   hand_x_d_world_ = robotToWorldPoint(couplingFrame(), target.x_d);
@@ -164,6 +168,12 @@ void HapticLoop::tick() {
   if (!state_.deadman_held) command.setZero();
   const Eigen::Vector3d rendered_before_passivity = command;
   command = applyPassivity(command, new_wrench, now);
+  if (rate_band_ && rate_band_->output().in_band) {
+    // The band's spring: a local cue (not the robot's force), saturated with it at the limit.
+    command += rate_band_->output().force_h;
+    const double max = parameters_.rendering.max_force_n;
+    if (command.norm() > max) command *= max / command.norm();
+  }
   state_.force_device = command;
   state_.rendering = renderer_.state();
   const Eigen::Vector3d torque = renderTorque();
@@ -269,6 +279,39 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
   return out;
 }
 
+void HapticLoop::driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& hand_v) {
+  BaseCommand goal;
+  state_.in_rate_band = false;
+  if (rate_band_) {
+    const RateBandOutput& band = rate_band_->update(
+        hand, hand_v, parameters_.coupling.device_to_robot, state_.clutch_engaged, dt_);
+    hand = band.hand_h;
+    hand_v = band.hand_velocity_h;
+    goal = band.command;
+    state_.in_rate_band = band.in_band;
+  }
+  if (base_input_ != nullptr) {
+    const BaseCommand second = base_input_->read(now);
+    if (!second.isZero()) goal = second;
+  }
+  if (!state_.deadman_held) goal = BaseCommand{};
+  base_command_ = rateLimited(base_command_, goal, parameters_.rate_band.max_accel_m_s2,
+                              parameters_.base_yaw_accel_rad_s2, dt_);
+  state_.base_command = base_command_;
+  if (base_command_.isZero()) return;
+  // The commanded motion of the base over this tick, in its yaw frame now: the target (in the
+  // coupling frame) goes with it, turned about the base's vertical axis.
+  const double turn = base_command_.yaw_rate * dt_;
+  const Eigen::Matrix3d R_turn =
+      Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d step =
+      T_wr_.rotation * Eigen::Vector3d(base_command_.velocity_robot.x() * dt_,
+                                       base_command_.velocity_robot.y() * dt_, 0.0);
+  const Eigen::Vector3d pivot = T_wr_.translation;
+  T_coupling_.translation = pivot + R_turn * (T_coupling_.translation - pivot) + step;
+  T_coupling_.rotation = R_turn * T_coupling_.rotation;
+}
+
 Eigen::Vector3d HapticLoop::renderTorque() {
   torque_cut_.setZero();
   const ForceRenderingParameters& p = parameters_.torque_rendering;
@@ -331,9 +374,26 @@ void HapticLoop::publishRendered(const Eigen::Vector3d& force, const Eigen::Vect
   link_.publishRendered(r);
 }
 
-void HapticLoop::readTorqueSpecs() {
+void HapticLoop::readDeviceSpecs() {
   specs_read_ = true;
   const DeviceSpecs specs = device_.specs();
+  if (parameters_.walk && parameters_.rate_band.enabled) {
+    RateBandParameters band = parameters_.rate_band;
+    if (band.workspace_radius_m <= 0) band.workspace_radius_m = specs.workspace_radius_m;
+    if (band.workspace_radius_m > 0) {
+      rate_band_.emplace(band);
+      spdlog::info(
+          "operator_station: the rate band drives the base from {:.1f} mm of horizontal hand "
+          "excursion ({:.0f} % of the {:.1f} mm workspace), up to {:.2f} m/s at its edge",
+          rate_band_->innerRadius() * 1e3, (1.0 - band.band_fraction) * 100.0,
+          band.workspace_radius_m * 1e3, band.max_speed_m_s);
+    } else {
+      spdlog::warn(
+          "operator_station: device '{}' states no workspace radius and walk.rate_band has none: "
+          "the rate band is off (set walk.rate_band.workspace_radius_m)",
+          device_.name());
+    }
+  }
   renders_torque_ = specs.renders_torque;
   if (renders_torque_ && specs.max_torque_nm > 0) {
     ForceRenderingParameters p = parameters_.torque_rendering;

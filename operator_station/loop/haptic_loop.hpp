@@ -12,6 +12,7 @@
 
 #include "common/clock.hpp"
 #include "common/csv_recorder.hpp"
+#include "operator_station/device/base_input.hpp"
 #include "operator_station/device/haptic_device.hpp"
 #include "operator_station/link/operator_link.hpp"
 #include "operator_station/teleop/acceleration_estimate.hpp"
@@ -19,6 +20,7 @@
 #include "operator_station/teleop/contact_shaping.hpp"
 #include "operator_station/teleop/force_rendering.hpp"
 #include "operator_station/teleop/position_coupling.hpp"
+#include "operator_station/teleop/rate_band.hpp"
 
 namespace tether {
 
@@ -39,6 +41,13 @@ struct HapticLoopParameters {
   /// limits are then walk.target_min_robot / target_max_robot about the base at the stroke's
   /// start). Off: the coupling is in the live F_r, x_d moves with the base.
   bool walk = false;
+  /// Walking, the operator drives the base (teleop/rate_band.hpp): the device's rate band at its
+  /// workspace edge (radius 0: the device's workspace radius), or a second input
+  /// (setBaseInput()), which wins while it commands anything. The commanded base motion carries
+  /// the target with it (the coupling frame moves and turns with it about the base), so the base
+  /// follower walks after it; the band's spring is added to the device force.
+  RateBandParameters rate_band;
+  double base_yaw_accel_rad_s2 = 1.5;  // the yaw rate's rate limit (the speed's: the band's)
   ForceRenderingParameters rendering;
   // The torque about the tool point, rendered alike (units N m: scale in device N m per robot
   // N m, deadband_n, max_force_n and engage_below_n in N m) on a device that renders torque; its
@@ -71,7 +80,9 @@ struct HapticTickState {
   double passivity_damping = 0.0;
   Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();   // newest measured torque (tool point)
   Eigen::Vector3d torque_device = Eigen::Vector3d::Zero();  // commanded to the device, F_h
-  RenderedForce rendered;  // what the device rendered, as the link publishes it for observers
+  RenderedForce rendered;    // what the device rendered, as the link publishes it for observers
+  BaseCommand base_command;  // walking: what the operator commands the base, F_r
+  bool in_rate_band = false;
 };
 
 struct HapticLoopCounters {
@@ -94,6 +105,11 @@ class HapticLoop {
 
   void tick();
 
+  /// Walking: a second input driving the base (nullptr: none); read every tick, never blocking.
+  void setBaseInput(BaseInput* input) { base_input_ = input; }
+  /// The rate band, once the device's specs were read (on the first tick); nullopt when off.
+  const std::optional<RateBand>& rateBand() const { return rate_band_; }
+
   const HapticTickState& state() const { return state_; }
   const HapticLoopCounters& counters() const { return counters_; }
   /// Round trips (operator send -> robot applied -> wrench back), newest up to a fixed count.
@@ -111,8 +127,11 @@ class HapticLoop {
  private:
   void record();
   bool handOn() const;
-  /// On the first tick: whether the device renders torque, and its limit.
-  void readTorqueSpecs();
+  /// On the first tick: whether the device renders torque, and its limit; the rate band's radius.
+  void readDeviceSpecs();
+  /// Walking: the base command of this tick (the rate band on the hand, or the second input),
+  /// and the coupling frame moved by it; hand and hand_v become what the coupling sees.
+  void driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& hand_v);
   /// Steps 4-5 beyond the position: R_d, omega_d and a_d of this tick into state_.target (F_w).
   void coupleOrientation();
   void coupleAcceleration(const TargetRobotFrame& target);
@@ -146,6 +165,9 @@ class HapticLoop {
   bool renders_torque_ = false;
   bool said_torque_dropped_ = false;
   Eigen::Vector3d torque_cut_ = Eigen::Vector3d::Zero();  // this tick's, device N m
+  std::optional<RateBand> rate_band_;
+  BaseInput* base_input_ = nullptr;
+  BaseCommand base_command_;
   std::optional<PassivityController> passivity_;
   std::optional<OperatorPortPassivity> two_port_;
   bool warned_unpaired_ = false;

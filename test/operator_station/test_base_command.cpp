@@ -5,12 +5,17 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "common/rotations.hpp"
 #include "operator_station/device/base_input.hpp"
+#include "operator_station/device/replay_device.hpp"
+#include "operator_station/human/intended_trajectory.hpp"
+#include "operator_station/loop/haptic_loop.hpp"
 #include "operator_station/teleop/rate_band.hpp"
 
 namespace tether {
@@ -230,6 +235,133 @@ TEST(BaseInput, AnUnknownSpecOrBadParametersAreNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/event9"), std::string::npos) << e.what();
   }
+}
+
+/// A robot standing still (base at (0, 0, 0.5), yaw 0, the end effector at (0.7, 0, 0.9)):
+/// whatever moves the target in F_w is the operator's base command.
+class StandingRobotLink final : public OperatorLink {
+ public:
+  explicit StandingRobotLink(SimClock& clock) : clock_(clock) {}
+  void publishTarget(const TargetCommand& t) override { last = t; }
+  bool takeWrench(WrenchSample&) override { return false; }
+  bool takeRobotPose(RobotPoseSample& out) override {
+    out.seq = ++seq_;
+    out.received_ns = clock_.now();
+    out.base_world = Transform{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.5)};
+    out.ee_world = Eigen::Vector3d(0.7, 0.0, 0.9);
+    out.running = true;
+    return true;
+  }
+  std::string describe() const override { return "standing"; }
+  TargetCommand last;
+
+ private:
+  SimClock& clock_;
+  std::uint64_t seq_ = 0;
+};
+
+/// The hand held still at x_h, clutched, for 3 s.
+std::string heldHand(const Eigen::Vector3d& x_h) {
+  const std::string path = ::testing::TempDir() + "base_command_hand.csv";
+  std::ofstream out(path);
+  out << "t,x,y,z,clutch\n";
+  for (int k = 0; k <= 30; ++k) {
+    out << k * 0.1 << ',' << x_h.x() << ',' << x_h.y() << ',' << x_h.z() << ",1\n";
+  }
+  return path;
+}
+
+HapticLoopParameters walkingLoop() {
+  HapticLoopParameters p;
+  p.walk = true;
+  p.coupling.scale = 3.0;
+  p.coupling.target_min_robot = Eigen::Vector3d::Constant(-10.0);
+  p.coupling.target_max_robot = Eigen::Vector3d::Constant(10.0);
+  p.rendering.scale = 0.15;
+  p.rate_band = band();
+  p.base_yaw_accel_rad_s2 = 1.5;
+  return p;
+}
+
+TEST(BaseCommandLoop, TheHandInTheBandCarriesTheTargetAtTheBandsSpeedAndFeelsItsSpring) {
+  SimClock clock;
+  ReplayDevice device(clock, loadTrajectoryCsv(heldHand(Eigen::Vector3d(0.07, 0.0, 0.0))));
+  StandingRobotLink link(clock);
+  HapticLoop loop(clock, device, link, walkingLoop());
+  device.open();
+  loop.tick();
+  clock.advance(1'000'000);
+  const Eigen::Vector3d start = link.last.x_d_world;
+  for (int k = 1; k <= 1000; ++k) {  // 1 s
+    loop.tick();
+    clock.advance(1'000'000);
+  }
+  // 1 cm into the 2 cm band: 0.2 m/s along +x, reached at 0.8 m/s^2 in 0.25 s, so the target has
+  // gone 0.2 * 1 - 0.2 * 0.25 / 2 = 0.175 m ahead (one tick's step of the ramp is the tolerance).
+  EXPECT_TRUE(loop.state().in_rate_band);
+  EXPECT_NEAR(loop.state().base_command.velocity_robot.x(), 0.2, 1e-12);
+  EXPECT_NEAR(link.last.x_d_world.x() - start.x(), 0.175, 3e-4);
+  EXPECT_NEAR(link.last.x_d_world.y() - start.y(), 0.0, 1e-12);
+  EXPECT_NEAR(link.last.x_d_world.z() - start.z(), 0.0, 1e-12);
+  // The hand is held at r_in for the coupling: the target did not reach out by the band's 1 cm
+  // (3 cm of target) on top of the base's motion: it sits where the first tick put it, carried.
+  EXPECT_NEAR(start.x(), 0.7, 1e-12);
+  // The spring: 200 N/m * 1 cm towards the centre, on the device (no robot force here).
+  EXPECT_NEAR(loop.state().force_device.x(), -2.0, 1e-12);
+  EXPECT_NEAR(loop.state().force_device.y(), 0.0, 1e-12);
+
+  // Without walking the band does nothing: the target stays, no spring.
+  HapticLoopParameters standing = walkingLoop();
+  standing.walk = false;
+  SimClock clock2;
+  ReplayDevice device2(clock2, loadTrajectoryCsv(heldHand(Eigen::Vector3d(0.07, 0.0, 0.0))));
+  StandingRobotLink link2(clock2);
+  HapticLoop loop2(clock2, device2, link2, standing);
+  device2.open();
+  for (int k = 0; k <= 1000; ++k) {
+    loop2.tick();
+    clock2.advance(1'000'000);
+  }
+  EXPECT_NEAR(link2.last.x_d_world.x(), 0.7, 1e-12);
+  EXPECT_TRUE(loop2.state().force_device.isZero());
+  EXPECT_TRUE(loop2.state().base_command.isZero());
+}
+
+TEST(BaseCommandLoop, AKeyTurnsTheTargetAboutTheBaseAtTheRateLimitedYawRate) {
+  BaseInputParameters keys_parameters;
+  keys_parameters.max_yaw_rate_rad_s = 0.6;
+  keys_parameters.hold_s = 0.6;
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  KeyboardBaseInput keys(keys_parameters, pipe_fds[0]);
+  keys.open();
+  SimClock clock;
+  ReplayDevice device(clock, loadTrajectoryCsv(heldHand(Eigen::Vector3d::Zero())));
+  StandingRobotLink link(clock);
+  HapticLoop loop(clock, device, link, walkingLoop());
+  loop.setBaseInput(&keys);
+  device.open();
+  loop.tick();
+  clock.advance(1'000'000);
+  const Eigen::Vector3d start = link.last.x_d_world;
+  ASSERT_EQ(write(pipe_fds[1], "q", 1), 1);
+  for (int k = 1; k <= 500; ++k) {  // 0.5 s, within the key's hold
+    loop.tick();
+    clock.advance(1'000'000);
+  }
+  // 0.6 rad/s reached at 1.5 rad/s^2 in 0.4 s: 0.6 * 0.5 - 0.6 * 0.4 / 2 = 0.18 rad turned,
+  // about the base's vertical axis through (0, 0, 0.5).
+  const double turned = 0.18;
+  const Eigen::Vector3d pivot(0.0, 0.0, 0.5);
+  const Eigen::Vector3d expected =
+      pivot + Eigen::AngleAxisd(turned, Eigen::Vector3d::UnitZ()) * (start - pivot);
+  EXPECT_NEAR(loop.state().base_command.yaw_rate, 0.6, 1e-12);
+  EXPECT_FALSE(loop.state().in_rate_band);
+  EXPECT_LT((link.last.x_d_world - expected).norm(), 0.7 * 1.5e-3);  // a tick's ramp step
+  EXPECT_GT((link.last.x_d_world - start).norm(), 0.1);
+  keys.close();
+  close(pipe_fds[0]);
+  close(pipe_fds[1]);
 }
 
 }  // namespace
