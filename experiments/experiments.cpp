@@ -185,6 +185,28 @@ FreeMotionResult runFreeMotion(const ExperimentOptions& options, ControllerMode 
 }
 
 // ---------------------------------------------------------------------------------------------
+WindowSpread windowSpread(const std::vector<double>& t, const std::vector<double>& y, double w0,
+                          double w1) {
+  WindowSpread spread;
+  std::size_t first_begin = t.size(), first_end = 0, last_begin = t.size(), last_end = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < w0 || t[i] > w1) continue;
+    spread.values.push_back(y[i]);
+    if (t[i] < w0 + 0.5) {
+      first_begin = std::min(first_begin, i);
+      first_end = i + 1;
+    }
+    if (t[i] >= w1 - 0.5) {
+      last_begin = std::min(last_begin, i);
+      last_end = i + 1;
+    }
+  }
+  spread.first = first_end > first_begin ? detrendedStd(t, y, first_begin, first_end) : 0.0;
+  spread.last = last_end > last_begin ? detrendedStd(t, y, last_begin, last_end) : 0.0;
+  spread.growth = spread.first > 0 ? spread.last / spread.first : (spread.last > 0 ? kNaN : 1.0);
+  return spread;
+}
+
 std::pair<double, double> contactWindow(const ContactTrial& trial) {
   if (trial.window_end > trial.window_begin) return {trial.window_begin, trial.window_end};
   return {trial.t_contact + 0.1, trial.t_contact + 1.6};
@@ -199,31 +221,14 @@ void judgeContact(ContactTrial& trial) {
     return;
   }
   const auto [w0, w1] = contactWindow(trial);
-  std::vector<double> window;
-  std::size_t first_begin = trial.t.size(), first_end = 0, last_begin = trial.t.size(),
-              last_end = 0;
-  for (std::size_t i = 0; i < trial.t.size(); ++i) {
-    const double t = trial.t[i];
-    if (t < w0 || t > w1) continue;
-    window.push_back(trial.force_n[i]);
-    if (t < w0 + 0.5) {
-      first_begin = std::min(first_begin, i);
-      first_end = i + 1;
-    }
-    if (t >= w1 - 0.5) {
-      last_begin = std::min(last_begin, i);
-      last_end = i + 1;
-    }
-  }
-  trial.force_std_n = standardDeviation(window);
+  const WindowSpread spread = windowSpread(trial.t, trial.force_n, w0, w1);
+  trial.force_std_n = standardDeviation(spread.values);
   double mean = 0.0;
-  for (double f : window) mean += f;
-  trial.mean_force_n = window.empty() ? 0.0 : mean / static_cast<double>(window.size());
-  const double first =
-      first_end > first_begin ? detrendedStd(trial.t, trial.force_n, first_begin, first_end) : 0.0;
-  const double last =
-      last_end > last_begin ? detrendedStd(trial.t, trial.force_n, last_begin, last_end) : 0.0;
-  trial.growth_ratio = first > 0 ? last / first : (last > 0 ? kNaN : 1.0);
+  for (double f : spread.values) mean += f;
+  trial.mean_force_n =
+      spread.values.empty() ? 0.0 : mean / static_cast<double>(spread.values.size());
+  const double first = spread.first, last = spread.last;
+  trial.growth_ratio = spread.growth;
   std::size_t hold_begin = trial.t.size(), hold_end = 0;
   for (std::size_t i = 0; i < trial.t.size(); ++i) {
     if (trial.t[i] < w1 - 1.0 || trial.t[i] > w1) continue;

@@ -95,6 +95,17 @@ WorldConfig baseWorld(const ExperimentOptions& options, ControllerMode mode);
 
 /// The end effector of the robot at its nominal pose, F_w (what the settled robot holds).
 Eigen::Vector3d nominalEndEffector(const SimSettings& sim);
+/// A signal y(t) over the window [w0, w1]: its samples there, and the detrended standard
+/// deviations of the window's first and last half second, with their ratio (last / first: 1 when
+/// both are 0, NaN when only the first is) that tells an oscillation that grows.
+struct WindowSpread {
+  std::vector<double> values;
+  double first = 0.0;
+  double last = 0.0;
+  double growth = 1.0;
+};
+WindowSpread windowSpread(const std::vector<double>& t, const std::vector<double>& y, double w0,
+                          double w1);
 /// Detrended (least-squares line removed) standard deviation of y over x on [begin, end).
 double detrendedStd(const std::vector<double>& x, const std::vector<double>& y, std::size_t begin,
                     std::size_t end);

@@ -53,30 +53,11 @@ void judgeTwist(TwistTrial& trial) {
   judgeContact(trial.force);
   trial.unstable = trial.force.unstable;
   trial.why = trial.force.why;
-  const double w0 = trial.window_begin, w1 = trial.window_end;
-  std::size_t first_begin = trial.t.size(), first_end = 0, last_begin = trial.t.size(),
-              last_end = 0;
-  std::vector<double> window;
-  for (std::size_t i = 0; i < trial.t.size(); ++i) {
-    const double t = trial.t[i];
-    if (t < w0 || t > w1) continue;
-    window.push_back(trial.torque_nm[i]);
-    if (t < w0 + 0.5) {
-      first_begin = std::min(first_begin, i);
-      first_end = i + 1;
-    }
-    if (t >= w1 - 0.5) {
-      last_begin = std::min(last_begin, i);
-      last_end = i + 1;
-    }
-  }
-  trial.torque_std_nm = standardDeviation(window);
-  const double first = first_end > first_begin
-                           ? detrendedStd(trial.t, trial.torque_nm, first_begin, first_end)
-                           : 0.0;
-  const double last =
-      last_end > last_begin ? detrendedStd(trial.t, trial.torque_nm, last_begin, last_end) : 0.0;
-  trial.torque_growth = first > 0 ? last / first : (last > 0 ? kNaN : 1.0);
+  const WindowSpread spread =
+      windowSpread(trial.t, trial.torque_nm, trial.window_begin, trial.window_end);
+  trial.torque_std_nm = standardDeviation(spread.values);
+  const double first = spread.first, last = spread.last;
+  trial.torque_growth = spread.growth;
   if (!trial.unstable && last > 1.5 * first && last > kTorqueGrowthFloor) {
     trial.unstable = true;
     trial.why = "torque oscillation grows";
