@@ -168,8 +168,10 @@ void HapticLoop::tick() {
   if (!state_.deadman_held) command.setZero();
   const Eigen::Vector3d rendered_before_passivity = command;
   command = applyPassivity(command, new_wrench, now);
-  if (rate_band_ && rate_band_->output().in_band) {
-    // The band's spring: a local cue (not the robot's force), saturated with it at the limit.
+  const Eigen::Vector3d haptic = command;  // what observers see: the robot's force as rendered
+  if (rate_band_) {
+    // The band's spring (zero inside its inner radius): a local cue, not the robot's force,
+    // saturated with it at the limit.
     command += rate_band_->output().force_h;
     const double max = parameters_.rendering.max_force_n;
     if (command.norm() > max) command *= max / command.norm();
@@ -183,7 +185,7 @@ void HapticLoop::tick() {
   } else {
     device_.commandForce(command);
   }
-  publishRendered(command, rendered_before_passivity - command, torque, torque_cut_, now);
+  publishRendered(haptic, rendered_before_passivity - haptic, torque, torque_cut_, now);
   counters_.max_force_n = std::max(counters_.max_force_n, command.norm());
   counters_.sum_force_n += command.norm();
   record();

@@ -309,6 +309,9 @@ TEST(BaseCommandLoop, TheHandInTheBandCarriesTheTargetAtTheBandsSpeedAndFeelsIts
   // The spring: 200 N/m * 1 cm towards the centre, on the device (no robot force here).
   EXPECT_NEAR(loop.state().force_device.x(), -2.0, 1e-12);
   EXPECT_NEAR(loop.state().force_device.y(), 0.0, 1e-12);
+  // Observers see the robot's force as rendered, without the band's local spring.
+  EXPECT_TRUE(loop.state().rendered.force_world.isZero());
+  EXPECT_TRUE(loop.state().rendered.passivity_cut_world.isZero());
 
   // Without walking the band does nothing: the target stays, no spring.
   HapticLoopParameters standing = walkingLoop();
