@@ -25,6 +25,18 @@ double tGoal(const ContactTaskGeometry& g) {
 
 }  // namespace
 
+void placeOnFace(ContactTaskGeometry& g, const ExperimentWorld& w, double face_x, double scale,
+                 const Eigen::Matrix3d& R_rh, const PushParameters& push,
+                 const HandParameters& hand) {
+  const Eigen::Vector3d ee = w.simWorld().linkPose("ee").translation;
+  const Eigen::Vector3d n_r = R_rh * push.direction.normalized();
+  const Eigen::Vector3d face =
+      w.worldToRobotFrame(Eigen::Vector3d(face_x, ee.y(), ee.z())) - w.worldToRobotFrame(ee);
+  g.surface_m = face.dot(n_r) / scale;  // device travel to the face
+  const double mean_grip = 0.5 * (hand.grip_min + hand.grip_max);
+  g.goal_m = g.surface_m + push.target_force_n / (mean_grip * hand.stiffness_n_per_m);
+}
+
 std::vector<SampledTrajectory::Point> contactTaskPoints(ContactTask task,
                                                         const ContactTaskGeometry& g) {
   const Eigen::Vector3d start = Eigen::Vector3d::Zero();

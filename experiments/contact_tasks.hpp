@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "experiments/experiments.hpp"
+#include "operator_station/human/human_operator.hpp"
 #include "operator_station/human/intended_trajectory.hpp"
 
 namespace tether {
@@ -20,6 +21,14 @@ struct ContactTaskGeometry {
   double speed_m_s = 0.1;  // device approach speed
   bool release = true;     // back to the start after the task (the drift's return)
 };
+
+/// The surface and goal of g as the hand sees them from w's settled end effector: the block's face
+/// (at x = face_x in F_w) along the push direction mapped to F_r by R_rh, in device travel at the
+/// coupling's scale, and past it the goal at which the hand's spring pushes with the push's
+/// target force.
+void placeOnFace(ContactTaskGeometry& g, const ExperimentWorld& w, double face_x, double scale,
+                 const Eigen::Matrix3d& R_rh, const PushParameters& push,
+                 const HandParameters& hand);
 
 /// The waypoints of the hand's intended position (t, F_h), ending at 60 s.
 std::vector<SampledTrajectory::Point> contactTaskPoints(ContactTask task,

@@ -368,14 +368,8 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
     const Eigen::Matrix3d R_rh = config.op.loop.coupling.device_to_robot;
     const double face_x = config.sim.block.position_world.x() - 0.5 * scene.size.x();
     config.human_factory = [=](const ExperimentWorld& w) {
-      const Eigen::Vector3d ee = w.simWorld().linkPose("ee").translation;
-      const Eigen::Vector3d n_r = R_rh * push.direction.normalized();
-      const Eigen::Vector3d face =
-          w.worldToRobotFrame(Eigen::Vector3d(face_x, ee.y(), ee.z())) - w.worldToRobotFrame(ee);
       ContactTaskGeometry& g = *geometry_ptr;
-      g.surface_m = face.dot(n_r) / scale;  // device travel to the face
-      const double mean_grip = 0.5 * (hand.grip_min + hand.grip_max);
-      g.goal_m = g.surface_m + push.target_force_n / (mean_grip * hand.stiffness_n_per_m);
+      placeOnFace(g, w, face_x, scale, R_rh, push, hand);
       return std::make_shared<HumanOperatorModel>(
           hand, std::make_unique<SampledTrajectory>(contactTaskPoints(task, g), toString(task)));
     };
