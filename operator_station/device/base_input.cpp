@@ -8,6 +8,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
+
 namespace tether {
 
 const char* BaseInputParameters::problem() const {
@@ -100,7 +102,9 @@ BaseCommand GamepadBaseInput::read(TimeNs) {
     const ssize_t n = ::read(fd_, events, sizeof events);
     if (n <= 0) {
       if (n < 0 && errno != EAGAIN && errno != EINTR) {
-        close();  // unplugged: the base stops
+        spdlog::warn("base input {}: {} (unplugged?): the base command stops", name(),
+                     std::strerror(errno));
+        close();
         return {};
       }
       break;
