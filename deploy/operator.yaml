@@ -66,6 +66,8 @@ passivity:                   # keeps contact stable under network delay (README 
                              # runs off unless --passivity says otherwise, as in the paper.
   method: energy_bounding    # one_port: energy_bounding | capped_damper (classic PC) | observe_only
   max_damping_ns_per_m: 20   # the cap of the classic damper method only (PassivityMethod)
+  max_rotational_damping_nms_per_rad: 0.02  # its cap on the torque (one_port acts on the torque
+                             # too, at the handle's rotational port)
   max_energy_rate_w: 200     # two_port: the robot's energy credit grows no faster (per axis)
   reserve_j: 0.05            # two_port: energy per axis this side keeps of its own input
   force_fade_s: 0            # two_port: > 0 fades the force when its budget is under this much

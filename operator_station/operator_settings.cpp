@@ -166,6 +166,9 @@ void readPassivity(const ConfigNode& node, OperatorSettings& s) {
   s.loop.passivity_max_damping_ns_per_m =
       node.getOr<double>("max_damping_ns_per_m", s.sim_device.specs.max_damping_ns_per_m,
                          kNonNegative, "must be >= 0");
+  s.loop.passivity_max_rotational_damping_nms_per_rad = node.getOr<double>(
+      "max_rotational_damping_nms_per_rad", s.loop.passivity_max_rotational_damping_nms_per_rad,
+      kNonNegative, "must be >= 0");
   auto& c = s.loop.contact_shaping;
   c.enabled = node.getOr<bool>("contact_shaping", c.enabled);
   c.phase_rad = node.getOr<double>("shaping_phase_rad", c.phase_rad, kPositive, "must be > 0");

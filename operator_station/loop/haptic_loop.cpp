@@ -42,6 +42,8 @@ HapticLoop::HapticLoop(const Clock& clock, HapticDevice& device, OperatorLink& l
   if (parameters_.passivity != PassivityLayer::kOff) {
     passivity_.emplace(dt_, parameters_.passivity_max_damping_ns_per_m,
                        parameters_.passivity_method);
+    rotational_passivity_.emplace(dt_, parameters_.passivity_max_rotational_damping_nms_per_rad,
+                                  parameters_.passivity_method);
   }
   if (parameters_.passivity == PassivityLayer::kTwoPort) {
     // The arm's damping at the handle in the port's units: x_d = s x_h, F_device = s_f F_c.
@@ -347,8 +349,28 @@ Eigen::Vector3d HapticLoop::renderTorque() {
         p.scale;
     torque_cut_ = torque - out;
     torque = out;
+    return torque;
   }
-  return torque;
+  if (!rotational_passivity_) return torque;  // off: rendered as it comes, like the force
+  // The one-port layer at the device's rotational port (and two_port's fallback while the robot
+  // sends no energy), observed with the handle's angular velocity. A handle whose turn the device
+  // does not measure cannot be observed: its torque is not rendered.
+  if (!state_.device.has_orientation) {
+    if (!said_torque_unobserved_ && torque.norm() > 0.0) {
+      said_torque_unobserved_ = true;
+      spdlog::warn(
+          "operator_station: device '{}' renders torque but measures no angular velocity: the "
+          "passivity layer cannot observe its rotational port, so the torque is not rendered",
+          device_.name());
+    }
+    torque_cut_ = torque;
+    return Eigen::Vector3d::Zero();
+  }
+  Eigen::Vector3d out = rotational_passivity_->update(torque, state_.device.angular_velocity_rad_s);
+  if (out.norm() > p.max_force_n) out *= p.max_force_n / out.norm();
+  state_.passivity_rotational_energy = rotational_passivity_->energy();
+  torque_cut_ = torque - out;
+  return out;
 }
 
 void HapticLoop::publishRendered(const Eigen::Vector3d& force, const Eigen::Vector3d& force_cut,

@@ -58,6 +58,9 @@ struct HapticLoopParameters {
   // energy); two_port: protocol/two_port_passivity.hpp.
   PassivityMethod passivity_method = PassivityMethod::kEnergyBounding;
   double passivity_max_damping_ns_per_m = 20.0;  // the cap of kCappedDamper
+  // The one-port layer acts on the torque too, at the device's rotational port (torque times the
+  // handle's angular velocity), with the same method; this is its kCappedDamper cap.
+  double passivity_max_rotational_damping_nms_per_rad = 0.02;
   TwoPortSettings two_port;
   // two_port: the target along the contact force under delay (teleop/contact_shaping.hpp).
   ContactShapingParameters contact_shaping;
@@ -78,6 +81,7 @@ struct HapticTickState {
   RenderingState rendering = RenderingState::kWaitingForFeedback;
   double passivity_energy = 0.0;
   double passivity_damping = 0.0;
+  double passivity_rotational_energy = 0.0;  // the one-port layer's, at the rotational port
   Eigen::Vector3d torque_world = Eigen::Vector3d::Zero();   // newest measured torque (tool point)
   Eigen::Vector3d torque_device = Eigen::Vector3d::Zero();  // commanded to the device, F_h
   RenderedForce rendered;    // what the device rendered, as the link publishes it for observers
@@ -115,6 +119,10 @@ class HapticLoop {
   /// Round trips (operator send -> robot applied -> wrench back), newest up to a fixed count.
   const std::vector<TimeNs>& roundTrips() const { return round_trips_; }
   const PassivityController* passivity() const { return passivity_ ? &*passivity_ : nullptr; }
+  /// The one-port layer at the device's rotational port (torque, angular velocity).
+  const PassivityController* rotationalPassivity() const {
+    return rotational_passivity_ ? &*rotational_passivity_ : nullptr;
+  }
   const OperatorPortPassivity* twoPort() const { return two_port_ ? &*two_port_ : nullptr; }
   const ForceRenderer& renderer() const { return renderer_; }
   const ForceRenderer& torqueRenderer() const { return torque_renderer_; }
@@ -164,11 +172,13 @@ class HapticLoop {
   bool specs_read_ = false;  // the device's torque specs, read on the first tick (after open())
   bool renders_torque_ = false;
   bool said_torque_dropped_ = false;
+  bool said_torque_unobserved_ = false;
   Eigen::Vector3d torque_cut_ = Eigen::Vector3d::Zero();  // this tick's, device N m
   std::optional<RateBand> rate_band_;
   BaseInput* base_input_ = nullptr;
   BaseCommand base_command_;
   std::optional<PassivityController> passivity_;
+  std::optional<PassivityController> rotational_passivity_;
   std::optional<OperatorPortPassivity> two_port_;
   bool warned_unpaired_ = false;
   bool have_last_x_d_ = false;

@@ -1,5 +1,9 @@
 // The simulated device behind the plugin ABI: proves that ABI in the tree, and lets a test run the
-// whole loop through dlopen. Options: "motion=random|circle|figure8|none,seed=N,amplitude=M".
+// whole loop through dlopen. Options: "motion=random|circle|figure8|pose|none,seed=N,amplitude=M,
+// inertia=I,max_torque=T": pose is the 6-DoF pose reaches (a turn of up to 0.6 rad each);
+// inertia > 0 (kg m^2) makes the wrist a rigid handle turned by the hand's and the rendered torque,
+// which it renders up to max_torque > 0 (N m). Built with TETHER_SIM_PLUGIN_V1_ONLY it exports
+// only ABI version 1 (position and force), as an older plugin would.
 
 #include <cstdio>
 #include <cstring>
@@ -46,8 +50,17 @@ void* create(const char* options, char* error, size_t error_size) {
     const std::string motion = opts.count("motion") ? opts["motion"] : "random";
     const std::uint64_t seed = opts.count("seed") ? std::stoull(opts["seed"]) : 1;
     const double amplitude = opts.count("amplitude") ? std::stod(opts["amplitude"]) : 0.03;
+    SimDeviceParameters parameters;
+    if (opts.count("inertia")) parameters.rotation_inertia_kg_m2 = std::stod(opts["inertia"]);
+    if (opts.count("max_torque")) {
+      parameters.specs.max_torque_nm = std::stod(opts["max_torque"]);
+      parameters.specs.renders_torque = parameters.specs.max_torque_nm > 0;
+    }
+    if (!(parameters.rotation_inertia_kg_m2 >= 0) || !(parameters.specs.max_torque_nm >= 0))
+      throw std::invalid_argument("inertia and max_torque must be >= 0");
     for (const auto& [key, value] : opts) {
-      if (key != "motion" && key != "seed" && key != "amplitude")
+      if (key != "motion" && key != "seed" && key != "amplitude" && key != "inertia" &&
+          key != "max_torque")
         throw std::invalid_argument("unknown option '" + key + "'");
     }
     std::shared_ptr<HumanOperatorModel> human;
@@ -59,12 +72,15 @@ void* create(const char* options, char* error, size_t error_size) {
     } else if (motion == "figure8") {
       human =
           std::make_shared<HumanOperatorModel>(HandParameters{}, makeFigureEight(amplitude, 6.0));
+    } else if (motion == "pose") {
+      human = std::make_shared<HumanOperatorModel>(
+          HandParameters{}, std::make_unique<PoseReachSequence>(seed, amplitude, 0.6, 1.0, 0.5));
     } else if (motion != "none") {
-      throw std::invalid_argument("motion must be random, circle, figure8 or none (got '" + motion +
-                                  "')");
+      throw std::invalid_argument("motion must be random, circle, figure8, pose or none (got '" +
+                                  motion + "')");
     }
     auto sim = std::make_unique<PluginSim>();
-    sim->device = std::make_unique<SimDevice>(sim->clock, SimDeviceParameters{}, human);
+    sim->device = std::make_unique<SimDevice>(sim->clock, parameters, human);
     return sim.release();
   } catch (const std::exception& e) {
     setError(error, error_size, e.what());
@@ -85,7 +101,7 @@ void close(void* device) {
   static_cast<PluginSim*>(device)->device->close();
 }
 
-int read(void* device, double time_s, tether_haptic_state* out, char* error, size_t error_size) {
+int read(void* device, double time_s, tether_haptic_state_v2* out, char* error, size_t error_size) {
   auto* sim = static_cast<PluginSim*>(device);
   const TimeNs t = secondsToNs(time_s);
   if (t < sim->clock.now()) {
@@ -95,45 +111,94 @@ int read(void* device, double time_s, tether_haptic_state* out, char* error, siz
   sim->clock.set(t);
   const DeviceReading reading = sim->device->read();
   for (int i = 0; i < 3; ++i) {
-    out->position_m[i] = reading.position_m(i);
-    out->velocity_m_s[i] = reading.velocity_m_s(i);
+    out->base.position_m[i] = reading.position_m(i);
+    out->base.velocity_m_s[i] = reading.velocity_m_s(i);
+    out->angular_velocity_rad_s[i] = reading.angular_velocity_rad_s(i);
   }
-  out->buttons = reading.buttons;
+  out->has_orientation = reading.has_orientation ? 1 : 0;
+  const Eigen::Quaterniond& q = reading.orientation;
+  out->orientation_wxyz[0] = q.w();
+  out->orientation_wxyz[1] = q.x();
+  out->orientation_wxyz[2] = q.y();
+  out->orientation_wxyz[3] = q.z();
+  out->base.buttons = reading.buttons;
   const DeviceStatus status = sim->device->status();
-  out->forces_enabled = status.forces_enabled ? 1 : 0;
-  out->force_off_cause = static_cast<int32_t>(status.cause);
+  out->base.forces_enabled = status.forces_enabled ? 1 : 0;
+  out->base.force_off_cause = static_cast<int32_t>(status.cause);
   return 0;
 }
 
-void commandForce(void* device, const double force_n[3]) {
-  static_cast<PluginSim*>(device)->device->commandForce(
-      Eigen::Vector3d(force_n[0], force_n[1], force_n[2]));
+void commandWrench(void* device, const double force_n[3], const double torque_nm[3]) {
+  static_cast<PluginSim*>(device)->device->commandWrench(
+      Eigen::Vector3d(force_n[0], force_n[1], force_n[2]),
+      Eigen::Vector3d(torque_nm[0], torque_nm[1], torque_nm[2]));
 }
 
 void enableForces(void* device, int32_t enable) {
   static_cast<PluginSim*>(device)->device->enableForces(enable != 0);
 }
 
-void getSpecs(void* device, tether_haptic_specs* out) {
+void getSpecs(void* device, tether_haptic_specs_v2* out) {
   const DeviceSpecs s = static_cast<PluginSim*>(device)->device->specs();
-  *out = {s.max_force_n,          s.workspace_radius_m, s.max_stiffness_n_per_m,
-          s.max_damping_ns_per_m, s.button_count,       s.renders_force ? 1 : 0};
+  out->base = {s.max_force_n,          s.workspace_radius_m, s.max_stiffness_n_per_m,
+               s.max_damping_ns_per_m, s.button_count,       s.renders_force ? 1 : 0};
+  out->max_torque_nm = s.max_torque_nm;
+  out->renders_torque = s.renders_torque ? 1 : 0;
+}
+
+#ifdef TETHER_SIM_PLUGIN_V1_ONLY
+// Version 1: position and force only (the wrist and the torque are not seen through it).
+int readV1(void* device, double time_s, tether_haptic_state* out, char* error, size_t error_size) {
+  tether_haptic_state_v2 state{};
+  const int failed = read(device, time_s, &state, error, error_size);
+  *out = state.base;
+  return failed;
+}
+
+void commandForce(void* device, const double force_n[3]) {
+  const double none[3] = {0.0, 0.0, 0.0};
+  commandWrench(device, force_n, none);
+}
+
+void getSpecsV1(void* device, tether_haptic_specs* out) {
+  tether_haptic_specs_v2 specs{};
+  getSpecs(device, &specs);
+  *out = specs.base;
 }
 
 const tether_haptic_plugin_v1 kPlugin = {TETHER_HAPTIC_PLUGIN_ABI_VERSION,
+                                         "tether sim device (ABI 1)",
+                                         create,
+                                         destroy,
+                                         open,
+                                         close,
+                                         readV1,
+                                         commandForce,
+                                         enableForces,
+                                         getSpecsV1};
+#else
+const tether_haptic_plugin_v2 kPlugin = {TETHER_HAPTIC_PLUGIN_V2_ABI_VERSION,
                                          "tether sim device",
                                          create,
                                          destroy,
                                          open,
                                          close,
                                          read,
-                                         commandForce,
+                                         commandWrench,
                                          enableForces,
                                          getSpecs};
+#endif
 
 }  // namespace
 
+#ifdef TETHER_SIM_PLUGIN_V1_ONLY
 extern "C" __attribute__((visibility("default"))) const tether_haptic_plugin_v1*
 tether_haptic_plugin_v1_entry(void) {
   return &kPlugin;
 }
+#else
+extern "C" __attribute__((visibility("default"))) const tether_haptic_plugin_v2*
+tether_haptic_plugin_v2_entry(void) {
+  return &kPlugin;
+}
+#endif

@@ -18,11 +18,23 @@ foreach(_fake dhd HD)
   tether_target_options(tether_fake_${_lower})
 endforeach()
 
+# The simulated device as a plugin of ABI version 1 only, as an older plugin is: the loader's
+# version-1 path.
+add_library(tether_sim_device_plugin_v1 MODULE
+  ${PROJECT_SOURCE_DIR}/operator_station/plugins/sim_device_plugin.cpp)
+target_compile_definitions(tether_sim_device_plugin_v1 PRIVATE TETHER_SIM_PLUGIN_V1_ONLY)
+target_link_libraries(tether_sim_device_plugin_v1 PRIVATE tether_operator_station)
+set_target_properties(tether_sim_device_plugin_v1 PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_lib)
+tether_target_options(tether_sim_device_plugin_v1)
+
 target_compile_definitions(test_operator_station PRIVATE
   TETHER_SIM_PLUGIN_PATH="$<TARGET_FILE:tether_sim_device_plugin>"
+  TETHER_SIM_PLUGIN_V1_PATH="$<TARGET_FILE:tether_sim_device_plugin_v1>"
   TETHER_FAKE_DHD_PATH="$<TARGET_FILE:tether_fake_dhd>"
   TETHER_FAKE_HD_PATH="$<TARGET_FILE:tether_fake_hd>")
-add_dependencies(test_operator_station tether_sim_device_plugin tether_fake_dhd tether_fake_hd)
+add_dependencies(test_operator_station tether_sim_device_plugin tether_sim_device_plugin_v1
+  tether_fake_dhd tether_fake_hd)
 
 # The DDS link over loopback (domain 175), and next to a robot of an older wire version (208).
 tether_add_test(test_operator_dds LABEL integration SOURCES test_dds_link.cpp

@@ -270,6 +270,73 @@ TEST(PluginDevice, TheInTreePluginBehavesExactlyAsTheSimDevice) {
   EXPECT_TRUE(plugin.status().forces_enabled);
 }
 
+TEST(PluginDevice, ThroughAbiVersion2TheWristAndTheTorqueAreTheSimDevicesExactly) {
+  SimClock clock;
+  PluginDevice plugin(clock, TETHER_SIM_PLUGIN_PATH,
+                      "motion=pose,seed=4,amplitude=0.03,inertia=2e-4,max_torque=0.1");
+  SimDeviceParameters parameters;
+  parameters.rotation_inertia_kg_m2 = 2e-4;
+  parameters.specs.renders_torque = true;
+  parameters.specs.max_torque_nm = 0.1;
+  const auto human = [] {
+    return std::make_shared<HumanOperatorModel>(
+        HandParameters{}, std::make_unique<PoseReachSequence>(4, 0.03, 0.6, 1.0, 0.5));
+  };
+  SimDevice direct(clock, parameters, human());
+  SimDevice untwisted(clock, parameters, human());  // the same, commanded the force alone
+  EXPECT_EQ(plugin.abiVersion(), 2u);
+  EXPECT_TRUE(plugin.specs().renders_torque);
+  EXPECT_DOUBLE_EQ(plugin.specs().max_torque_nm, 0.1);
+  plugin.open();
+  direct.open();
+  untwisted.open();
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d f(0.5 * std::sin(k * 1e-3), 0.2, 0.0);
+    const Eigen::Vector3d tau(0.0, 0.01, 0.03 * std::sin(k * 3e-3));
+    plugin.commandWrench(f, tau);
+    direct.commandWrench(f, tau);
+    untwisted.commandForce(f);
+    clock.advance(kMs);
+    const DeviceReading a = plugin.read(), b = direct.read();
+    untwisted.read();
+    ASSERT_EQ(a.position_m, b.position_m) << "tick " << k;
+    ASSERT_TRUE(a.has_orientation);
+    // Normalised on the way in (a real SDK's quaternion is not exactly unit): to rounding.
+    ASSERT_LT((a.orientation.coeffs() - b.orientation.coeffs()).norm(), 1e-15) << "tick " << k;
+    ASSERT_EQ(a.angular_velocity_rad_s, b.angular_velocity_rad_s) << "tick " << k;
+  }
+  // The torque reached the handle: without it the handle turns otherwise.
+  EXPECT_GT(direct.read().orientation.angularDistance(untwisted.read().orientation), 0.05);
+}
+
+TEST(PluginDevice, AVersion1PluginLoadsAndIsPositionAndForceOnly) {
+  SimClock clock;
+  PluginDevice plugin(clock, TETHER_SIM_PLUGIN_V1_PATH,
+                      "motion=pose,seed=4,amplitude=0.03,max_torque=0.1");
+  SimDeviceParameters parameters;
+  parameters.specs.renders_torque = true;
+  parameters.specs.max_torque_nm = 0.1;
+  SimDevice direct(
+      clock, parameters,
+      std::make_shared<HumanOperatorModel>(
+          HandParameters{}, std::make_unique<PoseReachSequence>(4, 0.03, 0.6, 1.0, 0.5)));
+  EXPECT_EQ(plugin.abiVersion(), 1u);
+  EXPECT_EQ(plugin.name(), "plugin:tether sim device (ABI 1)");
+  EXPECT_FALSE(plugin.specs().renders_torque);
+  plugin.open();
+  direct.open();
+  for (int k = 0; k < 1000; ++k) {
+    const Eigen::Vector3d f(0.3, -0.2 * std::cos(k * 2e-3), 0.1);
+    plugin.commandWrench(f, Eigen::Vector3d(0.0, 0.0, 0.05));  // the torque cannot pass
+    direct.commandForce(f);
+    clock.advance(kMs);
+    const DeviceReading a = plugin.read(), b = direct.read();
+    ASSERT_EQ(a.position_m, b.position_m) << "tick " << k;
+    ASSERT_FALSE(a.has_orientation);
+  }
+  EXPECT_TRUE(direct.read().has_orientation);  // the wrist is there, not seen through version 1
+}
+
 TEST(PluginDevice, LoadErrorsNameTheFile) {
   SimClock clock;
   try {
@@ -285,7 +352,8 @@ TEST(PluginDevice, LoadErrorsNameTheFile) {
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(
-                  "create failed: motion must be random, circle, figure8 or none (got 'dance')"),
+                  "create failed: motion must be random, circle, figure8, pose or none (got "
+                  "'dance')"),
               std::string::npos)
         << e.what();
   }
@@ -492,7 +560,7 @@ class WrenchDevice final : public HapticDevice {
   explicit WrenchDevice(bool renders_torque) : renders_torque_(renders_torque) {}
   void open() override {}
   void close() override {}
-  DeviceReading read() override { return {}; }
+  DeviceReading read() override { return reading; }
   void commandForce(const Eigen::Vector3d& f) override {
     force = f;
     ++force_commands;
@@ -508,6 +576,7 @@ class WrenchDevice final : public HapticDevice {
   }
   DeviceStatus status() const override { return {true, ForceOffCause::kNone}; }
   std::string name() const override { return renders_torque_ ? "wrist" : "stylus"; }
+  DeviceReading reading;  // held still unless a test turns it
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
   int force_commands = 0, wrench_commands = 0;
 
@@ -578,6 +647,73 @@ TEST(HapticLoop, ADeviceWithoutTorqueSaysOnceThatTheTorqueIsDropped) {
   EXPECT_EQ(said[0],
             "operator_station: the robot measures 0.200 N m about the tool point, but device "
             "'stylus' renders no torque: the torque is dropped");
+}
+
+// The handle turning at 1 rad/s about -z of F_h while the robot's torque pushes it along its turn
+// (an active port) and across it. Returns the torque rendered on the last tick; energy: the
+// rotational port's energy observed independently, -dT sum tau . omega.
+struct SpinRun {
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cut_world = Eigen::Vector3d::Zero();
+  double energy = 0.0;
+  double layer_energy = 0.0;
+};
+SpinRun spinAgainstTorque(PassivityLayer layer, bool measures_turn) {
+  SimClock clock;
+  TorqueLink link(clock, Eigen::Vector3d(0.1, 0.05, -0.08));
+  WrenchDevice device(true);
+  device.reading.has_orientation = measures_turn;
+  device.reading.angular_velocity_rad_s =
+      measures_turn ? Eigen::Vector3d(0.0, 0.0, -1.0) : Eigen::Vector3d::Zero();
+  HapticLoopParameters p = loopParameters();
+  p.passivity = layer;
+  p.torque_rendering.scale = 0.2;
+  p.torque_rendering.engage_below_n = 1.0;
+  p.torque_rendering.ramp_s = 0.01;
+  HapticLoop loop(clock, device, link, p);
+  SpinRun run;
+  for (int k = 0; k < 500; ++k) {
+    loop.tick();
+    run.energy -= 1e-3 * device.torque.dot(device.reading.angular_velocity_rad_s);
+    clock.advance(kMs);
+  }
+  run.torque = device.torque;
+  run.cut_world = link.rendered.passivity_torque_cut_world;
+  if (loop.rotationalPassivity() != nullptr)
+    run.layer_energy = loop.rotationalPassivity()->energy();
+  return run;
+}
+
+TEST(HapticLoop, TheOnePortLayerKeepsTheRotationalPortPassiveAndOffRendersTheTorqueAsItComes) {
+  // Off: the torque as rendered without a layer (the robot's quarter turn maps F_w's (0.1, 0.05,
+  // -0.08) to F_h's (0.05, -0.1, -0.08), scaled by 0.2, less the deadband); its z component
+  // drives the handle's turn about -z: the port releases energy.
+  const SpinRun off = spinAgainstTorque(PassivityLayer::kOff, true);
+  const Eigen::Vector3d tau_h = 0.2 * Eigen::Vector3d(0.05, -0.1, -0.08);
+  const Eigen::Vector3d full = tau_h * (1.0 - 0.002 / tau_h.norm());
+  EXPECT_LT((off.torque - full).norm(), 1e-9) << off.torque.transpose();
+  EXPECT_LT(off.energy, -0.005);  // about -0.5 s x 0.0157 N m x 1 rad/s
+  // One-port (energy bounding): the component along the turn is cut to zero, the one across it
+  // passes unchanged, and the port's energy stays at zero (observed here and by the layer).
+  const SpinRun one = spinAgainstTorque(PassivityLayer::kOnePort, true);
+  EXPECT_LT((one.torque - Eigen::Vector3d(full.x(), full.y(), 0.0)).norm(), 1e-12)
+      << one.torque.transpose();
+  EXPECT_GE(one.energy, -1e-15);
+  EXPECT_EQ(one.layer_energy, 0.0);
+  // Observers get the cut back in robot newton metres and F_w: F_h's z is F_w's z.
+  EXPECT_NEAR(one.cut_world.z(), full.z() / 0.2, 1e-9);
+  EXPECT_NEAR(one.cut_world.head<2>().norm(), 0.0, 1e-12);
+}
+
+TEST(HapticLoop, ATorqueWhoseTurnTheDeviceDoesNotMeasureIsNotRenderedUnderALayerAndSaysSo) {
+  test::LogCapture log;
+  const SpinRun blind = spinAgainstTorque(PassivityLayer::kOnePort, false);
+  EXPECT_EQ(blind.torque, Eigen::Vector3d::Zero());
+  const std::vector<std::string> said = log.linesWith("cannot observe", spdlog::level::warn);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0],
+            "operator_station: device 'wrist' renders torque but measures no angular velocity: the "
+            "passivity layer cannot observe its rotational port, so the torque is not rendered");
 }
 
 TEST(OperatorSettings, TheTorqueRenderingKeysAreRead) {
