@@ -418,6 +418,16 @@ void HapticLoop::readDeviceSpecs() {
           device_.name());
     }
   }
+  if (specs.max_force_n > 0 && specs.max_force_n < parameters_.rendering.max_force_n) {
+    // The rendering saturates at what the device can render, so that its deadband, ramp and the
+    // passivity layer's bound work on the force the hand really gets.
+    spdlog::info(
+        "operator_station: device '{}' renders at most {:.3g} N: the force rendering saturates "
+        "there (device.sim.max_force_n is {:.3g} N)",
+        device_.name(), specs.max_force_n, parameters_.rendering.max_force_n);
+    parameters_.rendering.max_force_n = specs.max_force_n;
+    renderer_ = ForceRenderer(parameters_.rendering);
+  }
   renders_torque_ = specs.renders_torque;
   if (renders_torque_ && specs.max_torque_nm > 0) {
     ForceRenderingParameters p = parameters_.torque_rendering;

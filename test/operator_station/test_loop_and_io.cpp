@@ -527,7 +527,9 @@ TEST(HapticLoop, ReleasingTheDeadmanButtonDecouplesAndZeroesTheForceAtOnce) {
 // A robot turned a quarter turn about z that measures a constant torque about the tool point.
 class TorqueLink final : public OperatorLink {
  public:
-  TorqueLink(const Clock& clock, const Eigen::Vector3d& torque) : clock_(clock), torque_(torque) {}
+  TorqueLink(const Clock& clock, const Eigen::Vector3d& torque,
+             const Eigen::Vector3d& force = Eigen::Vector3d::Zero())
+      : clock_(clock), torque_(torque), force_(force) {}
   void publishTarget(const TargetCommand&) override {}
   void publishRendered(const RenderedForce& r) override { rendered = r; }
   bool takeWrench(WrenchSample& out) override {
@@ -535,6 +537,7 @@ class TorqueLink final : public OperatorLink {
     out.seq = ++seq_;
     out.stamp_ns = out.received_ns = clock_.now();
     out.torque_world = torque_;
+    out.force_world = force_;
     return true;
   }
   bool takeRobotPose(RobotPoseSample& out) override {
@@ -550,7 +553,7 @@ class TorqueLink final : public OperatorLink {
 
  private:
   const Clock& clock_;
-  Eigen::Vector3d torque_;
+  Eigen::Vector3d torque_, force_;
   std::uint64_t seq_ = 0;
 };
 
@@ -625,6 +628,29 @@ TEST(HapticLoop, TheTorqueAboutTheToolPointIsRenderedInTheDeviceFrameScaledAndSa
   }
   EXPECT_NEAR(device2.torque.norm(), 0.03, 1e-12);
   EXPECT_LT((device2.torque.normalized() - tau_h.normalized()).norm(), 1e-9);
+}
+
+TEST(HapticLoop, TheForceSaturatesAtTheDevicesContinuousForceWhenThatIsLowerAndSaysSo) {
+  test::LogCapture log;
+  SimClock clock;
+  // 200 N measured, 30 N after the 0.15 scale: above the device's 10 N and the configured 12 N.
+  TorqueLink link(clock, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 200.0, 0.0));
+  WrenchDevice device(false);
+  HapticLoopParameters p = loopParameters();
+  p.rendering.max_force_n = 12.0;
+  p.rendering.engage_below_n = 100.0;  // engage at once
+  p.rendering.ramp_s = 0.01;
+  HapticLoop loop(clock, device, link, p);
+  for (int k = 0; k < 500; ++k) {
+    loop.tick();
+    clock.advance(kMs);
+  }
+  EXPECT_NEAR(device.force.norm(), 10.0, 1e-9) << device.force.transpose();
+  const std::vector<std::string> said = log.linesWith("renders at most", spdlog::level::info);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0],
+            "operator_station: device 'stylus' renders at most 10 N: the force rendering saturates "
+            "there (device.sim.max_force_n is 12 N)");
 }
 
 TEST(HapticLoop, ADeviceWithoutTorqueSaysOnceThatTheTorqueIsDropped) {
