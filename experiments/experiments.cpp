@@ -271,7 +271,8 @@ int countStrikes(const std::vector<WorldSample>& samples, double t0, double t1) 
   return strikes;
 }
 
-/// The trial's figures over its window: transparency, the felt fraction, drift, separations.
+}  // namespace
+
 void scoreContactWindow(ExperimentWorld& world, const ExperimentOptions& options,
                         ContactTrial& trial) {
   const double t_contact = trial.t_contact;
@@ -327,8 +328,6 @@ void scoreContactWindow(ExperimentWorld& world, const ExperimentOptions& options
     trial.why = "server left running";
   }
 }
-
-}  // namespace
 
 ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mode,
                              std::uint64_t seed, const ContactScene& scene) {

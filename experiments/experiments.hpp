@@ -193,6 +193,11 @@ std::pair<double, double> contactWindow(const ContactTrial& trial);
 /// when it strikes more than twice (the strike and one rebound); a slide when it loses contact
 /// (its force changes along the stroke by design, so the growth test is the held push's alone).
 void judgeContact(ContactTrial& trial);
+/// A trial's figures once its contact came (trial.t_contact, task and window set): the force
+/// trace from 0.2 s before it, transparency, the felt fraction, drift, separations, then
+/// judgeContact (and unstable when the server left running after the contact).
+void scoreContactWindow(ExperimentWorld& world, const ExperimentOptions& options,
+                        ContactTrial& trial);
 
 struct ContactResult {
   ControllerMode mode = ControllerMode::kAugmented;

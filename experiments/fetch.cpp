@@ -27,14 +27,18 @@ constexpr double kSettleEndS = 6.0;   // s after the last stroke
 constexpr double kBackWithin = 0.03;  // m
 constexpr double kRecordEvery = 0.01;  // s
 
-/// The operator's hand, stroke by stroke across the device's workspace centre: clutch held while it
-/// moves by kStroke along x and rests (the grip lags the intent), released while it goes back and
-/// rests; forward to the far point, a hold, then the same strokes back.
-std::unique_ptr<SampledTrajectory> indexingStrokes(const Eigen::Vector3d& direction, int strokes,
-                                                   bool and_back, double* duration) {
+double quantileOr(std::vector<double> v, double q) {
+  return v.empty() ? std::nan("") : quantile(std::move(v), q);
+}
+
+}  // namespace
+
+std::vector<SampledTrajectory::Point> indexingStrokePoints(const Eigen::Vector3d& direction,
+                                                           int strokes, double stroke_m,
+                                                           bool and_back, double end_hold_s) {
   std::vector<SampledTrajectory::Point> p;
   double t = 0.0;
-  const Eigen::Vector3d half = 0.5 * kStroke * direction;  // within the device's workspace
+  const Eigen::Vector3d half = 0.5 * stroke_m * direction;  // within the device's workspace
   p.push_back({t, Eigen::Vector3d::Zero(), false});
   for (int pass = 0; pass < (and_back ? 2 : 1); ++pass) {
     const Eigen::Vector3d from = pass == 0 ? Eigen::Vector3d(-half) : half;
@@ -53,47 +57,57 @@ std::unique_ptr<SampledTrajectory> indexingStrokes(const Eigen::Vector3d& direct
       t += kDwellS;
       p.push_back({t, from, false});
     }
-    t += pass == 0 && and_back ? kHoldFarS : kSettleEndS;
+    t += pass == 0 && and_back ? kHoldFarS : end_hold_s;
     p.push_back({t, from, false});
   }
-  *duration = t;
+  return p;
+}
+
+namespace {
+
+/// The fetch's strokes of kStroke, ending kSettleEndS after the last.
+std::unique_ptr<SampledTrajectory> indexingStrokes(const Eigen::Vector3d& direction, int strokes,
+                                                   bool and_back, double* duration) {
+  std::vector<SampledTrajectory::Point> p =
+      indexingStrokePoints(direction, strokes, kStroke, and_back, kSettleEndS);
+  *duration = p.back().t;
   return std::make_unique<SampledTrajectory>(std::move(p), "fetch: clutch strokes");
 }
 
-double quantileOr(std::vector<double> v, double q) {
-  return v.empty() ? std::nan("") : quantile(std::move(v), q);
+}  // namespace
+
+WalkGroundTruth::WalkGroundTruth(const SimWorld& w)
+    : world(w), was_contact(w.settings().foot_links.size(), true) {
+  for (const std::string& foot : w.settings().foot_links) {
+    touchdown.push_back(w.linkPose(foot).translation);
+  }
 }
 
-/// A stance foot's slip since its touch-down, the base's height and tilt: the simulator's truth.
-struct GroundTruthWatch {
-  const SimWorld& world;
-  std::vector<Eigen::Vector3d> touchdown;
-  std::vector<bool> was_contact;
-  double max_slip = 0.0, min_height = 1e9, max_tilt = 0.0;
-
-  explicit GroundTruthWatch(const SimWorld& w)
-      : world(w), was_contact(w.settings().foot_links.size(), true) {
-    for (const std::string& foot : w.settings().foot_links) {
-      touchdown.push_back(w.linkPose(foot).translation);
-    }
+void WalkGroundTruth::tick() {
+  const SimState& state = world.state();
+  const Transform& base = state.base_pose_world;
+  min_height = std::min(min_height, base.translation.z());
+  max_tilt = std::max(max_tilt, std::acos(std::clamp(base.rotation(2, 2), -1.0, 1.0)));
+  const std::vector<std::string>& feet = world.settings().foot_links;
+  for (std::size_t k = 0; k < feet.size() && k < state.feet.size(); ++k) {
+    const Eigen::Vector3d p = world.linkPose(feet[k]).translation;
+    const bool contact = state.feet[k].in_contact;
+    if (contact && !was_contact[k]) touchdown[k] = p;
+    if (contact) max_slip = std::max(max_slip, (p - touchdown[k]).head<2>().norm());
+    was_contact[k] = contact;
   }
-  void tick() {
-    const SimState& state = world.state();
-    const Transform& base = state.base_pose_world;
-    min_height = std::min(min_height, base.translation.z());
-    max_tilt = std::max(max_tilt, std::acos(std::clamp(base.rotation(2, 2), -1.0, 1.0)));
-    const std::vector<std::string>& feet = world.settings().foot_links;
-    for (std::size_t k = 0; k < feet.size() && k < state.feet.size(); ++k) {
-      const Eigen::Vector3d p = world.linkPose(feet[k]).translation;
-      const bool contact = state.feet[k].in_contact;
-      if (contact && !was_contact[k]) touchdown[k] = p;
-      if (contact) max_slip = std::max(max_slip, (p - touchdown[k]).head<2>().norm());
-      was_contact[k] = contact;
-    }
-  }
-};
+}
 
-}  // namespace
+bool WalkGroundTruth::fell(double standing_height_m) const {
+  return !(min_height > 0.8 * standing_height_m) || !(max_tilt < 0.5);
+}
+
+void enableWalking(WorldConfig& config) {
+  config.server.walk.enabled = true;
+  config.op.loop.walk = true;
+  config.op.loop.coupling.target_min_robot = Eigen::Vector3d(-2.5, -2.5, 0.0);
+  config.op.loop.coupling.target_max_robot = Eigen::Vector3d(2.5, 2.5, 1.5);
+}
 
 /// The experiments' world, walking or not, without the block.
 static WorldConfig walkWorld(const ExperimentOptions& options, ControllerMode mode, bool walk) {
@@ -106,10 +120,7 @@ static WorldConfig walkWorld(const ExperimentOptions& options, ControllerMode mo
   config.sim.block_enabled = false;  // the contact experiments' block stands in the way
   config.op = base.op;
   config.op.loop.walk = walk;
-  if (walk) {
-    config.op.loop.coupling.target_min_robot = Eigen::Vector3d(-2.5, -2.5, 0.0);
-    config.op.loop.coupling.target_max_robot = Eigen::Vector3d(2.5, 2.5, 1.5);
-  }
+  if (walk) enableWalking(config);
   config.impairment = options.impairment;
   return config;
 }
@@ -129,7 +140,7 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
   const Eigen::Vector3d far = start_ee + strokes * scale * kStroke * Eigen::Vector3d::UnitX();
   const std::uint64_t calls0 = world.server().mpc()->numCalls();
   const std::uint64_t failures0 = world.server().mpc()->numFailures();
-  GroundTruthWatch watch(world.simWorld());
+  WalkGroundTruth watch(world.simWorld());
   FetchResult r;
   r.mode = mode;
   r.walk = walk;
@@ -179,7 +190,7 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
   r.min_height_m = watch.min_height;
   r.max_tilt_rad = watch.max_tilt;
   const double z0 = base0.z();
-  r.fell = !(watch.min_height > 0.8 * z0) || !(watch.max_tilt < 0.5);
+  r.fell = watch.fell(z0);
   r.walks = follower ? follower->walksStarted() : 0;
   r.mpc_calls = world.server().mpc()->numCalls() - calls0;
   r.mpc_failures = world.server().mpc()->numFailures() - failures0;
@@ -206,7 +217,7 @@ std::vector<WalkTrialResult> runWalkTrials(const ExperimentOptions& options, int
     config.expected_s = duration;
     ExperimentWorld world(std::move(config));
     const Eigen::Vector3d base0 = world.simWorld().state().base_pose_world.translation;
-    GroundTruthWatch watch(world.simWorld());
+    WalkGroundTruth watch(world.simWorld());
     std::vector<double> walking;
     const BaseFollower* follower = world.server().follower();
     world.runUntil(duration, [&](const WorldSample& s) {
@@ -220,7 +231,7 @@ std::vector<WalkTrialResult> runWalkTrials(const ExperimentOptions& options, int
     r.walking_median_m = quantileOr(walking, 0.5);
     r.walking_p90_m = quantileOr(walking, 0.9);
     r.max_slip_m = watch.max_slip;
-    r.fell = !(watch.min_height > 0.8 * base0.z()) || !(watch.max_tilt < 0.5);
+    r.fell = watch.fell(base0.z());
     r.standing_at_end = !follower->walking();
     out.push_back(r);
     std::fprintf(stderr,

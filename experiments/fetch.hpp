@@ -11,8 +11,34 @@
 #include <Eigen/Core>
 
 #include "experiments/experiments.hpp"
+#include "operator_station/human/intended_trajectory.hpp"
 
 namespace tether {
+
+/// The operator's hand, stroke by stroke across the device's workspace centre (F_h): the clutch
+/// held while it moves by stroke_m along direction and rests (the grip lags the intent), released
+/// while it goes back and rests; then still for end_hold_s. and_back: a hold at the far point,
+/// then the same strokes back. The hand ends at -stroke_m / 2 along direction, clutch released.
+std::vector<SampledTrajectory::Point> indexingStrokePoints(const Eigen::Vector3d& direction,
+                                                           int strokes, double stroke_m,
+                                                           bool and_back, double end_hold_s);
+
+/// Walking on at both ends of a world, with the operator's wider target limits.
+void enableWalking(WorldConfig& config);
+
+/// The simulator's truth while walking: a stance foot's slip since its touch-down, the base's
+/// lowest height and largest tilt. tick() after every server tick.
+struct WalkGroundTruth {
+  const SimWorld& world;
+  std::vector<Eigen::Vector3d> touchdown;
+  std::vector<bool> was_contact;
+  double max_slip = 0.0, min_height = 1e9, max_tilt = 0.0;
+
+  explicit WalkGroundTruth(const SimWorld& w);
+  void tick();
+  /// The base below 80 % of its standing height or tilted beyond 0.5 rad.
+  bool fell(double standing_height_m) const;
+};
 
 struct FetchResult {
   ControllerMode mode = ControllerMode::kAugmented;

@@ -1,6 +1,7 @@
 // tether_experiments: the paper's three experiments in lockstep simulation, per controller mode.
 //   tether_experiments --out DIR
-//                      [--only free_motion|contact|constraint|orientation|acceleration|fetch]
+//                      [--only free_motion|contact|constraint|orientation|acceleration|fetch
+//                              |walk_and_push]
 //                      [--modes baseline,feedforward,augmented,full_feedback,oracle]
 //                      [--trajectory FILE.csv] [--impair ...] [--mpc-latency 14ms] [--seed N]
 //                      [--duration S] [--trials N] [--passivity LAYER]
@@ -28,6 +29,7 @@
 #include "experiments/results_io.hpp"
 #include "experiments/stress_sweep.hpp"
 #include "experiments/twist_contact.hpp"
+#include "experiments/walk_and_push.hpp"
 #include "protocol/impairment_cli.hpp"
 
 namespace {
@@ -273,6 +275,40 @@ int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
   return 0;
 }
 
+/// Walking to the block and pushing it (--only walk_and_push): each mode at 0 and 25 ms one way;
+/// walk_and_push.md and walk_and_push.json.
+int runWalkAndPushExperiment(ExperimentOptions o, const std::string& out) {
+  std::vector<WalkAndPushResult> results;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const double delay_ms : {0.0, 25.0}) {
+    o.impairment = LinkImpairment{};
+    o.impairment.up.delay = o.impairment.down.delay = secondsToNs(delay_ms * 1e-3);
+    for (ControllerMode mode : o.modes) {
+      results.push_back(runWalkAndPush(o, mode));
+      const WalkAndPushResult& r = results.back();
+      std::fprintf(stderr,
+                   "[%6.1f s] walk and push %2.0f ms %-13s %d/%zu unstable, %d falls, walking "
+                   "median %.4f m, rendered/measured %.3f\n",
+                   since(t0), delay_ms, controllerModeName(mode), r.unstable_trials,
+                   r.trials.size(), r.falls, r.walking_median_m, r.mean_rendered_over_measured);
+    }
+  }
+  std::filesystem::create_directories(out);
+  const std::string table = walkAndPushTable(results);
+  for (const auto& [name, text] :
+       {std::pair{(std::filesystem::path(out) / "walk_and_push.md").string(), table},
+        std::pair{(std::filesystem::path(out) / "walk_and_push.json").string(),
+                  walkAndPushJson(results)}}) {
+    std::FILE* f = std::fopen(name.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + name);
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
+  std::printf("%swrote walk_and_push.md and walk_and_push.json to %s in %.0f s\n", table.c_str(),
+              out.c_str(), since(t0));
+  return 0;
+}
+
 /// The paper's experiments (all, or the one --only names): results.json and the traces.
 int runExperiments(const ExperimentOptions& o, const std::string& only, const std::string& out,
                    const OrientationMotion& pose, const ReversalMotion& strokes) {
@@ -280,6 +316,7 @@ int runExperiments(const ExperimentOptions& o, const std::string& only, const st
     return runExtension(o, only, out, pose, strokes);
   }
   if (only == "fetch") return runFetchExperiment(o, out);
+  if (only == "walk_and_push") return runWalkAndPushExperiment(o, out);
   ExperimentResults results;
   results.options = o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -320,9 +357,10 @@ int main(int argc, char** argv) {
   CLI::App app{"Tether experiments: free motion, contact stability, constraint (lockstep)"};
   app.add_option("--out", out, "output directory")->required();
   app.add_option("--only", only,
-                 "run one experiment (orientation, acceleration and fetch run only when named)")
-      ->check(CLI::IsMember(
-          {"free_motion", "contact", "constraint", "orientation", "acceleration", "fetch"}));
+                 "run one experiment (orientation, acceleration, fetch and walk_and_push run only "
+                 "when named)")
+      ->check(CLI::IsMember({"free_motion", "contact", "constraint", "orientation", "acceleration",
+                             "fetch", "walk_and_push"}));
   CLI::Option* modes_option = app.add_option("--modes", modes, "comma-separated controller modes");
   app.add_option("--sweep", sweep,
                  "a sweep instead of the experiments: impairments (full, short), passivity "
@@ -393,6 +431,17 @@ int main(int argc, char** argv) {
     o.passivity = parsePassivityLayer(passivity);
     o.impairment = impair.parse();
     o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
+    if (only == "walk_and_push") {
+      if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
+        throw std::invalid_argument("--only walk_and_push sets the delays itself; drop --impair");
+      // Contact under delay: two_port (the deployed layer) unless told otherwise, the paper's
+      // four modes unless told.
+      if (passivity_option->count() == 0) o.passivity = PassivityLayer::kTwoPort;
+      if (modes_option->count() == 0) {
+        o.modes = {ControllerMode::kBaseline, ControllerMode::kFeedforward,
+                   ControllerMode::kFullFeedback, ControllerMode::kAugmented};
+      }
+    }
     if (sweep == "twist") {
       if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
         throw std::invalid_argument("--sweep twist sets the delays itself; drop --impair");
