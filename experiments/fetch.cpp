@@ -26,6 +26,14 @@ constexpr double kHoldFarS = 4.0;     // s at the far point
 constexpr double kSettleEndS = 6.0;   // s after the last stroke
 constexpr double kBackWithin = 0.03;  // m
 constexpr double kRecordEvery = 0.01;  // s
+// The rate band: the hand's intended excursion (F_h; the device's workspace is 7.5 cm, the band
+// from 5.6 cm, the hand's spring against the band's holds it at the edge: the base at full
+// speed), how long it moves there and holds it ahead and behind (2 m each way at 0.3 m/s).
+constexpr double kBandExcursion = 0.085;  // m
+constexpr double kBandMoveS = 0.5;        // s, from the centre to the edge and back
+constexpr double kBandCrossS = 0.8;       // s, from the edge ahead to the edge behind
+constexpr double kBandOutS = 6.4;         // s held ahead
+constexpr double kBandBackS = 6.4;        // s held behind
 
 double quantileOr(std::vector<double> v, double q) {
   return v.empty() ? std::nan("") : quantile(std::move(v), q);
@@ -74,7 +82,38 @@ std::unique_ptr<SampledTrajectory> indexingStrokes(const Eigen::Vector3d& direct
   return std::make_unique<SampledTrajectory>(std::move(p), "fetch: clutch strokes");
 }
 
+/// The rate band's drive (walk.rate_band): the clutch held throughout, the hand pushes into the
+/// band ahead for kBandOutS (the base driven at up to its speed), crosses to the band behind,
+/// holds it kBandBackS and comes back to the centre. Ends kSettleEndS after.
+std::unique_ptr<SampledTrajectory> rateBandDrive(const Eigen::Vector3d& direction,
+                                                 double* far_hold_end, double* duration) {
+  const Eigen::Vector3d edge = kBandExcursion * direction;
+  std::vector<SampledTrajectory::Point> p;
+  double t = 0.5;
+  p.push_back({0.0, Eigen::Vector3d::Zero(), true});
+  p.push_back({t, Eigen::Vector3d::Zero(), true});
+  t += kBandMoveS;
+  p.push_back({t, edge, true});
+  t += kBandOutS;
+  p.push_back({t, edge, true});
+  *far_hold_end = t;
+  t += kBandCrossS;
+  p.push_back({t, -edge, true});
+  t += kBandBackS;
+  p.push_back({t, -edge, true});
+  t += kBandMoveS;
+  p.push_back({t, Eigen::Vector3d::Zero(), true});
+  t += kSettleEndS;
+  p.push_back({t, Eigen::Vector3d::Zero(), true});
+  *duration = t;
+  return std::make_unique<SampledTrajectory>(std::move(p), "fetch: the rate band");
+}
+
 }  // namespace
+
+const char* toString(FetchDrive drive) {
+  return drive == FetchDrive::kRateBand ? "rate_band" : "clutch";
+}
 
 WalkGroundTruth::WalkGroundTruth(const SimWorld& w)
     : world(w), was_contact(w.settings().foot_links.size(), true) {
@@ -125,13 +164,21 @@ static WorldConfig walkWorld(const ExperimentOptions& options, ControllerMode mo
   return config;
 }
 
-FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk) {
+FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk,
+                     FetchDrive drive) {
   WorldConfig config = walkWorld(options, mode, walk);
   const double scale = config.op.loop.coupling.scale;
   const int strokes = static_cast<int>(std::ceil(kFar / (scale * kStroke) - 1e-9));
   double duration = 0.0;
-  config.human = std::make_shared<HumanOperatorModel>(
-      config.op.hand, indexingStrokes(Eigen::Vector3d::UnitX(), strokes, true, &duration));
+  double far_hold_end = 1.0 + strokes * (kStrokeS + kReturnS + 2 * kDwellS) + kHoldFarS;
+  if (drive == FetchDrive::kRateBand) {
+    config.op.loop.rate_band.enabled = true;
+    config.human = std::make_shared<HumanOperatorModel>(
+        config.op.hand, rateBandDrive(Eigen::Vector3d::UnitX(), &far_hold_end, &duration));
+  } else {
+    config.human = std::make_shared<HumanOperatorModel>(
+        config.op.hand, indexingStrokes(Eigen::Vector3d::UnitX(), strokes, true, &duration));
+  }
   config.expected_s = duration;
   ExperimentWorld world(std::move(config));
   const BaseFollower* follower = world.server().follower();
@@ -144,8 +191,8 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
   FetchResult r;
   r.mode = mode;
   r.walk = walk;
+  r.drive = drive;
   std::vector<double> walking, standing;
-  const double far_hold_end = 1.0 + strokes * (kStrokeS + kReturnS + 2 * kDwellS) + kHoldFarS;
   double next_record = 0.0, back_since = std::nan("");
   std::vector<std::pair<double, Eigen::Vector3d>> base_track;
   world.runUntil(duration, [&](const WorldSample& s) {
@@ -168,7 +215,11 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
             std::max(r.base_speed_m_s, (b - old.second).head<2>().norm() / (s.t - old.first));
       }
     }
-    if (s.t <= far_hold_end) r.far_error_m = (s.ee_true - far).norm();
+    r.target_reach_m = std::max(r.target_reach_m, (s.x_cmd - start_ee).head<2>().norm());
+    if (s.t <= far_hold_end) {
+      r.far_error_m =
+          drive == FetchDrive::kRateBand ? (s.ee_true - s.x_cmd).norm() : (s.ee_true - far).norm();
+    }
     const bool back =
         s.t > far_hold_end && !stepping && (s.ee_true - start_ee).norm() < kBackWithin;
     if (!back) {
@@ -177,6 +228,7 @@ FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool
       back_since = s.t;
     }
     r.back_error_m = (s.ee_true - start_ee).norm();
+    r.back_target_m = (s.x_cmd - start_ee).norm();
     return false;
   });
   // From the first stroke (the hand takes 0.5 s to its start).
@@ -245,22 +297,27 @@ std::vector<WalkTrialResult> runWalkTrials(const ExperimentOptions& options, int
 
 std::string fetchTable(const std::vector<FetchResult>& runs) {
   std::string out = fmt::format(
-      "{:<14} {:>5} | {:>17} | {:>17} | {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>5} {:>6} | {:>4} "
-      "{:>7}\n",
-      "fetch (1.5 m)", "walk", "walking med/p90", "standing med/p90", "far", "back", "travel",
+      "{:<14} {:>5} | {:>17} | {:>17} | {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>5} {:>6} | "
+      "{:>4} {:>7}\n",
+      "fetch", "walk", "walking med/p90", "standing med/p90", "reach", "far", "back", "travel",
       "speed", "back@", "fell", "slip", "MPC", "rate");
   for (const FetchResult& r : runs) {
     out += fmt::format(
-        "{:<14} {:>5} | {:>8.4f} {:>8.4f} | {:>8.4f} {:>8.4f} | {:>6.3f} {:>6.3f} | {:>6.3f} "
-        "{:>6.3f} {:>6.2f} | {:>5} {:>6.4f} | {:>4} {:>5.1f}Hz\n",
-        controllerModeName(r.mode), r.walk ? "on" : "off", r.walking_median_m, r.walking_p90_m,
-        r.standing_median_m, r.standing_p90_m, r.far_error_m, r.back_error_m, r.base_travel_m,
-        r.base_speed_m_s, r.back_at_s, r.fell ? "yes" : "no", r.max_slip_m, r.mpc_calls,
-        r.mpc_rate_hz);
+        "{:<14} {:>5} | {:>8.4f} {:>8.4f} | {:>8.4f} {:>8.4f} | {:>6.3f} {:>6.3f} {:>6.3f} | "
+        "{:>6.3f} {:>6.3f} {:>6.2f} | {:>5} {:>6.4f} | {:>4} {:>5.1f}Hz\n",
+        controllerModeName(r.mode),
+        !r.walk                            ? "off"
+        : r.drive == FetchDrive::kRateBand ? "band"
+                                           : "on",
+        r.walking_median_m, r.walking_p90_m, r.standing_median_m, r.standing_p90_m,
+        r.target_reach_m, r.far_error_m, r.back_error_m, r.base_travel_m, r.base_speed_m_s,
+        r.back_at_s, r.fell ? "yes" : "no", r.max_slip_m, r.mpc_calls, r.mpc_rate_hz);
   }
   out +=
-      "errors in m: |ee - x_d| while the gait runs / while every foot is down; far: at the end of "
-      "the hold 1.5 m ahead; back: at the end; travel, speed (m, m/s): the base's farthest and "
+      "walk on: clutch strokes, band: the rate band; errors in m: |ee - x_d| while the gait runs "
+      "/ while every foot is down; reach: the target's farthest from the start; far: at the end "
+      "of the hold 1.5 m ahead (band: as the hand leaves the band ahead); back: at the end; "
+      "travel, speed (m, m/s): the base's farthest and "
       "fastest; back@: s from the first stroke until back within 3 cm, standing; slip: a stance "
       "foot's (m); MPC: solves and their rate\n";
   return out;
@@ -279,13 +336,15 @@ std::string writeFetch(const std::vector<FetchResult>& runs,
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const FetchResult& r = runs[i];
     f << fmt::format(
-        "  {{\"mode\": \"{}\", \"walk\": {}, \"walking_median_m\": {}, \"walking_p90_m\": {}, "
+        "  {{\"mode\": \"{}\", \"walk\": {}, \"drive\": \"{}\", \"target_reach_m\": {}, "
+        "\"back_target_m\": {}, \"walking_median_m\": {}, \"walking_p90_m\": {}, "
         "\"standing_median_m\": {}, \"standing_p90_m\": {}, \"walking_s\": {}, \"far_error_m\": "
         "{}, \"back_error_m\": {}, \"base_travel_m\": {}, \"base_speed_m_s\": {}, \"back_at_s\": "
         "{}, \"fell\": {}, \"min_height_m\": {}, \"max_tilt_rad\": {}, \"max_slip_m\": {}, "
         "\"walks\": {}, \"mpc_calls\": {}, \"mpc_failures\": {}, \"mpc_rate_hz\": {}, "
         "\"base_path\": [",
-        controllerModeName(r.mode), r.walk, num(r.walking_median_m), num(r.walking_p90_m),
+        controllerModeName(r.mode), r.walk, toString(r.drive), num(r.target_reach_m),
+        num(r.back_target_m), num(r.walking_median_m), num(r.walking_p90_m),
         num(r.standing_median_m), num(r.standing_p90_m), num(r.walking_s), num(r.far_error_m),
         num(r.back_error_m), num(r.base_travel_m), num(r.base_speed_m_s), num(r.back_at_s), r.fell,
         num(r.min_height_m), num(r.max_tilt_rad), num(r.max_slip_m), r.walks, r.mpc_calls,

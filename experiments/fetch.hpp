@@ -40,14 +40,24 @@ struct WalkGroundTruth {
   bool fell(double standing_height_m) const;
 };
 
+/// How the operator takes the target out: clutch strokes (a stroke carries it 0.3 m in 0.8 s,
+/// faster than the base walks) or the device's rate band (walk.rate_band: the base driven at up
+/// to 0.3 m/s, the target carried with it: a speed the base follows).
+enum class FetchDrive { kClutchStrokes, kRateBand };
+const char* toString(FetchDrive drive);
+
 struct FetchResult {
   ControllerMode mode = ControllerMode::kAugmented;
   bool walk = true;
+  FetchDrive drive = FetchDrive::kClutchStrokes;
   double walking_median_m = 0.0, walking_p90_m = 0.0;    // |ee - x_d| while the gait runs
   double standing_median_m = 0.0, standing_p90_m = 0.0;  // and while every foot is down
   double walking_s = 0.0;                                // time the gait ran
-  double far_error_m = 0.0;     // |ee - the far point| at the end of the hold there
+  double far_error_m = 0.0;     // |ee - the far point| at the end of the hold there (the rate band:
+                                // |ee - x_d| as the hand leaves the band ahead)
   double back_error_m = 0.0;    // |ee - the start| at the end
+  double back_target_m = 0.0;   // |x_d - the start| at the end (the rate band's return)
+  double target_reach_m = 0.0;  // the farthest x_d went from the start (horizontally)
   double base_travel_m = 0.0;   // farthest the base went from its start
   double base_speed_m_s = 0.0;  // its fastest (0.25 s average)
   double back_at_s = 0.0;  // after the operator's first stroke: back within 3 cm, standing for good
@@ -61,8 +71,9 @@ struct FetchResult {
   std::vector<Eigen::Vector3d> base, x_cmd, ee;  // F_w, one sample per 10 ms
 };
 
-/// One run: mode, with or without walking.
-FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk);
+/// One run: mode, with or without walking, by clutch strokes or the rate band.
+FetchResult runFetch(const ExperimentOptions& options, ControllerMode mode, bool walk,
+                     FetchDrive drive = FetchDrive::kClutchStrokes);
 
 /// One seeded trial: the operator strokes the target to a random point up to 2 m away in any
 /// direction (augmented, walking).

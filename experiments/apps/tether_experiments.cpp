@@ -257,6 +257,11 @@ int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
                  controllerModeName(mode), runs.back().walking_median_m);
   }
   runs.push_back(runFetch(o, ControllerMode::kAugmented, false));
+  for (ControllerMode mode : o.modes) {
+    runs.push_back(runFetch(o, mode, true, FetchDrive::kRateBand));
+    std::fprintf(stderr, "[%6.1f s] fetch band  %-13s walking median %.4f m\n", since(t0),
+                 controllerModeName(mode), runs.back().walking_median_m);
+  }
   const std::vector<WalkTrialResult> trials = runWalkTrials(o, o.walk_trials);
   const std::string path = writeFetch(runs, trials, out);
   int falls = 0, standing = 0;

@@ -133,6 +133,14 @@ void HapticLoop::tick() {
                     have_wrench_ ? wrench_.force_world : Eigen::Vector3d::Zero(), round_trip_s_,
                     dt_, state_.target.x_d_world, state_.target.v_d_world);
   }
+  // The base command carries the target (driveBase): its velocity is part of v_d.
+  if (!base_command_.isZero()) {
+    state_.target.v_d_world +=
+        T_wr_.rotation * Eigen::Vector3d(base_command_.velocity_robot.x(),
+                                         base_command_.velocity_robot.y(), 0.0) +
+        base_command_.yaw_rate *
+            Eigen::Vector3d::UnitZ().cross(hand_x_d_world_ - T_wr_.translation);
+  }
   state_.target.clutch_engaged = state_.clutch_engaged;
   if (two_port_) state_.target.energy = two_port_->packet();
   link_.publishTarget(state_.target);

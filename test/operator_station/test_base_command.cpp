@@ -303,6 +303,9 @@ TEST(BaseCommandLoop, TheHandInTheBandCarriesTheTargetAtTheBandsSpeedAndFeelsIts
   EXPECT_NEAR(link.last.x_d_world.x() - start.x(), 0.175, 3e-4);
   EXPECT_NEAR(link.last.x_d_world.y() - start.y(), 0.0, 1e-12);
   EXPECT_NEAR(link.last.x_d_world.z() - start.z(), 0.0, 1e-12);
+  // The target's velocity is the carried motion (the hand is still): the robot's preview and its
+  // augmented target see the target moving at the band's speed.
+  EXPECT_LT((link.last.v_d_world - Eigen::Vector3d(0.2, 0.0, 0.0)).norm(), 1e-12);
   // The hand is held at r_in for the coupling: the target did not reach out by the band's 1 cm
   // (3 cm of target) on top of the base's motion: it sits where the first tick put it, carried.
   EXPECT_NEAR(start.x(), 0.7, 1e-12);
@@ -362,6 +365,9 @@ TEST(BaseCommandLoop, AKeyTurnsTheTargetAboutTheBaseAtTheRateLimitedYawRate) {
   EXPECT_FALSE(loop.state().in_rate_band);
   EXPECT_LT((link.last.x_d_world - expected).norm(), 0.7 * 1.5e-3);  // a tick's ramp step
   EXPECT_GT((link.last.x_d_world - start).norm(), 0.1);
+  // Its velocity: the turn's, 0.6 rad/s about that axis.
+  const Eigen::Vector3d turning = 0.6 * Eigen::Vector3d::UnitZ().cross(link.last.x_d_world - pivot);
+  EXPECT_LT((link.last.v_d_world - turning).norm(), 1e-12);
   keys.close();
   close(pipe_fds[0]);
   close(pipe_fds[1]);
