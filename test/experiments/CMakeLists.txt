@@ -10,3 +10,7 @@ tether_add_test(test_twist LABEL integration TIMEOUT 300
 # The extensions (orientation, target acceleration) in lockstep on short motions (about 30 s).
 tether_add_test(test_extensions LABEL integration TIMEOUT 300
   SOURCES test_extensions.cpp DEPS tether_experiments)
+# Walking while teleoperating, the goals in short form: the rate band's 2 m and back, two seeded
+# random targets, walking to the block and pushing it at 25 ms (about 30 s each).
+tether_add_test(test_walking LABEL integration TIMEOUT 300
+  SOURCES test_walking.cpp DEPS tether_experiments)
