@@ -11,8 +11,11 @@
 # also in a time namespace (its CLOCK_MONOTONIC an hour ahead); removed again however the demo ends.
 # With --urdf FILE [--profile FILE], the same on any robot (README "Your robot"): its bring-up check
 # (tether_robot_check) first, then the session in deploy/sim.yaml's scene (or --sim-config FILE).
+# With --walk, walking on at both ends (walk.enabled): the operator walks the robot 2 m to the
+# block by clutch strokes (deploy/demo/walk_session.csv) and pushes its face; the report adds the
+# walk's figures (distance, tracking and MPC rate while the base moves, falls).
 #   deploy/demo.sh [--duration S] [--mode MODE] [--robot ROBOT | --urdf FILE [--profile FILE]]
-#                  [--sim-config FILE] [--impair SPEC] [--gui] [--secure]
+#                  [--sim-config FILE] [--walk] [--impair SPEC] [--gui] [--secure]
 #                  [--domain N] [--two-hosts [--operator-clock-offset S]] [--bridge-port P]
 #                  [--no-build]
 set -euo pipefail
@@ -31,6 +34,10 @@ deploy/demo.sh: the teleoperation demo (sim_robot + robot_server + operator_stat
                      inferred; see README "Your robot")
   --sim-config FILE  the simulated scene for --urdf (default deploy/sim.yaml; its robot section is
                      replaced by the robot of --urdf)
+  --walk             walking while teleoperating (the quadruped): the operator indexes the target
+                     2 m ahead with seven clutch strokes, the base trots after it, then the hand
+                     pushes the block's face (deploy/demo/walk_session.csv: strokes to 12.7 s,
+                     still to 17 s, contact from about 19 s, a steady push to 27 s)
   --impair SPEC      network impairments on the operator <-> robot link, each direction impaired
                      once at its sender, e.g. delay=25ms,jitter=5ms,loss=1%,seed=1
   --gui              the operator station's window (needs a display)
@@ -62,6 +69,7 @@ two_hosts=0
 clock_offset=3600
 build=1
 bridge_port=8765
+walk=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs seconds}"; shift 2 ;;
@@ -73,6 +81,7 @@ while [ $# -gt 0 ]; do
                  { echo "deploy/demo.sh: --profile '$2': no such file" >&2; exit 2; }; shift 2 ;;
     --sim-config) custom_sim_config="$(realpath -e "${2:?--sim-config needs a file}")" ||
                     { echo "deploy/demo.sh: --sim-config '$2': no such file" >&2; exit 2; }; shift 2 ;;
+    --walk) walk=1; shift ;;
     --impair) impair="${2:?--impair needs a SPEC, e.g. delay=25ms,loss=1%}"; shift 2 ;;
     --gui) gui=1; shift ;;
     --secure) secure=1; shift ;;
@@ -89,6 +98,10 @@ case "$mode" in
   baseline|feedforward|augmented|full_feedback|oracle) ;;
   *) echo "deploy/demo.sh: --mode '$mode' is not one of baseline, feedforward, augmented, full_feedback, oracle" >&2; exit 2 ;;
 esac
+if [ "$walk" = 1 ] && { [ -n "$urdf" ] || [ "$robot" != quadruped_manipulator ]; }; then
+  echo "deploy/demo.sh: --walk is the quadruped's (quadruped_manipulator): drop --urdf and --robot" >&2
+  exit 2
+fi
 if [ -n "$urdf" ]; then
   robot="$(basename "$urdf" .urdf)"
   sim_config="${custom_sim_config:-$root/deploy/sim.yaml}"
@@ -96,7 +109,9 @@ else
   [ -z "$profile" ] || { echo "deploy/demo.sh: --profile needs --urdf" >&2; exit 2; }
   [ -z "$custom_sim_config" ] || { echo "deploy/demo.sh: --sim-config needs --urdf" >&2; exit 2; }
   case "$robot" in
-    quadruped_manipulator) sim_config="$root/deploy/demo/sim.yaml" ;;
+    quadruped_manipulator)
+      sim_config="$root/deploy/demo/sim.yaml"
+      [ "$walk" = 1 ] && sim_config="$root/deploy/demo/sim_walk.yaml" ;;
     arm_fixed_base) sim_config="$root/deploy/demo/sim_arm.yaml" ;;
     *) echo "deploy/demo.sh: --robot '$robot' is not quadruped_manipulator or arm_fixed_base (any other robot: --urdf FILE)" >&2; exit 2 ;;
   esac
@@ -127,7 +142,8 @@ for exe in sim_robot robot_server operator_station demo_report tether_robot_chec
 done
 out="$root/out/demo"
 mkdir -p "$out"
-rm -f "$out"/*.csv "$out"/*.png "$out"/*.log "$out"/*.mcap "$out"/report.json "$out"/report.txt
+rm -f "$out"/*.csv "$out"/*.png "$out"/*.log "$out"/*.mcap "$out"/report.json "$out"/report.txt \
+      "$out"/*_walk.yaml
 cd "$root"
 
 secure_args=()
@@ -140,6 +156,22 @@ fi
 sim_args=(--config "$sim_config" --dds --hold --robot-name sim --domain "$domain"
           --snapshot "$out/sim_robot.png")
 server_args=(--sim dds --mode "$mode" --robot-name sim --domain "$domain" --record "$out/robot.csv")
+session="$root/deploy/demo/session.csv"
+operator_config=()
+walk_note=""
+if [ "$walk" = 1 ]; then
+  walk_note=", walking to the block"
+  # deploy/robot.yaml and deploy/operator.yaml with walk.enabled true (the first key of walk:).
+  for side in robot operator; do
+    awk '/^walk:/ { w = 1 } w && /^  enabled: false/ { sub(/false/, "true"); w = 0 } { print }' \
+        "$root/deploy/$side.yaml" > "$out/${side}_walk.yaml"
+    grep -A1 '^walk:' "$out/${side}_walk.yaml" | grep -q 'enabled: true' ||
+      { echo "deploy/demo.sh: --walk: found no 'walk: enabled: false' to turn on in deploy/$side.yaml" >&2; exit 1; }
+  done
+  server_args+=(--config "$out/robot_walk.yaml")
+  operator_config=(--config "$out/operator_walk.yaml")
+  session="$root/deploy/demo/walk_session.csv"
+fi
 if [ -n "$urdf" ]; then
   robot_args=(--urdf "$urdf")
   [ -n "$profile" ] && robot_args+=(--profile "$profile")
@@ -153,8 +185,8 @@ else
   server_args+=(--robot "$robot")
 fi
 # The session's own length plus a margin: demo.sh stops the operator station itself.
-operator_args=(--link dds --robot sim --domain "$domain" --device sim
-               --trajectory "$root/deploy/demo/session.csv" --duration "$(awk "BEGIN{print $duration + 30}")"
+operator_args=(--link dds --robot sim --domain "$domain" --device sim "${operator_config[@]}"
+               --trajectory "$session" --duration "$(awk "BEGIN{print $duration + 30}")"
                --record "$out/operator.csv" --snapshot "$out/operator.png")
 if [ -n "$impair" ]; then
   # Each direction once, at its sender: targets at the operator station, wrench and status at the
@@ -309,7 +341,7 @@ if [ "$two_hosts" = 1 ]; then
   two_hosts_note="two hosts, operator clock +$clock_offset s"
 fi
 echo
-echo "demo: $robot, robot_server mode $mode, DDS domain $domain $where${two_hosts_note:+, operator clock +$clock_offset s}${impair:+, impaired link $impair}${secure_args:+, DDS Security}"
+echo "demo: $robot$walk_note, robot_server mode $mode, DDS domain $domain $where${two_hosts_note:+, operator clock +$clock_offset s}${impair:+, impaired link $impair}${secure_args:+, DDS Security}"
 echo "demo: starting sim_robot (Bullet, 1 kHz, scene $(realpath --relative-to="$root" "$sim_config"))"
 start sim_robot "${sim_args[@]}" "${secure_args[@]}"
 sim_pid="${pids[-1]}"
@@ -329,14 +361,18 @@ if [ "$bridge_port" != 0 ]; then
   echo "demo:   (the 3D panel: add a URDF layer from the topic /robot_description; /tf moves it)"
   echo "demo: recording: $out/session.mcap (open it in Foxglove or Lichtblick to replay)"
 fi
-echo "demo: starting operator_station (simulated device and operator, deploy/demo/session.csv, $duration s)"
+echo "demo: starting operator_station (simulated device and operator, $(realpath --relative-to="$root" "$session"), $duration s)"
 start operator_station "${operator_args[@]}" "${secure_args[@]}"
 operator_pid="${pids[-1]}"
 if [ "$two_hosts" = 1 ] && [ "$clock_offset" != 0 ]; then
   echo "demo: the operator's clock is $clock_offset s ahead of the robot's: each end estimates the other's clock from the target/wrench echoes (the summaries' link and clock lines)"
 fi
 wait_for "$server_pid" "$out/robot_server.log" "following the operator" 15 "robot_server (operator)"
-echo "demo:   0 s free motion | 13 s over the block | ~18 s contact, steady push | 28.5 s lift-off"
+if [ "$walk" = 1 ]; then
+  echo "demo:   1.5 s seven clutch strokes, 2 m ahead | 12.7 s still, the robot arrives | ~19 s contact, steady push | 27 s back"
+else
+  echo "demo:   0 s free motion | 13 s over the block | ~18 s contact, steady push | 28.5 s lift-off"
+fi
 t0=$(date +%s.%N)
 while awk "BEGIN{exit !($(date +%s.%N) - $t0 < $duration)}"; do
   running "$operator_pid" || { echo "demo: operator_station exited early:" >&2; tail -20 "$out/operator_station.log" >&2; exit 1; }
@@ -370,7 +406,7 @@ fallbacks=$(grep "no valid joint command" "$out/sim_robot.log" | cut -c2-24 |
 {
   echo
   echo "================================ Tether demo report ================================"
-  echo "$robot, mode $mode, ${duration} s session${impair:+, link impaired: $impair}${secure_args:+, DDS Security}${two_hosts_note:+, $two_hosts_note}"
+  echo "$robot, mode $mode, ${duration} s session$walk_note${impair:+, link impaired: $impair}${secure_args:+, DDS Security}${two_hosts_note:+, $two_hosts_note}"
   echo
   # The operator station's rendering scale (deploy/operator.yaml), for the felt fraction.
   render_scale=$(awk '/^rendering:/ { r = 1; next } r && /^[^ #]/ { r = 0 }

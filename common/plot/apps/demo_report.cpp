@@ -303,6 +303,53 @@ RobotFigures robotFigures(const CsvTable& robot, const Options& o) {
   return r;
 }
 
+/// A floating base that walked (its farthest from the start beyond kWalkedFrom): how far, the
+/// tracking and the MPC's policies while it moved, and whether it fell.
+constexpr double kWalkedFrom = 0.2;    // m
+constexpr double kMovingFrom = 0.05;   // m/s of the base, over kSpeedWindow
+constexpr double kSpeedWindow = 0.25;  // s
+struct WalkFigures {
+  bool walked = false;
+  double walked_m = 0.0, path_m = 0.0, moving_s = 0.0, top_speed = 0.0;
+  Stats moving_error;
+  double mpc_rate = NAN;  // new policies per second while the base moved
+  double start_z = NAN, lowest_z = NAN;
+  bool fell = false;  // the base below 80 % of its starting height
+};
+
+WalkFigures walkFigures(const CsvTable& robot, const RobotFigures& r) {
+  WalkFigures w;
+  const std::vector<double>& t = r.t;
+  const auto &bx = robot.column("base_x"), &by = robot.column("base_y");
+  const auto& bz = robot.column("base_z");
+  const auto& age = robot.column("policy_age_s");
+  w.start_z = bz.front();
+  w.lowest_z = *std::min_element(bz.begin(), bz.end());
+  w.fell = w.lowest_z < 0.8 * w.start_z;
+  std::vector<double> errors;
+  int policies = 0;
+  std::size_t back = 0, last_path = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    w.walked_m = std::max(w.walked_m, std::hypot(bx[i] - bx.front(), by[i] - by.front()));
+    if (t[i] - t[last_path] >= 0.1) {
+      w.path_m += std::hypot(bx[i] - bx[last_path], by[i] - by[last_path]);
+      last_path = i;
+    }
+    while (t[i] - t[back] > kSpeedWindow) ++back;
+    if (i == back || t[i] - t[back] < 0.5 * kSpeedWindow) continue;
+    const double speed = std::hypot(bx[i] - bx[back], by[i] - by[back]) / (t[i] - t[back]);
+    w.top_speed = std::max(w.top_speed, speed);
+    if (speed < kMovingFrom) continue;
+    errors.push_back(r.error[i]);
+    w.moving_s += t[i] - t[i - 1];
+    if (std::isfinite(age[i]) && (!std::isfinite(age[i - 1]) || age[i] < age[i - 1])) ++policies;
+  }
+  w.walked = w.walked_m > kWalkedFrom;
+  w.moving_error = stats(errors);
+  w.mpc_rate = w.moving_s > 0 ? policies / w.moving_s : NAN;
+  return w;
+}
+
 OperatorFigures operatorFigures(const CsvTable& op, const Options& o) {
   OperatorFigures f;
   f.t = relativeTime(op.column("t"));
@@ -324,6 +371,16 @@ OperatorFigures operatorFigures(const CsvTable& op, const Options& o) {
   std::erase_if(feedback_age, [](double a) { return a < 0.0; });
   f.feedback_age = stats(feedback_age);
   return f;
+}
+
+void printWalk(const WalkFigures& w) {
+  if (!w.walked) return;
+  std::printf(
+      "  walking       the base went %.2f m from its start (a path of %.2f m, up to %.2f m/s); "
+      "while it moved (%.1f s): |ee - x_d| median %.1f mm, p90 %.1f mm; mpc %.1f Hz of new "
+      "policies; base height %.3f m at the start, lowest %.3f m: %s\n",
+      w.walked_m, w.path_m, w.top_speed, w.moving_s, w.moving_error.median * 1e3,
+      w.moving_error.p90 * 1e3, w.mpc_rate, w.start_z, w.lowest_z, w.fell ? "FELL" : "no fall");
 }
 
 void printReport(const Options& o, std::size_t robot_rows, std::size_t op_rows,
@@ -381,8 +438,17 @@ void printReport(const Options& o, std::size_t robot_rows, std::size_t op_rows,
       f.feedback_age.median * 1e3, f.feedback_age.p99 * 1e3);
 }
 
-std::string reportJson(const RobotFigures& r, const OperatorFigures& f) {
+std::string reportJson(const RobotFigures& r, const OperatorFigures& f, const WalkFigures& w) {
   JsonObject json;
+  if (w.walked) {
+    json.add("walked_m", w.walked_m);
+    json.add("walked_path_m", w.path_m);
+    json.add("walking_s", w.moving_s);
+    json.addStats("walking_error_m", w.moving_error);
+    json.add("walking_mpc_rate_hz", w.mpc_rate);
+    json.add("walking_lowest_base_z_m", w.lowest_z);
+    json.add("fell", w.fell ? 1 : 0);
+  }
   json.addStats("free_motion_error_m", r.free_stats);
   json.addStats("contact_error_m", r.contact_err_stats);
   json.add("contact_time_s", r.contact.found ? r.t_contact : NAN);
@@ -477,9 +543,11 @@ int run(const Options& o) {
   std::filesystem::create_directories(o.out);
   const RobotFigures r = robotFigures(robot, o);
   const OperatorFigures f = operatorFigures(op, o);
+  const WalkFigures w = walkFigures(robot, r);
   printReport(o, robot.rows(), op.rows(), r, f);
+  printWalk(w);
   const std::string json_path = (std::filesystem::path(o.out) / "report.json").string();
-  std::ofstream(json_path) << reportJson(r, f) << "\n";
+  std::ofstream(json_path) << reportJson(r, f, w) << "\n";
   savePlots(o, robot, op, r, f);
   std::printf(
       "  written       %s, tracking.png, force.png, timing.png, tracking_error_box.png"
