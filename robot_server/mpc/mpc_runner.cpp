@@ -1,7 +1,13 @@
 #include "robot_server/mpc/mpc_runner.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -10,6 +16,32 @@
 
 namespace tether {
 namespace {
+
+/// The MPC thread's nice value, where the process may lower it: above background work (a build,
+/// logging, another user's jobs), which would otherwise take its share of a small machine's
+/// cores, and below the real-time loops (SCHED_FIFO, or their nice -10 where that is refused).
+constexpr int kMpcNice = -5;
+
+/// Puts the calling (MPC) thread at kMpcNice when it runs at the default 0, and says once what it
+/// got; a process started under `nice` keeps its niceness.
+void raiseMpcPriority() {
+  static std::atomic<bool> said{false};
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int current = ::getpriority(PRIO_PROCESS, tid);
+  if (errno != 0 || current != 0) return;
+  if (::setpriority(PRIO_PROCESS, tid, kMpcNice) == 0) {
+    if (!said.exchange(true)) {
+      spdlog::info(
+          "mpc: the MPC thread runs at nice {} (above background work, below the "
+          "real-time loops)",
+          kMpcNice);
+    }
+  } else if (!said.exchange(true)) {
+    spdlog::info("mpc: the MPC thread stays at nice 0 ({}): background work shares its cores",
+                 std::strerror(errno));
+  }
+}
 
 MpcObservation observationPrototype(int nx) {
   MpcObservation observation;
@@ -58,8 +90,10 @@ void MpcRunner::stop() {
 }
 
 void MpcRunner::threadLoop() {
-  // Below the real-time loops (the WBC, a simulator's physics), whoever started this thread.
+  // Below the real-time loops (the WBC, a simulator's physics), whoever started this thread,
+  // and above background work.
   requestNormalScheduling(0);
+  raiseMpcPriority();
   while (running_.load(std::memory_order_acquire)) {
     if (!observations_.update()) {
       std::unique_lock<std::mutex> lock(wake_mutex_);
