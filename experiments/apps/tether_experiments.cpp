@@ -378,7 +378,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the free motion and of the first contact trial");
   app.add_option("--duration", o.free_motion_s, "free-motion seconds (scored, after 1 s warm-up)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--trials", o.contact_trials, "contact trials per mode")
+  app.add_option("--trials", o.contact_trials,
+                 "contact trials per mode (walk_and_push: per mode and delay)")
       ->check(CLI::PositiveNumber);
   app.add_option("--walk-trials", o.walk_trials,
                  "fetch: seeded trials of random targets up to 2 m away (augmented, walking)")
