@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include "common/deploy_files.hpp"
 #include "operator_station/human/intended_trajectory.hpp"
 
 namespace tether {
@@ -43,6 +44,11 @@ std::string num(double v) {
 OrientationResult runOrientation(const ExperimentOptions& options, ControllerMode mode,
                                  const OrientationMotion& motion) {
   WorldConfig config = baseWorld(options, mode);
+  if (!motion.profile.empty()) {
+    config.server.selectRobot(shippedRobotUrdf("quadruped_manipulator"),
+                              projectFile(motion.profile));
+    useRobotSetup(config.sim, *config.server.robot);
+  }
   config.server.teleop.legged.task.augment.orientation = motion.augment_orientation;
   config.server.teleop.arm.task.augment.orientation = motion.augment_orientation;
   auto trajectory = std::make_unique<PoseReachSequence>(
@@ -148,9 +154,9 @@ std::vector<std::string> writeOrientationResults(const std::vector<OrientationRe
   std::vector<std::string> files;
   std::string json = fmt::format(
       "{{\n  \"motion\": {{\"radius_m\": {}, \"max_angle_rad\": {}, \"move_s\": {}, \"hold_s\": "
-      "{}, \"duration_s\": {}}},\n  \"orientation\": {{",
+      "{}, \"duration_s\": {}, \"profile\": \"{}\"}},\n  \"orientation\": {{",
       num(motion.radius_m), num(motion.max_angle_rad), num(motion.move_s), num(motion.hold_s),
-      num(motion.duration_s));
+      num(motion.duration_s), motion.profile.empty() ? "shipped" : motion.profile);
   for (std::size_t k = 0; k < results.size(); ++k) {
     const OrientationResult& r = results[k];
     const std::string name =
@@ -222,6 +228,26 @@ std::string orientationTable(const std::vector<OrientationResult>& results) {
     out += fmt::format("  {:<14} {:>5} {:>12.4f} {:>10.4f} {:>10.4f} {:>12.4f}\n",
                        controllerModeName(r.mode), r.wrist ? "yes" : "no", r.median_angle_rad,
                        r.p90_angle_rad, r.max_angle_rad, r.median_position_m);
+  }
+  const OrientationResult* feedforward = nullptr;
+  const OrientationResult* augmented = nullptr;
+  const OrientationResult* position_only = nullptr;
+  for (const OrientationResult& r : results) {
+    if (!r.wrist) {
+      position_only = &r;
+    } else if (r.mode == ControllerMode::kFeedforward) {
+      feedforward = &r;
+    } else if (r.mode == ControllerMode::kAugmented) {
+      augmented = &r;
+    }
+  }
+  if (augmented && feedforward) {
+    out += fmt::format("  angle median augmented / feedforward {:.2f}\n",
+                       augmented->median_angle_rad / feedforward->median_angle_rad);
+  }
+  if (augmented && position_only) {
+    out += fmt::format("  position median augmented, with the wrist / without it {:.2f}\n",
+                       augmented->median_position_m / position_only->median_position_m);
   }
   return out;
 }

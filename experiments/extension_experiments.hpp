@@ -15,6 +15,11 @@
 
 namespace tether {
 
+/// The robot the 6-DoF reaches start from: the shipped quadruped, its wrist bent away from the
+/// singularity of its nominal posture (the profile says why).
+inline constexpr const char* kWristBentProfile =
+    "experiments/robots/quadruped_manipulator_wrist_bent.profile.yaml";
+
 struct OrientationMotion {
   double radius_m = 0.03;      // device (x 3 coupling at the robot)
   double max_angle_rad = 0.6;  // each pose's turn of the handle from the start, in [max/2, max]
@@ -24,6 +29,9 @@ struct OrientationMotion {
   /// false: the simulated device has no wrist (position only, today's fixed orientation): the
   /// position figures to compare with (the angles are then NaN).
   bool wrist = true;
+  /// The quadruped's profile, its nominal posture where the reaches start (empty: the shipped
+  /// one, deploy/robots).
+  std::string profile = kWristBentProfile;
   /// The server's mpc.augment_orientation (false: the paper's state, the orientation ignored).
   bool augment_orientation = true;
 };

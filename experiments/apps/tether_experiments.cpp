@@ -375,6 +375,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--pose-angle", pose.max_angle_rad, "orientation: largest turn of the wrist (rad)")
       ->check(CLI::Range(0.01, 3.0));
+  app.add_option("--pose-profile", pose.profile,
+                 "orientation: the quadruped's profile, the reaches start from its nominal posture "
+                 "(default: its wrist bent, " +
+                     std::string(kWristBentProfile) + "; shipped: deploy/robots)");
   app.add_option("--reversal-time", strokes.reversal_s,
                  "acceleration: seconds the velocity takes to reverse")
       ->check(CLI::PositiveNumber);
@@ -393,6 +397,7 @@ int main(int argc, char** argv) {
     o.passivity = parsePassivityLayer(passivity);
     o.impairment = impair.parse();
     o.mpc_latency_s = parseDurationSeconds(latency, "--mpc-latency");
+    if (pose.profile == "shipped") pose.profile.clear();
     if (sweep == "twist") {
       if (!impair.both.empty() || !impair.up.empty() || !impair.down.empty())
         throw std::invalid_argument("--sweep twist sets the delays itself; drop --impair");
