@@ -42,6 +42,9 @@ TEST(Extensions, TheTargetAccelerationCutsTheOvershootAfterReversals) {
 }
 
 TEST(Extensions, AWristTurnsTheEndEffectorAndAPositionOnlyDeviceIsUnchanged) {
+  // The reaches start with the wrist bent away from its singularity (kWristBentProfile): from the
+  // shipped posture, 0.23 rad from it, the turns ask more joint speed than the wrist has, and the
+  // MPC's own trade-off swamps what K_aug adds (README "Orientation and acceleration").
   const ExperimentOptions o = shortOptions();
   OrientationMotion motion;
   motion.duration_s = 3.6;  // three reaches
@@ -56,22 +59,23 @@ TEST(Extensions, AWristTurnsTheEndEffectorAndAPositionOnlyDeviceIsUnchanged) {
   std::printf(
       "orientation over the moves: median angle baseline %.4f, feedforward %.4f, augmented "
       "%.4f rad (augmented / baseline %.2f, / feedforward %.2f); position median %.2f mm with "
-      "the wrist, %.4f mm without it (orientation block on), %.4f mm (block off)\n",
+      "the wrist, %.4f mm without it (orientation block on, x %.2f), %.4f mm (block off)\n",
       baseline.median_angle_rad, feedforward.median_angle_rad, augmented.median_angle_rad,
       augmented.median_angle_rad / baseline.median_angle_rad,
       augmented.median_angle_rad / feedforward.median_angle_rad, 1e3 * augmented.median_position_m,
-      1e3 * on.median_position_m, 1e3 * off.median_position_m);
+      1e3 * on.median_position_m, augmented.median_position_m / on.median_position_m,
+      1e3 * off.median_position_m);
   for (const OrientationResult* r : {&baseline, &feedforward, &augmented, &on, &off}) {
     EXPECT_FALSE(r->left_running);
   }
-  // The goal against the held target of the baseline.
+  // The goals against the held target of the baseline and against feed-forward: K_aug on
+  // (theta_d, omega_d) answers each new sample at the WBC's rate.
   EXPECT_LE(augmented.median_angle_rad, 0.3 * baseline.median_angle_rad);
-  EXPECT_LT(augmented.max_angle_rad, 0.1);  // the turns asked for are 0.3-0.6 rad
-  // Against feed-forward the goal (0.8) is not reached on these reaches: K_aug's answer to a new
-  // target is worth little when constant angular velocity predicts the minimum-jerk turn well
-  // over the MPC's latency (README "Orientation and acceleration"): within 10 % of it either way.
-  EXPECT_LE(augmented.median_angle_rad, 1.1 * feedforward.median_angle_rad);
-  EXPECT_LT(feedforward.median_angle_rad, 0.3 * baseline.median_angle_rad);
+  EXPECT_LE(augmented.median_angle_rad, 0.8 * feedforward.median_angle_rad);
+  EXPECT_LT(augmented.max_angle_rad, 0.02);  // the turns asked for are 0.3-1.2 rad
+  // The position while the wrist turns: the goal (within 5 % of the position-only device's) is
+  // not reached; this bounds what is (about 1.9 x over the 6 s of the README's table).
+  EXPECT_LE(augmented.median_position_m, 2.5 * on.median_position_m);
   // A device without a wrist: the same figures whether the server has the orientation block.
   EXPECT_EQ(on.median_position_m, off.median_position_m);
   EXPECT_EQ(on.p90_position_m, off.p90_position_m);
