@@ -118,6 +118,9 @@ arm:
   ee_orientation_weight: 5.0            # Q_ee,o on ||R - R_ref||_F^2
   ee_orientation_target_weight: 300     # ... on ||R - R_d||_F^2 while the operator sends R_d
                                         # (mpc.augment_orientation; 0: ee_orientation_weight)
+  ee_position_target_weight: [3000, 3000, 3000]  # Q_ee,p while the operator sends R_d: the
+                                        # orientation's lag pulls on the joints that place the
+                                        # tool ([0, 0, 0]: ee_position_weight)
   joint_posture_weight: 0.5             # soft nominal posture
   joint_velocity_weight: 0.5            # R on v_j
   limit_barrier: {mu: 0.1, delta: 0.02} # joint position and velocity limits
@@ -126,6 +129,7 @@ legged_manipulator:
   ee_position_weight: [1000, 1000, 1000]
   ee_orientation_weight: 5.0
   ee_orientation_target_weight: 300
+  ee_position_target_weight: [3000, 3000, 3000]
   joint_posture_weight: 0.5
   joint_velocity_weight: 0.5
   limit_barrier: {mu: 0.1, delta: 0.02}

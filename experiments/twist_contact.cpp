@@ -75,6 +75,11 @@ TwistTrial runTwistTrial(const ExperimentOptions& options, ControllerMode mode,
   // same, so the twist sees one orientation weight however the target arrives.
   config.server.teleop.legged.task.augment.orientation_target_weight = kOrientationWeight;
   config.server.teleop.arm.task.augment.orientation_target_weight = kOrientationWeight;
+  // And one position weight (robot.yaml's ee_position_target_weight stiffens the position against
+  // a 300 orientation's pull in free motion; against this soft one the contact's torque is the
+  // point: stiffened, the arm holds the twist back to 0.013 N m).
+  config.server.teleop.legged.task.ee_position_target_weight.setZero();
+  config.server.teleop.arm.task.ee_position_target_weight.setZero();
   config.op.loop.torque_rendering.scale = kTorqueScale;
   config.op.loop.torque_rendering.deadband_n = kTorqueDeadband;
   config.orientation_target = true;

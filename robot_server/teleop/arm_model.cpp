@@ -22,6 +22,16 @@ void ArmKinematicSystem::linearize(double, ConstVectorRef, ConstVectorRef u, Sys
   B.setIdentity();
 }
 
+void addEndEffectorPositionCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
+                                const FrameInState& ee, const EndEffectorTaskSettings& task) {
+  const TargetAugmentation& layout = ocp.layout;
+  const bool switched = layout.hasOrientationEngaged() && task.ee_position_target_weight.any();
+  problem.addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
+                                          ee, layout.xdOffset(), task.ee_position_weight,
+                                          switched ? layout.orientationEngagedOffset() : -1,
+                                          task.ee_position_target_weight));
+}
+
 void addEndEffectorOrientationCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
                                    const FrameInState& ee, double weight) {
   if (ocp.layout.extensions.orientation) {
@@ -174,8 +184,7 @@ TeleopOcp buildArmOcp(const RobotSetup& robot, const ArmTaskSettings& settings,
   ocp.problem->setSharedDataFactory(RobotWorkspace::factory(ocp.model));
 
   const FrameInState ee{ocp.model, ocp.ee_frame, 0};
-  ocp.problem->addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
-                                               ee, ocp.layout.xdOffset(), task.ee_position_weight));
+  addEndEffectorPositionCost(*ocp.problem, ocp, ee, task);
   KinematicsCache nominal(model);
   nominal.update(ocp.x_nominal);
   ocp.ee_rotation_ref = nominal.placement(ocp.ee_frame).rotation;

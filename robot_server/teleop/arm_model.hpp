@@ -77,6 +77,12 @@ void addJointLimits(OptimalControlProblem& problem, const RobotModel& model, int
                     int v_offset, const RelaxedBarrier& barrier,
                     const std::vector<double>& position_margins = {});
 
+/// Adds "ee_position" to problem: EndEffectorPositionCost against x_d with the task's
+/// ee_position_weight, and ee_position_target_weight while the operator sends an orientation (when
+/// the layout has s_o and that weight is set).
+void addEndEffectorPositionCost(OptimalControlProblem& problem, const TeleopOcp& ocp,
+                                const FrameInState& ee, const EndEffectorTaskSettings& task);
+
 /// Adds "ee_orientation" to problem: EndEffectorOrientationTargetCost on the augmented target when
 /// ocp.layout.extensions.orientation, EndEffectorOrientationCost (fixed R_ref) otherwise; R_ref is
 /// ocp.ee_rotation_ref.

@@ -50,9 +50,21 @@ void rotationJacobian(const Jacobian& J, const Eigen::Matrix3d& R, int nq, Rotat
 }  // namespace
 
 EndEffectorPositionCost::EndEffectorPositionCost(FrameInState ee, int x_d_offset,
-                                                 Eigen::Vector3d weights)
-    : ee_(std::move(ee)), x_d_offset_(x_d_offset), weights_(weights) {
+                                                 Eigen::Vector3d weights, int engaged_offset,
+                                                 Eigen::Vector3d target_weights)
+    : ee_(std::move(ee)),
+      x_d_offset_(x_d_offset),
+      weights_(weights),
+      engaged_offset_(engaged_offset),
+      target_weights_(target_weights) {
   requireFrame(ee_, "EndEffectorPositionCost");
+}
+
+Eigen::Vector3d EndEffectorPositionCost::weightsAt(ConstVectorRef x) const {
+  if (engaged_offset_ < 0) return weights_;
+  const double engaged = x(engaged_offset_);
+  if (engaged == 0.0) return weights_;  // a position-only operator: exactly the task's weights
+  return weights_ + engaged * (target_weights_ - weights_);
 }
 
 std::unique_ptr<TermData> EndEffectorPositionCost::createData(SharedData* shared) const {
@@ -67,7 +79,7 @@ Eigen::Vector3d EndEffectorPositionCost::error(ConstVectorRef x, TermData& data)
 double EndEffectorPositionCost::value(double, ConstVectorRef x, ConstVectorRef,
                                       TermData& data) const {
   const Eigen::Vector3d e = error(x, data);
-  return 0.5 * e.dot(weights_.cwiseProduct(e));
+  return 0.5 * e.dot(weightsAt(x).cwiseProduct(e));
 }
 
 void EndEffectorPositionCost::addQuadraticApproximation(double, ConstVectorRef x, ConstVectorRef,
@@ -75,7 +87,8 @@ void EndEffectorPositionCost::addQuadraticApproximation(double, ConstVectorRef x
                                                         QuadraticModel& model) const {
   KinematicsCache& cache = kinematicsAt(ee_, x, data);
   const Eigen::Vector3d e = cache.placement(ee_.frame).translation - x.segment<3>(x_d_offset_);
-  const Eigen::Vector3d Qe = weights_.cwiseProduct(e);
+  const Eigen::Vector3d weights = weightsAt(x);
+  const Eigen::Vector3d Qe = weights.cwiseProduct(e);
   const int nq = ee_.model->model().nq;
   const int qo = ee_.q_offset;
   const int xo = x_d_offset_;
@@ -83,7 +96,7 @@ void EndEffectorPositionCost::addQuadraticApproximation(double, ConstVectorRef x
   model.value += scale * 0.5 * e.dot(Qe);
   model.dx.segment(qo, nq).noalias() += scale * (J.transpose() * Qe);
   model.dx.segment<3>(xo) -= scale * Qe;
-  const Eigen::Matrix3d Q = (scale * weights_).asDiagonal();
+  const Eigen::Matrix3d Q = (scale * weights).asDiagonal();
   const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxConfigurationDim> QJ = Q * J;
   model.dxx.block(qo, qo, nq, nq).noalias() += J.transpose() * QJ;
   model.dxx.block(qo, xo, nq, 3) -= QJ.transpose();

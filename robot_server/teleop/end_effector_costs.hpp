@@ -25,10 +25,14 @@ struct FrameInState {
 };
 
 /// l = 1/2 (p_ee(q) - x_d)' Q (p_ee(q) - x_d), x_d = x[x_d_offset, x_d_offset + 3), Q diagonal.
-/// Gauss-Newton Hessian, exact gradient.
+/// Gauss-Newton Hessian, exact gradient. With engaged_offset >= 0, Q = Q_0 + s_o (Q_target - Q_0),
+/// s_o = x[engaged_offset] the operator's orientation switch (a parameter: its derivatives are not
+/// formed): a stiffer position while the orientation target pulls on the same joints.
 class EndEffectorPositionCost final : public StageCost {
  public:
-  EndEffectorPositionCost(FrameInState ee, int x_d_offset, Eigen::Vector3d weights);
+  EndEffectorPositionCost(FrameInState ee, int x_d_offset, Eigen::Vector3d weights,
+                          int engaged_offset = -1,
+                          Eigen::Vector3d target_weights = Eigen::Vector3d::Zero());
   std::unique_ptr<TermData> createData(SharedData* shared = nullptr) const override;
   double value(double t, ConstVectorRef x, ConstVectorRef u, TermData& data) const override;
   void addQuadraticApproximation(double t, ConstVectorRef x, ConstVectorRef u, double scale,
@@ -37,9 +41,13 @@ class EndEffectorPositionCost final : public StageCost {
   Eigen::Vector3d error(ConstVectorRef x, TermData& data) const;
 
  private:
+  Eigen::Vector3d weightsAt(ConstVectorRef x) const;
+
   FrameInState ee_;
   int x_d_offset_;
   Eigen::Vector3d weights_;
+  int engaged_offset_;
+  Eigen::Vector3d target_weights_;
 };
 
 /// l = w/2 ||R_ee(q) - R_ref||_F^2 = w (3 - tr(R_ref' R_ee)): a fixed end-effector orientation.

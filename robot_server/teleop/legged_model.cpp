@@ -90,8 +90,7 @@ void addEndEffectorCosts(LeggedBuild& b) {
   TeleopOcp& ocp = b.out.ocp;
   const EndEffectorTaskSettings& task = b.settings.task;
   const FrameInState ee{ocp.model, ocp.ee_frame, 6};
-  b.problem.addStageCost("ee_position", std::make_shared<EndEffectorPositionCost>(
-                                            ee, ocp.layout.xdOffset(), task.ee_position_weight));
+  addEndEffectorPositionCost(b.problem, ocp, ee, task);
   ocp.ee_rotation_ref = b.nominal.placement(ocp.ee_frame).rotation;
   addEndEffectorOrientationCost(b.problem, ocp, ee, task.ee_orientation_weight);
 }

@@ -50,6 +50,8 @@ void refuseProfileKeys(const ConfigNode& node) {
 void readTask(const ConfigNode& node, EndEffectorTaskSettings& task) {
   refuseProfileKeys(node);
   task.ee_position_weight = readWeights(node, "ee_position_weight", task.ee_position_weight);
+  task.ee_position_target_weight =
+      readWeights(node, "ee_position_target_weight", task.ee_position_target_weight);
   task.ee_orientation_weight = node.getOr<double>(
       "ee_orientation_weight", task.ee_orientation_weight, nonNegative, "must be >= 0");
   task.joint_posture_weight = node.getOr<double>("joint_posture_weight", task.joint_posture_weight,

@@ -33,6 +33,9 @@ struct TeleopMpcSettings {
 /// a RobotSetup (common/model/robot_setup.hpp).
 struct EndEffectorTaskSettings {
   Eigen::Vector3d ee_position_weight = Eigen::Vector3d::Constant(200.0);
+  /// Q_ee,p while the operator sends an orientation (with augment.orientation_target_weight > 0;
+  /// zero: ee_position_weight whatever the operator sends).
+  Eigen::Vector3d ee_position_target_weight = Eigen::Vector3d::Zero();
   double ee_orientation_weight = 5.0;
   double joint_posture_weight = 0.5;
   double joint_velocity_weight = 0.5;  // R on v_j

@@ -382,6 +382,69 @@ TEST(ArmTeleopExtensions, TheOperatorsOrientationSwitchSelectsTheOrientationWeig
   }
 }
 
+TEST(ArmTeleopExtensions, TheOperatorsOrientationSwitchStiffensThePosition) {
+  // s_o = 0: exactly the task's Q_ee,p (bit for bit: a position-only operator's problem is the
+  // one without the switch); s_o = 1: ee_position_target_weight, value, gradient and Hessian as
+  // a cost built with it; the problem builder wires the switch only when both weights are set.
+  TargetExtensions extensions{false, true};
+  extensions.orientation_target_weight = 300.0;
+  const TeleopOcp on = armOcp(ControllerMode::kAugmented, extensions);
+  const FrameInState ee{on.model, on.ee_frame, 0};
+  const Eigen::Vector3d w(1000.0, 800.0, 1200.0), w_target(3000.0, 2500.0, 4000.0);
+  const int engaged = on.layout.orientationEngagedOffset();
+  const EndEffectorPositionCost plain(ee, on.layout.xdOffset(), w);
+  const EndEffectorPositionCost stiff(ee, on.layout.xdOffset(), w_target);
+  const EndEffectorPositionCost switched(ee, on.layout.xdOffset(), w, engaged, w_target);
+  Vector x = Vector::Zero(on.layout.stateDim());
+  x.head(6) = on.x_nominal + Vector::Constant(6, 0.2);
+  x.segment<3>(on.layout.xdOffset()) = on.eePosition(on.x_nominal);
+  const Vector u = Vector::Zero(6);
+  for (const double s_o : {0.0, 1.0}) {
+    x(engaged) = s_o;
+    const EndEffectorPositionCost& expected = s_o == 0.0 ? plain : stiff;
+    QuadraticModel a(x.size(), 6), b(x.size(), 6);
+    expected.addQuadraticApproximation(0.0, x, u, 1.0, *expected.createData(), a);
+    switched.addQuadraticApproximation(0.0, x, u, 1.0, *switched.createData(), b);
+    EXPECT_GT(a.value, 1e-2);
+    EXPECT_EQ(b.value, a.value) << s_o;
+    EXPECT_EQ(switched.value(0.0, x, u, *switched.createData()),
+              expected.value(0.0, x, u, *expected.createData()));
+    EXPECT_EQ(b.dx, a.dx) << s_o;
+    EXPECT_EQ(b.dxx, a.dxx) << s_o;
+  }
+  // Halfway, the weights halfway: the value is linear in Q.
+  x(engaged) = 0.5;
+  const double half = switched.value(0.0, x, u, *switched.createData());
+  const double lo = plain.value(0.0, x, u, *plain.createData());
+  const double hi = stiff.value(0.0, x, u, *stiff.createData());
+  EXPECT_NEAR(half, 0.5 * (lo + hi), 1e-12 * hi);
+  // The builder: with ee_position_target_weight the problem's "ee_position" follows s_o; without
+  // it, or without s_o in the layout, it does not.
+  auto positionValue = [&](const TeleopOcp& ocp, double s_o) {
+    Vector xx = Vector::Zero(ocp.layout.stateDim());
+    xx.head(6) = ocp.x_nominal + Vector::Constant(6, 0.2);
+    xx.segment<3>(ocp.layout.xdOffset()) = ocp.eePosition(ocp.x_nominal);
+    if (ocp.layout.hasOrientationEngaged()) xx(ocp.layout.orientationEngagedOffset()) = s_o;
+    for (const StageCostTerm& c : ocp.problem->stageCosts()) {
+      if (c.name == "ee_position") return c.term->value(0.0, xx, u, *c.term->createData());
+    }
+    ADD_FAILURE() << "no ee_position term";
+    return 0.0;
+  };
+  ArmTaskSettings settings;
+  settings.task.augment = extensions;
+  settings.task.ee_position_target_weight = Eigen::Vector3d::Constant(3.0 * 200.0);
+  const TeleopOcp wired = buildArmOcp(test::armSetup(), settings, ControllerMode::kAugmented);
+  EXPECT_NEAR(positionValue(wired, 1.0), 3.0 * positionValue(wired, 0.0),
+              1e-12 * positionValue(wired, 1.0));
+  EXPECT_EQ(positionValue(wired, 0.0), positionValue(on, 0.0));
+  EXPECT_EQ(positionValue(on, 1.0), positionValue(on, 0.0));
+  settings.task.augment.orientation_target_weight = 0.0;  // no s_o: no switch
+  const TeleopOcp unswitched = buildArmOcp(test::armSetup(), settings, ControllerMode::kAugmented);
+  EXPECT_FALSE(unswitched.layout.hasOrientationEngaged());
+  EXPECT_EQ(positionValue(unswitched, 1.0), positionValue(on, 0.0));
+}
+
 TEST(ArmTeleopExtensions, FlagsOffKeepThePaperProblemAndZeroExtrasGiveItsSolution) {
   const Target target{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, 0.0, 0.05), {}};
   const TeleopOcp off = armOcp(ControllerMode::kAugmented, {});
@@ -699,6 +762,18 @@ TEST(TeleopSettingsExtensions, FlagsReadFromMpcForBothRobotsOrientationOnByDefau
   EXPECT_FALSE(rot.arm.task.augment.acceleration);
   EXPECT_EQ(rot.legged.task.augment.orientation_target_weight, 300.0);
   EXPECT_EQ(rot.arm.task.augment.orientation_target_weight, 0.0);
+  EXPECT_EQ(rot.legged.task.ee_position_target_weight, Eigen::Vector3d::Zero());
+  const TeleopSettings stiff =
+      read(base + "}\nlegged_manipulator: {ee_position_target_weight: [3000, 2000, 1000]}");
+  EXPECT_EQ(stiff.legged.task.ee_position_target_weight, Eigen::Vector3d(3000, 2000, 1000));
+  EXPECT_EQ(stiff.arm.task.ee_position_target_weight, Eigen::Vector3d::Zero());
+  std::string negative;
+  try {
+    read(base + "}\narm: {ee_position_target_weight: [3000, -1, 1000]}");
+  } catch (const std::exception& e) {
+    negative = e.what();
+  }
+  EXPECT_NE(negative.find("arm.ee_position_target_weight"), std::string::npos) << negative;
   std::string error;
   try {
     read(base + ", augment_orientation: sideways}");
