@@ -73,9 +73,9 @@ TEST(Extensions, AWristTurnsTheEndEffectorAndAPositionOnlyDeviceIsUnchanged) {
   EXPECT_LE(augmented.median_angle_rad, 0.3 * baseline.median_angle_rad);
   EXPECT_LE(augmented.median_angle_rad, 0.8 * feedforward.median_angle_rad);
   EXPECT_LT(augmented.max_angle_rad, 0.02);  // the turns asked for are 0.3-1.2 rad
-  // The position while the wrist turns: the goal (within 5 % of the position-only device's) is
-  // not reached; this bounds what is (about 1.9 x over the 6 s of the README's table).
-  EXPECT_LE(augmented.median_position_m, 2.5 * on.median_position_m);
+  // The position while the wrist turns: within 5 % of the position-only device's
+  // (ee_position_target_weight holds it against the orientation's pull on the joints).
+  EXPECT_LE(augmented.median_position_m, 1.05 * on.median_position_m);
   // A device without a wrist: the same figures whether the server has the orientation block.
   EXPECT_EQ(on.median_position_m, off.median_position_m);
   EXPECT_EQ(on.p90_position_m, off.p90_position_m);
