@@ -420,13 +420,18 @@ void RobotView::publishArrow(ChannelId channel, std::uint64_t wall_ns, const cha
 void RobotView::publishTarget(std::uint64_t wall_ns) {
   new_target_ = false;
   next_target_ = wall_ns + periodNs(options_.target_rate_hz);
-  hub_.publish(ch_target_, wall_ns,
-               json{{"seq", target_.seq},
-                    {"stamp_ns", target_.stamp_ns},
-                    {"clutch_engaged", target_.clutch_engaged},
-                    {"x_d", vec3(target_.x_d)},
-                    {"v_d", vec3(target_.v_d)}}
-                   .dump());
+  hub_.publish(
+      ch_target_, wall_ns,
+      json{{"seq", target_.seq},
+           {"stamp_ns", target_.stamp_ns},
+           {"clutch_engaged", target_.clutch_engaged},
+           {"x_d", vec3(target_.x_d)},
+           {"v_d", vec3(target_.v_d)},
+           {"walk_enabled", target_.walk_enabled},
+           {"base_velocity_robot",
+            {{"x", target_.base_velocity_robot[0]}, {"y", target_.base_velocity_robot[1]}}},
+           {"base_yaw_rate", target_.base_yaw_rate}}
+          .dump());
 }
 
 void RobotView::onStatus(const tether_RobotStatus& s, std::uint64_t wall_ns) {

@@ -32,6 +32,9 @@ json object(json properties) {
 json time() {
   return object({{"sec", integer()}, {"nsec", integer()}});
 }
+json vector2() {
+  return object({{"x", number()}, {"y", number()}});
+}
 json vector3() {
   return object({{"x", number()}, {"y", number()}, {"z", number()}});
 }
@@ -151,7 +154,10 @@ ChannelSchema targetSchema() {
                {"stamp_ns", integer()},
                {"clutch_engaged", boolean()},
                {"x_d", vector3()},
-               {"v_d", vector3()}});
+               {"v_d", vector3()},
+               {"walk_enabled", boolean()},
+               {"base_velocity_robot", vector2()},
+               {"base_yaw_rate", number()}});
 }
 
 ChannelSchema statusSchema() {

@@ -35,6 +35,8 @@ std::optional<ContentError> check(const tether_TeleopTarget& m, const TargetLimi
   c.finite("energy_out", m.energy_out, 3);
   c.finite("energy_rot_in", m.energy_rot_in, 3);
   c.finite("energy_rot_out", m.energy_rot_out, 3);
+  c.finite("base_velocity_robot", m.base_velocity_robot, 2);
+  c.finite("base_yaw_rate", &m.base_yaw_rate, 1);
   if (!c.finiteSoFar()) return c.verdict();
   c.nonNegative("energy_in", m.energy_in, 3, limits.max_energy_j);
   c.nonNegative("energy_out", m.energy_out, 3, limits.max_energy_j);
@@ -49,6 +51,8 @@ std::optional<ContentError> check(const tether_TeleopTarget& m, const TargetLimi
     c.norm("omega_d", m.omega_d, 3, limits.max_angular_velocity_radps);
   }
   if (m.has_acceleration) c.norm("a_d", m.a_d, 3, limits.max_acceleration_mps2);
+  c.norm("base_velocity_robot", m.base_velocity_robot, 2, limits.max_base_speed_mps);
+  c.norm("base_yaw_rate", &m.base_yaw_rate, 1, limits.max_base_yaw_rate_radps);
   return c.verdict();
 }
 
@@ -76,6 +80,9 @@ void decodeChecked(const tether_TeleopTarget& m, TargetSample& out) {
   out.echo_wrench_stamp_ns = m.echo_wrench_stamp_ns;
   out.echo_wrench_received_ns = m.echo_wrench_received_ns;
   out.energy = energyPacketOf(m);
+  out.walk_enabled = m.walk_enabled;
+  out.base_velocity_robot = Eigen::Map<const Eigen::Vector2d>(m.base_velocity_robot);
+  out.base_yaw_rate = m.base_yaw_rate;
 }
 
 void encode(const TargetSample& s, tether_TeleopTarget& out) {
@@ -97,6 +104,10 @@ void encode(const TargetSample& s, tether_TeleopTarget& out) {
   out.echo_wrench_stamp_ns = s.echo_wrench_stamp_ns;
   out.echo_wrench_received_ns = s.echo_wrench_received_ns;
   putEnergyPacket(s.energy, out);
+  out.walk_enabled = s.walk_enabled;
+  out.base_velocity_robot[0] = s.base_velocity_robot.x();
+  out.base_velocity_robot[1] = s.base_velocity_robot.y();
+  out.base_yaw_rate = s.base_yaw_rate;
 }
 
 }  // namespace tether

@@ -40,11 +40,16 @@ struct TargetSample {
   TimeNs echo_wrench_stamp_ns = 0;
   TimeNs echo_wrench_received_ns = 0;
   EnergyPacket energy;  // session 0: the operator's layer is not two_port
+  // Walking: whether the station walks (its walk.enabled), and its command to the base in the
+  // robot's yaw frame F_r (zero: none).
+  bool walk_enabled = false;
+  Eigen::Vector2d base_velocity_robot = Eigen::Vector2d::Zero();  // [m/s]
+  double base_yaw_rate = 0.0;                                     // [rad/s]
 };
 
 /// The content checks of a wire target: the vectors finite (the extensions only when flagged),
 /// within limits, the frame one of the enum's, the energies non-negative, the orientation a unit
-/// quaternion.
+/// quaternion, the base command within its speed and yaw-rate bounds.
 std::optional<ContentError> check(const tether_TeleopTarget& m, const TargetLimits& limits);
 /// Checks m and, when it passes, fills out from it; out is untouched otherwise.
 std::optional<ContentError> decode(const tether_TeleopTarget& m, const TargetLimits& limits,

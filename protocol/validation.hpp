@@ -41,6 +41,8 @@ struct TargetLimits {
   double max_acceleration_mps2 = 50.0;
   double quaternion_norm_tolerance = 1e-3;  // | |q| - 1 |
   double max_energy_j = 1e9;                // cumulative passivity energy per axis, >= 0
+  double max_base_speed_mps = 2.0;          // |(v_x, v_y)| of the base command
+  double max_base_yaw_rate_radps = 3.0;     // |yaw rate| of the base command
 };
 
 struct WrenchLimits {

@@ -16,9 +16,21 @@ const char* addedIn(std::uint32_t version) {
       return "the passivity energy fields";
     case 3:
       return "the rotational passivity energy fields";
+    case 4:
+      return "the base command";
     default:
       return "the fields of later wire versions";
   }
+}
+
+/// What a peer of `version` lacks: the additions of every later version up to this build's.
+std::string missingSince(std::uint32_t version) {
+  std::string missing;
+  for (std::uint32_t v = version + 1; v <= kWireVersion; ++v) {
+    if (!missing.empty()) missing += v == kWireVersion ? " and " : ", ";
+    missing += addedIn(v);
+  }
+  return missing;
 }
 
 /// Targets are written by operator stations, wrenches by robot servers.
@@ -34,7 +46,7 @@ std::string describe(const WireVersionRefusal& r) {
                   r.version, r.participant.str(), r.writes ? "writes" : "reads", r.topic);
   if (r.version < kWireVersion) {
     return fmt::format("refused {} without {}): upgrade it to wire version {}", peer,
-                       addedIn(r.version + 1), kWireVersion);
+                       missingSince(r.version), kWireVersion);
   }
   return fmt::format(
       "refused {}, a layout this build (wire version {}) does not know): upgrade this side to "

@@ -35,9 +35,8 @@ struct WireVersionRefusal {
   std::uint32_t version = 0;  // the peer's wire version, from the topic name
   bool writes = false;        // a writer on `topic` (else a reader)
   WirePeer peer = WirePeer::kOperatorStation;
-  /// "refused an operator station speaking Tether wire version 2 (participant ..., writes
-  /// tether/sim/target_v2 without the rotational passivity energy fields): upgrade it to wire
-  /// version 3"
+  /// "refused an operator station speaking Tether wire version 3 (participant ..., writes
+  /// tether/sim/target_v3 without the base command): upgrade it to wire version 4"
   std::string description;
 };
 

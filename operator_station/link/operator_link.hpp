@@ -29,6 +29,11 @@ struct TargetCommand {
   Eigen::Vector3d a_d_world = Eigen::Vector3d::Zero();  // [m/s^2]
   bool clutch_engaged = false;
   EnergyPacket energy;  // the operator port's two-port passivity counters (session 0: layer off)
+  // Walking: whether the station walks (walk.enabled), and the operator's command to the base in
+  // the robot's yaw frame F_r (zero when none: the clutch or the deadman released).
+  bool walk_enabled = false;
+  Eigen::Vector2d base_velocity_robot = Eigen::Vector2d::Zero();  // [m/s]
+  double base_yaw_rate = 0.0;                                     // [rad/s]
 };
 
 /// The robot's F/T sensor wrench in F_w with the echo of the newest target it had applied.
@@ -42,6 +47,7 @@ struct WrenchSample {
   TimeNs applied_target_stamp_ns = 0;
   EnergyPacket energy;  // the robot port's two-port passivity counters (session 0: layer off)
   Eigen::Vector3d target_drift = Eigen::Vector3d::Zero();  // operator's target - applied
+  bool robot_walks = false;                                // the robot's walk.enabled
 };
 
 /// What the operator side needs of RobotStatus: the robot's base pose (for F_r) and end effector.

@@ -28,6 +28,10 @@ void toWire(const TargetCommand& target, tether_TeleopTarget& out) {
     for (int i = 0; i < 3; ++i) out.a_d[i] = target.a_d_world(i);
   }
   putEnergyPacket(target.energy, out);
+  out.walk_enabled = target.walk_enabled;
+  out.base_velocity_robot[0] = target.base_velocity_robot.x();
+  out.base_velocity_robot[1] = target.base_velocity_robot.y();
+  out.base_yaw_rate = target.base_yaw_rate;
 }
 
 WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs received) {
@@ -41,6 +45,7 @@ WrenchSample wrenchSampleFromWire(const tether_WrenchFeedback& m, TimeNs receive
   out.applied_target_stamp_ns = m.applied_target_stamp_ns;
   out.energy = energyPacketOf(m);
   out.target_drift = Eigen::Vector3d(m.target_drift[0], m.target_drift[1], m.target_drift[2]);
+  out.robot_walks = m.walk_enabled;
   return out;
 }
 

@@ -134,6 +134,9 @@ void HapticLoop::tick() {
                     dt_, state_.target.x_d_world, state_.target.v_d_world);
   }
   state_.target.clutch_engaged = state_.clutch_engaged;
+  state_.target.walk_enabled = parameters_.walk;
+  state_.target.base_velocity_robot = base_command_.velocity_robot;
+  state_.target.base_yaw_rate = base_command_.yaw_rate;
   if (two_port_) state_.target.energy = two_port_->packet();
   link_.publishTarget(state_.target);
   ++counters_.targets_sent;
@@ -143,6 +146,7 @@ void HapticLoop::tick() {
   if (new_wrench) {
     wrench_ = incoming;
     have_wrench_ = true;
+    sayWalkMismatch();
     ++counters_.wrenches_received;
     if (wrench_.applied_target_seq > last_echo_seq_ && wrench_.applied_target_seq > 0) {
       last_echo_seq_ = wrench_.applied_target_seq;
@@ -281,6 +285,21 @@ Eigen::Vector3d HapticLoop::applyPassivity(const Eigen::Vector3d& command, bool 
   return out;
 }
 
+void HapticLoop::sayWalkMismatch() {
+  if (said_walk_mismatch_ || wrench_.robot_walks == parameters_.walk) return;
+  said_walk_mismatch_ = true;
+  if (parameters_.walk) {
+    spdlog::warn(
+        "operator_station: walk: this station walks (walk.enabled) but the robot does not: the "
+        "target beyond the robot's workspace box is clamped to it by the server, and the base "
+        "command is not followed");
+  } else {
+    spdlog::warn(
+        "operator_station: walk: the robot walks (walk.enabled) but this station does not: x_d "
+        "stays in the station's box about the base, so the robot does not walk after it");
+  }
+}
+
 void HapticLoop::driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& hand_v) {
   BaseCommand goal;
   state_.in_rate_band = false;
@@ -296,7 +315,8 @@ void HapticLoop::driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& h
     const BaseCommand second = base_input_->read(now);
     if (!second.isZero()) goal = second;
   }
-  if (!state_.deadman_held) goal = BaseCommand{};
+  // A released deadman or clutch commands zero: the base stops with the hand's authority.
+  if (!state_.deadman_held || !state_.clutch_engaged) goal = BaseCommand{};
   base_command_ = rateLimited(base_command_, goal, parameters_.rate_band.max_accel_m_s2,
                               parameters_.base_yaw_accel_rad_s2, dt_);
   state_.base_command = base_command_;

@@ -132,6 +132,8 @@ class HapticLoop {
   /// Walking: the base command of this tick (the rate band on the hand, or the second input),
   /// and the coupling frame moved by it; hand and hand_v become what the coupling sees.
   void driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& hand_v);
+  /// Once, when the robot's walk.enabled (its wrench says) differs from this station's.
+  void sayWalkMismatch();
   /// Steps 4-5 beyond the position: R_d, omega_d and a_d of this tick into state_.target (F_w).
   void coupleOrientation();
   void coupleAcceleration(const TargetRobotFrame& target);
@@ -168,6 +170,7 @@ class HapticLoop {
   std::optional<RateBand> rate_band_;
   BaseInput* base_input_ = nullptr;
   BaseCommand base_command_;
+  bool said_walk_mismatch_ = false;
   std::optional<PassivityController> passivity_;
   std::optional<OperatorPortPassivity> two_port_;
   bool warned_unpaired_ = false;

@@ -67,8 +67,10 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
       two_port_->receive(target_.sample.energy, now);
     }
   }
+  applied_.operator_walks = have_target_ && target_.sample.walk_enabled;
   const HoldReason reason = holdReason(forced, now);
   if (reason != HoldReason::kNone) {
+    applied_.base_command.setZero();
     hold(reason, now, ee_position);
     if (two_port_) two_port_->stop();
     applied_.drift.setZero();
@@ -88,6 +90,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
     state.extras = operatorExtras(frame, as_sent, s, now);
     applyRotationPassivity(contact_torque, state.extras);
   }
+  applied_.base_command << target_.sample.base_velocity_robot, target_.sample.base_yaw_rate;
   applied_.seq = target_.sample.seq;
   applied_.stamp = target_.sample.stamp_ns;
   applied_.received = target_.received;

@@ -54,6 +54,11 @@ struct AppliedTarget {
   // operator's motion this tick.
   Eigen::Vector3d drift = Eigen::Vector3d::Zero();
   bool passivity_limited = false;
+  // Walking: the operator's base command, (v_x, v_y) [m/s] in F_r and the yaw rate [rad/s], as
+  // sent while the target is followed; zero on any hold (a silent or stale stream, the clutch
+  // released, an e-stop, the shutdown), so only a live, engaged operator moves the base.
+  Eigen::Vector3d base_command = Eigen::Vector3d::Zero();
+  bool operator_walks = false;  // the newest sample's walk_enabled
 };
 
 /// The robot side of the passivity layer (deploy/robot.yaml: passivity).

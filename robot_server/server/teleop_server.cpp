@@ -147,14 +147,16 @@ void TeleopServer::tick() {
     return;
   }
   const MeasuredState& measured = estimator_.state();
-  const bool stopped = safeStopGoverns(t);
+  // An e-stop mid-walk waits for the feet: the swing finishes and the robot stands first.
+  const bool walking_out = estopWaitsForFeet(t);
+  const bool stopped = !walking_out && safeStopGoverns(t);
   const bool resumed = resumedAfterGap(gap);
   // Stopped, x_d is frozen at the end-effector like any hold, so the MPC's plan stays one for
   // standing still and the operator's target blends back in after.
   HoldReason forced = HoldReason::kNone;
   if (shutdown_hold_.load(std::memory_order_acquire)) {
     forced = HoldReason::kShutdown;
-  } else if (stopped) {
+  } else if (stopped || walking_out) {
     forced = HoldReason::kEstop;
   } else if (resumed) {
     forced = HoldReason::kTargetSilent;  // none was read meanwhile
@@ -163,12 +165,8 @@ void TeleopServer::tick() {
       governor_.update(inbox_.newest(), forced, now, measured.ee_position, measured.base,
                        measured.contact_force, measured.contact_torque_tool);
   countTarget(target);
-  if (follower_) {
-    BaseMeasurement base;
-    base.pose << measured.base.origin.head<2>(), measured.base.yaw;
-    base.velocity = measured.v.head<2>();
-    follower_->update(t, base, measured.feet, target.state.x_d, target.state.v_d);
-  }
+  sayWalkMismatch(target);
+  if (follower_) followBase(t, target);
   const auto mpc_start = WallClock::now();
   if (policy_.observe(t, measured.x, target.state)) reference_.onNewPolicy();
   last_.mpc_time = seconds(mpc_start, WallClock::now());
@@ -190,6 +188,51 @@ void TeleopServer::tick() {
   last_.hold_reason = target.hold_reason;
   last_.tick_time = seconds(start, WallClock::now());
   publishStatus();
+}
+
+void TeleopServer::followBase(double t, const AppliedTarget& target) {
+  const MeasuredState& measured = estimator_.state();
+  BaseMeasurement base;
+  base.pose << measured.base.origin.head<2>(), measured.base.yaw;
+  base.velocity = measured.v.head<2>();
+  BaseDrive drive;
+  drive.command = target.base_command;
+  // Any hold but the clutch's stands the robot where it is: the link lost, an e-stop, the
+  // shutdown. A released clutch holds x_d at the end effector, and the base settles under it.
+  drive.halt =
+      target.hold_reason != HoldReason::kNone && target.hold_reason != HoldReason::kClutchReleased;
+  follower_->update(t, base, measured.feet, target.state.x_d, target.state.v_d, drive);
+}
+
+bool TeleopServer::estopWaitsForFeet(double t) {
+  const bool waits = follower_ && follower_->walking() && !stop_engaged_ &&
+                     estop_.load(std::memory_order_acquire) &&
+                     settings_.safety.stop == StopBehaviour::kSafe;
+  if (waits && !estop_mid_walk_) {
+    spdlog::warn(
+        "robot_server: e-stop while walking at t {:.3f} s: the swing feet land on the next cycle "
+        "boundary and the robot stands, then the safe stop",
+        t);
+  }
+  estop_mid_walk_ = waits;
+  return waits;
+}
+
+void TeleopServer::sayWalkMismatch(const AppliedTarget& target) {
+  if (target.seq == 0 || said_walk_mismatch_) return;
+  const bool robot_walks = follower_ != nullptr;
+  if (target.operator_walks == robot_walks) return;
+  said_walk_mismatch_ = true;
+  if (robot_walks) {
+    spdlog::warn(
+        "robot_server: walk: this robot walks (walk.enabled) but the operator station does not: "
+        "it holds x_d in its box about the base, so the robot does not walk after it");
+  } else {
+    spdlog::warn(
+        "robot_server: walk: the operator station walks (walk.enabled) but this robot does not: "
+        "its target beyond safety.workspace_*_robot is clamped to the box, its base command "
+        "ignored");
+  }
 }
 
 bool TeleopServer::resumedAfterGap(TimeNs gap) {
@@ -399,6 +442,7 @@ void TeleopServer::fillWrench(const AppliedTarget& applied) {
   wrench_.echo_target_received_ns = newest.received;
   putEnergyPacket(governor_.energyPacket(), wrench_);
   for (int i = 0; i < 3; ++i) wrench_.target_drift[i] = applied.drift(i);
+  wrench_.walk_enabled = follower_ != nullptr;
 }
 
 void TeleopServer::publishStatus() {

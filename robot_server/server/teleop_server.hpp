@@ -121,6 +121,13 @@ class TeleopServer {
   /// The safe stop's edges and phase this tick; true while it governs the WBC's reference.
   bool safeStopGoverns(double t);
   void followSafeStop();
+  /// Walking: the operator's base command, or the halt on a hold (the link lost, an e-stop).
+  void followBase(double t, const AppliedTarget& target);
+  /// An e-stop engaged while the robot walks (safety.stop: safe): true until the feet are down
+  /// and the gait stopped; the safe stop engages after.
+  bool estopWaitsForFeet(double t);
+  /// Once, when the operator's walk_enabled differs from this robot's walk.enabled.
+  void sayWalkMismatch(const AppliedTarget& target);
   /// Whether this tick comes long (gap > safety.state_timeout_s) after the previous one, or is the
   /// first with a state after it was lost; if so, starts again from the robot's posture.
   bool resumedAfterGap(TimeNs gap);
@@ -165,8 +172,10 @@ class TeleopServer {
 
   // The tick's.
   bool fault_ = false;
-  bool stop_engaged_ = false;  // the safe stop saw the e-stop engaged
-  TimeNs previous_tick_ = 0;   // clock time of the previous tick
+  bool stop_engaged_ = false;    // the safe stop saw the e-stop engaged
+  bool estop_mid_walk_ = false;  // an e-stop waits for the gait to stop
+  bool said_walk_mismatch_ = false;
+  TimeNs previous_tick_ = 0;  // clock time of the previous tick
   bool restart_from_robot_ = false;
   std::string fault_message_;
   Eigen::VectorXd u_;           // the WBC input from the policy

@@ -48,7 +48,7 @@ void BaseFollower::reset() {
 
 const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
                                      const Eigen::Matrix3Xd& feet, const Eigen::Vector3d& x_d,
-                                     const Eigen::Vector3d& v_d) {
+                                     const Eigen::Vector3d& v_d, const BaseDrive& drive) {
   if (!started_) {
     started_ = true;
     plan_.base.pose = base.pose;
@@ -59,9 +59,15 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
   plan_.t = t;
   plan_.base_measured = base.pose;
   plan_.base_velocity = base.velocity;
-  aimGoal(x_d + settings_.preview_time * v_d);
-  scheduleGait(t, base);
-  moveReference(t, base);
+  commanded_ = !drive.halt && !drive.command.isZero(0.0);
+  if (drive.halt || commanded_) {
+    if (!scheduleDrive(t, drive)) scheduleGait(t, base);
+    driveReference(t, base, commanded_ ? drive.command : Eigen::Vector3d::Zero());
+  } else {
+    aimGoal(x_d + settings_.preview_time * v_d);
+    scheduleGait(t, base);
+    moveReference(t, base);
+  }
   trackFeet(t, feet);
   board_->publish(plan_);
   return plan_;
@@ -94,7 +100,6 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   const double yaw_error = std::abs(plan_.goal.z() - ref.z());
   const bool must_move = distance > settings_.start_distance || yaw_error > kStartYaw;
   GaitWindow& trot = plan_.trot;
-  const double period = model_.gait->settings().period;
   if (!walking_) {
     if (!must_move) return;
     walking_ = true;
@@ -124,9 +129,71 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
       distance < settings_.arrive_distance && yaw_error < kArriveYaw && at_rest;
   if (!reference_arrived) return;
   if (lag > kArriveLag && t - at_rest_since_ < kSettleTime) return;
-  // The next cycle boundary at least a lead time ahead: every foot down from then on.
+  stopOnCycleBoundary(t);
+}
+
+void BaseFollower::stopOnCycleBoundary(double t) {
+  GaitWindow& trot = plan_.trot;
+  const double period = model_.gait->settings().period;
   const double cycles = std::ceil((t + settings_.lead_time - trot.start) / period);
-  trot.stop = trot.start + std::max(1.0, cycles) * period;
+  trot.stop = std::min(trot.stop, trot.start + std::max(1.0, cycles) * period);
+}
+
+bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
+  GaitWindow& trot = plan_.trot;
+  if (commanded_) {
+    const Eigen::Vector3d& c = drive.command;
+    if (!walking_) {
+      walking_ = true;
+      ++walks_started_;
+      trot = GaitWindow{t + settings_.lead_time};
+      spdlog::info(
+          "robot_server: walk: the operator drives the base at ({:.2f}, {:.2f}) m/s, {:.2f} rad/s "
+          "(F_r); trotting",
+          c.x(), c.y(), c.z());
+    } else if (trot.stop < kInf && trot.stop > t + settings_.lead_time) {
+      trot.stop = kInf;  // driven again before the stop came
+    }
+    at_rest_since_ = t;
+    return true;
+  }
+  // Halted.
+  if (!walking_) return true;
+  if (t < trot.start) {  // scheduled, no foot lifted yet: the start is cancelled
+    walking_ = false;
+    trot = GaitWindow{kInf};
+    spdlog::info("robot_server: walk: halted before the first step; standing");
+    return true;
+  }
+  if (plan_.base.rate.isZero(0.0)) stopOnCycleBoundary(t);
+  // The stop itself (and its line) as the gait's own schedule has it.
+  return trot.stop >= kInf;
+}
+
+void BaseFollower::driveReference(double t, const BaseMeasurement& base,
+                                  const Eigen::Vector3d& command) {
+  Eigen::Vector3d& ref = plan_.base.pose;
+  Eigen::Vector3d& rate = plan_.base.rate;
+  const bool stepping = walking_ && t >= plan_.trot.start && t < plan_.trot.stop;
+  Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
+  if (stepping) {
+    Eigen::Vector2d v = planar(base.pose.z()) * command.head<2>();  // F_r -> F_w
+    if (v.norm() > settings_.speed) v *= settings_.speed / v.norm();
+    // The reference waits while the base lags farther behind it along the motion.
+    const double speed = rate.head<2>().norm();
+    const double lag =
+        speed > 0.0 ? (ref.head<2>() - base.pose.head<2>()).dot(rate.head<2>()) / speed : 0.0;
+    if (lag <= settings_.max_lag) wanted.head<2>() = v;
+    wanted.z() = std::clamp(command.z(), -settings_.yaw_rate, settings_.yaw_rate);
+  }
+  Eigen::Vector2d change = wanted.head<2>() - rate.head<2>();
+  const double max_change = settings_.acceleration * dt_;
+  if (change.norm() > max_change) change *= max_change / change.norm();
+  rate.head<2>() += change;
+  const double max_yaw_change = settings_.yaw_acceleration * dt_;
+  rate.z() += std::clamp(wanted.z() - rate.z(), -max_yaw_change, max_yaw_change);
+  ref += rate * dt_;
+  plan_.goal = ref;  // when the command ends, the target's goal takes over from here
 }
 
 void BaseFollower::moveReference(double t, const BaseMeasurement& base) {

@@ -20,6 +20,15 @@ struct BaseMeasurement {
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // horizontal
 };
 
+/// What the operator asks of the base this tick (the governor's AppliedTarget).
+struct BaseDrive {
+  /// (v_x, v_y) [m/s] in the robot's yaw frame F_r and the yaw rate [rad/s]; zero: none.
+  Eigen::Vector3d command = Eigen::Vector3d::Zero();
+  /// Stand as soon as the feet allow (the link lost, an e-stop, the shutdown): the reference
+  /// brakes to rest, the trot stops on the next cycle boundary, no walk starts.
+  bool halt = false;
+};
+
 class BaseFollower {
  public:
   /// dt: the WBC's tick period (s).
@@ -27,9 +36,12 @@ class BaseFollower {
 
   /// One tick at t: the goal from the target (x_d, v_d in F_w: where it will be a preview time
   /// on), the reference one tick on, the gait's window, the feet's lift-off positions (feet:
-  /// measured, 3 x num_feet); publishes the plan.
+  /// measured, 3 x num_feet); publishes the plan. drive: the operator's base command, which moves
+  /// the reference at the commanded velocity (within walk.speed, walk.yaw_rate and their
+  /// accelerations) while it is not zero, or the halt.
   const WalkPlan& update(double t, const BaseMeasurement& base, const Eigen::Matrix3Xd& feet,
-                         const Eigen::Vector3d& x_d, const Eigen::Vector3d& v_d);
+                         const Eigen::Vector3d& x_d, const Eigen::Vector3d& v_d,
+                         const BaseDrive& drive = {});
   /// Starts again from the measured base at the next update, standing (after a lost plan).
   void reset();
 
@@ -37,11 +49,20 @@ class BaseFollower {
   bool walking() const { return walking_; }
   const WalkPlan& plan() const { return plan_; }
   std::uint64_t walksStarted() const { return walks_started_; }
+  /// The reference follows the operator's base command (not zero, no halt) this tick.
+  bool commanded() const { return commanded_; }
 
  private:
   void aimGoal(const Eigen::Vector3d& x_d);
   void scheduleGait(double t, const BaseMeasurement& base);
+  /// Driven or halted: the gait runs while the command does, and stops on the next cycle
+  /// boundary once the halted reference is at rest. True when it decided this tick's gait.
+  bool scheduleDrive(double t, const BaseDrive& drive);
   void moveReference(double t, const BaseMeasurement& base);
+  /// The reference at the command's velocity in F_r (zero: braking to rest), rate limited.
+  void driveReference(double t, const BaseMeasurement& base, const Eigen::Vector3d& command);
+  /// The trot's stop on the first cycle boundary a lead time ahead (every foot down from then).
+  void stopOnCycleBoundary(double t);
   void trackFeet(double t, const Eigen::Matrix3Xd& feet);
 
   std::shared_ptr<WalkPlanBoard> board_;
@@ -51,6 +72,7 @@ class BaseFollower {
   WalkPlan plan_;
   bool started_ = false;
   bool walking_ = false;
+  bool commanded_ = false;
   double at_rest_since_ = 0.0;
   std::uint64_t walks_started_ = 0;
 };

@@ -102,7 +102,7 @@ TEST(RobotLinkMonitor, OnlyARobotOfAnotherWireVersionThereIsRefusedAndNamed) {
       s.monitor.line(s.seen(100 * kMs)),
       "robot 'sim' speaks Tether wire version 1: refused, nothing read from it (participant " +
           participant.str() +
-          ", writes tether/sim/wrench); upgrade it to wire version 3; forces faded");
+          ", writes tether/sim/wrench); upgrade it to wire version 4; forces faded");
   EXPECT_STREQ(robotLinkStateName(s.monitor.state()), "wire_version_refused");
   // Its status (same name and type in both versions) arrives and is accepted: still refused.
   EXPECT_EQ(s.run(100 * kMs, 200 * kMs, true, true), RobotLinkState::kWireVersionRefused);

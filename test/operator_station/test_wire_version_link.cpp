@@ -91,7 +91,7 @@ TEST(DdsOperatorLinkWireVersion, AnOldRobotIsRefusedNamedAndNeverRead) {
   const std::string line = link.linkStatusLine();
   EXPECT_EQ(line.rfind("robot 'wvop' speaks Tether wire version 1: refused", 0), 0u) << line;
   EXPECT_NE(line.find(robot_guid.str()), std::string::npos) << line;
-  EXPECT_NE(line.find("upgrade it to wire version 3"), std::string::npos) << line;
+  EXPECT_NE(line.find("upgrade it to wire version 4"), std::string::npos) << line;
   const bool names_topic = line.find("writes tether/wvop/wrench") != std::string::npos ||
                            line.find("reads tether/wvop/target") != std::string::npos;
   EXPECT_TRUE(names_topic) << line;
@@ -101,7 +101,8 @@ TEST(DdsOperatorLinkWireVersion, AnOldRobotIsRefusedNamedAndNeverRead) {
           robot_guid.str(),
       spdlog::level::err);
   ASSERT_EQ(refused.size(), 2u);
-  EXPECT_NE(refused[0].find("without the passivity energy fields): upgrade it to wire version 3"),
+  EXPECT_NE(refused[0].find("without the passivity energy fields, the rotational passivity energy "
+                            "fields and the base command): upgrade it to wire version 4"),
             std::string::npos)
       << refused[0];
   EXPECT_EQ(log.linesWith("operator_station: robot 'wvop' speaks Tether wire version 1: refused",

@@ -243,25 +243,25 @@ TEST(SecurityFiles, EstopPermissionsSayWhoMayStop) {
     test::TempPki pki("operator_station");
     using P = std::pair<std::string, std::string>;
     EXPECT_EQ(lists(pki.path("operator_station/permissions.xml")),
-              P("target_v3 control_request operator_rendered estop", "wrench_v3 status control"));
+              P("target_v4 control_request operator_rendered estop", "wrench_v4 status control"));
     EXPECT_EQ(lists(pki.path("safety_officer/permissions.xml")), P("estop", "status control"));
     EXPECT_EQ(lists(pki.path("robot_server/permissions.xml")),
-              P("wrench_v3 status control command observed",
-                "target_v3 control_request estop state joints"));
+              P("wrench_v4 status control command observed",
+                "target_v4 control_request estop state joints"));
     EXPECT_EQ(lists(pki.path("sim_robot/permissions.xml")), P("state joints", "command"));
     EXPECT_EQ(problem(SecurityOptions::fromPkiDir(pki.dir(), "safety_officer")), "");
   }
   {
     test::TempPki pki("operator_station", "--estop-by safety_officers");
     EXPECT_EQ(lists(pki.path("operator_station/permissions.xml")).first,
-              "target_v3 control_request operator_rendered");
+              "target_v4 control_request operator_rendered");
     EXPECT_EQ(lists(pki.path("safety_officer/permissions.xml")).first, "estop");
   }
   {
     test::TempPki pki("operator_station",
                       "--estop-by none --safety-officers 'officer_a officer_b'");
     EXPECT_EQ(lists(pki.path("operator_station/permissions.xml")).first,
-              "target_v3 control_request operator_rendered");
+              "target_v4 control_request operator_rendered");
     const std::string officer = test::readFile(pki.path("officer_b/permissions.xml"));
     EXPECT_EQ(officer.find("<publish>"), std::string::npos) << officer;
     EXPECT_EQ(problem(SecurityOptions::fromPkiDir(pki.dir(), "officer_b")), "");

@@ -68,7 +68,7 @@ TEST(ProtocolStreamEvents, DeadlineAndLivelinessFireWhenTheWriterStops) {
   std::uint32_t last_total = 0;
   for (const Observed& o : observed) {
     const StreamEvent& e = o.event;
-    EXPECT_STREQ(e.topic, "tether/sim/target_v3");
+    EXPECT_STREQ(e.topic, "tether/sim/target_v4");
     if (e.kind == StreamEvent::Kind::kLivelinessChanged && e.alive_change > 0) alive = true;
     if (e.kind == StreamEvent::Kind::kDeadlineMissed) {
       EXPECT_GT(e.total_count, last_total);  // a running count of misses

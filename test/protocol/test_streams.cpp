@@ -11,9 +11,9 @@ namespace tether {
 namespace {
 
 TEST(Streams, TargetAndWrenchCarryTheWireVersionTheOthersDoNot) {
-  static_assert(kWireVersion == 3, "wire version 3 named below: update the literals");
-  EXPECT_EQ(topicName("sim", Stream::kTarget), "tether/sim/target_v3");
-  EXPECT_EQ(topicName("sim", Stream::kWrench), "tether/sim/wrench_v3");
+  static_assert(kWireVersion == 4, "wire version 4 named below: update the literals");
+  EXPECT_EQ(topicName("sim", Stream::kTarget), "tether/sim/target_v4");
+  EXPECT_EQ(topicName("sim", Stream::kWrench), "tether/sim/wrench_v4");
   EXPECT_EQ(std::string(streamName(Stream::kTarget)),
             "target_v" + std::to_string(tether_WIRE_VERSION));
   EXPECT_EQ(topicName("sim", Stream::kStatus), "tether/sim/status");
@@ -53,7 +53,7 @@ TEST(WireVersionRefusal, OnlyAnotherVersionOfThisRobotsTopicsIsRefusedNamingTheP
   Guid g;
   g.v[0] = 0xab;
   g.v[15] = 0x01;
-  EXPECT_FALSE(wireVersionRefusal("sim", "tether/sim/target_v3", g, true).has_value());
+  EXPECT_FALSE(wireVersionRefusal("sim", "tether/sim/target_v4", g, true).has_value());
   EXPECT_FALSE(wireVersionRefusal("sim", "tether/sim/status", g, true).has_value());
   EXPECT_FALSE(wireVersionRefusal("sim", "tether/arm/target", g, true).has_value());
 
@@ -64,17 +64,26 @@ TEST(WireVersionRefusal, OnlyAnotherVersionOfThisRobotsTopicsIsRefusedNamingTheP
   EXPECT_EQ(old_station->version, 1u);
   EXPECT_EQ(old_station->description,
             "refused an operator station speaking Tether wire version 1 (participant " + g.str() +
-                ", writes tether/sim/target without the passivity energy fields): upgrade it to "
-                "wire version 3");
-  // A station of version 2 (translational energy only) lacks the rotational axes.
+                ", writes tether/sim/target without the passivity energy fields, the rotational "
+                "passivity energy fields and the base command): upgrade it to wire version 4");
+  // A station of version 2 (translational energy only) lacks the rotational axes and the base
+  // command; one of version 3 the base command alone.
   const std::optional<WireVersionRefusal> v2_station =
       wireVersionRefusal("sim", "tether/sim/target_v2", g, true);
   ASSERT_TRUE(v2_station.has_value());
   EXPECT_EQ(v2_station->version, 2u);
   EXPECT_EQ(v2_station->description,
             "refused an operator station speaking Tether wire version 2 (participant " + g.str() +
-                ", writes tether/sim/target_v2 without the rotational passivity energy fields): "
-                "upgrade it to wire version 3");
+                ", writes tether/sim/target_v2 without the rotational passivity energy fields and "
+                "the base command): upgrade it to wire version 4");
+  const std::optional<WireVersionRefusal> v3_station =
+      wireVersionRefusal("sim", "tether/sim/target_v3", g, true);
+  ASSERT_TRUE(v3_station.has_value());
+  EXPECT_EQ(v3_station->version, 3u);
+  EXPECT_EQ(v3_station->description,
+            "refused an operator station speaking Tether wire version 3 (participant " + g.str() +
+                ", writes tether/sim/target_v3 without the base command): upgrade it to wire "
+                "version 4");
   // Who reads targets or writes wrenches is a robot server; who reads wrenches a station.
   EXPECT_EQ(wireVersionRefusal("sim", "tether/sim/target", g, false)->peer, WirePeer::kRobotServer);
   EXPECT_EQ(wireVersionRefusal("sim", "tether/sim/wrench", g, true)->peer, WirePeer::kRobotServer);
@@ -82,13 +91,13 @@ TEST(WireVersionRefusal, OnlyAnotherVersionOfThisRobotsTopicsIsRefusedNamingTheP
             WirePeer::kOperatorStation);
   // A newer peer: this side is the one to upgrade.
   const std::optional<WireVersionRefusal> newer =
-      wireVersionRefusal("sim", "tether/sim/wrench_v4", g, true);
+      wireVersionRefusal("sim", "tether/sim/wrench_v5", g, true);
   ASSERT_TRUE(newer.has_value());
-  EXPECT_EQ(newer->version, 4u);
+  EXPECT_EQ(newer->version, 5u);
   EXPECT_EQ(newer->description,
-            "refused a robot_server speaking Tether wire version 4 (participant " + g.str() +
-                ", writes tether/sim/wrench_v4, a layout this build (wire version 3) does not "
-                "know): upgrade this side to wire version 4");
+            "refused a robot_server speaking Tether wire version 5 (participant " + g.str() +
+                ", writes tether/sim/wrench_v5, a layout this build (wire version 4) does not "
+                "know): upgrade this side to wire version 5");
 }
 
 }  // namespace

@@ -41,6 +41,9 @@ TargetSample sampleTarget() {
   s.energy.energy_out = {0.25, 0.0, 1.0};
   s.energy.energy_rot_in = {0.125, 0.0625, 3.5};
   s.energy.energy_rot_out = {0.0, 0.75, 0.375};
+  s.walk_enabled = true;
+  s.base_velocity_robot = Eigen::Vector2d(0.25, -0.125);
+  s.base_yaw_rate = -0.375;
   return s;
 }
 
@@ -78,6 +81,10 @@ TEST(TargetCodec, RoundTripIsExact) {
   EXPECT_EQ(back.energy.energy_out, s.energy.energy_out);
   EXPECT_EQ(back.energy.energy_rot_in, s.energy.energy_rot_in);
   EXPECT_EQ(back.energy.energy_rot_out, s.energy.energy_rot_out);
+  EXPECT_EQ(wire.base_velocity_robot[1], -0.125);
+  EXPECT_TRUE(back.walk_enabled);
+  EXPECT_EQ(back.base_velocity_robot, s.base_velocity_robot);
+  EXPECT_EQ(back.base_yaw_rate, -0.375);
   // F_w round trips too.
   TargetSample world = s;
   world.frame = TargetFrame::kWorld;
@@ -127,6 +134,18 @@ TEST(TargetCodec, EachMalformedFieldIsRefusedByName) {
        "orientation_d"},
       {[](tether_TeleopTarget& m) { m.omega_d[2] = 11.0; }, RejectReason::kOutOfBounds, "omega_d"},
       {[](tether_TeleopTarget& m) { m.a_d[0] = 51.0; }, RejectReason::kOutOfBounds, "a_d"},
+      {[](tether_TeleopTarget& m) { m.base_velocity_robot[1] = kNaN; }, RejectReason::kNotANumber,
+       "base_velocity_robot"},
+      {[](tether_TeleopTarget& m) { m.base_yaw_rate = -kInf; }, RejectReason::kInfinite,
+       "base_yaw_rate"},
+      // |(1.5, 1.5)| = 2.12 m/s beyond the wire's 2 m/s, though each axis is within it.
+      {[](tether_TeleopTarget& m) {
+         m.base_velocity_robot[0] = 1.5;
+         m.base_velocity_robot[1] = 1.5;
+       },
+       RejectReason::kOutOfBounds, "base_velocity_robot"},
+      {[](tether_TeleopTarget& m) { m.base_yaw_rate = 3.01; }, RejectReason::kOutOfBounds,
+       "base_yaw_rate"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     tether_TeleopTarget bad = good;

@@ -31,7 +31,7 @@ TEST(ProtocolTwoProcess, TargetsAreEchoedInWrenchFeedback) {
   Participant participant(kDomain);
   Topic<tether_TeleopTarget> target_topic(participant, "sim");
   Topic<tether_WrenchFeedback> wrench_topic(participant, "sim");
-  EXPECT_EQ(target_topic.name(), "tether/sim/target_v3");
+  EXPECT_EQ(target_topic.name(), "tether/sim/target_v4");
   Writer<tether_TeleopTarget> targets(participant, target_topic);
   Reader<tether_WrenchFeedback> wrenches(participant, wrench_topic);
 

@@ -57,7 +57,8 @@ TEST(WireVersionWatch, AnOldOperatorIsRefusedOnceByParticipantAndTopicACurrentOn
   EXPECT_EQ(r.description,
             "refused an operator station speaking Tether wire version 1 (participant " +
                 station.str() +
-                ", writes tether/wv/target without the passivity energy fields): "
+                ", writes tether/wv/target without the passivity energy fields, the rotational "
+                "passivity energy fields and the base command): "
                 "upgrade it to wire version " +
                 std::to_string(kWireVersion));
   EXPECT_EQ(watch.present(WirePeer::kOperatorStation), 1u);
@@ -93,12 +94,12 @@ TEST(WireVersionWatch, AnOldRobotAndANewerOneAreRefusedOnTheStationsSide) {
   Participant other_robot(kDomain);
   auto other_wrenches = oldTopic<tether_WrenchFeedback>(other_robot, "tether/other/wrench");
   Writer<tether_WrenchFeedback> other_writer(other_robot, *other_wrenches);
-  // Refused: a robot of wire version 1 writing wrenches, one of version 4 reading targets.
+  // Refused: a robot of wire version 1 writing wrenches, one of version 5 reading targets.
   Participant old_robot(kDomain);
   auto old_wrenches = oldTopic<tether_WrenchFeedback>(old_robot, "tether/wv/wrench");
   Writer<tether_WrenchFeedback> old_writer(old_robot, *old_wrenches);
   Participant newer_robot(kDomain);
-  auto newer_targets = oldTopic<tether_TeleopTarget>(newer_robot, "tether/wv/target_v4");
+  auto newer_targets = oldTopic<tether_TeleopTarget>(newer_robot, "tether/wv/target_v5");
   auto newer_reader = std::make_unique<Reader<tether_TeleopTarget>>(newer_robot, *newer_targets);
 
   ASSERT_TRUE(test::waitFor([&] { return watch.count() >= 2; }, kTimeoutS));
@@ -124,12 +125,12 @@ TEST(WireVersionWatch, AnOldRobotAndANewerOneAreRefusedOnTheStationsSide) {
       << old->description;
   const WireVersionRefusal* newer = find(participantGuid(newer_robot));
   ASSERT_NE(newer, nullptr);
-  EXPECT_EQ(newer->topic, "tether/wv/target_v4");
-  EXPECT_EQ(newer->version, 4u);
+  EXPECT_EQ(newer->topic, "tether/wv/target_v5");
+  EXPECT_EQ(newer->version, 5u);
   EXPECT_FALSE(newer->writes);
   EXPECT_EQ(newer->peer, WirePeer::kRobotServer);
-  EXPECT_NE(newer->description.find("reads tether/wv/target_v4"), std::string::npos);
-  EXPECT_NE(newer->description.find("upgrade this side to wire version 4"), std::string::npos);
+  EXPECT_NE(newer->description.find("reads tether/wv/target_v5"), std::string::npos);
+  EXPECT_NE(newer->description.find("upgrade this side to wire version 5"), std::string::npos);
 
   newer_reader.reset();
   ASSERT_TRUE(test::waitFor([&] { return watch.present(WirePeer::kRobotServer) == 1; }, kTimeoutS));

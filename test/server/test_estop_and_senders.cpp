@@ -90,8 +90,8 @@ TEST(TargetInbox, ANewHolderNumbersItsTargetsOnItsOwn) {
   // A regression: one sequence tracker was shared by every holder, so a new holder counting from 1
   // after the previous one's 1000 was rejected as a duplicate.
   constexpr TimeNs kMs = 1'000'000;
-  TargetInbox shared("tether/t/target_v3");
-  TargetInbox per_holder("tether/t/target_v3");
+  TargetInbox shared("tether/t/target_v4");
+  TargetInbox per_holder("tether/t/target_v4");
   TimeNs now = kNsPerSecond;
   for (std::uint64_t seq = 1; seq <= 1000; ++seq, now += kMs) {
     ASSERT_TRUE(shared.receive(target(seq, now), now));

@@ -1,6 +1,7 @@
-// The robot server's link next to an operator station of wire version 2 on DDS domain 209 (in
-// this process: the current types registered under the version-2 topic names; what matters is
-// the name): refused once per topic with one error line naming it; a current station is not.
+// The robot server's link next to an operator station of wire version 2 on DDS domain 209, and of
+// version 3 on 184 (in this process: the current types registered under the old topic names; what
+// matters is the name): refused once per topic with one error line naming it; a current station
+// is not.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -14,27 +15,28 @@
 namespace tether {
 namespace {
 
-constexpr int kDomain = 209;
 constexpr const char* kRobot = "wvsrv";
 
-TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics) {
+/// The server's link next to a current station and one of `version` (its target and wrench topics
+/// under that version's names) on `domain`: the old one refused once per topic, naming what its
+/// types lack; the current one never.
+void expectOldStationRefused(int domain, int version, const std::string& lacks) {
   test::LogCapture log;
   SteadyClock clock;
   ServerLinkOptions options;
-  options.domain = kDomain;
+  options.domain = domain;
   options.robot = kRobot;
   DdsServerLink link(clock, options);
-  // A current station first, then one of wire version 2 (no rotational energy): targets out,
-  // wrenches in.
-  Participant current(kDomain);
+  Participant current(domain);
   Topic<tether_TeleopTarget> current_targets(current, kRobot);
   Writer<tether_TeleopTarget> current_writer(current, current_targets);
-  Participant old_station(kDomain);
-  Topic<tether_TeleopTarget> old_targets(old_station, "tether/wvsrv/target_v2",
-                                         defaultQos(Stream::kTarget));
+  Participant old_station(domain);
+  const std::string suffix = "_v" + std::to_string(version);
+  const std::string target_topic = "tether/wvsrv/target" + suffix;
+  const std::string wrench_topic = "tether/wvsrv/wrench" + suffix;
+  Topic<tether_TeleopTarget> old_targets(old_station, target_topic, defaultQos(Stream::kTarget));
   Writer<tether_TeleopTarget> old_writer(old_station, old_targets);
-  Topic<tether_WrenchFeedback> old_wrenches(old_station, "tether/wvsrv/wrench_v2",
-                                            defaultQos(Stream::kWrench));
+  Topic<tether_WrenchFeedback> old_wrenches(old_station, wrench_topic, defaultQos(Stream::kWrench));
   Reader<tether_WrenchFeedback> old_reader(old_station, old_wrenches);
 
   const WireVersionWatch& watch = link.wireVersionWatch();
@@ -49,22 +51,26 @@ TEST(DdsServerLinkWireVersion, AnOldOperatorStationIsRefusedOnceNamingItsTopics)
   EXPECT_EQ(watch.present(WirePeer::kOperatorStation), 2u);
   EXPECT_EQ(link.targetsFromOthers(), 0u);  // nothing of it reached the authority either
   const std::string guid = participantGuid(old_station).str();
-  const std::vector<std::string> target =
-      log.linesWith("tether/wvsrv/target_v2", spdlog::level::err);
+  const std::vector<std::string> target = log.linesWith(target_topic, spdlog::level::err);
   ASSERT_EQ(target.size(), 1u);
-  EXPECT_EQ(
-      target[0],
-      "robot_server: refused an operator station speaking Tether wire version 2 (participant " +
-          guid +
-          ", writes tether/wvsrv/target_v2 without the rotational passivity energy fields): "
-          "upgrade it to wire version 3");
-  const std::vector<std::string> wrench =
-      log.linesWith("tether/wvsrv/wrench_v2", spdlog::level::err);
+  EXPECT_EQ(target[0], "robot_server: refused an operator station speaking Tether wire version " +
+                           std::to_string(version) + " (participant " + guid + ", writes " +
+                           target_topic + " without " + lacks + "): upgrade it to wire version 4");
+  const std::vector<std::string> wrench = log.linesWith(wrench_topic, spdlog::level::err);
   ASSERT_EQ(wrench.size(), 1u);
-  EXPECT_NE(wrench[0].find("(participant " + guid + ", reads tether/wvsrv/wrench_v2 without"),
-            std::string::npos)
+  EXPECT_NE(
+      wrench[0].find("(participant " + guid + ", reads " + wrench_topic + " without " + lacks),
+      std::string::npos)
       << wrench[0];
   EXPECT_EQ(log.linesWith(participantGuid(current).str(), spdlog::level::err).size(), 0u);
+}
+
+TEST(DdsServerLinkWireVersion, AVersion2StationIsRefusedOnceNamingItsTopics) {
+  expectOldStationRefused(209, 2, "the rotational passivity energy fields and the base command");
+}
+
+TEST(DdsServerLinkWireVersion, AVersion3StationWithoutTheBaseCommandIsRefusedOnceLikewise) {
+  expectOldStationRefused(184, 3, "the base command");
 }
 
 }  // namespace

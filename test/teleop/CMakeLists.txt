@@ -18,5 +18,7 @@ tether_add_test(test_teleop_constraints LABEL unit SOURCES test_teleop_constrain
 # Walking while teleoperating: the walk plan's base reference, footholds and swing paths; the
 # robot server walking to a target beyond the arm's reach in lockstep.
 tether_add_test(test_teleop_walk LABEL unit SOURCES test_teleop_walk.cpp DEPS tether_robot_server)
+# The base follower driven by the operator's base command, and halted by a hold.
+tether_add_test(test_base_drive LABEL unit SOURCES test_base_drive.cpp DEPS tether_robot_server)
 tether_add_test(test_teleop_lockstep_walk LABEL integration TIMEOUT 300
   SOURCES test_teleop_lockstep_walk.cpp DEPS tether_bringup)
