@@ -43,6 +43,7 @@ BaseFollower::BaseFollower(std::shared_ptr<WalkPlanBoard> board, double dt)
 void BaseFollower::reset() {
   started_ = false;
   walking_ = false;
+  driven_this_walk_ = false;
   plan_.trot = GaitWindow{kInf};
 }
 
@@ -83,7 +84,9 @@ void BaseFollower::aimGoal(const Eigen::Vector3d& x_d) {
   const Eigen::Vector3d& ref = plan_.base.pose;
   const Eigen::Vector2d from_base = planar(ref.z()).transpose() * (target - ref.head<2>());
   double yaw = goal.z();
-  if (from_base.norm() > kMinBearingRange) {
+  // After the operator drove the base this walk, the heading is the operator's: the base settles
+  // under the target without turning to it.
+  if (from_base.norm() > kMinBearingRange && !driven_this_walk_) {
     const double bearing = std::atan2(from_base.y(), from_base.x());
     const double heading = ref.z() + bearing;
     if (std::abs(std::remainder(heading - goal.z(), 2.0 * M_PI)) > settings_.face_bearing) {
@@ -114,6 +117,7 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   if (trot.stop < kInf) {  // stopping
     if (t >= trot.stop) {
       walking_ = false;
+      driven_this_walk_ = false;
       trot = GaitWindow{kInf};
       spdlog::info("robot_server: walk: standing at ({:.2f}, {:.2f}, yaw {:.2f})", base.pose.x(),
                    base.pose.y(), base.pose.z());
@@ -154,6 +158,7 @@ bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
     } else if (trot.stop < kInf && trot.stop > t + settings_.lead_time) {
       trot.stop = kInf;  // driven again before the stop came
     }
+    driven_this_walk_ = true;
     at_rest_since_ = t;
     return true;
   }
@@ -161,6 +166,7 @@ bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
   if (!walking_) return true;
   if (t < trot.start) {  // scheduled, no foot lifted yet: the start is cancelled
     walking_ = false;
+    driven_this_walk_ = false;
     trot = GaitWindow{kInf};
     spdlog::info("robot_server: walk: halted before the first step; standing");
     return true;

@@ -73,6 +73,7 @@ class BaseFollower {
   bool started_ = false;
   bool walking_ = false;
   bool commanded_ = false;
+  bool driven_this_walk_ = false;  // the operator's command moved the base since the gait started
   double at_rest_since_ = 0.0;
   std::uint64_t walks_started_ = 0;
 };

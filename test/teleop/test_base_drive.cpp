@@ -130,6 +130,29 @@ TEST(BaseDrive, DrivenTheBaseKeepsTheHandAtTheMovedTargetAndStandsUnderItAfter) 
   EXPECT_EQ(driven.follower.walksStarted(), 1u);
 }
 
+TEST(BaseDrive, ASidewaysCommandStrafesWhereFollowingTheMovedTargetTurnsTheBase) {
+  // The station strafes the target 0.6 m to the left at 0.3 m/s. Driven, the base steps sideways
+  // facing ahead as it was, and settles under the target without turning; following the target
+  // alone, it turns to face it.
+  const Eigen::Vector3d v(0.0, 0.3, 0.0);
+  DriveRun driven, following;
+  driven.run(2.0, v, v);
+  following.run(2.0, Eigen::Vector3d::Zero(), v);
+  for (DriveRun* r : {&driven, &following}) {
+    for (int i = 0; i < 4000 && r->follower.walking(); ++i) {
+      r->run(kDt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+    }
+    EXPECT_FALSE(r->follower.walking());
+  }
+  std::printf("strafing 0.6 m: driven yaw %.4f rad, following the target yaw %.4f rad\n",
+              driven.base.pose.z(), following.base.pose.z());
+  EXPECT_EQ(driven.base.pose.z(), 0.0);
+  const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
+  EXPECT_NEAR(driven.base.pose.y(), driven.x_d.y() - ee.y(), 1e-9);
+  EXPECT_NEAR(driven.base.pose.x(), 0.0, 1e-12);
+  EXPECT_GT(std::abs(following.base.pose.z()), 0.1);
+}
+
 TEST(BaseDrive, AHaltBrakesTheReferenceToRestAndStandsOnTheNextCycleBoundary) {
   const WalkSettings& w = walkSettings();
   const Eigen::Vector3d v(0.3, 0.0, 0.0);
