@@ -22,3 +22,7 @@ tether_add_test(test_teleop_walk LABEL unit SOURCES test_teleop_walk.cpp DEPS te
 tether_add_test(test_base_drive LABEL unit SOURCES test_base_drive.cpp DEPS tether_robot_server)
 tether_add_test(test_teleop_lockstep_walk LABEL integration TIMEOUT 300
   SOURCES test_teleop_lockstep_walk.cpp DEPS tether_bringup)
+# Walking safely in lockstep: the operator's base command, the box about the base, an e-stop and a
+# lost link mid-walk.
+tether_add_test(test_teleop_lockstep_walk_safety LABEL integration TIMEOUT 120
+  SOURCES test_teleop_lockstep_walk_safety.cpp DEPS tether_bringup)
