@@ -68,6 +68,10 @@ safety:
   workspace_max_robot: [1.4, 0.8, 1.2]
   max_orientation_angle_rad: 1.2 # R_d at most this far from the nominal end-effector orientation
   max_target_angular_speed: 6.0  # rad/s: omega_d is clamped to it
+  obstacle_enabled: false        # a wall in the world (a box in F_w) the robot must not go through:
+  obstacle_min_world: [2.0, -3.0, 0.0]   # x_d is held outside it (by the margin) on the near side
+  obstacle_max_world: [2.2, 3.0, 2.0]    # of the line from the end effector; the base command
+  obstacle_margin_m: 0.05                # yields to it and the base walks no nearer
   state_timeout_s: 0.1           # robot state silent beyond this: no command is sent (the server
                                  # cannot control without it; the driver's own fallback holds)
   log_interval_s: 1.0

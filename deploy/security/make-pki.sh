@@ -20,7 +20,7 @@
 #   them moved to CA_DIR.
 # Participants: each operator station, each safety officer, robot_server, sim_robot, tether_bridge.
 # What each may do (topics tether/<robot>/<stream>; nothing else, default DENY; target and wrench
-# carry the wire version, target_v3 and wrench_v3, protocol/streams.hpp):
+# carry the wire version, target_v4 and wrench_v4, protocol/streams.hpp):
 #   operator station: publish target, control_request, operator_rendered (and estop if --estop-by
 #                     has operators); subscribe wrench, status, control
 #   safety officer:   publish estop (if --estop-by has safety_officers); subscribe status, control
@@ -264,7 +264,7 @@ sign "$out/governance.xml" "$out/governance.p7s"
 
 # The wire version (WIRE_VERSION in protocol/idl/tether.idl) is in these two streams' names
 # (test_protocol_security_files checks them against the code's).
-wire_version=3
+wire_version=4
 target="target_v$wire_version"
 wrench="wrench_v$wire_version"
 operator_estop=""

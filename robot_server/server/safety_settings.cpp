@@ -26,6 +26,11 @@ constexpr SettingsField<SafetySettings> kFields[] = {
     {"max_orientation_angle_rad", &S::max_orientation_angle_rad,
      Bound::within(0.0, M_PI, "must be within [0, pi] rad")},
     {"max_target_angular_speed", &S::max_target_angular_speed, Bound::positive()},
+    {"obstacle_enabled", &S::obstacle_enabled},
+    {"obstacle_min_world", &S::obstacle_min_world},
+    {"obstacle_max_world", &S::obstacle_max_world},
+    {"obstacle_margin_m", &S::obstacle_margin_m,
+     Bound::within(0.0, 1.0, "must be within [0, 1] m")},
     {"state_timeout_s", &S::state_timeout_s, Bound::positive()},
     {"log_interval_s", &S::log_interval_s, Bound::positive()},
     {"lower_after_s", &S::lower_after_s, Bound::nonNegative()},
@@ -48,6 +53,12 @@ void SafetySettings::validate() const {
     throw std::invalid_argument(
         "safety.workspace_max_robot must exceed workspace_min_robot component-wise (got " +
         describeSetting(workspace_max_robot) + " against " + describeSetting(workspace_min_robot) +
+        ")");
+  }
+  if (obstacle_enabled && (obstacle_min_world.array() >= obstacle_max_world.array()).any()) {
+    throw std::invalid_argument(
+        "safety.obstacle_max_world must exceed obstacle_min_world component-wise (got " +
+        describeSetting(obstacle_max_world) + " against " + describeSetting(obstacle_min_world) +
         ")");
   }
 }

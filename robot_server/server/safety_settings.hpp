@@ -32,6 +32,13 @@ struct SafetySettings {
   /// end-effector orientation (clamped along the geodesic), omega_d at most this fast.
   double max_orientation_angle_rad = 1.2;
   double max_target_angular_speed = 6.0;  // rad/s
+  /// An obstacle in the world the robot must not go through (a wall), a box in F_w, when
+  /// obstacle_enabled: x_d is held outside it by obstacle_margin_m, on the near side along the
+  /// line from the end effector, and the base then walks no further towards it.
+  bool obstacle_enabled = false;
+  Eigen::Vector3d obstacle_min_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d obstacle_max_world = Eigen::Vector3d::Zero();
+  double obstacle_margin_m = 0.05;
   double state_timeout_s = 0.05;  // robot state silent beyond this: no command (the driver holds)
   double log_interval_s = 1.0;    // rate limit of repeated warnings
   StopBehaviour stop = StopBehaviour::kSafe;
@@ -44,8 +51,8 @@ struct SafetySettings {
 
   /// Every field's YAML key (in the safety map) and bound.
   static const SettingsTable<SafetySettings>& table();
-  /// The table's bounds, then workspace_min_robot < workspace_max_robot; throws
-  /// std::invalid_argument naming the first bad field.
+  /// The table's bounds, then workspace_min_robot < workspace_max_robot (and the obstacle's min
+  /// below its max when enabled); throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -31,6 +34,25 @@ namespace {
 
 Eigen::Matrix3d yawRotation(const YawFrame& frame) {
   return Eigen::AngleAxisd(frame.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+/// Where the segment p + s d, s in [0, 1], enters the box [lo, hi] (slabs): s, 0 when p is in
+/// it; nullopt when it misses.
+std::optional<double> segmentEntry(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                                   const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  double enter = 0.0, leave = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    if (d(i) == 0.0) {
+      if (p(i) < lo(i) || p(i) > hi(i)) return std::nullopt;
+      continue;
+    }
+    double a = (lo(i) - p(i)) / d(i), b = (hi(i) - p(i)) / d(i);
+    if (a > b) std::swap(a, b);
+    enter = std::max(enter, a);
+    leave = std::min(leave, b);
+    if (enter > leave) return std::nullopt;
+  }
+  return enter;
 }
 
 }  // namespace
@@ -82,6 +104,7 @@ const AppliedTarget& TargetGovernor::update(const ReceivedTarget* newest, HoldRe
   resume(now);
   const double s = blend(now, x, v);
   applyPassivity(contact_force, x, v);
+  keepOutOfObstacle(ee_position, now, x, v);
   TargetState& state = applied_.state;
   state.x_d = x;
   state.v_d = v;
@@ -200,6 +223,60 @@ void TargetGovernor::clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::
   if (clamped && warn_throttle_.allow(now)) {
     spdlog::warn("robot_server: target #{} clamped to the workspace / speed limit",
                  target_.sample.seq);
+  }
+}
+
+void TargetGovernor::keepOutOfObstacle(const Eigen::Vector3d& ee_position, TimeNs now,
+                                       Eigen::Vector3d& x, Eigen::Vector3d& v) {
+  applied_.obstacle_held = false;
+  if (!safety_.obstacle_enabled) return;
+  const Eigen::Vector3d& wall_lo = safety_.obstacle_min_world;
+  const Eigen::Vector3d& wall_hi = safety_.obstacle_max_world;
+  const Eigen::Vector3d lo = wall_lo.array() - safety_.obstacle_margin_m;
+  const Eigen::Vector3d hi = wall_hi.array() + safety_.obstacle_margin_m;
+  const Eigen::Vector3d d = x - ee_position;
+  const std::optional<double> enter = segmentEntry(ee_position, d, lo, hi);
+  if (!enter) return;
+  if (*enter > 0.0) {
+    x = ee_position + *enter * d;  // where the line from the hand enters the margin
+  } else {
+    // The hand is in the margin already (it tracks the held target on its face): hold the target
+    // on the margin's nearest face while it would go deeper or through the obstacle.
+    const bool inside = (x.array() > lo.array()).all() && (x.array() < hi.array()).all();
+    if (!inside && !segmentEntry(ee_position, d, wall_lo, wall_hi)) return;
+    if ((ee_position.array() > wall_lo.array()).all() &&
+        (ee_position.array() < wall_hi.array()).all()) {
+      if (!said_inside_obstacle_) {
+        spdlog::warn(
+            "robot_server: the end effector ({:.3f}, {:.3f}, {:.3f}) is inside the obstacle "
+            "(safety.obstacle_*_world): its target is not held off it",
+            ee_position.x(), ee_position.y(), ee_position.z());
+      }
+      said_inside_obstacle_ = true;
+      return;
+    }
+    said_inside_obstacle_ = false;
+    x = ee_position;
+    int axis = 0;
+    double depth = std::numeric_limits<double>::infinity(), face = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      for (const double f : {lo(i), hi(i)}) {
+        if (std::abs(ee_position(i) - f) >= depth) continue;
+        depth = std::abs(ee_position(i) - f);
+        face = f;
+        axis = i;
+      }
+    }
+    x(axis) = face;
+  }
+  v.setZero();
+  applied_.obstacle_held = true;
+  applied_.clamped = true;
+  if (warn_throttle_.allow(now)) {
+    spdlog::warn(
+        "robot_server: target #{} held at ({:.3f}, {:.3f}, {:.3f}), outside the obstacle "
+        "(safety.obstacle_*_world)",
+        target_.sample.seq, x.x(), x.y(), x.z());
   }
 }
 

@@ -49,7 +49,8 @@ struct AppliedTarget {
   TimeNs received = 0;
   // What happened this tick (for the counters).
   bool entered_hold = false;
-  bool clamped = false;  // outside the workspace or too fast
+  bool clamped = false;        // outside the workspace, too fast, or held off the obstacle
+  bool obstacle_held = false;  // held outside safety.obstacle_*_world (the base walks no nearer)
   // The two-port layer: the operator's target - the applied one (F_w), and whether it cut the
   // operator's motion this tick.
   Eigen::Vector3d drift = Eigen::Vector3d::Zero();
@@ -95,6 +96,10 @@ class TargetGovernor {
   void hold(HoldReason reason, TimeNs now, const Eigen::Vector3d& ee_position);
   /// The operator's position target inside the workspace and the speed limit (F_w).
   void clampToWorkspace(const YawFrame& frame, TimeNs now, Eigen::Vector3d& x, Eigen::Vector3d& v);
+  /// x held outside the obstacle (safety.obstacle_*_world and its margin) where the line from the
+  /// end effector enters it, v zero then.
+  void keepOutOfObstacle(const Eigen::Vector3d& ee_position, TimeNs now, Eigen::Vector3d& x,
+                         Eigen::Vector3d& v);
   /// After a hold: the blend from the held target starts.
   void resume(TimeNs now);
   /// Into s of the resume blend (1: the operator's target as it is).
@@ -115,6 +120,7 @@ class TargetGovernor {
   double tick_s_;
   std::optional<RobotPortPassivity> two_port_;
   bool said_no_energy_ = false;  // logged that the operator sends no passivity energy
+  bool said_inside_obstacle_ = false;
 
   ReceivedTarget target_;
   bool have_target_ = false;

@@ -196,7 +196,9 @@ void TeleopServer::followBase(double t, const AppliedTarget& target) {
   base.pose << measured.base.origin.head<2>(), measured.base.yaw;
   base.velocity = measured.v.head<2>();
   BaseDrive drive;
-  drive.command = target.base_command;
+  // A target held off the obstacle: the command yields to it, and the base walks no nearer than
+  // under the held target.
+  if (!target.obstacle_held) drive.command = target.base_command;
   // Any hold but the clutch's stands the robot where it is: the link lost, an e-stop, the
   // shutdown. A released clutch holds x_d at the end effector, and the base settles under it.
   drive.halt =

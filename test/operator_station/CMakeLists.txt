@@ -5,6 +5,9 @@ tether_add_test(test_operator_station LABEL unit
 # The operator's base command: the rate band at the workspace edge, the gamepad and keyboard inputs.
 tether_add_test(test_base_command LABEL unit SOURCES test_base_command.cpp
   DEPS tether_operator_station)
+# Walking on the wire: the base command and walk.enabled in each target, a mismatch said once.
+tether_add_test(test_walk_mismatch LABEL unit SOURCES test_walk_mismatch.cpp
+  DEPS tether_operator_station)
 
 # Test doubles of the vendors' libraries, named as the SDKs name theirs (libdhd.so, libHD.so), in
 # a directory of their own: the Force Dimension and Touch backends load them through the same

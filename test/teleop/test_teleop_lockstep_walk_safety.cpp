@@ -1,17 +1,21 @@
 // Walking safely, end to end in lockstep on the in-process simulator with the deployed settings and
 // walk.enabled: the operator's base command walks the robot; the workspace box goes with the base;
 // an e-stop mid-walk lands the swing feet and stands before the safe stop; a lost link mid-walk
-// stops the gait and holds. Every figure is the simulator's ground truth.
+// stops the gait and holds; driven at a wall (a configured obstacle) neither the hand nor the base
+// goes through it; a walking mismatch between the ends is said. Every figure is the
+// simulator's ground truth.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
 #include "test/server/server_test_util.hpp"
+#include "test/util/log_capture.hpp"
 
 namespace tether {
 namespace {
@@ -22,11 +26,15 @@ constexpr double kNominalHeight = 0.55;  // m, the quadruped's standing base hei
 
 /// The quadruped walking on the simulator, an operator station driving it.
 struct DrivenRobot {
-  ServerSettings settings = [] {
-    ServerSettings s = test::serverSettingsFor(test::kQuadrupedUrdf);
-    s.walk.enabled = true;
-    return s;
-  }();
+  explicit DrivenRobot(const std::function<void(ServerSettings&)>& adapt = {})
+      : settings([&] {
+          ServerSettings s = test::serverSettingsFor(test::kQuadrupedUrdf);
+          s.walk.enabled = true;
+          if (adapt) adapt(s);
+          return s;
+        }()) {}
+
+  ServerSettings settings;
   test::LockstepRig rig{settings,
                         [this] {
                           SimSettings sim = test::simSettingsFor(*settings.robot);
@@ -174,6 +182,82 @@ TEST(TeleopLockstepWalkSafety, AnEstopMidWalkLandsTheFeetAndStandsBeforeTheSafeS
   EXPECT_EQ(r.follower().walksStarted(), 1u);
   EXPECT_GT(r.min_height, 0.8 * kNominalHeight);
   EXPECT_LT(base_speed_at_stop, 0.15);
+}
+
+TEST(TeleopLockstepWalkSafety, DrivenAtAWallNeitherTheHandNorTheBaseGoesThroughIt) {
+  // A wall 1.5 m ahead of the hand's start (x in [2.25, 2.45] m, F_w), 5 cm margin; the operator
+  // drives 0.3 m/s towards it for 8 s, its target (moved with the command) far beyond.
+  constexpr double kWallFront = 2.25, kMargin = 0.05;
+  DrivenRobot r([=](ServerSettings& s) {
+    s.safety.obstacle_enabled = true;
+    s.safety.obstacle_min_world = Eigen::Vector3d(kWallFront, -3.0, 0.0);
+    s.safety.obstacle_max_world = Eigen::Vector3d(kWallFront + 0.2, 3.0, 2.0);
+    s.safety.obstacle_margin_m = kMargin;
+  });
+  r.rig.run(0.5);
+  double max_x_d = -1e9, max_ee = -1e9, max_base = -1e9;
+  r.drive(8.0, Eigen::Vector2d(0.3, 0.0), [&] {
+    max_x_d = std::max(max_x_d, r.rig.server().lastTick().x_d.x());
+    max_ee = std::max(max_ee, r.rig.eePosition().x());
+    max_base = std::max(max_base, r.base().x());
+  });
+  r.drive(2.0, Eigen::Vector2d::Zero(), [&] {
+    max_ee = std::max(max_ee, r.rig.eePosition().x());
+    max_base = std::max(max_base, r.base().x());
+  });
+  std::printf(
+      "driven at a wall at x %.2f m (margin %.2f): x_d up to %.4f m, the hand %.4f m, the base "
+      "%.4f m; the station's target at %.2f m\n",
+      kWallFront, kMargin, max_x_d, max_ee, max_base, r.x_d.x());
+  EXPECT_GT(r.x_d.x(), kWallFront + 0.2);  // the operator's target went through
+  EXPECT_LE(max_x_d, kWallFront - kMargin + 1e-9);
+  EXPECT_LT(max_ee, kWallFront);
+  EXPECT_GT(max_ee, kWallFront - kMargin - 0.05);  // it went up to the wall
+  EXPECT_LT(max_base, kWallFront - 0.5);
+  EXPECT_FALSE(r.follower().walking());
+  EXPECT_GT(r.min_height, 0.8 * kNominalHeight);
+}
+
+TEST(TeleopLockstepWalkSafety, AWalkingMismatchIsSaidOnceSayingWhichEndWalks) {
+  {
+    // The robot walks, the station does not (its targets say walk_enabled false).
+    test::LogCapture log;
+    DrivenRobot r;
+    r.rig.run(0.5, [&](double) { r.rig.send(kEe, Eigen::Vector3d::Zero()); });
+    const std::vector<std::string> said = log.linesWith("walk:", spdlog::level::warn);
+    ASSERT_EQ(said.size(), 1u);
+    EXPECT_EQ(said[0],
+              "robot_server: walk: this robot walks (walk.enabled) but the operator station does "
+              "not: it holds x_d in its box about the base, so the robot does not walk after it");
+    EXPECT_TRUE(r.rig.server().wrench().walk_enabled);
+  }
+  {
+    // The station walks, the robot (the fixed-base arm) does not.
+    test::LogCapture log;
+    test::LockstepRig arm(test::serverSettingsFor(test::kArmUrdf));
+    arm.run(0.3, [&](double) {
+      tether_TeleopTarget m = arm.target(Eigen::Vector3d(0.5, 0.0, 0.4), Eigen::Vector3d::Zero());
+      m.walk_enabled = true;
+      m.base_velocity_robot[0] = 0.2;
+      arm.server().receiveTarget(m, arm.clock().now());
+    });
+    const std::vector<std::string> said = log.linesWith("walk:", spdlog::level::warn);
+    ASSERT_EQ(said.size(), 1u);
+    EXPECT_EQ(said[0],
+              "robot_server: walk: the operator station walks (walk.enabled) but this robot does "
+              "not: its target beyond safety.workspace_*_robot is clamped to the box, its base "
+              "command ignored");
+    EXPECT_FALSE(arm.server().wrench().walk_enabled);
+  }
+  {
+    // Both walk: nothing said.
+    test::LogCapture log;
+    DrivenRobot r;
+    r.rig.run(0.3);
+    r.drive(0.3, Eigen::Vector2d::Zero());
+    EXPECT_TRUE(log.linesWith("walk: this robot", spdlog::level::warn).empty());
+    EXPECT_TRUE(log.linesWith("walk: the operator station", spdlog::level::warn).empty());
+  }
 }
 
 }  // namespace
