@@ -207,14 +207,24 @@ void TeleopServer::followBase(double t, const AppliedTarget& target) {
 }
 
 bool TeleopServer::estopWaitsForFeet(double t) {
-  const bool waits = follower_ && follower_->walking() && !stop_engaged_ &&
-                     estop_.load(std::memory_order_acquire) &&
-                     settings_.safety.stop == StopBehaviour::kSafe;
+  // Braking from walk.speed, a lead time and a trot period are far within it.
+  constexpr double kMaxWait = 2.0;  // s
+  bool waits = follower_ && follower_->walking() && !stop_engaged_ &&
+               estop_.load(std::memory_order_acquire) &&
+               settings_.safety.stop == StopBehaviour::kSafe;
   if (waits && !estop_mid_walk_) {
+    estop_mid_walk_since_ = t;
     spdlog::warn(
         "robot_server: e-stop while walking at t {:.3f} s: the swing feet land on the next cycle "
         "boundary and the robot stands, then the safe stop",
         t);
+  }
+  if (waits && t - estop_mid_walk_since_ > kMaxWait) {
+    spdlog::error(
+        "robot_server: e-stop: the gait has not stopped {:.1f} s after the e-stop: the safe stop "
+        "now, walking",
+        kMaxWait);
+    waits = false;
   }
   estop_mid_walk_ = waits;
   return waits;

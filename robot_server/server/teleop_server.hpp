@@ -124,7 +124,7 @@ class TeleopServer {
   /// Walking: the operator's base command, or the halt on a hold (the link lost, an e-stop).
   void followBase(double t, const AppliedTarget& target);
   /// An e-stop engaged while the robot walks (safety.stop: safe): true until the feet are down
-  /// and the gait stopped; the safe stop engages after.
+  /// and the gait stopped (at most 2 s); the safe stop engages after.
   bool estopWaitsForFeet(double t);
   /// Once, when the operator's walk_enabled differs from this robot's walk.enabled.
   void sayWalkMismatch(const AppliedTarget& target);
@@ -173,7 +173,8 @@ class TeleopServer {
   // The tick's.
   bool fault_ = false;
   bool stop_engaged_ = false;    // the safe stop saw the e-stop engaged
-  bool estop_mid_walk_ = false;  // an e-stop waits for the gait to stop
+  bool estop_mid_walk_ = false;  // an e-stop waits for the gait to stop, since:
+  double estop_mid_walk_since_ = 0.0;
   bool said_walk_mismatch_ = false;
   TimeNs previous_tick_ = 0;  // clock time of the previous tick
   bool restart_from_robot_ = false;

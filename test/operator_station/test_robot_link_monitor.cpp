@@ -108,7 +108,7 @@ TEST(RobotLinkMonitor, OnlyARobotOfAnotherWireVersionThereIsRefusedAndNamed) {
   EXPECT_EQ(s.run(100 * kMs, 200 * kMs, true, true), RobotLinkState::kWireVersionRefused);
   // Without the refusal's details, the version is still said.
   s.refused_robot = nullptr;
-  EXPECT_NE(s.monitor.line(s.seen(200 * kMs)).find("another Tether wire version than 3: refused"),
+  EXPECT_NE(s.monitor.line(s.seen(200 * kMs)).find("another Tether wire version than 4: refused"),
             std::string::npos);
   // A current robot_server matched as well: the usual states (up: its samples arrive).
   s.matched = 1;

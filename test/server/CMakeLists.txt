@@ -87,3 +87,6 @@ tether_add_test(test_robot_port_rotation LABEL unit SOURCES test_robot_port_rota
 # The target governor on an operator's orientation: the angle and angular-speed limits (unit).
 tether_add_test(test_target_governor_orientation LABEL unit
   SOURCES test_target_governor_orientation.cpp DEPS tether_robot_server)
+# The governor's walking side: the base command only while followed, the configured obstacle.
+tether_add_test(test_target_governor_walk LABEL unit
+  SOURCES test_target_governor_walk.cpp DEPS tether_robot_server)
