@@ -2,6 +2,8 @@
 // walk.enabled and its base command (zero with the clutch released); a robot whose wrench says it
 // walks otherwise is said once, naming which end walks.
 
+#include <unistd.h>
+
 #include <fstream>
 #include <string>
 #include <vector>
