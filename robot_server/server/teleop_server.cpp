@@ -34,6 +34,19 @@ int jointCount(const RobotSetup& robot) {
   return nj;
 }
 
+/// The obstacle (safety.obstacle_*) grown by its margin and the base's footprint (its farthest
+/// nominal foot), horizontally: where the base's origin must not go; empty without an obstacle.
+Eigen::AlignedBox2d baseKeepOut(const SafetySettings& safety, const WalkModel& walk) {
+  if (!safety.obstacle_enabled) return {};
+  double footprint = 0.0;
+  for (int k = 0; k < walk.num_feet; ++k) {
+    footprint = std::max(footprint, walk.foot_offset[k].norm());
+  }
+  const double grow = safety.obstacle_margin_m + footprint;
+  return Eigen::AlignedBox2d(safety.obstacle_min_world.head<2>().array() - grow,
+                             safety.obstacle_max_world.head<2>().array() + grow);
+}
+
 }  // namespace
 
 TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interface, Clock& clock,
@@ -69,6 +82,7 @@ TeleopServer::TeleopServer(ServerSettings settings, RobotInterface& robot_interf
     for (const std::string& line : legged->adaptations) spdlog::info("robot_server: mpc: {}", line);
     if (legged->walk) {
       follower_ = std::make_unique<BaseFollower>(legged->walk, nsToSeconds(tick_period_));
+      base_keep_out_ = baseKeepOut(settings_.safety, legged->walk->model());
       estimator_.compensateToolInertia(settings_.walk.tool_inertia);
       spdlog::info(
           "robot_server: walk: on; the base follows a target beyond {:.2f} m of the arm's reach at "
@@ -203,6 +217,7 @@ void TeleopServer::followBase(double t, const AppliedTarget& target) {
   // shutdown. A released clutch holds x_d at the end effector, and the base settles under it.
   drive.halt =
       target.hold_reason != HoldReason::kNone && target.hold_reason != HoldReason::kClutchReleased;
+  drive.keep_out = base_keep_out_;
   follower_->update(t, base, measured.feet, target.state.x_d, target.state.v_d, drive);
 }
 

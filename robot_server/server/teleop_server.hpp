@@ -158,6 +158,7 @@ class TeleopServer {
   StateEstimator estimator_;
   PolicyReference reference_;
   std::unique_ptr<BaseFollower> follower_;  // walking (walk.enabled); null otherwise
+  Eigen::AlignedBox2d base_keep_out_;       // where the base must not walk (the obstacle)
   SafeStop safe_stop_;
   TargetGovernor governor_;
   TargetInbox inbox_;

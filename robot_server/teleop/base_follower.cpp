@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -35,6 +36,30 @@ double approach(double error, double rate, double max_rate, double acceleration,
   return rate + std::clamp(wanted - rate, -acceleration * dt, acceleration * dt);
 }
 
+/// p strictly inside the box (on its edge is outside: where the reference is held).
+bool within(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p) {
+  return (p.array() > box.min().array()).all() && (p.array() < box.max().array()).all();
+}
+
+/// The parameter in [0, 1] where the segment from p by d enters the box (0: p is in it), or
+/// infinity when it misses.
+double segmentEntry(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p,
+                    const Eigen::Vector2d& d) {
+  double enter = 0.0, leave = 1.0;
+  for (int i = 0; i < 2; ++i) {
+    if (d(i) == 0.0) {
+      if (p(i) < box.min()(i) || p(i) > box.max()(i)) return kInf;
+      continue;
+    }
+    double a = (box.min()(i) - p(i)) / d(i), b = (box.max()(i) - p(i)) / d(i);
+    if (a > b) std::swap(a, b);
+    enter = std::max(enter, a);
+    leave = std::min(leave, b);
+    if (enter > leave) return kInf;
+  }
+  return enter;
+}
+
 }  // namespace
 
 BaseFollower::BaseFollower(std::shared_ptr<WalkPlanBoard> board, double dt)
@@ -61,14 +86,18 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
   plan_.base_measured = base.pose;
   plan_.base_velocity = base.velocity;
   commanded_ = !drive.halt && !drive.command.isZero(0.0);
+  const Eigen::Vector2d previous_reference = plan_.base.pose.head<2>();
   if (drive.halt || commanded_) {
     if (!scheduleDrive(t, drive)) scheduleGait(t, base);
-    driveReference(t, base, commanded_ ? drive.command : Eigen::Vector3d::Zero());
+    driveReference(t, base, commanded_ ? drive.command : Eigen::Vector3d::Zero(), drive.keep_out);
   } else {
     aimGoal(x_d + settings_.preview_time * v_d);
+    // The goal short of the keep-out before the gait judges what is left to walk.
+    if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
     scheduleGait(t, base);
     moveReference(t, base);
   }
+  if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
   trackFeet(t, feet);
   board_->publish(plan_);
   return plan_;
@@ -136,6 +165,26 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   stopOnCycleBoundary(t);
 }
 
+void BaseFollower::keepOut(const Eigen::AlignedBox2d& keep_out,
+                           const Eigen::Vector2d& previous_reference) {
+  const auto entry = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& d) {
+    return segmentEntry(keep_out, p, d);
+  };
+  // A reference within it already (the obstacle configured about the robot) is not held: it may
+  // walk out.
+  if (within(keep_out, previous_reference)) return;
+  Eigen::Vector3d& ref = plan_.base.pose;
+  const Eigen::Vector2d to_goal = plan_.goal.head<2>() - previous_reference;
+  const double goal_entry = entry(previous_reference, to_goal);
+  if (goal_entry < kInf) plan_.goal.head<2>() = previous_reference + goal_entry * to_goal;
+  const Eigen::Vector2d step = ref.head<2>() - previous_reference;
+  const double step_entry = entry(previous_reference, step);
+  if (step_entry < kInf) {
+    ref.head<2>() = previous_reference + step_entry * step;
+    plan_.base.rate.head<2>().setZero();
+  }
+}
+
 void BaseFollower::stopOnCycleBoundary(double t) {
   GaitWindow& trot = plan_.trot;
   const double period = model_.gait->settings().period;
@@ -177,7 +226,8 @@ bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
 }
 
 void BaseFollower::driveReference(double t, const BaseMeasurement& base,
-                                  const Eigen::Vector3d& command) {
+                                  const Eigen::Vector3d& command,
+                                  const Eigen::AlignedBox2d& keep_out) {
   Eigen::Vector3d& ref = plan_.base.pose;
   Eigen::Vector3d& rate = plan_.base.rate;
   const bool stepping = walking_ && t >= plan_.trot.start && t < plan_.trot.stop;
@@ -190,6 +240,16 @@ void BaseFollower::driveReference(double t, const BaseMeasurement& base,
     const double lag =
         speed > 0.0 ? (ref.head<2>() - base.pose.head<2>()).dot(rate.head<2>()) / speed : 0.0;
     if (lag <= settings_.max_lag) wanted.head<2>() = v;
+    // Towards the keep-out, slow enough to stop at its edge.
+    const double v_norm = wanted.head<2>().norm();
+    if (!keep_out.isEmpty() && v_norm > 0.0 && !within(keep_out, ref.head<2>())) {
+      constexpr double kLook = 10.0;  // m
+      const double hit = segmentEntry(keep_out, ref.head<2>(), wanted.head<2>() / v_norm * kLook);
+      if (hit < kInf) {
+        wanted.head<2>() *=
+            std::min(1.0, brakingSpeed(hit * kLook, settings_.acceleration, dt_) / v_norm);
+      }
+    }
     wanted.z() = std::clamp(command.z(), -settings_.yaw_rate, settings_.yaw_rate);
   }
   Eigen::Vector2d change = wanted.head<2>() - rate.head<2>();

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "robot_server/teleop/walk_plan.hpp"
 
@@ -27,6 +28,10 @@ struct BaseDrive {
   /// Stand as soon as the feet allow (the link lost, an e-stop, the shutdown): the reference
   /// brakes to rest, the trot stops on the next cycle boundary, no walk starts.
   bool halt = false;
+  /// Where the base's origin must not go (F_w, horizontal; empty: anywhere): an obstacle grown by
+  /// the base's footprint. The goal is cut where the line from the reference enters it, and the
+  /// reference never enters it.
+  Eigen::AlignedBox2d keep_out;
 };
 
 class BaseFollower {
@@ -60,7 +65,11 @@ class BaseFollower {
   bool scheduleDrive(double t, const BaseDrive& drive);
   void moveReference(double t, const BaseMeasurement& base);
   /// The reference at the command's velocity in F_r (zero: braking to rest), rate limited.
-  void driveReference(double t, const BaseMeasurement& base, const Eigen::Vector3d& command);
+  /// Towards keep_out, slow enough to stop at its edge.
+  void driveReference(double t, const BaseMeasurement& base, const Eigen::Vector3d& command,
+                      const Eigen::AlignedBox2d& keep_out);
+  /// The goal and the reference kept out of drive.keep_out.
+  void keepOut(const Eigen::AlignedBox2d& keep_out, const Eigen::Vector2d& previous_reference);
   /// The trot's stop on the first cycle boundary a lead time ahead (every foot down from then).
   void stopOnCycleBoundary(double t);
   void trackFeet(double t, const Eigen::Matrix3Xd& feet);

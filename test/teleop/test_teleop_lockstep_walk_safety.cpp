@@ -218,6 +218,42 @@ TEST(TeleopLockstepWalkSafety, DrivenAtAWallNeitherTheHandNorTheBaseGoesThroughI
   EXPECT_GT(r.min_height, 0.8 * kNominalHeight);
 }
 
+TEST(TeleopLockstepWalkSafety, DrivenBackwardsAtAWallBehindNoFootGoesThroughIt) {
+  // A wall 1.4 m behind the base (x in [-1.6, -1.4] m), reversed into at 0.3 m/s for 7 s: the
+  // hand's target, ahead of the base, does not reach it; the base's reference brakes and stops
+  // short of it by the footprint and the margin.
+  constexpr double kWallBack = -1.4;
+  DrivenRobot r([=](ServerSettings& s) {
+    s.safety.obstacle_enabled = true;
+    s.safety.obstacle_min_world = Eigen::Vector3d(kWallBack - 0.2, -3.0, 0.0);
+    s.safety.obstacle_max_world = Eigen::Vector3d(kWallBack, 3.0, 2.0);
+    s.safety.obstacle_margin_m = 0.05;
+  });
+  r.rig.run(0.5);
+  const std::vector<std::string>& feet = r.rig.world().settings().foot_links;
+  double min_foot = 1e9, min_base = 1e9;
+  const auto look = [&] {
+    for (const std::string& foot : feet) {
+      min_foot = std::min(min_foot, r.rig.world().linkPose(foot).translation.x());
+    }
+    min_base = std::min(min_base, r.base().x());
+  };
+  r.drive(7.0, Eigen::Vector2d(-0.3, 0.0), look);
+  r.drive(4.0, Eigen::Vector2d::Zero(), look);  // the base settles at the edge, then stands
+  std::printf(
+      "reversed at a wall at x %.2f m: the base down to %.4f m, the feet to %.4f m; the station's "
+      "target at %.2f m\n",
+      kWallBack, min_base, min_foot, r.x_d.x());
+  EXPECT_LT(r.x_d.x() - kEe.x(), kWallBack - 0.2);  // the operator's base would be through it
+  // No foot through the wall, the base's origin held off by its footprint (the farthest nominal
+  // foot, 0.38 m, and the margin); it went up to it. Afterwards the target, left behind the base
+  // as the station moved it, turns the robot around there (the feet sweep its footprint).
+  EXPECT_GT(min_foot, kWallBack);
+  EXPECT_GT(min_base, kWallBack + 0.4);
+  EXPECT_LT(min_base, kWallBack + 0.5);
+  EXPECT_GT(r.min_height, 0.8 * kNominalHeight);
+}
+
 TEST(TeleopLockstepWalkSafety, AWalkingMismatchIsSaidOnceSayingWhichEndWalks) {
   {
     // The robot walks, the station does not (its targets say walk_enabled false).
