@@ -1,9 +1,9 @@
 #pragma once
 // The base follows the target: each WBC tick, when x_d leaves the arm's comfortable reach, a goal
 // pose for the base that brings it back (facing a target off its heading, turning in place for one
-// behind), a velocity- and acceleration-limited base reference towards it, the trot started when
-// the base must move and stopped on a cycle boundary once it has arrived; published as the walk
-// plan.
+// behind), a velocity- and acceleration-limited base reference towards it (or at the operator's
+// base command while there is one), the trot started when the base must move and stopped on a
+// cycle boundary once it has arrived or is halted; published as the walk plan.
 
 #include <cstdint>
 #include <memory>
