@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -35,6 +36,30 @@ double approach(double error, double rate, double max_rate, double acceleration,
   return rate + std::clamp(wanted - rate, -acceleration * dt, acceleration * dt);
 }
 
+/// p strictly inside the box (on its edge is outside: where the reference is held).
+bool within(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p) {
+  return (p.array() > box.min().array()).all() && (p.array() < box.max().array()).all();
+}
+
+/// The parameter in [0, 1] where the segment from p by d enters the box (0: p is in it), or
+/// infinity when it misses.
+double segmentEntry(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p,
+                    const Eigen::Vector2d& d) {
+  double enter = 0.0, leave = 1.0;
+  for (int i = 0; i < 2; ++i) {
+    if (d(i) == 0.0) {
+      if (p(i) < box.min()(i) || p(i) > box.max()(i)) return kInf;
+      continue;
+    }
+    double a = (box.min()(i) - p(i)) / d(i), b = (box.max()(i) - p(i)) / d(i);
+    if (a > b) std::swap(a, b);
+    enter = std::max(enter, a);
+    leave = std::min(leave, b);
+    if (enter > leave) return kInf;
+  }
+  return enter;
+}
+
 }  // namespace
 
 BaseFollower::BaseFollower(std::shared_ptr<WalkPlanBoard> board, double dt)
@@ -43,12 +68,13 @@ BaseFollower::BaseFollower(std::shared_ptr<WalkPlanBoard> board, double dt)
 void BaseFollower::reset() {
   started_ = false;
   walking_ = false;
+  driven_this_walk_ = false;
   plan_.trot = GaitWindow{kInf};
 }
 
 const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
                                      const Eigen::Matrix3Xd& feet, const Eigen::Vector3d& x_d,
-                                     const Eigen::Vector3d& v_d) {
+                                     const Eigen::Vector3d& v_d, const BaseDrive& drive) {
   if (!started_) {
     started_ = true;
     plan_.base.pose = base.pose;
@@ -59,9 +85,19 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
   plan_.t = t;
   plan_.base_measured = base.pose;
   plan_.base_velocity = base.velocity;
-  aimGoal(x_d + settings_.preview_time * v_d);
-  scheduleGait(t, base);
-  moveReference(t, base);
+  commanded_ = !drive.halt && !drive.command.isZero(0.0);
+  const Eigen::Vector2d previous_reference = plan_.base.pose.head<2>();
+  if (drive.halt || commanded_) {
+    if (!scheduleDrive(t, drive)) scheduleGait(t, base);
+    driveReference(t, base, commanded_ ? drive.command : Eigen::Vector3d::Zero(), drive.keep_out);
+  } else {
+    aimGoal(x_d + settings_.preview_time * v_d);
+    // The goal short of the keep-out before the gait judges what is left to walk.
+    if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
+    scheduleGait(t, base);
+    moveReference(t, base);
+  }
+  if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
   trackFeet(t, feet);
   board_->publish(plan_);
   return plan_;
@@ -77,7 +113,9 @@ void BaseFollower::aimGoal(const Eigen::Vector3d& x_d) {
   const Eigen::Vector3d& ref = plan_.base.pose;
   const Eigen::Vector2d from_base = planar(ref.z()).transpose() * (target - ref.head<2>());
   double yaw = goal.z();
-  if (from_base.norm() > kMinBearingRange) {
+  // After the operator drove the base this walk, the heading is the operator's: the base settles
+  // under the target without turning to it.
+  if (from_base.norm() > kMinBearingRange && !driven_this_walk_) {
     const double bearing = std::atan2(from_base.y(), from_base.x());
     const double heading = ref.z() + bearing;
     if (std::abs(std::remainder(heading - goal.z(), 2.0 * M_PI)) > settings_.face_bearing) {
@@ -94,7 +132,6 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   const double yaw_error = std::abs(plan_.goal.z() - ref.z());
   const bool must_move = distance > settings_.start_distance || yaw_error > kStartYaw;
   GaitWindow& trot = plan_.trot;
-  const double period = model_.gait->settings().period;
   if (!walking_) {
     if (!must_move) return;
     walking_ = true;
@@ -109,6 +146,7 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   if (trot.stop < kInf) {  // stopping
     if (t >= trot.stop) {
       walking_ = false;
+      driven_this_walk_ = false;
       trot = GaitWindow{kInf};
       spdlog::info("robot_server: walk: standing at ({:.2f}, {:.2f}, yaw {:.2f})", base.pose.x(),
                    base.pose.y(), base.pose.z());
@@ -124,9 +162,104 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
       distance < settings_.arrive_distance && yaw_error < kArriveYaw && at_rest;
   if (!reference_arrived) return;
   if (lag > kArriveLag && t - at_rest_since_ < kSettleTime) return;
-  // The next cycle boundary at least a lead time ahead: every foot down from then on.
+  stopOnCycleBoundary(t);
+}
+
+void BaseFollower::keepOut(const Eigen::AlignedBox2d& keep_out,
+                           const Eigen::Vector2d& previous_reference) {
+  const auto entry = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& d) {
+    return segmentEntry(keep_out, p, d);
+  };
+  // A reference within it already (the obstacle configured about the robot) is not held: it may
+  // walk out.
+  if (within(keep_out, previous_reference)) return;
+  Eigen::Vector3d& ref = plan_.base.pose;
+  const Eigen::Vector2d to_goal = plan_.goal.head<2>() - previous_reference;
+  const double goal_entry = entry(previous_reference, to_goal);
+  if (goal_entry < kInf) plan_.goal.head<2>() = previous_reference + goal_entry * to_goal;
+  const Eigen::Vector2d step = ref.head<2>() - previous_reference;
+  const double step_entry = entry(previous_reference, step);
+  if (step_entry < kInf) {
+    ref.head<2>() = previous_reference + step_entry * step;
+    plan_.base.rate.head<2>().setZero();
+  }
+}
+
+void BaseFollower::stopOnCycleBoundary(double t) {
+  GaitWindow& trot = plan_.trot;
+  const double period = model_.gait->settings().period;
   const double cycles = std::ceil((t + settings_.lead_time - trot.start) / period);
-  trot.stop = trot.start + std::max(1.0, cycles) * period;
+  trot.stop = std::min(trot.stop, trot.start + std::max(1.0, cycles) * period);
+}
+
+bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
+  GaitWindow& trot = plan_.trot;
+  if (commanded_) {
+    const Eigen::Vector3d& c = drive.command;
+    if (!walking_) {
+      walking_ = true;
+      ++walks_started_;
+      trot = GaitWindow{t + settings_.lead_time};
+      spdlog::info(
+          "robot_server: walk: the operator drives the base at ({:.2f}, {:.2f}) m/s, {:.2f} rad/s "
+          "(F_r); trotting",
+          c.x(), c.y(), c.z());
+    } else if (trot.stop < kInf && trot.stop > t + settings_.lead_time) {
+      trot.stop = kInf;  // driven again before the stop came
+    }
+    driven_this_walk_ = true;
+    at_rest_since_ = t;
+    return true;
+  }
+  // Halted.
+  if (!walking_) return true;
+  if (t < trot.start) {  // scheduled, no foot lifted yet: the start is cancelled
+    walking_ = false;
+    driven_this_walk_ = false;
+    trot = GaitWindow{kInf};
+    spdlog::info("robot_server: walk: halted before the first step; standing");
+    return true;
+  }
+  if (plan_.base.rate.isZero(0.0)) stopOnCycleBoundary(t);
+  // The stop itself (and its line) as the gait's own schedule has it.
+  return trot.stop >= kInf;
+}
+
+void BaseFollower::driveReference(double t, const BaseMeasurement& base,
+                                  const Eigen::Vector3d& command,
+                                  const Eigen::AlignedBox2d& keep_out) {
+  Eigen::Vector3d& ref = plan_.base.pose;
+  Eigen::Vector3d& rate = plan_.base.rate;
+  const bool stepping = walking_ && t >= plan_.trot.start && t < plan_.trot.stop;
+  Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
+  if (stepping) {
+    Eigen::Vector2d v = planar(base.pose.z()) * command.head<2>();  // F_r -> F_w
+    if (v.norm() > settings_.speed) v *= settings_.speed / v.norm();
+    // The reference waits while the base lags farther behind it along the motion.
+    const double speed = rate.head<2>().norm();
+    const double lag =
+        speed > 0.0 ? (ref.head<2>() - base.pose.head<2>()).dot(rate.head<2>()) / speed : 0.0;
+    if (lag <= settings_.max_lag) wanted.head<2>() = v;
+    // Towards the keep-out, slow enough to stop at its edge.
+    const double v_norm = wanted.head<2>().norm();
+    if (!keep_out.isEmpty() && v_norm > 0.0 && !within(keep_out, ref.head<2>())) {
+      constexpr double kLook = 10.0;  // m
+      const double hit = segmentEntry(keep_out, ref.head<2>(), wanted.head<2>() / v_norm * kLook);
+      if (hit < kInf) {
+        wanted.head<2>() *=
+            std::min(1.0, brakingSpeed(hit * kLook, settings_.acceleration, dt_) / v_norm);
+      }
+    }
+    wanted.z() = std::clamp(command.z(), -settings_.yaw_rate, settings_.yaw_rate);
+  }
+  Eigen::Vector2d change = wanted.head<2>() - rate.head<2>();
+  const double max_change = settings_.acceleration * dt_;
+  if (change.norm() > max_change) change *= max_change / change.norm();
+  rate.head<2>() += change;
+  const double max_yaw_change = settings_.yaw_acceleration * dt_;
+  rate.z() += std::clamp(wanted.z() - rate.z(), -max_yaw_change, max_yaw_change);
+  ref += rate * dt_;
+  plan_.goal = ref;  // when the command ends, the target's goal takes over from here
 }
 
 void BaseFollower::moveReference(double t, const BaseMeasurement& base) {
