@@ -25,6 +25,26 @@ double tGoal(const ContactTaskGeometry& g) {
 
 }  // namespace
 
+SeededPush seededPush(const ExperimentOptions& options, const WorldConfig& config, Random& rng,
+                      std::uint64_t seed) {
+  SeededPush out{config.op.push, options.human_arm ? humanArmHand(seed) : config.op.hand};
+  if (options.contact_approach_speed_m_s > 0)
+    out.push.approach_speed_m_s = options.contact_approach_speed_m_s;
+  out.push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
+  out.push.target_force_n *= 0.8 + 0.4 * rng.uniform();
+  out.hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
+  return out;
+}
+
+void placeBlock(WorldConfig& config, const ContactScene& scene, double face_x) {
+  const Eigen::Vector3d ee0 = nominalEndEffector(config.sim);
+  config.sim.block_enabled = true;
+  config.sim.block.size = scene.size;
+  config.sim.block.position_world =
+      Eigen::Vector3d(face_x + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
+  config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
+}
+
 void placeOnFace(ContactTaskGeometry& g, const ExperimentWorld& w, double face_x, double scale,
                  const Eigen::Matrix3d& R_rh, const PushParameters& push,
                  const HandParameters& hand) {

@@ -10,6 +10,7 @@
 #include "experiments/experiments.hpp"
 #include "operator_station/human/human_operator.hpp"
 #include "operator_station/human/intended_trajectory.hpp"
+#include "protocol/random.hpp"
 
 namespace tether {
 
@@ -29,6 +30,20 @@ struct ContactTaskGeometry {
 void placeOnFace(ContactTaskGeometry& g, const ExperimentWorld& w, double face_x, double scale,
                  const Eigen::Matrix3d& R_rh, const PushParameters& push,
                  const HandParameters& hand);
+
+/// The contact trials' seeded push and hand, drawn from rng in this order after the gap: the
+/// approach speed (options' when set, else the config's push) and the target force, each by
+/// +-20 %, and the hand (a person's arm with the seed's grip under options.human_arm, else the
+/// config's) stiffer or softer by up to 10 %.
+struct SeededPush {
+  PushParameters push;
+  HandParameters hand;
+};
+SeededPush seededPush(const ExperimentOptions& options, const WorldConfig& config, Random& rng,
+                      std::uint64_t seed);
+/// The contact scene's block in config's world, upright, its face at x = face_x (F_w), centred
+/// on the settled end effector's y and standing on the ground.
+void placeBlock(WorldConfig& config, const ContactScene& scene, double face_x);
 
 /// The waypoints of the hand's intended position (t, F_h), ending at 60 s.
 std::vector<SampledTrajectory::Point> contactTaskPoints(ContactTask task,

@@ -335,18 +335,8 @@ ContactTrial runContactTrial(const ExperimentOptions& options, ControllerMode mo
   Random rng(seed, 7);
   const double gap = scene.gap_m + 0.02 * (rng.uniform() - 0.5);
   const Eigen::Vector3d ee0 = nominalEndEffector(config.sim);
-  config.sim.block_enabled = true;
-  config.sim.block.size = scene.size;
-  config.sim.block.position_world =
-      Eigen::Vector3d(ee0.x() + gap + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
-  config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
-  PushParameters push = config.op.push;
-  if (options.contact_approach_speed_m_s > 0)
-    push.approach_speed_m_s = options.contact_approach_speed_m_s;
-  push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
-  push.target_force_n *= 0.8 + 0.4 * rng.uniform();
-  HandParameters hand = options.human_arm ? humanArmHand(seed) : config.op.hand;
-  hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
+  placeBlock(config, scene, ee0.x() + gap);
+  const auto [push, hand] = seededPush(options, config, rng, seed);
   const ContactTask task = options.contact_push == ContactPush::kIntoSurface
                                ? options.contact_task
                                : ContactTask::kSteadyPush;

@@ -93,19 +93,9 @@ TwistTrial runTwistTrial(const ExperimentOptions& options, ControllerMode mode,
   const ContactScene scene;
   const double gap = scene.gap_m + 0.02 * (rng.uniform() - 0.5);
   const Eigen::Vector3d ee0 = nominalEndEffector(config.sim);
-  config.sim.block_enabled = true;
-  config.sim.block.size = scene.size;
-  config.sim.block.position_world =
-      Eigen::Vector3d(ee0.x() + gap + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
-  config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
+  placeBlock(config, scene, ee0.x() + gap);
   config.sim.block.friction = kBlockFriction;
-  PushParameters push = config.op.push;
-  if (options.contact_approach_speed_m_s > 0)
-    push.approach_speed_m_s = options.contact_approach_speed_m_s;
-  push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
-  push.target_force_n *= 0.8 + 0.4 * rng.uniform();
-  HandParameters hand = options.human_arm ? humanArmHand(seed) : config.op.hand;
-  hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
+  const auto [push, hand] = seededPush(options, config, rng, seed);
   TwistParameters twist;
   twist.rate_rad_s = kTwistRate * (0.8 + 0.4 * rng.uniform());
   twist.axis = Eigen::Vector3d::UnitZ();  // a yaw of the handle

@@ -75,22 +75,12 @@ WalkAndPushTrial runWalkAndPushTrial(const ExperimentOptions& options, Controlle
   // The contact trials' seeded variations: the gap, the push's speed and force, the hand.
   Random rng(seed, 7);
   const double gap = kGap + 0.02 * (rng.uniform() - 0.5);
-  PushParameters push = config.op.push;
-  if (options.contact_approach_speed_m_s > 0)
-    push.approach_speed_m_s = options.contact_approach_speed_m_s;
-  push.approach_speed_m_s *= 0.8 + 0.4 * rng.uniform();
-  push.target_force_n *= 0.8 + 0.4 * rng.uniform();
-  HandParameters hand = options.human_arm ? humanArmHand(seed) : config.op.hand;
-  hand.stiffness_n_per_m *= 0.9 + 0.2 * rng.uniform();
+  const auto [push, hand] = seededPush(options, config, rng, seed);
 
   const ContactScene scene;
   const Eigen::Vector3d ee0 = nominalEndEffector(config.sim);
   const double face_x = ee0.x() + walk_m + gap;
-  config.sim.block_enabled = true;
-  config.sim.block.size = scene.size;
-  config.sim.block.position_world =
-      Eigen::Vector3d(face_x + 0.5 * scene.size.x(), ee0.y(), 0.5 * scene.size.z());
-  config.sim.block.euler_zyx = Eigen::Vector3d::Zero();
+  placeBlock(config, scene, face_x);
 
   // Strokes of at most kMaxStroke of hand, as many as carry the target walk_m towards the face.
   const double scale = config.op.loop.coupling.scale;

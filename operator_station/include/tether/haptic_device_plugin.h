@@ -74,8 +74,8 @@ typedef const tether_haptic_plugin_v1* (*tether_haptic_plugin_v1_entry_fn)(void)
 /* Version 2: version 1's fields, and the handle's orientation and the torque. */
 typedef struct tether_haptic_specs_v2 {
   tether_haptic_specs base;
-  double max_torque_nm;         /* continuous torque the device can render (0: none) */
-  int32_t renders_torque;       /* 0 or 1: command_wrench's torque reaches the handle */
+  double max_torque_nm;   /* continuous torque the device can render (0: none) */
+  int32_t renders_torque; /* 0 or 1: command_wrench's torque reaches the handle */
 } tether_haptic_specs_v2;
 
 typedef struct tether_haptic_state_v2 {
