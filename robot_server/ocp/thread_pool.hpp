@@ -1,7 +1,8 @@
 #pragma once
 // A small fixed pool of std::threads for the solver's parallel loops. The calling thread takes part
-// as worker 0. Work is split into one contiguous index range per worker, so which thread computes
-// an index never changes the result.
+// as worker 0, and the workers take its nice value for its work (the MPC thread's, above
+// background work). Work is split into one contiguous index range per worker, so which thread
+// computes an index never changes the result.
 
 #include <condition_variable>
 #include <cstdint>
@@ -37,6 +38,7 @@ class ThreadPool {
   std::condition_variable done_;
   const std::function<void(int, int, int)>* body_ = nullptr;
   int count_ = 0;
+  int caller_nice_ = 0;  // the caller's nice value at the newest parallelFor
   std::uint64_t generation_ = 0;
   int pending_ = 0;
   bool stop_ = false;

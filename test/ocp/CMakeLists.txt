@@ -1,6 +1,6 @@
 # The optimal control problem and solver (robot_server/ocp); test_systems.hpp serves test/mpc too.
 tether_add_test(test_ocp LABEL unit
-  SOURCES test_problem_terms.cpp test_lqr.cpp test_nonlinear.cpp
+  SOURCES test_problem_terms.cpp test_lqr.cpp test_nonlinear.cpp test_thread_pool.cpp
   DEPS tether_robot_server)
 
 # Tests that count heap allocations: malloc/calloc/realloc are wrapped at link time.
