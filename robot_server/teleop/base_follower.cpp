@@ -87,9 +87,21 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
   plan_.base_velocity = base.velocity;
   commanded_ = !drive.halt && !drive.command.isZero(0.0);
   const Eigen::Vector2d previous_reference = plan_.base.pose.head<2>();
-  if (drive.halt || commanded_) {
+  if (drive.halt) {
     if (!scheduleDrive(t, drive)) scheduleGait(t, base);
-    driveReference(t, base, commanded_ ? drive.command : Eigen::Vector3d::Zero(), drive.keep_out);
+    brakeReference();
+  } else if (commanded_) {
+    // Driven: the gait at once, and the heading and the yaw rate the operator's (the goal's
+    // heading turns at the commanded rate, the reference's after it). The translation
+    // follows where the target will be, which the station carries with the command (its
+    // velocity in v_d): the base then leads the hand as when it follows the target, where
+    // integrating the command alone left it as far behind as it lagged its reference.
+    scheduleDrive(t, drive);
+    const double yaw_rate = std::clamp(drive.command.z(), -settings_.yaw_rate, settings_.yaw_rate);
+    plan_.goal.z() += yaw_rate * dt_;
+    aimGoal(x_d + settings_.preview_time * v_d);
+    if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
+    moveReference(t, base);
   } else {
     aimGoal(x_d + settings_.preview_time * v_d);
     // The goal short of the keep-out before the gait judges what is left to walk.
@@ -225,41 +237,16 @@ bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
   return trot.stop >= kInf;
 }
 
-void BaseFollower::driveReference(double t, const BaseMeasurement& base,
-                                  const Eigen::Vector3d& command,
-                                  const Eigen::AlignedBox2d& keep_out) {
-  Eigen::Vector3d& ref = plan_.base.pose;
+void BaseFollower::brakeReference() {
   Eigen::Vector3d& rate = plan_.base.rate;
-  const bool stepping = walking_ && t >= plan_.trot.start && t < plan_.trot.stop;
-  Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
-  if (stepping) {
-    Eigen::Vector2d v = planar(base.pose.z()) * command.head<2>();  // F_r -> F_w
-    if (v.norm() > settings_.speed) v *= settings_.speed / v.norm();
-    // The reference waits while the base lags farther behind it along the motion.
-    const double speed = rate.head<2>().norm();
-    const double lag =
-        speed > 0.0 ? (ref.head<2>() - base.pose.head<2>()).dot(rate.head<2>()) / speed : 0.0;
-    if (lag <= settings_.max_lag) wanted.head<2>() = v;
-    // Towards the keep-out, slow enough to stop at its edge.
-    const double v_norm = wanted.head<2>().norm();
-    if (!keep_out.isEmpty() && v_norm > 0.0 && !within(keep_out, ref.head<2>())) {
-      constexpr double kLook = 10.0;  // m
-      const double hit = segmentEntry(keep_out, ref.head<2>(), wanted.head<2>() / v_norm * kLook);
-      if (hit < kInf) {
-        wanted.head<2>() *=
-            std::min(1.0, brakingSpeed(hit * kLook, settings_.acceleration, dt_) / v_norm);
-      }
-    }
-    wanted.z() = std::clamp(command.z(), -settings_.yaw_rate, settings_.yaw_rate);
-  }
-  Eigen::Vector2d change = wanted.head<2>() - rate.head<2>();
+  Eigen::Vector2d change = -rate.head<2>();
   const double max_change = settings_.acceleration * dt_;
   if (change.norm() > max_change) change *= max_change / change.norm();
   rate.head<2>() += change;
   const double max_yaw_change = settings_.yaw_acceleration * dt_;
-  rate.z() += std::clamp(wanted.z() - rate.z(), -max_yaw_change, max_yaw_change);
-  ref += rate * dt_;
-  plan_.goal = ref;  // when the command ends, the target's goal takes over from here
+  rate.z() += std::clamp(-rate.z(), -max_yaw_change, max_yaw_change);
+  plan_.base.pose += rate * dt_;
+  plan_.goal = plan_.base.pose;  // when the halt ends, the target's goal takes over from here
 }
 
 void BaseFollower::moveReference(double t, const BaseMeasurement& base) {

@@ -1,9 +1,10 @@
 #pragma once
 // The base follows the target: each WBC tick, when x_d leaves the arm's comfortable reach, a goal
 // pose for the base that brings it back (facing a target off its heading, turning in place for one
-// behind), a velocity- and acceleration-limited base reference towards it (or at the operator's
-// base command while there is one), the trot started when the base must move and stopped on a
-// cycle boundary once it has arrived or is halted; published as the walk plan.
+// behind), a velocity- and acceleration-limited base reference towards it (the operator's base
+// command, while there is one, starting the trot at once and giving the heading and the yaw rate),
+// the trot started when the base must move and stopped on a cycle boundary once it has arrived or
+// is halted; published as the walk plan.
 
 #include <cstdint>
 #include <memory>
@@ -41,9 +42,10 @@ class BaseFollower {
 
   /// One tick at t: the goal from the target (x_d, v_d in F_w: where it will be a preview time
   /// on), the reference one tick on, the gait's window, the feet's lift-off positions (feet:
-  /// measured, 3 x num_feet); publishes the plan. drive: the operator's base command, which moves
-  /// the reference at the commanded velocity (within walk.speed, walk.yaw_rate and their
-  /// accelerations) while it is not zero, or the halt.
+  /// measured, 3 x num_feet); publishes the plan. drive: the operator's base command, which while
+  /// it is not zero starts the trot at once, keeps the heading the operator's and turns it at the
+  /// commanded yaw rate (within walk.yaw_rate), the translation following the target the station
+  /// carries with the command; or the halt.
   const WalkPlan& update(double t, const BaseMeasurement& base, const Eigen::Matrix3Xd& feet,
                          const Eigen::Vector3d& x_d, const Eigen::Vector3d& v_d,
                          const BaseDrive& drive = {});
@@ -64,10 +66,8 @@ class BaseFollower {
   /// boundary once the halted reference is at rest. True when it decided this tick's gait.
   bool scheduleDrive(double t, const BaseDrive& drive);
   void moveReference(double t, const BaseMeasurement& base);
-  /// The reference at the command's velocity in F_r (zero: braking to rest), rate limited.
-  /// Towards keep_out, slow enough to stop at its edge.
-  void driveReference(double t, const BaseMeasurement& base, const Eigen::Vector3d& command,
-                      const Eigen::AlignedBox2d& keep_out);
+  /// Halted: the reference braked to rest at the walk's accelerations, the goal riding with it.
+  void brakeReference();
   /// The goal and the reference kept out of drive.keep_out.
   void keepOut(const Eigen::AlignedBox2d& keep_out, const Eigen::Vector2d& previous_reference);
   /// The trot's stop on the first cycle boundary a lead time ahead (every foot down from then).

@@ -1,7 +1,8 @@
 // The base follower driven by the operator's base command (wire version 4) and halted by a hold:
-// the reference moves at the commanded velocity at once (the ramp's closed form), the base keeps
-// the hand at the target the station moved, the gait stops on a cycle boundary when the command
-// ends, and a halt brakes the reference to rest and stands the robot on the next boundary.
+// the command starts the gait at once and turns the base at its yaw rate, the base goes where
+// the target the station moves with the command needs it, the gait stops on a cycle boundary when
+// the command ends, and a halt brakes the reference to rest and stands the robot on the next
+// boundary.
 
 #include <cmath>
 #include <cstdio>
@@ -69,40 +70,38 @@ struct DriveRun {
   }
 };
 
-TEST(BaseDrive, TheCommandMovesTheReferenceAtOnceAtItsVelocityRampedByTheAcceleration) {
+TEST(BaseDrive, TheCommandStartsTheGaitAtOnceAndTurnsTheBaseAtItsYawRate) {
   const WalkSettings& w = walkSettings();
+  // A command with the target left where it is (no station carrying it): the gait starts at
+  // once, and the base stays under the target, which is where it must be.
   DriveRun r;
-  const double v = 0.3;
-  r.run(kDt, Eigen::Vector3d(v, 0.0, 0.0), Eigen::Vector3d::Zero());
+  r.run(kDt, Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector3d::Zero());
   EXPECT_TRUE(r.follower.walking());
   EXPECT_TRUE(r.follower.commanded());
   EXPECT_NEAR(r.follower.plan().trot.start, 1.0 + w.lead_time, 1e-12);
-  r.run(2.0 - kDt, Eigen::Vector3d(v, 0.0, 0.0), Eigen::Vector3d::Zero());
-  // Still during the lead time, ramped at w.acceleration from the trot's start, then at v:
-  // x(T) = v (T - lead) - v^2 / (2 a), to a tick's step of the ramp.
-  const double T = r.t - 1.0;
-  const double expected = v * (T - w.lead_time) - v * v / (2.0 * w.acceleration);
-  EXPECT_NEAR(r.base.pose.x(), expected, v * kDt);
-  EXPECT_NEAR(r.base.pose.y(), 0.0, 1e-12);
-  EXPECT_NEAR(r.follower.plan().base.rate.x(), v, 1e-12);
-  // A command in F_r turned 90 degrees left goes along +y in F_w; beyond walk.speed it is capped.
-  DriveRun turned;
-  turned.base.pose.z() = M_PI / 2.0;
-  turned.run(2.0, Eigen::Vector3d(1.0, 0.0, 0.0), Eigen::Vector3d::Zero());
-  EXPECT_NEAR(turned.follower.plan().base.rate.head<2>().norm(), w.speed, 1e-12);
-  EXPECT_NEAR(turned.follower.plan().base.rate.x(), 0.0, 1e-12);
-  EXPECT_GT(turned.base.pose.y(), 0.5);
-  // A yaw rate turns the reference at it.
+  r.run(2.0 - kDt, Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(r.base.pose.head<2>().norm(), 0.0, 1e-12);
+  // A yaw rate turns the goal's heading at it from the first tick, and the reference follows at
+  // the same rate once it has caught up (ramped at w.yaw_acceleration from the trot's start).
+  const double yaw_rate = 0.4;
   DriveRun yawing;
-  yawing.run(2.0, Eigen::Vector3d(0.0, 0.0, 0.4), Eigen::Vector3d::Zero());
-  const double T_yaw = yawing.t - 1.0;
-  const double yaw = 0.4 * (T_yaw - w.lead_time) - 0.4 * 0.4 / (2.0 * w.yaw_acceleration);
-  EXPECT_NEAR(yawing.base.pose.z(), yaw, 0.4 * kDt);
+  yawing.run(3.0, Eigen::Vector3d(0.0, 0.0, yaw_rate), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(yawing.follower.plan().goal.z(), yaw_rate * 3.0, yaw_rate * kDt);
+  EXPECT_NEAR(yawing.follower.plan().base.rate.z(), yaw_rate, 2e-3 * yaw_rate);  // discrete ramp
+  // Behind the goal by no more than the lead time's turn and the ramp's.
+  const double behind = yawing.follower.plan().goal.z() - yawing.base.pose.z();
+  EXPECT_GT(behind, 0.0);
+  EXPECT_LT(behind, yaw_rate * w.lead_time + yaw_rate * yaw_rate / w.yaw_acceleration);
+  // Beyond walk.yaw_rate it is capped.
+  DriveRun fast;
+  fast.run(3.0, Eigen::Vector3d(0.0, 0.0, 5.0), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(fast.follower.plan().base.rate.z(), w.yaw_rate, 1e-9);
 }
 
 TEST(BaseDrive, DrivenTheBaseKeepsTheHandAtTheMovedTargetAndStandsUnderItAfter) {
-  // The station commands 0.3 m/s and moves the target with it; 1.5 s on, the driven base is
-  // behind the target's motion by the lead time's and the ramp's distance, no more.
+  // The station commands 0.3 m/s and moves the target with it; 1.5 s on, the driven base is where
+  // the target's motion needs it, as when it follows the target alone (integrating the command
+  // alone left it behind by the lead time's and the ramp's distance, v lead + v^2 / 2a = 9 cm).
   const Eigen::Vector3d v(0.3, 0.0, 0.0);
   DriveRun driven, following;
   const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
@@ -110,9 +109,11 @@ TEST(BaseDrive, DrivenTheBaseKeepsTheHandAtTheMovedTargetAndStandsUnderItAfter) 
   following.run(1.5, Eigen::Vector3d::Zero(), v);
   const double driven_lag = driven.x_d.x() - ee.x() - driven.base.pose.x();
   const double following_lag = following.x_d.x() - ee.x() - following.base.pose.x();
-  // Driven: the lead time and the ramp, v lead + v^2 / 2a = 0.045 + 0.045 m.
   const WalkSettings& w = walkSettings();
-  EXPECT_NEAR(driven_lag, v.x() * w.lead_time + v.x() * v.x() / (2.0 * w.acceleration), 1e-3);
+  EXPECT_LT(std::abs(driven_lag), 0.015);
+  EXPECT_NEAR(driven_lag, following_lag, 0.005);
+  // Its gait started with the command, at once.
+  EXPECT_NEAR(driven.follower.plan().trot.start, 1.0 + w.lead_time, 1e-12);
   std::printf("base behind the moved target 1.5 s on: driven %.4f m, following the target %.4f m\n",
               driven_lag, following_lag);
   // The command ends (the station stops the target): the base settles under the target, the
@@ -160,6 +161,8 @@ TEST(BaseDrive, AHaltBrakesTheReferenceToRestAndStandsOnTheNextCycleBoundary) {
   r.run(1.5, v, v);
   const double halted_at = r.t;
   const double x_at_halt = r.base.pose.x();
+  const double v_halt = r.follower.plan().base.rate.x();
+  EXPECT_GT(v_halt, 0.2);
   double at_rest = kInf, stop = kInf;
   for (int i = 0; i < 2000 && r.follower.walking(); ++i) {
     r.run(kDt, v, v, true);  // the command still there: the halt wins
@@ -167,9 +170,10 @@ TEST(BaseDrive, AHaltBrakesTheReferenceToRestAndStandsOnTheNextCycleBoundary) {
     stop = std::min(stop, r.follower.plan().trot.stop);
   }
   EXPECT_FALSE(r.follower.walking());
-  // Braking at w.acceleration from v: v / a seconds, v^2 / 2a metres (a tick's step).
-  EXPECT_NEAR(at_rest - halted_at, v.x() / w.acceleration, 2.0 * kDt);
-  EXPECT_NEAR(r.base.pose.x() - x_at_halt, v.x() * v.x() / (2.0 * w.acceleration), v.x() * kDt);
+  // Braking at w.acceleration from its speed at the halt: v / a seconds, v^2 / 2a metres (a
+  // tick's step).
+  EXPECT_NEAR(at_rest - halted_at, v_halt / w.acceleration, 2.0 * kDt);
+  EXPECT_NEAR(r.base.pose.x() - x_at_halt, v_halt * v_halt / (2.0 * w.acceleration), v_halt * kDt);
   // Stopped on the first cycle boundary a lead time past the rest (at_rest is the tick after).
   const double start = 1.0 + w.lead_time;
   ASSERT_LT(stop, kInf);

@@ -93,18 +93,21 @@ TEST(TeleopLockstepWalkSafety, TheCommandWalksTheBaseTheBoxGoesWithItAndALostLin
   DrivenRobot r;
   r.rig.run(0.5);
   const Eigen::Vector3d start = r.base();
-  // 0.3 m/s ahead for 5 s. The reference moves at the command from the trot's start (0.15 s on),
-  // waiting while the base lags it by more than walk.max_lag; the base follows within that.
+  // 0.3 m/s ahead for 5 s, the target carried with the command as the station carries it. The
+  // reference goes where the target will be (x_d + T v_d under the nominal end effector), waiting
+  // while the base lags it by more than walk.max_lag; the base follows within that.
+  const double x_d_start = r.x_d.x();
   r.drive(5.0, Eigen::Vector2d(0.3, 0.0));
   EXPECT_TRUE(r.follower().walking());
   EXPECT_TRUE(r.follower().commanded());
   const double walked = r.base().x() - start.x();
   const double reference = r.follower().plan().base.pose.x() - start.x();
+  const double ahead = r.x_d.x() - x_d_start + r.settings.walk.preview_time * 0.3;
   std::printf(
-      "driven 5 s at 0.3 m/s: the reference went %.3f m (%.3f m without waiting), the base %.3f m, "
-      "y %.4f m\n",
-      reference, 0.3 * (5.0 - 0.15) - 0.045, walked, r.base().y() - start.y());
-  EXPECT_LE(reference, 0.3 * (5.0 - 0.15) - 0.045 + 1e-6);
+      "driven 5 s at 0.3 m/s: the reference went %.3f m (where the target will be: %.3f m), the "
+      "base %.3f m, y %.4f m\n",
+      reference, ahead, walked, r.base().y() - start.y());
+  EXPECT_LE(reference, ahead + 1e-6);
   EXPECT_LT(reference - walked, r.settings.walk.max_lag + 0.02);
   EXPECT_GT(walked, 1.0);
   EXPECT_NEAR(r.base().y() - start.y(), 0.0, 0.05);
