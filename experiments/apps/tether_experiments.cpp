@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <sstream>
 #include <string>
 
@@ -107,6 +108,31 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// Writes each (file name, text) into the directory out, created when missing; throws naming a
+/// file it cannot write.
+void writeTextFiles(const std::string& out,
+                    std::initializer_list<std::pair<const char*, std::string>> files) {
+  std::filesystem::create_directories(out);
+  for (const auto& [name, text] : files) {
+    const std::string path = (std::filesystem::path(out) / name).string();
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + path);
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
+}
+
+/// Each of o's modes at 0 and at 25 ms one way (both directions), in that order:
+/// run(options, mode, delay_ms).
+template <typename Run>
+void atZeroAnd25ms(ExperimentOptions o, Run&& run) {
+  for (const double delay_ms : {0.0, 25.0}) {
+    o.impairment = LinkImpairment{};
+    o.impairment.up.delay = o.impairment.down.delay = secondsToNs(delay_ms * 1e-3);
+    for (ControllerMode mode : o.modes) run(o, mode, delay_ms);
+  }
+}
+
 /// The passivity table over the cells and tasks given: DIR/passivity.{md,json,png} and
 /// DIR/passivity_forces.png.
 int runPassivitySweep(const ExperimentOptions& o, const std::vector<PassivityCell>& cells,
@@ -126,18 +152,11 @@ int runPassivitySweep(const ExperimentOptions& o, const std::vector<PassivityCel
     }
   }
   compareRows(rows);
-  std::filesystem::create_directories(out);
   const std::string table = passivityTableMarkdown(rows);
+  writeTextFiles(out, {{"passivity.md", table}, {"passivity.json", passivityJson(rows)}});
   const auto file = [&](const char* name) {
     return (std::filesystem::path(out) / name).string();
   };
-  for (const auto& [name, text] : {std::pair{file("passivity.md"), table},
-                                   std::pair{file("passivity.json"), passivityJson(rows)}}) {
-    std::FILE* f = std::fopen(name.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + name);
-    std::fputs(text.c_str(), f);
-    std::fclose(f);
-  }
   savePassivityPlot(rows, file("passivity.png"));
   savePassivityForcePlot(rows, file("passivity_forces.png"));
   std::printf("%swrote %s, %s, %s and %s in %.0f s\n", table.c_str(), file("passivity.md").c_str(),
@@ -148,33 +167,20 @@ int runPassivitySweep(const ExperimentOptions& o, const std::vector<PassivityCel
 
 /// The twist against a contact at 0 and 25 ms one way, the modes side by side: DIR/twist.md and
 /// DIR/twist.json.
-int runTwistSweep(ExperimentOptions o, const std::string& out) {
+int runTwistSweep(const ExperimentOptions& options, const std::string& out) {
   std::vector<TwistResult> results;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const double delay_ms : {0.0, 25.0}) {
-    o.impairment = LinkImpairment{};
-    o.impairment.up.delay = o.impairment.down.delay = secondsToNs(delay_ms * 1e-3);
-    for (ControllerMode mode : o.modes) {
-      results.push_back(runTwist(o, mode));
-      const TwistResult& r = results.back();
-      std::fprintf(stderr,
-                   "[%6.1f s] twist %2.0f ms %-13s %d/%zu unstable, torque %.3f N m, "
-                   "rendered/measured %.3f (worst %.3f)\n",
-                   since(t0), delay_ms, controllerModeName(mode), r.unstable_trials,
-                   r.trials.size(), r.mean_measured_torque_nm, r.mean_rendered_over_measured,
-                   r.worst_rendered_over_measured);
-    }
-  }
-  std::filesystem::create_directories(out);
+  atZeroAnd25ms(options, [&](const ExperimentOptions& o, ControllerMode mode, double delay_ms) {
+    const TwistResult& r = results.emplace_back(runTwist(o, mode));
+    std::fprintf(stderr,
+                 "[%6.1f s] twist %2.0f ms %-13s %d/%zu unstable, torque %.3f N m, "
+                 "rendered/measured %.3f (worst %.3f)\n",
+                 since(t0), delay_ms, controllerModeName(mode), r.unstable_trials, r.trials.size(),
+                 r.mean_measured_torque_nm, r.mean_rendered_over_measured,
+                 r.worst_rendered_over_measured);
+  });
   const std::string table = twistTableMarkdown(results);
-  for (const auto& [name, text] :
-       {std::pair{(std::filesystem::path(out) / "twist.md").string(), table},
-        std::pair{(std::filesystem::path(out) / "twist.json").string(), twistJson(results)}}) {
-    std::FILE* f = std::fopen(name.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + name);
-    std::fputs(text.c_str(), f);
-    std::fclose(f);
-  }
+  writeTextFiles(out, {{"twist.md", table}, {"twist.json", twistJson(results)}});
   std::printf("%swrote twist.md and twist.json to %s in %.0f s\n", table.c_str(), out.c_str(),
               since(t0));
   return 0;
@@ -282,33 +288,20 @@ int runFetchExperiment(const ExperimentOptions& o, const std::string& out) {
 
 /// Walking to the block and pushing it (--only walk_and_push): each mode at 0 and 25 ms one way;
 /// walk_and_push.md and walk_and_push.json.
-int runWalkAndPushExperiment(ExperimentOptions o, const std::string& out) {
+int runWalkAndPushExperiment(const ExperimentOptions& options, const std::string& out) {
   std::vector<WalkAndPushResult> results;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const double delay_ms : {0.0, 25.0}) {
-    o.impairment = LinkImpairment{};
-    o.impairment.up.delay = o.impairment.down.delay = secondsToNs(delay_ms * 1e-3);
-    for (ControllerMode mode : o.modes) {
-      results.push_back(runWalkAndPush(o, mode));
-      const WalkAndPushResult& r = results.back();
-      std::fprintf(stderr,
-                   "[%6.1f s] walk and push %2.0f ms %-13s %d/%zu unstable, %d falls, walking "
-                   "median %.4f m, rendered/measured %.3f\n",
-                   since(t0), delay_ms, controllerModeName(mode), r.unstable_trials,
-                   r.trials.size(), r.falls, r.walking_median_m, r.mean_rendered_over_measured);
-    }
-  }
-  std::filesystem::create_directories(out);
+  atZeroAnd25ms(options, [&](const ExperimentOptions& o, ControllerMode mode, double delay_ms) {
+    const WalkAndPushResult& r = results.emplace_back(runWalkAndPush(o, mode));
+    std::fprintf(stderr,
+                 "[%6.1f s] walk and push %2.0f ms %-13s %d/%zu unstable, %d falls, walking "
+                 "median %.4f m, rendered/measured %.3f\n",
+                 since(t0), delay_ms, controllerModeName(mode), r.unstable_trials, r.trials.size(),
+                 r.falls, r.walking_median_m, r.mean_rendered_over_measured);
+  });
   const std::string table = walkAndPushTable(results);
-  for (const auto& [name, text] :
-       {std::pair{(std::filesystem::path(out) / "walk_and_push.md").string(), table},
-        std::pair{(std::filesystem::path(out) / "walk_and_push.json").string(),
-                  walkAndPushJson(results)}}) {
-    std::FILE* f = std::fopen(name.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + name);
-    std::fputs(text.c_str(), f);
-    std::fclose(f);
-  }
+  writeTextFiles(out,
+                 {{"walk_and_push.md", table}, {"walk_and_push.json", walkAndPushJson(results)}});
   std::printf("%swrote walk_and_push.md and walk_and_push.json to %s in %.0f s\n", table.c_str(),
               out.c_str(), since(t0));
   return 0;
