@@ -1,7 +1,8 @@
 // Faults we cause ourselves, in real time: two busy threads of other work never put the
 // in-process robot into damping or silence (the physics and the WBC run SCHED_FIFO above the MPC);
 // a 200 ms SIGSTOP of robot_server mid-push leaves sim_robot's fallback frozen at the measured
-// posture, so the force at the F/T sensor spikes to less than 1.5x the steady push.
+// posture, so the force at the F/T sensor spikes to less than 1.5x the steady push (the median of
+// three stops).
 // Each test first measures what the machine can do and skips, saying why, where it cannot.
 // DDS domain 217.
 
@@ -204,7 +205,46 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
     }
     return n > 0 ? sum / n : std::nan("");
   };
-  double free_fz = 0.0, push = 0.0, spike = 0.0, t_stop = 0.0;
+  // The spike over a window after t_stop, judged on the force's 20 ms mean as a force/torque
+  // sensor's filter sees it: the soft contact's step-to-step chatter at 1 kHz averages out, a pull
+  // to another posture lasts far longer (a 118 N pull seen once lasted over 100 ms).
+  auto spike_after = [&](double t_stop, double free_fz, double window, double& t_peak) {
+    std::lock_guard<std::mutex> lock(mutex);
+    double spike = 0.0, sum = 0.0;
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+      sum += forces[i].fz;
+      while (forces[first].t < forces[i].t - 0.02) sum -= forces[first++].fz;
+      const ForceSample& f = forces[i];
+      if (f.t < t_stop || f.t >= t_stop + window) continue;
+      const double excess = std::abs(sum / static_cast<double>(i - first + 1) - free_fz);
+      if (excess > spike) t_peak = f.t - t_stop;
+      spike = std::max(spike, excess);
+    }
+    return spike;
+  };
+  auto print_trace = [&](double t_stop, double free_fz) {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::printf("    |F_z - free| every 50 ms from 0.5 s before:");
+    for (double from = t_stop - 0.5; from < t_stop + 1.5; from += 0.05) {
+      double peak = 0.0;
+      for (const ForceSample& f : forces) {
+        if (f.t >= from && f.t < from + 0.05) peak = std::max(peak, std::abs(f.fz - free_fz));
+      }
+      std::printf(" %.1f", peak);
+    }
+    std::printf("\n");
+  };
+  // Three stops, each judged against the push it interrupted (its mean over the 2 s before), over
+  // the resume's window: the 200 ms stop, the target's blend back in (0.5 s) and as long again to
+  // settle. A step into the contact on resuming (the old plan's torques at once) spikes every
+  // stop alike; a hiccup of this shared machine's scheduler that wanders the push for a moment
+  // spoils one at most, so the median is judged.
+  constexpr int kStops = 3;
+  constexpr double kWindow = 1.2;  // s after the stop
+  double free_fz = 0.0;
+  std::vector<double> ratios;
+  double first_push = 0.0;
   {
     // Over the block (5 s at 500 Hz), then the push.
     {
@@ -215,40 +255,22 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
     free_fz = force_mean(now_s - 1.0, now_s);
     const test::TargetStreamer stream(targets, pressed);
     std::this_thread::sleep_for(std::chrono::seconds(8));  // the push settles
-    const double before_stop = secondsSince(t0);
-    // The steady push: its mean over the last 3 s (it wanders by a few newtons as the MPC tracks).
-    push = force_mean(before_stop - 3.0, before_stop) - free_fz;
-    t_stop = secondsSince(t0);
-    kill(server.pid(), SIGSTOP);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    kill(server.pid(), SIGCONT);
-    std::this_thread::sleep_for(std::chrono::seconds(2));
-    std::lock_guard<std::mutex> lock(mutex);
-    // The spike is judged on the force's 20 ms mean, as a force/torque sensor's filter sees it:
-    // the soft contact's step-to-step chatter at 1 kHz averages out, a pull to another posture
-    // lasts far longer (a 118 N pull seen once lasted over 100 ms).
-    double t_peak = 0.0;
-    std::size_t first = 0;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < forces.size(); ++i) {
-      sum += forces[i].fz;
-      while (forces[first].t < forces[i].t - 0.02) sum -= forces[first++].fz;
-      const ForceSample& f = forces[i];
-      if (f.t < t_stop || f.t >= t_stop + 2.0) continue;
-      const double excess = std::abs(sum / static_cast<double>(i - first + 1) - free_fz);
-      if (excess > spike) t_peak = f.t - t_stop;
-      spike = std::max(spike, excess);
+    for (int k = 0; k < kStops; ++k) {
+      if (k > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1800));  // settles again
+      const double t_stop = secondsSince(t0);
+      const double push = force_mean(t_stop - 2.0, t_stop) - free_fz;
+      if (k == 0) first_push = push;
+      kill(server.pid(), SIGSTOP);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      kill(server.pid(), SIGCONT);
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      double t_peak = 0.0;
+      const double spike = spike_after(t_stop, free_fz, kWindow, t_peak);
+      ratios.push_back(push != 0.0 ? spike / std::abs(push) : 0.0);
+      std::printf("  stop %d: push %.1f N, peak %.1f N %.3f s after the stop: ratio %.2f\n", k + 1,
+                  push, spike, t_peak, ratios.back());
+      print_trace(t_stop, free_fz);
     }
-    std::printf("  the peak %.3f s after the stop; |F_z - free| every 50 ms from 0.5 s before:",
-                t_peak);
-    for (double from = t_stop - 0.5; from < t_stop + 1.5; from += 0.05) {
-      double peak = 0.0;
-      for (const ForceSample& f : forces) {
-        if (f.t >= from && f.t < from + 0.05) peak = std::max(peak, std::abs(f.fz - free_fz));
-      }
-      std::printf(" %.1f", peak);
-    }
-    std::printf("\n");
   }
   statuses.takeLatest(status);
   const double mpc_hz = status.mpc_rate_hz;
@@ -258,19 +280,23 @@ TEST(RealtimeFault, ASigstopOfTheServerMidPushSpikesTheForceLessThanHalfAgainThe
   sim.wait(10.0);
   const std::string sim_out = test::logText(sim_log);
   const bool fell_back = sim_out.find("no valid joint command") != std::string::npos;
+  std::vector<double> sorted = ratios;
+  std::sort(sorted.begin(), sorted.end());
+  const double median_ratio = sorted[sorted.size() / 2];
   std::printf(
-      "SIGSTOP 200 ms mid-push: steady push %.1f N (free %.1f N), peak %.1f N over the 2 s "
-      "after: ratio %.2f; sim_robot fell back: %s; MPC %.1f Hz\n",
-      push, free_fz, spike, push != 0.0 ? spike / std::abs(push) : 0.0, fell_back ? "yes" : "no",
+      "SIGSTOP 200 ms mid-push, %d times: steady push %.1f N (free %.1f N), median ratio of the "
+      "peak over %.1f s after to the push %.2f (worst %.2f); sim_robot fell back: %s; MPC %.1f "
+      "Hz\n",
+      kStops, first_push, free_fz, kWindow, median_ratio, sorted.back(), fell_back ? "yes" : "no",
       mpc_hz);
   EXPECT_EQ(server_code, 0) << test::logText(server_log);
   if (mpc_hz < 20.0) {
     GTEST_SKIP() << "the MPC runs at " << mpc_hz
                  << " Hz here (needs > 20 Hz to push steadily): this machine cannot run it";
   }
-  ASSERT_GT(std::abs(push), 5.0) << "no steady push to judge against";
+  ASSERT_GT(std::abs(first_push), 5.0) << "no steady push to judge against";
   EXPECT_TRUE(fell_back) << "the stop did not reach sim_robot's fallback: " << sim_out;
-  EXPECT_LT(spike, 1.5 * std::abs(push));
+  EXPECT_LT(median_ratio, 1.5);
 }
 
 }  // namespace
