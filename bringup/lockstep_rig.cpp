@@ -67,6 +67,7 @@ tether_TeleopTarget LockstepRig::target(const Eigen::Vector3d& x_d, const Eigen:
   t.stamp_ns = clock_.now();
   t.frame = tether_FRAME_WORLD;
   t.clutch_engaged = clutch;
+  t.walk_enabled = server_.follower() != nullptr;  // a station set up as its robot is
   for (int i = 0; i < 3; ++i) {
     t.x_d[i] = x_d(i);
     t.v_d[i] = v_d(i);

@@ -158,9 +158,11 @@ void floodTheSession(int domain, const std::string& environment, const std::stri
     EXPECT_LT(grown, kLogBound) << executables[i].name;
     // The flood reached it: each stream at 1 kHz for 10 s is 10,000 warnings in each of its
     // readers, of which the budget forwards 5 a second and counts the rest (told every 5 s and at
-    // exit). The peer's writers are reliable: none is lost.
+    // exit). The peer's writers are reliable but keep the last sample only: a reader stalled
+    // long enough on a loaded machine (its socket's buffer full) loses the ones overwritten
+    // meanwhile, so 90 % must arrive (all did in every run seen).
     const long expected = 10'000L * executables[i].streams_read;
-    EXPECT_GE(lines.forwarded + lines.suppressed, expected * 99 / 100) << executables[i].name;
+    EXPECT_GE(lines.forwarded + lines.suppressed, expected * 90 / 100) << executables[i].name;
     EXPECT_LT(lines.forwarded + lines.suppressed, expected + 10'000) << executables[i].name;
   }
 }

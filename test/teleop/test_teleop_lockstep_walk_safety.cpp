@@ -47,8 +47,7 @@ struct DrivenRobot {
 
   /// One target as the station sends it: x_d, v_d and the base command (F_r, yaw 0 here).
   void send(const Eigen::Vector3d& x, const Eigen::Vector3d& v, const Eigen::Vector2d& command) {
-    tether_TeleopTarget m = rig.target(x, v);
-    m.walk_enabled = true;
+    tether_TeleopTarget m = rig.target(x, v);  // walk_enabled: the rig's robot walks
     m.base_velocity_robot[0] = command.x();
     m.base_velocity_robot[1] = command.y();
     rig.server().receiveTarget(m, rig.clock().now());
@@ -262,7 +261,11 @@ TEST(TeleopLockstepWalkSafety, AWalkingMismatchIsSaidOnceSayingWhichEndWalks) {
     // The robot walks, the station does not (its targets say walk_enabled false).
     test::LogCapture log;
     DrivenRobot r;
-    r.rig.run(0.5, [&](double) { r.rig.send(kEe, Eigen::Vector3d::Zero()); });
+    r.rig.run(0.5, [&](double) {
+      tether_TeleopTarget m = r.rig.target(kEe, Eigen::Vector3d::Zero());
+      m.walk_enabled = false;
+      r.rig.server().receiveTarget(m, r.rig.clock().now());
+    });
     const std::vector<std::string> said = log.linesWith("walk:", spdlog::level::warn);
     ASSERT_EQ(said.size(), 1u);
     EXPECT_EQ(said[0],
@@ -276,7 +279,7 @@ TEST(TeleopLockstepWalkSafety, AWalkingMismatchIsSaidOnceSayingWhichEndWalks) {
     test::LockstepRig arm(test::serverSettingsFor(test::kArmUrdf));
     arm.run(0.3, [&](double) {
       tether_TeleopTarget m = arm.target(Eigen::Vector3d(0.5, 0.0, 0.4), Eigen::Vector3d::Zero());
-      m.walk_enabled = true;
+      m.walk_enabled = true;  // the rig's target says false: its arm does not walk
       m.base_velocity_robot[0] = 0.2;
       arm.server().receiveTarget(m, arm.clock().now());
     });
@@ -289,10 +292,10 @@ TEST(TeleopLockstepWalkSafety, AWalkingMismatchIsSaidOnceSayingWhichEndWalks) {
     EXPECT_FALSE(arm.server().wrench().walk_enabled);
   }
   {
-    // Both walk: nothing said.
+    // Both walk: nothing said, the rig's own targets (a station set up as its robot) alike.
     test::LogCapture log;
     DrivenRobot r;
-    r.rig.run(0.3);
+    r.rig.run(0.3, [&](double) { r.rig.send(kEe, Eigen::Vector3d::Zero()); });
     r.drive(0.3, Eigen::Vector2d::Zero());
     EXPECT_TRUE(log.linesWith("walk: this robot", spdlog::level::warn).empty());
     EXPECT_TRUE(log.linesWith("walk: the operator station", spdlog::level::warn).empty());

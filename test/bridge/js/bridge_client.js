@@ -199,11 +199,12 @@ function badClient(name, send) {
     client.on("status", (s) => result.statuses.push(s));
     client.on("message", () => (result.got_message_after = true));
     ws.on("error", (e) => result.statuses.push({ level: -1, message: e.message }));
+    // Resolved once the bridge has answered the close: its place is free for the crowd.
+    ws.on("close", () => resolve(result));
     setTimeout(() => {
       result.open_after = ws.readyState === WebSocket.OPEN;
       result.advertised = advertised !== null;
       ws.close();
-      resolve(result);
     }, 1500);
   });
 }
@@ -229,10 +230,13 @@ async function bad() {
   // The other subprotocol name in use: served the same way.
   out.sdk_subprotocol = await new Promise((resolve) => {
     const ws = new WebSocket(url, ["foxglove.sdk.v1"]);
+    let result = null;
     ws.on("message", (data) => {
-      resolve({ protocol: ws.protocol, first_op: JSON.parse(data.toString()).op });
+      if (result !== null) return;
+      result = { protocol: ws.protocol, first_op: JSON.parse(data.toString()).op };
       ws.close();
     });
+    ws.on("close", () => resolve(result ?? { protocol: null, error: "closed before a message" }));
     ws.on("error", (e) => resolve({ protocol: null, error: e.message }));
   });
   // The crowd: --crowd connections at once.
