@@ -2,14 +2,15 @@
 
 #include <algorithm>
 
+#include "protocol/wire_enum.hpp"
+
 namespace tether {
 
 std::optional<ContentError> check(const tether_RobotObservation& m,
                                   const RobotStateLimits& limits) {
   ContentCheck c;
   c.require("num_joints", m.num_joints <= tether_MAX_JOINTS);
-  c.require("mode", static_cast<int>(m.mode) >= static_cast<int>(tether_SERVER_MODE_RUNNING) &&
-                        static_cast<int>(m.mode) <= static_cast<int>(tether_SERVER_MODE_NO_STATE));
+  c.require("mode", wireEnumIn(m.mode, tether_SERVER_MODE_RUNNING, tether_SERVER_MODE_NO_STATE));
   const std::size_t n = m.num_joints <= tether_MAX_JOINTS ? m.num_joints : 0;
   c.finite("q", m.q, n);
   c.finite("dq", m.dq, n);

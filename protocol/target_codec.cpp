@@ -1,20 +1,11 @@
 #include "protocol/target_codec.hpp"
 
 #include <cstdint>
-#include <cstring>
+
+#include "protocol/wire_enum.hpp"
 
 namespace tether {
 namespace {
-
-/// The frame as the sample carries it, an integer that a wrong or hostile peer may set to any
-/// value: read as that integer, never loaded as the enum (a value outside it is undefined
-/// behaviour in C++).
-std::int32_t rawFrame(const tether_TeleopTarget& m) {
-  static_assert(sizeof(m.frame) == sizeof(std::int32_t));
-  std::int32_t raw = 0;
-  std::memcpy(&raw, &m.frame, sizeof raw);
-  return raw;
-}
 
 void put(const Eigen::Vector3d& v, double* out) {
   for (int i = 0; i < 3; ++i) out[i] = v(i);
@@ -42,7 +33,7 @@ std::optional<ContentError> check(const tether_TeleopTarget& m, const TargetLimi
   c.nonNegative("energy_out", m.energy_out, 3, limits.max_energy_j);
   c.nonNegative("energy_rot_in", m.energy_rot_in, 3, limits.max_energy_j);
   c.nonNegative("energy_rot_out", m.energy_rot_out, 3, limits.max_energy_j);
-  const std::int32_t frame = rawFrame(m);
+  const std::int32_t frame = wireEnum(m.frame);
   c.require("frame", frame == tether_FRAME_WORLD || frame == tether_FRAME_ROBOT_YAW);
   c.norm("x_d", m.x_d, 3, limits.max_position_m);
   c.norm("v_d", m.v_d, 3, limits.max_velocity_mps);
@@ -66,7 +57,8 @@ std::optional<ContentError> decode(const tether_TeleopTarget& m, const TargetLim
 void decodeChecked(const tether_TeleopTarget& m, TargetSample& out) {
   out.seq = m.seq;
   out.stamp_ns = m.stamp_ns;
-  out.frame = rawFrame(m) == tether_FRAME_ROBOT_YAW ? TargetFrame::kRobotYaw : TargetFrame::kWorld;
+  out.frame =
+      wireEnum(m.frame) == tether_FRAME_ROBOT_YAW ? TargetFrame::kRobotYaw : TargetFrame::kWorld;
   out.clutch_engaged = m.clutch_engaged;
   out.x_d = Eigen::Map<const Eigen::Vector3d>(m.x_d);
   out.v_d = Eigen::Map<const Eigen::Vector3d>(m.v_d);

@@ -4,6 +4,7 @@
 
 #include "protocol/state_codec.hpp"
 #include "protocol/target_codec.hpp"
+#include "protocol/wire_enum.hpp"
 
 namespace tether {
 namespace {
@@ -93,9 +94,9 @@ std::optional<RejectReason> checkContent(const tether_RobotStatus& m, const Stat
             limits.quaternion_norm_tolerance);
   checkPose(c, "base_pose_world", m.base_pose_world, limits.max_position_m,
             limits.quaternion_norm_tolerance);
-  c.require("mode", m.mode >= tether_ROBOT_MODE_RUNNING && m.mode <= tether_ROBOT_MODE_FAULT);
-  c.require("controller_mode", m.controller_mode >= tether_CONTROLLER_BASELINE &&
-                                   m.controller_mode <= tether_CONTROLLER_ORACLE);
+  c.require("mode", wireEnumIn(m.mode, tether_ROBOT_MODE_RUNNING, tether_ROBOT_MODE_FAULT));
+  c.require("controller_mode",
+            wireEnumIn(m.controller_mode, tether_CONTROLLER_BASELINE, tether_CONTROLLER_ORACLE));
   return reasonOf(c.verdict());
 }
 

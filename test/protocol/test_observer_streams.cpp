@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
@@ -196,7 +197,8 @@ TEST(ObserverCodec, ABadObservationIsRefusedByFieldAndLeavesTheStateAsItWas) {
   o.base_pose_world.orientation[0] = 2.0;
   EXPECT_EQ(refused(o), "out_of_bounds in base_pose_world.orientation");
   o = validObservation(6);
-  o.mode = static_cast<tether_ServerMode>(17);
+  const std::int32_t bad_mode = 17;  // what a hostile peer may write: no ServerMode
+  std::memcpy(&o.mode, &bad_mode, sizeof bad_mode);
   EXPECT_EQ(refused(o), "out_of_bounds in mode");
   o = validObservation(6);
   o.q[1] = 1e3;
