@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "common/config.hpp"
+#include "common/settings_table.hpp"
+#include "protocol/validation.hpp"
 
 namespace tether {
 namespace {
@@ -13,6 +15,20 @@ const auto kPositive = [](double v) {
 const auto kNonNegative = [](double v) {
   return v >= 0;
 };
+// The base command's speed and yaw rate within what a robot server accepts in a target: beyond
+// it every target the station sends while driving would be refused whole, x_d with it.
+const TargetLimits kWire;
+const auto kBaseSpeed = [](double v) {
+  return v > 0 && v <= kWire.max_base_speed_mps;
+};
+const auto kBaseYawRate = [](double v) {
+  return v > 0 && v <= kWire.max_base_yaw_rate_radps;
+};
+const std::string kBaseSpeedBound = "must be in (0, " + describeSetting(kWire.max_base_speed_mps) +
+                                    "] m/s (the base command a robot server accepts)";
+const std::string kBaseYawRateBound = "must be in (0, " +
+                                      describeSetting(kWire.max_base_yaw_rate_radps) +
+                                      "] rad/s (the base command a robot server accepts)";
 
 Eigen::Vector3d unit(const ConfigNode& node, const std::string& key,
                      const Eigen::Vector3d& fallback) {
@@ -82,7 +98,8 @@ void readRateBand(const ConfigNode& node, OperatorSettings& s) {
   b.band_fraction = node.getOr<double>(
       "band_fraction", b.band_fraction, [](double f) { return f > 0 && f < 1; },
       "must be in (0, 1)");
-  b.max_speed_m_s = node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kPositive, "must be > 0");
+  b.max_speed_m_s =
+      node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kBaseSpeed, kBaseSpeedBound);
   b.max_accel_m_s2 =
       node.getOr<double>("max_accel_m_s2", b.max_accel_m_s2, kPositive, "must be > 0");
   b.band_stiffness_n_per_m = node.getOr<double>("band_stiffness_n_per_m", b.band_stiffness_n_per_m,
@@ -99,9 +116,10 @@ void readRateBand(const ConfigNode& node, OperatorSettings& s) {
 /// `walk.base_input`: the second input's limits (--base-input gamepad|keyboard).
 void readBaseInput(const ConfigNode& node, OperatorSettings& s) {
   BaseInputParameters& b = s.base_input;
-  b.max_speed_m_s = node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kPositive, "must be > 0");
-  b.max_yaw_rate_rad_s =
-      node.getOr<double>("max_yaw_rate_rad_s", b.max_yaw_rate_rad_s, kPositive, "must be > 0");
+  b.max_speed_m_s =
+      node.getOr<double>("max_speed_m_s", b.max_speed_m_s, kBaseSpeed, kBaseSpeedBound);
+  b.max_yaw_rate_rad_s = node.getOr<double>("max_yaw_rate_rad_s", b.max_yaw_rate_rad_s,
+                                            kBaseYawRate, kBaseYawRateBound);
   b.deadzone = node.getOr<double>(
       "deadzone", b.deadzone, [](double d) { return d >= 0 && d < 1; }, "must be in [0, 1)");
   b.hold_s = node.getOr<double>("hold_s", b.hold_s, kPositive, "must be > 0");

@@ -325,10 +325,15 @@ void HapticLoop::driveBase(TimeNs now, Eigen::Vector3d& hand, Eigen::Vector3d& h
     const BaseCommand second = base_input_->read(now);
     if (!second.isZero()) goal = second;
   }
-  // A released deadman or clutch commands zero: the base stops with the hand's authority.
-  if (!state_.deadman_held || !state_.clutch_engaged) goal = BaseCommand{};
-  base_command_ = rateLimited(base_command_, goal, parameters_.rate_band.max_accel_m_s2,
-                              parameters_.base_yaw_accel_rad_s2, dt_);
+  // A released deadman or clutch commands zero at once: the base stops with the hand's authority
+  // (the robot brakes at its own walk.acceleration), and the target no longer moves with it, so
+  // the next stroke starts where the robot was left. Clutched, the command ramps.
+  if (!state_.deadman_held || !state_.clutch_engaged) {
+    base_command_ = BaseCommand{};
+  } else {
+    base_command_ = rateLimited(base_command_, goal, parameters_.rate_band.max_accel_m_s2,
+                                parameters_.base_yaw_accel_rad_s2, dt_);
+  }
   state_.base_command = base_command_;
   if (base_command_.isZero()) return;
   // The commanded motion of the base over this tick, in its yaw frame now: the target (in the

@@ -455,6 +455,14 @@ TEST(OperatorSettings, TheShippedFileLoadsAndBadKeysAreNamed) {
             ": unknown key passivity.drift_gain_per_s (line 2)");
   EXPECT_EQ(errorOf("op9.yaml", "passivity:\n  reserve_j: -1\n"),
             ": passivity.reserve_j must be >= 0 (got -1)");
+  // The base command's limits within what a robot server accepts in a target (2 m/s, 3 rad/s).
+  EXPECT_EQ(errorOf("op10.yaml", "walk:\n  rate_band:\n    max_speed_m_s: 2.5\n"),
+            ": walk.rate_band.max_speed_m_s must be in (0, 2] m/s (the base command a robot "
+            "server accepts) (got 2.5)");
+  EXPECT_EQ(errorOf("op11.yaml", "walk:\n  base_input:\n    max_yaw_rate_rad_s: 3.5\n"),
+            ": walk.base_input.max_yaw_rate_rad_s must be in (0, 3] rad/s (the base command a "
+            "robot server accepts) (got 3.5)");
+  EXPECT_EQ(errorOf("op12.yaml", "walk:\n  base_input:\n    max_speed_m_s: 2\n"), "no error");
 }
 
 }  // namespace

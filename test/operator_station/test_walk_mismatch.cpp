@@ -102,12 +102,22 @@ TEST(WalkOnTheWire, TargetsCarryTheCommandWhileClutchedAndZeroOnceReleased) {
   EXPECT_TRUE(clutched.clutch_engaged);
   EXPECT_NEAR(clutched.base_velocity_robot.x(), 0.25, 1e-12);
   EXPECT_EQ(clutched.base_velocity_robot.y(), 0.0);
-  // Released at 1 s: the command ramps down at 1 m/s^2 and is zero 0.25 s on, the key held.
-  const TargetCommand& released = link.sent[1499];
-  EXPECT_FALSE(released.clutch_engaged);
-  EXPECT_TRUE(released.walk_enabled);
-  EXPECT_EQ(released.base_velocity_robot.x(), 0.0);
-  EXPECT_EQ(released.base_yaw_rate, 0.0);
+  // Released at 1 s: the command is zero from the first released target on, the key held, and
+  // the target stands still with it.
+  std::size_t first_released = 0;
+  while (first_released < link.sent.size() && link.sent[first_released].clutch_engaged) {
+    ++first_released;
+  }
+  ASSERT_GT(first_released, 899u);
+  ASSERT_LT(first_released, 1100u);
+  for (std::size_t k = first_released; k < link.sent.size(); ++k) {
+    const TargetCommand& released = link.sent[k];
+    EXPECT_FALSE(released.clutch_engaged) << k;
+    EXPECT_TRUE(released.walk_enabled) << k;
+    EXPECT_EQ(released.base_velocity_robot.x(), 0.0) << k;
+    EXPECT_EQ(released.base_yaw_rate, 0.0) << k;
+    EXPECT_EQ(released.x_d_world, link.sent[first_released].x_d_world) << k;
+  }
   keys.close();
 }
 
