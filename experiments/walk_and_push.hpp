@@ -24,7 +24,7 @@ struct WalkAndPushTrial {
   double walking_median_m = 0.0, walking_p90_m = 0.0;    // |ee - x_d| while the gait runs
   double standing_median_m = 0.0, standing_p90_m = 0.0;  // while standing, before the push
   double walked_m = 0.0;                                 // the base's travel from its start
-  double base_speed_m_s = 0.0;                           // its fastest (0.25 s average)
+  double base_speed_m_s = 0.0;                           // its fastest (0.3 s average)
   bool fell = false;
   double max_slip_m = 0.0;  // a stance foot's horizontal travel since its touch-down
   std::uint64_t mpc_calls = 0, mpc_failures = 0;
@@ -37,7 +37,7 @@ struct WalkAndPushResult {
   double one_way_delay_s = 0.0;
   std::vector<WalkAndPushTrial> trials;
   int unstable_trials = 0, falls = 0, arrivals = 0;
-  double walking_median_m = 0.0, walking_p90_m = 0.0;  // over every trial's walking samples
+  double walking_median_m = 0.0, walking_p90_m = 0.0;  // the trials' mean of each one's figure
   double standing_median_m = 0.0, standing_p90_m = 0.0;
   double max_slip_m = 0.0;
   double mean_rendered_over_measured = 0.0;  // the felt fraction of the push

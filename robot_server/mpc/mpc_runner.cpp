@@ -19,27 +19,38 @@ namespace {
 
 /// The MPC thread's nice value, where the process may lower it: above background work (a build,
 /// logging, another user's jobs), which would otherwise take its share of a small machine's
-/// cores, and below the real-time loops (SCHED_FIFO, or their nice -10 where that is refused).
+/// cores, and below the real-time loops (SCHED_FIFO, or their nice kLoopsNice where that is
+/// refused).
 constexpr int kMpcNice = -5;
+constexpr int kLoopsNice = -10;  // the real-time loops' fallback (requestRealtimeScheduling)
 
 /// Puts the calling (MPC) thread at kMpcNice when it runs at the default 0, and says once what it
-/// got; a process started under `nice` keeps its niceness.
+/// got; a process started under `nice` keeps its niceness. Only where the loops' kLoopsNice is
+/// permitted too (the thread goes there first, then back up to kMpcNice, which is always
+/// permitted): a limit that allows -5 but not -10 would put the MPC above the WBC.
 void raiseMpcPriority() {
   static std::atomic<bool> said{false};
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
   errno = 0;
   const int current = ::getpriority(PRIO_PROCESS, tid);
   if (errno != 0 || current != 0) return;
-  if (::setpriority(PRIO_PROCESS, tid, kMpcNice) == 0) {
+  if (::setpriority(PRIO_PROCESS, tid, kLoopsNice) == 0 &&
+      ::setpriority(PRIO_PROCESS, tid, kMpcNice) == 0) {
     if (!said.exchange(true)) {
       spdlog::info(
           "mpc: the MPC thread runs at nice {} (above background work, below the "
           "real-time loops)",
           kMpcNice);
     }
-  } else if (!said.exchange(true)) {
-    spdlog::info("mpc: the MPC thread stays at nice 0 ({}): background work shares its cores",
-                 std::strerror(errno));
+  } else {
+    const int error = errno;
+    ::setpriority(PRIO_PROCESS, tid, 0);  // as it was (raising the value is always permitted)
+    if (!said.exchange(true)) {
+      spdlog::info(
+          "mpc: the MPC thread stays at nice 0 (nice {} for the real-time loops not permitted: "
+          "{}): background work shares its cores",
+          kLoopsNice, std::strerror(error));
+    }
   }
 }
 

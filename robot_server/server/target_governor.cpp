@@ -234,6 +234,9 @@ void TargetGovernor::keepOutOfObstacle(const Eigen::Vector3d& ee_position, TimeN
   const Eigen::Vector3d& wall_hi = safety_.obstacle_max_world;
   const Eigen::Vector3d lo = wall_lo.array() - safety_.obstacle_margin_m;
   const Eigen::Vector3d hi = wall_hi.array() + safety_.obstacle_margin_m;
+  const bool ee_inside = (ee_position.array() > wall_lo.array()).all() &&
+                         (ee_position.array() < wall_hi.array()).all();
+  if (!ee_inside) said_inside_obstacle_ = false;  // said again the next time it is found inside
   const Eigen::Vector3d d = x - ee_position;
   const std::optional<double> enter = segmentEntry(ee_position, d, lo, hi);
   if (!enter) return;
@@ -244,8 +247,7 @@ void TargetGovernor::keepOutOfObstacle(const Eigen::Vector3d& ee_position, TimeN
     // on the margin's nearest face while it would go deeper or through the obstacle.
     const bool inside = (x.array() > lo.array()).all() && (x.array() < hi.array()).all();
     if (!inside && !segmentEntry(ee_position, d, wall_lo, wall_hi)) return;
-    if ((ee_position.array() > wall_lo.array()).all() &&
-        (ee_position.array() < wall_hi.array()).all()) {
+    if (ee_inside) {
       if (!said_inside_obstacle_) {
         spdlog::warn(
             "robot_server: the end effector ({:.3f}, {:.3f}, {:.3f}) is inside the obstacle "
@@ -255,7 +257,6 @@ void TargetGovernor::keepOutOfObstacle(const Eigen::Vector3d& ee_position, TimeN
       said_inside_obstacle_ = true;
       return;
     }
-    said_inside_obstacle_ = false;
     x = ee_position;
     int axis = 0;
     double depth = std::numeric_limits<double>::infinity(), face = 0.0;

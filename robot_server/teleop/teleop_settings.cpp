@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/settings_table.hpp"
+
 namespace tether {
 namespace {
 
@@ -52,6 +54,14 @@ void readTask(const ConfigNode& node, EndEffectorTaskSettings& task) {
   task.ee_position_weight = readWeights(node, "ee_position_weight", task.ee_position_weight);
   task.ee_position_target_weight =
       readWeights(node, "ee_position_target_weight", task.ee_position_target_weight);
+  // All zero (the switch off) or all positive: a zero axis would drop that axis's position cost
+  // while the operator sends an orientation, where zero means "as ee_position_weight".
+  const Eigen::Vector3d& w = task.ee_position_target_weight;
+  if (w.any() && !(w.array() > 0.0).all()) {
+    node.fail(
+        "ee_position_target_weight",
+        "must be all zero (as ee_position_weight) or all > 0 (got " + describeSetting(w) + ")");
+  }
   task.ee_orientation_weight = node.getOr<double>(
       "ee_orientation_weight", task.ee_orientation_weight, nonNegative, "must be >= 0");
   task.joint_posture_weight = node.getOr<double>("joint_posture_weight", task.joint_posture_weight,

@@ -74,8 +74,9 @@ tether_add_test(test_safe_stop LABEL integration TIMEOUT 600
   SOURCES test_safe_stop.cpp DEPS tether_bringup)
 # Real time: two busy threads never put the in-process robot into damping; a 200 ms
 # SIGSTOP of robot_server mid-push (robot_server + sim_robot over DDS domain 217). Run under
-# `flock /tmp/tether-rt.lock` next to other real-time work.
-tether_add_test(test_safe_stop_realtime LABEL integration TIMEOUT 240
+# `flock /tmp/tether-rt.lock` next to other real-time work; serial in the suite (nothing else of
+# it shares the cores).
+tether_add_test(test_safe_stop_realtime LABEL integration TIMEOUT 240 SERIAL
   SOURCES test_safe_stop_realtime.cpp DEPS tether_bringup)
 target_compile_definitions(test_safe_stop_realtime PRIVATE
   TETHER_REAL_ROBOT_SERVER_EXE="$<TARGET_FILE:robot_server>"

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "robot_server/server/target_governor.hpp"
+#include "test/util/log_capture.hpp"
 
 namespace tether {
 namespace {
@@ -105,6 +106,26 @@ TEST(TargetGovernorWalk, AnObstacleHoldsTheTargetWhereTheLineFromTheHandEntersIt
   Governor free(open);
   EXPECT_EQ(free.apply(Eigen::Vector3d(3.0, 0.4, 1.0), Eigen::Vector3d(1.0, 0.0, 1.0)).state.x_d,
             Eigen::Vector3d(3.0, 0.4, 1.0));
+}
+
+TEST(TargetGovernorWalk, AHandInsideTheObstacleIsSaidOnceEachTimeItIsFoundThere) {
+  test::LogCapture log;
+  Governor g(wallSafety());
+  const auto said = [&] {
+    return log.linesWith("is inside the obstacle", spdlog::level::warn);
+  };
+  const Eigen::Vector3d inside(2.1, 0.0, 1.0), outside(1.5, 0.0, 1.0), target(3.0, 0.0, 1.0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_FALSE(g.apply(target, inside).obstacle_held);  // not held off it: it is in it
+  }
+  ASSERT_EQ(said().size(), 1u);
+  EXPECT_EQ(said()[0],
+            "robot_server: the end effector (2.100, 0.000, 1.000) is inside the obstacle "
+            "(safety.obstacle_*_world): its target is not held off it");
+  // Out by another way than the margin's face (the target back away from the wall), then in again.
+  EXPECT_FALSE(g.apply(outside, outside).obstacle_held);
+  g.apply(target, inside);
+  EXPECT_EQ(said().size(), 2u);
 }
 
 TEST(TargetGovernorWalk, AnObstacleWhoseMaxDoesNotExceedItsMinIsRefusedNamingTheKey) {

@@ -774,6 +774,16 @@ TEST(TeleopSettingsExtensions, FlagsReadFromMpcForBothRobotsOrientationOnByDefau
     negative = e.what();
   }
   EXPECT_NE(negative.find("arm.ee_position_target_weight"), std::string::npos) << negative;
+  std::string partial;  // a zero axis would drop that axis's position cost while turning
+  try {
+    read(base + "}\nlegged_manipulator: {ee_position_target_weight: [3000, 3000, 0]}");
+  } catch (const std::exception& e) {
+    partial = e.what();
+  }
+  EXPECT_NE(partial.find("legged_manipulator.ee_position_target_weight must be all zero (as "
+                         "ee_position_weight) or all > 0"),
+            std::string::npos)
+      << partial;
   std::string error;
   try {
     read(base + ", augment_orientation: sideways}");
