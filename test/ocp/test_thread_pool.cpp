@@ -2,6 +2,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <thread>
 #include <vector>
@@ -22,9 +23,12 @@ TEST(ThreadPool, EachWorkerCoversItsRangeAtTheCallersNiceValue) {
   // permitted).
   std::vector<int> covered(10, 0);
   std::vector<int> seen;
+  // Above whatever the suite runs at (under `nice` too), up to the highest value, 19.
+  const int base = std::min(ownNice(), 17);
+  const std::vector<int> values = {base + 1, base + 2};
   std::thread caller([&] {
     ThreadPool pool(2);
-    for (const int nice : {4, 9}) {
+    for (const int nice : values) {
       ASSERT_EQ(::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), nice), 0);
       std::atomic<int> worker_nice{-100};
       pool.parallelFor(10, [&](int begin, int end, int worker) {
@@ -35,7 +39,7 @@ TEST(ThreadPool, EachWorkerCoversItsRangeAtTheCallersNiceValue) {
     }
   });
   caller.join();
-  EXPECT_EQ(seen, (std::vector<int>{4, 9}));
+  EXPECT_EQ(seen, values);
   EXPECT_EQ(covered, std::vector<int>(10, 2));
 }
 
