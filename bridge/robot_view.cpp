@@ -12,6 +12,9 @@
 #include "common/model/kinematics.hpp"
 #include "protocol/observer_codec.hpp"
 #include "protocol/state_codec.hpp"
+#include "protocol/target_codec.hpp"
+#include "protocol/validation.hpp"
+#include "protocol/wire_enum.hpp"
 
 namespace tether::bridge {
 namespace {
@@ -70,7 +73,8 @@ const char* controllerName(tether_ControllerMode mode) {
   }
   return "unknown";
 }
-const char* changeName(tether_ControlChange change) {
+/// The grant's change as the integer it carries (a peer may send any).
+const char* changeName(std::int32_t change) {
   switch (change) {
     case tether_CONTROL_CHANGE_NONE:
       return "none";
@@ -168,11 +172,31 @@ RobotView::RobotView(const Participant& participant, ChannelHub& hub, const Robo
 void RobotView::poll(std::uint64_t wall_ns) {
   counts_.states +=
       state_reader_.takeEach([&](const tether_RobotState& s, const auto&) { onState(s); });
+  // A malformed sample is not shown (its NaN would be JSON's null where the schema has a number),
+  // said once per stream.
   counts_.wrenches += wrench_reader_.takeEach([&](const tether_WrenchFeedback& w, const auto&) {
+    if (const auto reason = checkContent(w, WrenchLimits{})) {
+      if (!warned_wrench_content_) {
+        spdlog::error("tether_bridge: a wrench from the robot is malformed ({}): not shown",
+                      rejectReasonName(*reason));
+        warned_wrench_content_ = true;
+      }
+      ++counts_.malformed;
+      return;
+    }
     wrench_ = w;
     have_wrench_ = new_wrench_ = true;
   });
   counts_.targets += target_reader_.takeEach([&](const tether_TeleopTarget& t, const auto&) {
+    if (const auto error = check(t, TargetLimits{})) {
+      if (!warned_target_content_) {
+        spdlog::error("tether_bridge: a target from the operator is malformed ({}): not shown",
+                      describe(*error));
+        warned_target_content_ = true;
+      }
+      ++counts_.malformed;
+      return;
+    }
     target_ = t;
     have_target_ = new_target_ = true;
   });
@@ -225,6 +249,7 @@ void RobotView::onState(const tether_RobotState& s) {
                     describe(*error));
       warned_content_ = true;
     }
+    ++counts_.malformed;
     return;
   }
   have_state_ = new_state_ = true;
@@ -232,7 +257,7 @@ void RobotView::onState(const tether_RobotState& s) {
 
 void RobotView::onObservation(const tether_RobotObservation& o, std::uint64_t wall_ns) {
   // Before the server's first state, and while its state is silent, it estimates nothing.
-  if (!o.have_state || o.mode == tether_SERVER_MODE_NO_STATE) return;
+  if (!o.have_state || wireEnum(o.mode) == tether_SERVER_MODE_NO_STATE) return;
   const int nj = static_cast<int>(model_.joint_names.size());
   if (static_cast<int>(o.num_joints) != nj) {
     if (!warned_observed_joints_) {
@@ -249,6 +274,7 @@ void RobotView::onObservation(const tether_RobotObservation& o, std::uint64_t wa
                     describe(*error));
       warned_observed_content_ = true;
     }
+    ++counts_.malformed;
     return;
   }
   observation_ = o;
@@ -263,6 +289,7 @@ void RobotView::onRendered(const tether_OperatorRendered& r) {
                     describe(*error));
       warned_rendered_content_ = true;
     }
+    ++counts_.malformed;
     return;
   }
   rendered_ = r;
@@ -435,6 +462,15 @@ void RobotView::publishTarget(std::uint64_t wall_ns) {
 }
 
 void RobotView::onStatus(const tether_RobotStatus& s, std::uint64_t wall_ns) {
+  if (const auto reason = checkContent(s, StatusLimits{})) {
+    if (!warned_status_content_) {
+      spdlog::error("tether_bridge: a status from the robot is malformed ({}): not shown",
+                    rejectReasonName(*reason));
+      warned_status_content_ = true;
+    }
+    ++counts_.malformed;
+    return;
+  }
   const std::string message = text(s.message, sizeof(s.message));
   const std::string holder = text(s.control_holder, sizeof(s.control_holder));
   const tether_RejectCounters& r = s.target_rejects;
@@ -500,15 +536,16 @@ void RobotView::onGrant(const tether_ControlGrant& g, std::uint64_t wall_ns) {
                     {"stamp_ns", g.stamp_ns},
                     {"held", g.held},
                     {"holder", holder},
-                    {"change", changeName(g.change)},
+                    {"change", changeName(wireEnum(g.change))},
                     {"denied_requests", g.denied_requests},
                     {"rejected_targets", g.rejected_targets}}
                    .dump());
-  if (static_cast<int>(g.change) != last_change_ || holder != last_holder_) {
-    log(wall_ns, g.change == tether_CONTROL_CHANGE_LINK_LOST ? kLogWarning : kLogInfo,
-        std::string("control ") + changeName(g.change) +
+  const std::int32_t change = wireEnum(g.change);
+  if (change != last_change_ || holder != last_holder_) {
+    log(wall_ns, change == tether_CONTROL_CHANGE_LINK_LOST ? kLogWarning : kLogInfo,
+        std::string("control ") + changeName(change) +
             (holder.empty() ? ": nobody holds control" : ": held by '" + holder + "'"));
-    last_change_ = static_cast<int>(g.change);
+    last_change_ = change;
     last_holder_ = holder;
   }
   last_grant_seq_ = g.seq;

@@ -44,6 +44,7 @@ struct RobotViewCounts {
   std::uint64_t tf_published = 0, wrench_published = 0, log_published = 0;
   std::uint64_t tf_from_observed = 0, tf_from_state = 0, source_changes = 0;
   std::uint64_t ee_reference_published = 0, operator_force_published = 0;
+  std::uint64_t malformed = 0;  // samples of any stream refused by their content, not shown
 };
 
 class RobotView {
@@ -135,6 +136,9 @@ class RobotView {
   bool warned_observed_joints_ = false;
   bool warned_observed_content_ = false;
   bool warned_rendered_content_ = false;
+  bool warned_target_content_ = false;
+  bool warned_wrench_content_ = false;
+  bool warned_status_content_ = false;
   RobotViewCounts counts_;
 };
 

@@ -1,7 +1,8 @@
 #pragma once
-// An enum field of a received sample, read as the 32-bit integer it carries: a wrong or hostile
-// peer may put any value there, and loading a value outside the enum's as the enum is undefined
-// behaviour in C++. Judge the integer before the field is used as its type.
+// An enum field of a sample, read as the 32-bit integer it carries: loading a value outside the
+// enum's as the enum is undefined behaviour in C++. Cyclone refuses such a value on writing and on
+// reading, but a sample may come by another way (in process, from a test's hostile double), so a
+// check judges the integer before the field is used as its type.
 //
 //   if (!wireEnumIn(m.mode, tether_ROBOT_MODE_RUNNING, tether_ROBOT_MODE_FAULT)) refuse("mode");
 

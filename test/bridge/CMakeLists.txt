@@ -3,6 +3,9 @@ find_package(nlohmann_json 3 REQUIRED)
 tether_add_test(test_mcap_writer LABEL unit SOURCES test_mcap_writer.cpp DEPS tether_mcap)
 # The hub's latest-value slots against a raw WebSocket client that stops reading (unit, loopback).
 tether_add_test(test_channel_hub LABEL unit SOURCES test_channel_hub.cpp DEPS tether_bridge_lib)
+# The robot view shows no malformed target, wrench or status, says so once per stream (unit, DDS
+# domain 213 on loopback).
+tether_add_test(test_robot_view LABEL unit SOURCES test_robot_view.cpp DEPS tether_bridge_lib)
 
 # The official clients, from npm into the build tree (build/npm), once per build tree: the fixture
 # of every test below.
