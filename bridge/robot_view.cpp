@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -45,6 +46,14 @@ json frame(std::uint64_t ns, const std::string& child, const Eigen::Vector3d& p,
 }
 std::string text(const char* bounded, std::size_t size) {
   return std::string(bounded, strnlen(bounded, size));
+}
+
+/// What a content check found wrong, in words ("not_a_number in x_d"); empty when nothing.
+std::string problem(const std::optional<ContentError>& error) {
+  return error ? describe(*error) : std::string();
+}
+std::string problem(const std::optional<RejectReason>& reason) {
+  return reason ? std::string(rejectReasonName(*reason)) : std::string();
 }
 
 const char* modeName(tether_RobotMode mode) {
@@ -169,32 +178,32 @@ RobotView::RobotView(const Participant& participant, ChannelHub& hub, const Robo
   }
 }
 
+bool RobotView::refused(const std::string& problem, bool& said, const char* what) {
+  if (problem.empty()) return false;
+  if (!said) {
+    spdlog::error("tether_bridge: {} is malformed ({}): not shown", what, problem);
+    said = true;
+  }
+  ++counts_.malformed;
+  return true;
+}
+
 void RobotView::poll(std::uint64_t wall_ns) {
   counts_.states +=
       state_reader_.takeEach([&](const tether_RobotState& s, const auto&) { onState(s); });
   // A malformed sample is not shown (its NaN would be JSON's null where the schema has a number),
   // said once per stream.
   counts_.wrenches += wrench_reader_.takeEach([&](const tether_WrenchFeedback& w, const auto&) {
-    if (const auto reason = checkContent(w, WrenchLimits{})) {
-      if (!warned_wrench_content_) {
-        spdlog::error("tether_bridge: a wrench from the robot is malformed ({}): not shown",
-                      rejectReasonName(*reason));
-        warned_wrench_content_ = true;
-      }
-      ++counts_.malformed;
+    if (refused(problem(checkContent(w, WrenchLimits{})), warned_wrench_content_,
+                "a wrench from the robot")) {
       return;
     }
     wrench_ = w;
     have_wrench_ = new_wrench_ = true;
   });
   counts_.targets += target_reader_.takeEach([&](const tether_TeleopTarget& t, const auto&) {
-    if (const auto error = check(t, TargetLimits{})) {
-      if (!warned_target_content_) {
-        spdlog::error("tether_bridge: a target from the operator is malformed ({}): not shown",
-                      describe(*error));
-        warned_target_content_ = true;
-      }
-      ++counts_.malformed;
+    if (refused(problem(check(t, TargetLimits{})), warned_target_content_,
+                "a target from the operator")) {
       return;
     }
     target_ = t;
@@ -243,13 +252,8 @@ void RobotView::onState(const tether_RobotState& s) {
     }
     return;
   }
-  if (const auto error = decode(s, RobotStateLimits{}, state_)) {
-    if (!warned_content_) {
-      spdlog::error("tether_bridge: the robot's state is malformed ({}): not shown",
-                    describe(*error));
-      warned_content_ = true;
-    }
-    ++counts_.malformed;
+  if (refused(problem(decode(s, RobotStateLimits{}, state_)), warned_content_,
+              "the robot's state")) {
     return;
   }
   have_state_ = new_state_ = true;
@@ -268,13 +272,8 @@ void RobotView::onObservation(const tether_RobotObservation& o, std::uint64_t wa
     }
     return;
   }
-  if (const auto error = decodeState(o, RobotStateLimits{}, observed_state_)) {
-    if (!warned_observed_content_) {
-      spdlog::error("tether_bridge: the robot server's estimate is malformed ({}): not shown",
-                    describe(*error));
-      warned_observed_content_ = true;
-    }
-    ++counts_.malformed;
+  if (refused(problem(decodeState(o, RobotStateLimits{}, observed_state_)),
+              warned_observed_content_, "the robot server's estimate")) {
     return;
   }
   observation_ = o;
@@ -283,15 +282,7 @@ void RobotView::onObservation(const tether_RobotObservation& o, std::uint64_t wa
 }
 
 void RobotView::onRendered(const tether_OperatorRendered& r) {
-  if (const auto error = check(r)) {
-    if (!warned_rendered_content_) {
-      spdlog::error("tether_bridge: the operator's rendered force is malformed ({}): not shown",
-                    describe(*error));
-      warned_rendered_content_ = true;
-    }
-    ++counts_.malformed;
-    return;
-  }
+  if (refused(problem(check(r)), warned_rendered_content_, "the operator's rendered force")) return;
   rendered_ = r;
   have_rendered_ = new_rendered_ = true;
 }
@@ -462,13 +453,8 @@ void RobotView::publishTarget(std::uint64_t wall_ns) {
 }
 
 void RobotView::onStatus(const tether_RobotStatus& s, std::uint64_t wall_ns) {
-  if (const auto reason = checkContent(s, StatusLimits{})) {
-    if (!warned_status_content_) {
-      spdlog::error("tether_bridge: a status from the robot is malformed ({}): not shown",
-                    rejectReasonName(*reason));
-      warned_status_content_ = true;
-    }
-    ++counts_.malformed;
+  if (refused(problem(checkContent(s, StatusLimits{})), warned_status_content_,
+              "a status from the robot")) {
     return;
   }
   const std::string message = text(s.message, sizeof(s.message));

@@ -62,6 +62,9 @@ class RobotView {
   PoseSource source() const { return source_; }
 
  private:
+  /// True when `problem` (what a content check found) is not empty: the sample of `what` ("a
+  /// target from the operator") is counted and not shown, said once per stream (`said`).
+  bool refused(const std::string& problem, bool& said, const char* what);
   void onState(const tether_RobotState& s);
   void onObservation(const tether_RobotObservation& o, std::uint64_t wall_ns);
   void onRendered(const tether_OperatorRendered& r);
