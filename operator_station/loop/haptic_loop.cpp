@@ -100,10 +100,18 @@ void HapticLoop::tick() {
     return;
   }
 
+  // A device that faulted reads as disconnected: no hand is known to be on it, and the clutch lets
+  // go even in toggle mode, so x_d stays where it was and nothing is rendered.
+  const bool device_lost = device_.status().cause == ForceOffCause::kDisconnected;
   const bool button = (state_.device.buttons >> parameters_.clutch_button) & 1u;
-  state_.deadman_held = parameters_.deadman_button < 0 ||
-                        ((state_.device.buttons >> parameters_.deadman_button) & 1u);
+  state_.deadman_held =
+      !device_lost && (parameters_.deadman_button < 0 ||
+                       ((state_.device.buttons >> parameters_.deadman_button) & 1u));
   state_.clutch_engaged = clutch_.update(button && state_.deadman_held);
+  if (device_lost && state_.clutch_engaged) {
+    clutch_.release();
+    state_.clutch_engaged = false;
+  }
   Eigen::Vector3d hand = state_.device.position_m;
   Eigen::Vector3d hand_v = state_.device.velocity_m_s;
   if (parameters_.walk) driveBase(now, hand, hand_v);
@@ -457,11 +465,15 @@ void HapticLoop::readDeviceSpecs() {
     renderer_ = ForceRenderer(parameters_.rendering);
   }
   renders_torque_ = specs.renders_torque;
-  if (renders_torque_ && specs.max_torque_nm > 0) {
-    ForceRenderingParameters p = parameters_.torque_rendering;
-    p.max_force_n = specs.max_torque_nm;
-    parameters_.torque_rendering = p;
-    torque_renderer_ = ForceRenderer(p);
+  if (renders_torque_ && specs.max_torque_nm > 0 &&
+      specs.max_torque_nm < parameters_.torque_rendering.max_force_n) {
+    // The same for the torque: the lower of the two limits.
+    spdlog::info(
+        "operator_station: device '{}' renders at most {:.3g} N m: the torque rendering saturates "
+        "there (rendering.max_torque_nm is {:.3g} N m)",
+        device_.name(), specs.max_torque_nm, parameters_.torque_rendering.max_force_n);
+    parameters_.torque_rendering.max_force_n = specs.max_torque_nm;
+    torque_renderer_ = ForceRenderer(parameters_.torque_rendering);
   }
 }
 

@@ -5,6 +5,8 @@
 // which it renders up to max_torque > 0 (N m). Built with TETHER_SIM_PLUGIN_V1_ONLY it exports
 // only ABI version 1 (position and force), as an older plugin would.
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -24,6 +26,7 @@ using namespace tether;
 struct PluginSim {
   SimClock clock;
   std::unique_ptr<SimDevice> device;
+  TimeNs opened_at = 0;  // the station's time_s starts again at each open
 };
 
 void setError(char* error, size_t size, const std::string& message) {
@@ -44,20 +47,45 @@ std::map<std::string, std::string> parseOptions(const std::string& options) {
   return out;
 }
 
+// The whole value as a finite number >= 0, else an error naming the option.
+double nonNegative(const std::map<std::string, std::string>& opts, const std::string& key,
+                   double fallback) {
+  const auto it = opts.find(key);
+  if (it == opts.end()) return fallback;
+  const std::string& text = it->second;
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value) || value < 0) {
+    throw std::invalid_argument("option '" + key + "=" + text + "': not a finite number >= 0");
+  }
+  return value;
+}
+
+std::uint64_t unsignedInteger(const std::map<std::string, std::string>& opts,
+                              const std::string& key, std::uint64_t fallback) {
+  const auto it = opts.find(key);
+  if (it == opts.end()) return fallback;
+  const std::string& text = it->second;
+  std::uint64_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size())
+    throw std::invalid_argument("option '" + key + "=" + text + "': not an unsigned integer");
+  return value;
+}
+
 void* create(const char* options, char* error, size_t error_size) {
   try {
     auto opts = parseOptions(options ? options : "");
     const std::string motion = opts.count("motion") ? opts["motion"] : "random";
-    const std::uint64_t seed = opts.count("seed") ? std::stoull(opts["seed"]) : 1;
-    const double amplitude = opts.count("amplitude") ? std::stod(opts["amplitude"]) : 0.03;
+    const std::uint64_t seed = unsignedInteger(opts, "seed", 1);
+    const double amplitude = nonNegative(opts, "amplitude", 0.03);
     SimDeviceParameters parameters;
-    if (opts.count("inertia")) parameters.rotation_inertia_kg_m2 = std::stod(opts["inertia"]);
-    if (opts.count("max_torque")) {
-      parameters.specs.max_torque_nm = std::stod(opts["max_torque"]);
+    parameters.rotation_inertia_kg_m2 =
+        nonNegative(opts, "inertia", parameters.rotation_inertia_kg_m2);
+    parameters.specs.max_torque_nm =
+        nonNegative(opts, "max_torque", parameters.specs.max_torque_nm);
+    if (opts.count("max_torque"))
       parameters.specs.renders_torque = parameters.specs.max_torque_nm > 0;
-    }
-    if (!(parameters.rotation_inertia_kg_m2 >= 0) || !(parameters.specs.max_torque_nm >= 0))
-      throw std::invalid_argument("inertia and max_torque must be >= 0");
     for (const auto& [key, value] : opts) {
       if (key != "motion" && key != "seed" && key != "amplitude" && key != "inertia" &&
           key != "max_torque")
@@ -93,7 +121,9 @@ void destroy(void* device) {
 }
 
 int open(void* device, char*, size_t) {
-  static_cast<PluginSim*>(device)->device->open();
+  auto* sim = static_cast<PluginSim*>(device);
+  sim->opened_at = sim->clock.now();
+  sim->device->open();
   return 0;
 }
 
@@ -103,7 +133,7 @@ void close(void* device) {
 
 int read(void* device, double time_s, tether_haptic_state_v2* out, char* error, size_t error_size) {
   auto* sim = static_cast<PluginSim*>(device);
-  const TimeNs t = secondsToNs(time_s);
+  const TimeNs t = sim->opened_at + secondsToNs(time_s);
   if (t < sim->clock.now()) {
     setError(error, error_size, "time went backwards");
     return 1;

@@ -1,6 +1,7 @@
 tether_add_test(test_operator_station LABEL unit
   SOURCES test_device_human.cpp test_teleop.cpp test_loop_and_io.cpp test_robot_link_monitor.cpp
   test_contact_shaping.cpp test_vendor_devices.cpp test_orientation_acceleration.cpp
+  test_plugin_faults.cpp
   DEPS tether_operator_station)
 # The operator's base command: the rate band at the workspace edge, the gamepad and keyboard inputs.
 tether_add_test(test_base_command LABEL unit SOURCES test_base_command.cpp
@@ -31,13 +32,26 @@ set_target_properties(tether_sim_device_plugin_v1 PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_lib)
 tether_target_options(tether_sim_device_plugin_v1)
 
+# A scripted device behind the plugin ABI (version 2, and version 1 only): the loader's fault
+# paths, a table with a NULL function, specs that are not finite.
+foreach(_abi v2 v1)
+  add_library(tether_fake_device_plugin_${_abi} MODULE fake_device_plugin.cpp)
+  target_include_directories(tether_fake_device_plugin_${_abi} PRIVATE ${PROJECT_SOURCE_DIR})
+  set_target_properties(tether_fake_device_plugin_${_abi} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_lib)
+  tether_target_options(tether_fake_device_plugin_${_abi})
+endforeach()
+target_compile_definitions(tether_fake_device_plugin_v1 PRIVATE TETHER_FAKE_PLUGIN_V1_ONLY)
+
 target_compile_definitions(test_operator_station PRIVATE
   TETHER_SIM_PLUGIN_PATH="$<TARGET_FILE:tether_sim_device_plugin>"
   TETHER_SIM_PLUGIN_V1_PATH="$<TARGET_FILE:tether_sim_device_plugin_v1>"
+  TETHER_FAKE_PLUGIN_PATH="$<TARGET_FILE:tether_fake_device_plugin_v2>"
+  TETHER_FAKE_PLUGIN_V1_PATH="$<TARGET_FILE:tether_fake_device_plugin_v1>"
   TETHER_FAKE_DHD_PATH="$<TARGET_FILE:tether_fake_dhd>"
   TETHER_FAKE_HD_PATH="$<TARGET_FILE:tether_fake_hd>")
 add_dependencies(test_operator_station tether_sim_device_plugin tether_sim_device_plugin_v1
-  tether_fake_dhd tether_fake_hd)
+  tether_fake_device_plugin_v2 tether_fake_device_plugin_v1 tether_fake_dhd tether_fake_hd)
 
 # The DDS link over loopback (domain 175), and next to a robot of an older wire version (208).
 tether_add_test(test_operator_dds LABEL integration SOURCES test_dds_link.cpp

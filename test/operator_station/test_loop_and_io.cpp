@@ -575,13 +575,14 @@ class WrenchDevice final : public HapticDevice {
   }
   void enableForces(bool) override {}
   DeviceSpecs specs() const override {
-    return {.max_force_n = 10.0, .renders_torque = renders_torque_, .max_torque_nm = 0.03};
+    return {.max_force_n = 10.0, .renders_torque = renders_torque_, .max_torque_nm = max_torque_nm};
   }
   DeviceStatus status() const override { return {true, ForceOffCause::kNone}; }
   std::string name() const override { return renders_torque_ ? "wrist" : "stylus"; }
   DeviceReading reading;  // held still unless a test turns it
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
   int force_commands = 0, wrench_commands = 0;
+  double max_torque_nm = 0.03;
 
  private:
   bool renders_torque_;
@@ -651,6 +652,37 @@ TEST(HapticLoop, TheForceSaturatesAtTheDevicesContinuousForceWhenThatIsLowerAndS
   EXPECT_EQ(said[0],
             "operator_station: device 'stylus' renders at most 10 N: the force rendering saturates "
             "there (device.sim.max_force_n is 12 N)");
+}
+
+TEST(HapticLoop, TheTorqueSaturatesAtTheLowerOfTheConfiguredAndTheDevicesLimitAndSaysWhichOnce) {
+  // 0.1 N m about the tool point, 0.05 N m after the 0.5 scale: above both limits below.
+  const auto saturated = [](double configured_nm, double device_nm) {
+    SimClock clock;
+    TorqueLink link(clock, Eigen::Vector3d(0.0, 0.0, 0.1));
+    WrenchDevice device(true);
+    device.max_torque_nm = device_nm;
+    HapticLoopParameters p = loopParameters();
+    p.torque_rendering.scale = 0.5;
+    p.torque_rendering.max_force_n = configured_nm;
+    p.torque_rendering.engage_below_n = 1.0;
+    p.torque_rendering.ramp_s = 0.01;
+    HapticLoop loop(clock, device, link, p);
+    for (int k = 0; k < 500; ++k) {
+      loop.tick();
+      clock.advance(kMs);
+    }
+    return device.torque.norm();
+  };
+  test::LogCapture log;
+  EXPECT_NEAR(saturated(0.02, 0.03), 0.02, 1e-12);  // the configured limit is kept
+  EXPECT_TRUE(log.linesWith("N m: the torque rendering", spdlog::level::info).empty());
+  EXPECT_NEAR(saturated(0.04, 0.03), 0.03, 1e-12);  // the device's, lower
+  const std::vector<std::string> said =
+      log.linesWith("N m: the torque rendering", spdlog::level::info);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0],
+            "operator_station: device 'wrist' renders at most 0.03 N m: the torque rendering "
+            "saturates there (rendering.max_torque_nm is 0.04 N m)");
 }
 
 TEST(HapticLoop, ADeviceWithoutTorqueSaysOnceThatTheTorqueIsDropped) {
