@@ -54,7 +54,7 @@ rendering:                   # robot F/T force -> device force
   # filtered, ramped and faded as the force.
   torque_scale: 0.15         # device N m per robot N m
   torque_deadband_nm: 0.002
-  max_torque_nm: 0.5         # the device's own limit replaces it when it gives one
+  max_torque_nm: 0.5         # or the device's own limit when that is lower (said once)
   torque_engage_below_nm: 0.05
 
 passivity:                   # keeps contact stable under network delay (README "Passivity")
