@@ -52,10 +52,10 @@ std::array<Function, 8> functionsOf(const tether_haptic_plugin_v1& t) {
            {"get_specs", t.get_specs != nullptr}}};
 }
 
-// The message a plugin wrote (ours when it wrote none), terminated whatever it did.
-std::string pluginMessage(char* error, std::size_t size, int result) {
+// The message a plugin wrote into error (terminated whatever it did), or silent when it wrote none.
+std::string pluginMessage(char* error, std::size_t size, const std::string& silent) {
   error[size - 1] = '\0';
-  return error[0] != '\0' ? std::string(error) : fmt::format("no message (it returned {})", result);
+  return error[0] != '\0' ? std::string(error) : silent;
 }
 
 }  // namespace
@@ -94,7 +94,7 @@ PluginDevice::PluginDevice(const Clock& clock, const std::string& path, const st
   device_ = v2_ ? v2_->create(options.c_str(), error, sizeof error)
                 : v1_->create(options.c_str(), error, sizeof error);
   if (device_ == nullptr) {
-    refuseLoad("create failed: " + pluginMessage(error, sizeof error, 0));
+    refuseLoad("create failed: " + pluginMessage(error, sizeof error, "no message"));
   }
 }
 
@@ -126,8 +126,9 @@ void PluginDevice::open() {
   const int failed =
       v2_ ? v2_->open(device_, error, sizeof error) : v1_->open(device_, error, sizeof error);
   if (failed != 0) {
-    throw std::runtime_error("device plugin " + path_ +
-                             ": open failed: " + pluginMessage(error, sizeof error, failed));
+    throw std::runtime_error(
+        "device plugin " + path_ + ": open failed: " +
+        pluginMessage(error, sizeof error, fmt::format("it returned {} and no message", failed)));
   }
   try {
     specs_ = askSpecs();
@@ -187,7 +188,8 @@ DeviceReading PluginDevice::read() {
   const int failed = v2_ ? v2_->read(device_, t, &state, error, sizeof error)
                          : v1_->read(device_, t, &state.base, error, sizeof error);
   if (failed != 0) {
-    fault("read failed: " + pluginMessage(error, sizeof error, failed));
+    fault("read failed: " +
+          pluginMessage(error, sizeof error, fmt::format("it returned {} and no message", failed)));
     return last_good_;
   }
   const tether_haptic_state& s = state.base;

@@ -2,8 +2,9 @@
 // whole loop through dlopen. Options: "motion=random|circle|figure8|pose|none,seed=N,amplitude=M,
 // inertia=I,max_torque=T": pose is the 6-DoF pose reaches (a turn of up to 0.6 rad each);
 // inertia > 0 (kg m^2) makes the wrist a rigid handle turned by the hand's and the rendered torque,
-// which it renders up to max_torque > 0 (N m). Built with TETHER_SIM_PLUGIN_V1_ONLY it exports
-// only ABI version 1 (position and force), as an older plugin would.
+// which it renders up to max_torque > 0 (N m); M, I and T are finite numbers >= 0, N an unsigned
+// integer. Built with TETHER_SIM_PLUGIN_V1_ONLY it exports only ABI version 1 (position and
+// force), as an older plugin would.
 
 #include <charconv>
 #include <cmath>

@@ -198,6 +198,21 @@ TEST(PluginDeviceFault, AVersion1PluginsFaultTurnsItsForcesOffToo) {
   EXPECT_EQ(fake.force(), Eigen::Vector3d::Zero());
 }
 
+TEST(PluginDeviceFault, AReadFailingWithoutAMessageSaysWhatItReturned) {
+  test::LogCapture log;
+  SimClock clock;
+  Fake fake(TETHER_FAKE_PLUGIN_PATH);
+  PluginDevice device(clock, TETHER_FAKE_PLUGIN_PATH, "");
+  device.open();
+  fake->read_result = -7;
+  device.read();
+  const std::vector<std::string> lines = log.linesWith("forces off", spdlog::level::err);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find(": read failed: it returned -7 and no message: forces off"),
+            std::string::npos)
+      << lines[0];
+}
+
 TEST(PluginDeviceFault, ATableWithANullFunctionIsRefusedAtLoadNamingIt) {
   for (const char* member : {"create", "destroy", "open", "close", "read", "command_wrench",
                              "enable_forces", "get_specs"}) {

@@ -10,6 +10,10 @@
  * return 0 on success and otherwise write a NUL-terminated message into error (at most error_size
  * bytes). Every function is called from the haptic loop's thread only; read() and
  * command_force() / command_wrench() are called once per tick (1 kHz) and must not block.
+ * Every function of the table must be set (a NULL one is refused at load), and get_specs()'s
+ * limits finite and >= 0 (refused at open). read() failing, or a reading that is not finite or
+ * whose orientation is not a unit quaternion, is a fault: the station calls enable_forces(0),
+ * commands zero and reads no more until it opens the device again.
  */
 #ifndef TETHER_HAPTIC_DEVICE_PLUGIN_H
 #define TETHER_HAPTIC_DEVICE_PLUGIN_H
