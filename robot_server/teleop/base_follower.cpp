@@ -36,28 +36,64 @@ double approach(double error, double rate, double max_rate, double acceleration,
   return rate + std::clamp(wanted - rate, -acceleration * dt, acceleration * dt);
 }
 
-/// p strictly inside the box (on its edge is outside: where the reference is held).
+/// p strictly inside the box (on a face is outside: where the reference is held).
 bool within(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p) {
   return (p.array() > box.min().array()).all() && (p.array() < box.max().array()).all();
 }
 
-/// The parameter in [0, 1] where the segment from p by d enters the box (0: p is in it), or
-/// infinity when it misses.
-double segmentEntry(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p,
-                    const Eigen::Vector2d& d) {
+/// Where a segment first enters the box's inside: at s along it, through the face at `face` across
+/// `axis` (-1: the segment starts inside).
+struct BoxEntry {
+  double s = kInf;  // infinity: the segment stays out (it may run along a face or leave one)
+  int axis = -1;
+  double face = 0.0;
+};
+
+/// The segment from p by d, s in [0, 1], against the box's open inside.
+BoxEntry segmentEntry(const Eigen::AlignedBox2d& box, const Eigen::Vector2d& p,
+                      const Eigen::Vector2d& d) {
+  BoxEntry entry;
   double enter = 0.0, leave = 1.0;
   for (int i = 0; i < 2; ++i) {
     if (d(i) == 0.0) {
-      if (p(i) < box.min()(i) || p(i) > box.max()(i)) return kInf;
+      if (p(i) <= box.min()(i) || p(i) >= box.max()(i)) return {};
       continue;
     }
     double a = (box.min()(i) - p(i)) / d(i), b = (box.max()(i) - p(i)) / d(i);
-    if (a > b) std::swap(a, b);
-    enter = std::max(enter, a);
+    double face = box.min()(i);
+    if (a > b) {
+      std::swap(a, b);
+      face = box.max()(i);
+    }
+    if (a >= enter) {
+      enter = a;
+      entry.axis = i;
+      entry.face = face;
+    }
     leave = std::min(leave, b);
-    if (enter > leave) return kInf;
+    if (enter >= leave) return {};
   }
-  return enter;
+  entry.s = enter;
+  return entry;
+}
+
+/// p moved from `from` by s d, short of the box: on the entry's face exactly (p + s d rounds to
+/// either side of it).
+Eigen::Vector2d cutAt(const BoxEntry& entry, const Eigen::Vector2d& from,
+                      const Eigen::Vector2d& d) {
+  Eigen::Vector2d p = from + entry.s * d;
+  if (entry.axis >= 0) p(entry.axis) = entry.face;
+  return p;
+}
+
+/// A point inside the box by a rounding put on its nearest face.
+Eigen::Vector2d ontoNearestFace(const Eigen::AlignedBox2d& box, Eigen::Vector2d p) {
+  const Eigen::Array2d to_min = p.array() - box.min().array(),
+                       to_max = box.max().array() - p.array();
+  const Eigen::Array2d nearest = to_min.min(to_max);
+  const int axis = nearest(0) <= nearest(1) ? 0 : 1;
+  p(axis) = to_min(axis) <= to_max(axis) ? box.min()(axis) : box.max()(axis);
+  return p;
 }
 
 }  // namespace
@@ -70,6 +106,7 @@ void BaseFollower::reset() {
   walking_ = false;
   driven_this_walk_ = false;
   plan_.trot = GaitWindow{kInf};
+  keep_out_ = Eigen::AlignedBox2d();  // judged again from the restarted reference
 }
 
 const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
@@ -87,8 +124,9 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
   plan_.base_velocity = base.velocity;
   commanded_ = !drive.halt && !drive.command.isZero(0.0);
   const Eigen::Vector2d previous_reference = plan_.base.pose.head<2>();
+  judgeKeepOut(drive.keep_out, previous_reference);
   if (drive.halt) {
-    if (!scheduleDrive(t, drive)) scheduleGait(t, base);
+    if (!scheduleDrive(t, base, drive)) scheduleGait(t, base);
     brakeReference();
   } else if (commanded_) {
     // Driven: the gait at once, and the heading and the yaw rate the operator's (the goal's
@@ -96,7 +134,7 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
     // follows where the target will be, which the station carries with the command (its
     // velocity in v_d): the base then leads the hand as when it follows the target, where
     // integrating the command alone left it as far behind as it lagged its reference.
-    scheduleDrive(t, drive);
+    scheduleDrive(t, base, drive);
     const double yaw_rate = std::clamp(drive.command.z(), -settings_.yaw_rate, settings_.yaw_rate);
     plan_.goal.z() += yaw_rate * dt_;
     aimGoal(x_d + settings_.preview_time * v_d);
@@ -110,6 +148,11 @@ const WalkPlan& BaseFollower::update(double t, const BaseMeasurement& base,
     moveReference(t, base);
   }
   if (!drive.keep_out.isEmpty()) keepOut(drive.keep_out, previous_reference);
+  if (escaping_keep_out_ && !within(drive.keep_out, plan_.base.pose.head<2>())) {
+    escaping_keep_out_ = false;
+    spdlog::info(
+        "robot_server: walk: the base reference is out of the keep-out; held out of it from here");
+  }
   trackFeet(t, feet);
   board_->publish(plan_);
   return plan_;
@@ -157,11 +200,7 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   }
   if (trot.stop < kInf) {  // stopping
     if (t >= trot.stop) {
-      walking_ = false;
-      driven_this_walk_ = false;
-      trot = GaitWindow{kInf};
-      spdlog::info("robot_server: walk: standing at ({:.2f}, {:.2f}, yaw {:.2f})", base.pose.x(),
-                   base.pose.y(), base.pose.z());
+      stand(base);
     } else if (must_move && trot.stop > t + settings_.lead_time) {
       trot.stop = kInf;  // on again before the stop came
     }
@@ -177,24 +216,49 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   stopOnCycleBoundary(t);
 }
 
+void BaseFollower::judgeKeepOut(const Eigen::AlignedBox2d& keep_out,
+                                const Eigen::Vector2d& reference) {
+  if (keep_out.min() == keep_out_.min() && keep_out.max() == keep_out_.max()) return;
+  keep_out_ = keep_out;
+  escaping_keep_out_ = !keep_out.isEmpty() && within(keep_out, reference);
+  if (escaping_keep_out_) {
+    spdlog::info(
+        "robot_server: walk: the base reference ({:.2f}, {:.2f}) starts inside the keep-out "
+        "({:.2f}, {:.2f}) to ({:.2f}, {:.2f}); let out, then held out",
+        reference.x(), reference.y(), keep_out.min().x(), keep_out.min().y(), keep_out.max().x(),
+        keep_out.max().y());
+  }
+}
+
 void BaseFollower::keepOut(const Eigen::AlignedBox2d& keep_out,
                            const Eigen::Vector2d& previous_reference) {
-  const auto entry = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& d) {
-    return segmentEntry(keep_out, p, d);
-  };
-  // A reference within it already (the obstacle configured about the robot) is not held: it may
-  // walk out.
-  if (within(keep_out, previous_reference)) return;
+  if (escaping_keep_out_) return;
   Eigen::Vector3d& ref = plan_.base.pose;
   const Eigen::Vector2d to_goal = plan_.goal.head<2>() - previous_reference;
-  const double goal_entry = entry(previous_reference, to_goal);
-  if (goal_entry < kInf) plan_.goal.head<2>() = previous_reference + goal_entry * to_goal;
+  const BoxEntry goal_entry = segmentEntry(keep_out, previous_reference, to_goal);
+  if (goal_entry.s < kInf) plan_.goal.head<2>() = cutAt(goal_entry, previous_reference, to_goal);
   const Eigen::Vector2d step = ref.head<2>() - previous_reference;
-  const double step_entry = entry(previous_reference, step);
-  if (step_entry < kInf) {
-    ref.head<2>() = previous_reference + step_entry * step;
+  const BoxEntry step_entry = segmentEntry(keep_out, previous_reference, step);
+  if (step_entry.s < kInf) {
+    ref.head<2>() = cutAt(step_entry, previous_reference, step);
     plan_.base.rate.head<2>().setZero();
   }
+  // A step's end within rounding of a face, which the entry's arithmetic missed.
+  if (within(keep_out, ref.head<2>())) {
+    ref.head<2>() = ontoNearestFace(keep_out, ref.head<2>());
+    plan_.base.rate.head<2>().setZero();
+  }
+  if (within(keep_out, plan_.goal.head<2>())) {
+    plan_.goal.head<2>() = ontoNearestFace(keep_out, plan_.goal.head<2>());
+  }
+}
+
+void BaseFollower::stand(const BaseMeasurement& base) {
+  walking_ = false;
+  driven_this_walk_ = false;
+  plan_.trot = GaitWindow{kInf};
+  spdlog::info("robot_server: walk: standing at ({:.2f}, {:.2f}, yaw {:.2f})", base.pose.x(),
+               base.pose.y(), base.pose.z());
 }
 
 void BaseFollower::stopOnCycleBoundary(double t) {
@@ -204,10 +268,13 @@ void BaseFollower::stopOnCycleBoundary(double t) {
   trot.stop = std::min(trot.stop, trot.start + std::max(1.0, cycles) * period);
 }
 
-bool BaseFollower::scheduleDrive(double t, const BaseDrive& drive) {
+bool BaseFollower::scheduleDrive(double t, const BaseMeasurement& base, const BaseDrive& drive) {
   GaitWindow& trot = plan_.trot;
   if (commanded_) {
     const Eigen::Vector3d& c = drive.command;
+    // Driven too late to cancel a stop (within the lead time of it), the trot stopped: it starts
+    // again, a lead time on.
+    if (walking_ && t >= trot.stop) stand(base);
     if (!walking_) {
       walking_ = true;
       ++walks_started_;

@@ -64,12 +64,19 @@ class BaseFollower {
   void scheduleGait(double t, const BaseMeasurement& base);
   /// Driven or halted: the gait runs while the command does, and stops on the next cycle
   /// boundary once the halted reference is at rest. True when it decided this tick's gait.
-  bool scheduleDrive(double t, const BaseDrive& drive);
+  /// Driven too late to cancel a scheduled stop, the trot starts again a lead time after it.
+  bool scheduleDrive(double t, const BaseMeasurement& base, const BaseDrive& drive);
   void moveReference(double t, const BaseMeasurement& base);
   /// Halted: the reference braked to rest at the walk's accelerations, the goal riding with it.
   void brakeReference();
-  /// The goal and the reference kept out of drive.keep_out.
+  /// A new keep-out (or the reference restarted): a reference inside it is let out, and held out
+  /// once it is.
+  void judgeKeepOut(const Eigen::AlignedBox2d& keep_out, const Eigen::Vector2d& reference);
+  /// The goal and the reference kept out of drive.keep_out: cut where the line to them enters it,
+  /// on its face exactly; from a face they may leave it or run along it.
   void keepOut(const Eigen::AlignedBox2d& keep_out, const Eigen::Vector2d& previous_reference);
+  /// The trot stopped: standing.
+  void stand(const BaseMeasurement& base);
   /// The trot's stop on the first cycle boundary a lead time ahead (every foot down from then).
   void stopOnCycleBoundary(double t);
   void trackFeet(double t, const Eigen::Matrix3Xd& feet);
@@ -84,6 +91,8 @@ class BaseFollower {
   bool commanded_ = false;
   bool driven_this_walk_ = false;  // the operator's command moved the base since the gait started
   double at_rest_since_ = 0.0;
+  Eigen::AlignedBox2d keep_out_;    // the keep-out judged last (empty: none yet)
+  bool escaping_keep_out_ = false;  // the reference started inside it and is not out yet
   std::uint64_t walks_started_ = 0;
 };
 

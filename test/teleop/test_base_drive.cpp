@@ -2,7 +2,8 @@
 // the command starts the gait at once and turns the base at its yaw rate, the base goes where
 // the target the station moves with the command needs it, the gait stops on a cycle boundary when
 // the command ends, and a halt brakes the reference to rest and stands the robot on the next
-// boundary.
+// boundary. At a keep-out box the reference is held on its face, and from there walks away from
+// it and slides along it; a command given just before a scheduled stop walks the base on after it.
 
 #include <cmath>
 #include <cstdio>
@@ -49,6 +50,8 @@ struct DriveRun {
   Eigen::Matrix3Xd feet = Eigen::Matrix3Xd::Zero(3, 4);
   double t = 1.0;
   Eigen::Vector3d x_d;
+  Eigen::AlignedBox2d keep_out;  // empty: anywhere
+  bool entered = false;          // the reference strictly inside keep_out after a tick
 
   DriveRun() {
     const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
@@ -62,10 +65,16 @@ struct DriveRun {
       BaseDrive drive;
       drive.command = command;
       drive.halt = halt;
+      drive.keep_out = keep_out;
       const WalkPlan& p = follower.update(t, base, feet, x_d, target_velocity, drive);
       base.pose = p.base.pose;
       base.velocity = p.base.rate.head<2>();
       x_d += target_velocity * kDt;
+      const Eigen::Vector2d ref = p.base.pose.head<2>();
+      if (!keep_out.isEmpty() && (ref.array() > keep_out.min().array()).all() &&
+          (ref.array() < keep_out.max().array()).all()) {
+        entered = true;
+      }
     }
   }
 };
@@ -196,6 +205,137 @@ TEST(BaseDrive, AHaltBeforeTheFirstStepCancelsTheStart) {
   EXPECT_FALSE(r.follower.walking());
   EXPECT_TRUE(std::isinf(r.follower.plan().trot.start));
   EXPECT_EQ(r.base.pose, Eigen::Vector3d::Zero());
+}
+
+TEST(BaseDrive, HeldOnAKeepOutsFaceTheBaseWalksAwayFromItAndAlongIt) {
+  // A wall ahead (the keep-out from x = 1 m on); driven at it with the target carried beyond, the
+  // reference is held on its face, at rest.
+  const Eigen::Vector3d v(0.3, 0.0, 0.0);
+  const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
+  const double target_at_face = 1.0 + ee.x();
+  const double kFace = target_at_face - ee.x();  // the goal's x of that target, to the bit
+  DriveRun held;
+  held.keep_out = Eigen::AlignedBox2d(Eigen::Vector2d(kFace, -3.0), Eigen::Vector2d(2.0, 3.0));
+  held.run(6.0, v, v);
+  EXPECT_GT(held.x_d.x() - ee.x(), kFace + 0.5);  // the station's target went far in
+  EXPECT_EQ(held.base.pose.x(), kFace);
+  EXPECT_EQ(held.follower.plan().base.rate.head<2>(), Eigen::Vector2d::Zero());
+  EXPECT_TRUE(held.follower.walking());
+  EXPECT_FALSE(held.entered);
+  // The operator's target back at the hand (as the governor holds it at the wall): driven away
+  // from the wall, and along its face, the base moves exactly as if there were no wall.
+  held.x_d.head<2>() = Eigen::Vector2d(target_at_face, ee.y());
+  const struct {
+    Eigen::Vector3d command;
+    double along_x, along_y;  // where the base must get to in 2 s, at least
+  } drives[] = {{Eigen::Vector3d(-0.3, 0.0, 0.0), -0.3, 0.0},
+                {Eigen::Vector3d(0.0, 0.3, 0.0), 0.0, 0.3},
+                {Eigen::Vector3d(0.0, -0.3, 0.0), 0.0, -0.3}};
+  for (const auto& d : drives) {
+    DriveRun walled = held, free = held;
+    free.keep_out = Eigen::AlignedBox2d();
+    walled.run(2.0, d.command, d.command);
+    free.run(2.0, d.command, d.command);
+    EXPECT_EQ(walled.base.pose, free.base.pose) << d.command.transpose();
+    const Eigen::Vector2d moved = walled.base.pose.head<2>() - held.base.pose.head<2>();
+    EXPECT_GT(moved.dot(Eigen::Vector2d(d.along_x, d.along_y).normalized()), 0.3)
+        << d.command.transpose();
+    EXPECT_LE(walled.base.pose.x(), kFace);
+    EXPECT_FALSE(walled.entered);
+  }
+  // Following the target alone (no command), a target back from the wall walks the base away.
+  DriveRun walled = held, free = held;
+  free.keep_out = Eigen::AlignedBox2d();
+  walled.x_d.x() = free.x_d.x() = kFace + ee.x() - 0.5;
+  walled.run(3.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  free.run(3.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(walled.base.pose, free.base.pose);
+  EXPECT_NEAR(walled.base.pose.x(), kFace - 0.5, 1e-9);
+}
+
+TEST(BaseDrive, AReferenceHeldAtAKeepOutNeverEntersItPushedInForSeconds) {
+  // Walls at faces whose coordinates are not binary fractions, approached from either side. The
+  // operator drives at one; the robot, shoved, is measured past the face while its reference is
+  // still 0.3 m short, and takes the reference with it in one step to where the cut goal is; then
+  // driven into it for 3 s. The reference is held on the face, never an ulp inside it (from where
+  // it used to walk on through).
+  int runs = 0, entered = 0, off_face = 0;
+  for (int k = 0; k < 200; ++k) {
+    for (const double side : {1.0, -1.0}) {
+      const double face = side * (0.05 + 0.000173 * k);
+      DriveRun r;
+      r.keep_out =
+          side > 0.0 ? Eigen::AlignedBox2d(Eigen::Vector2d(face, -3.0), Eigen::Vector2d(5.0, 3.0))
+                     : Eigen::AlignedBox2d(Eigen::Vector2d(-5.0, -3.0), Eigen::Vector2d(face, 3.0));
+      r.base.pose.x() = face - side * 0.35;
+      r.x_d.x() += r.base.pose.x();
+      const Eigen::Vector3d v(side * 0.3, 0.0, 0.0);
+      r.run(0.3, v, v);
+      r.base.pose.x() = face + side * 0.05;  // shoved past it
+      r.x_d.x() = face + side * (0.5 + walkingOcp().walk->model().ee_offset.x());
+      r.run(kDt, v, v);
+      r.run(3.0, v, v);
+      ++runs;
+      if (r.entered) ++entered;
+      if (std::abs(r.base.pose.x() - face) > 1e-9) ++off_face;
+    }
+  }
+  std::printf("%d walks into a keep-out: %d entered it, %d not on its face\n", runs, entered,
+              off_face);
+  EXPECT_EQ(entered, 0);
+  EXPECT_EQ(off_face, 0);
+}
+
+TEST(BaseDrive, DrivenJustBeforeAScheduledStopTheTrotStartsAgainAndTheBaseMoves) {
+  // The base walks 0.4 m to a target and its stop is scheduled on a cycle boundary; the operator
+  // drives it at 0.3 m/s half a lead time before that stop (too late to cancel it: the feet are
+  // landing). The trot stops, starts again a lead time on, and the base moves at the command.
+  const WalkSettings& w = walkSettings();
+  const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
+  DriveRun r;
+  r.x_d.x() = 0.4 + ee.x();
+  for (int i = 0; i < 4000 && !(r.follower.plan().trot.stop < kInf); ++i) {
+    r.run(kDt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  }
+  const double stop = r.follower.plan().trot.stop;
+  ASSERT_LT(stop, kInf);
+  r.run(stop - 0.5 * w.lead_time - r.t, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ASSERT_TRUE(r.follower.walking());
+  ASSERT_EQ(r.follower.plan().trot.stop, stop);
+  const double driven_at = r.t;
+  const Eigen::Vector3d v(0.3, 0.0, 0.0);
+  double restart = kInf, rest_from = kInf, rest_to = -kInf;
+  while (r.t < stop + 5.0) {
+    r.run(kDt, v, v);
+    const WalkPlan& p = r.follower.plan();
+    if (p.trot.start > stop && restart == kInf) restart = p.trot.start;
+    if (p.base.rate.x() == 0.0) {
+      rest_from = std::min(rest_from, r.t);
+      rest_to = std::max(rest_to, r.t);
+    }
+  }
+  std::printf(
+      "driven %.3f s before a stop: the trot again from %.3f s after it; the reference at rest "
+      "from %.3f to %.3f s after it\n",
+      stop - driven_at, restart - stop, rest_from - stop, rest_to - stop);
+  // The stop kept (every foot down at it), the new start a lead time after the stop at the least.
+  ASSERT_LT(restart, kInf);
+  EXPECT_GE(restart, stop + w.lead_time - 1e-9);
+  EXPECT_LT(restart, stop + w.lead_time + 2.0 * kDt);
+  EXPECT_EQ(r.follower.walksStarted(), 2u);
+  // At rest only until the new start; 5 s on at the command's speed, leading the moved target as
+  // a base driven as long from standing does.
+  EXPECT_LT(rest_to, restart + kDt);
+  DriveRun standing;
+  standing.run(5.0, v, v);
+  const double lead = r.base.pose.x() - (r.x_d.x() - ee.x());
+  const double standing_lead = standing.base.pose.x() - (standing.x_d.x() - ee.x());
+  std::printf(
+      "5 s on: rate %.4f m/s, leading the target by %.4f m (driven from standing: %.4f m/s, %.4f "
+      "m)\n",
+      r.follower.plan().base.rate.x(), lead, standing.follower.plan().base.rate.x(), standing_lead);
+  EXPECT_NEAR(r.follower.plan().base.rate.x(), v.x(), 0.005);
+  EXPECT_NEAR(lead, standing_lead, 0.005);
 }
 
 }  // namespace
