@@ -213,12 +213,12 @@ TEST(BaseDrive, HeldOnAKeepOutsFaceTheBaseWalksAwayFromItAndAlongIt) {
   const Eigen::Vector3d v(0.3, 0.0, 0.0);
   const Eigen::Vector2d ee = walkingOcp().walk->model().ee_offset;
   const double target_at_face = 1.0 + ee.x();
-  const double kFace = target_at_face - ee.x();  // the goal's x of that target, to the bit
+  const double face = target_at_face - ee.x();  // the goal's x of that target, to the bit
   DriveRun held;
-  held.keep_out = Eigen::AlignedBox2d(Eigen::Vector2d(kFace, -3.0), Eigen::Vector2d(2.0, 3.0));
+  held.keep_out = Eigen::AlignedBox2d(Eigen::Vector2d(face, -3.0), Eigen::Vector2d(2.0, 3.0));
   held.run(6.0, v, v);
-  EXPECT_GT(held.x_d.x() - ee.x(), kFace + 0.5);  // the station's target went far in
-  EXPECT_EQ(held.base.pose.x(), kFace);
+  EXPECT_GT(held.x_d.x() - ee.x(), face + 0.5);  // the station's target went far in
+  EXPECT_EQ(held.base.pose.x(), face);
   EXPECT_EQ(held.follower.plan().base.rate.head<2>(), Eigen::Vector2d::Zero());
   EXPECT_TRUE(held.follower.walking());
   EXPECT_FALSE(held.entered);
@@ -240,25 +240,25 @@ TEST(BaseDrive, HeldOnAKeepOutsFaceTheBaseWalksAwayFromItAndAlongIt) {
     const Eigen::Vector2d moved = walled.base.pose.head<2>() - held.base.pose.head<2>();
     EXPECT_GT(moved.dot(Eigen::Vector2d(d.along_x, d.along_y).normalized()), 0.3)
         << d.command.transpose();
-    EXPECT_LE(walled.base.pose.x(), kFace);
+    EXPECT_LE(walled.base.pose.x(), face);
     EXPECT_FALSE(walled.entered);
   }
   // Following the target alone (no command), a target back from the wall walks the base away.
   DriveRun walled = held, free = held;
   free.keep_out = Eigen::AlignedBox2d();
-  walled.x_d.x() = free.x_d.x() = kFace + ee.x() - 0.5;
+  walled.x_d.x() = free.x_d.x() = face + ee.x() - 0.5;
   walled.run(3.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   free.run(3.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   EXPECT_EQ(walled.base.pose, free.base.pose);
-  EXPECT_NEAR(walled.base.pose.x(), kFace - 0.5, 1e-9);
+  EXPECT_NEAR(walled.base.pose.x(), face - 0.5, 1e-9);
 }
 
 TEST(BaseDrive, AReferenceHeldAtAKeepOutNeverEntersItPushedInForSeconds) {
-  // Walls at faces whose coordinates are not binary fractions, approached from either side. The
-  // operator drives at one; the robot, shoved, is measured past the face while its reference is
-  // still 0.3 m short, and takes the reference with it in one step to where the cut goal is; then
-  // driven into it for 3 s. The reference is held on the face, never an ulp inside it (from where
-  // it used to walk on through).
+  // Walls with faces 5 to 8.5 cm from F_w's origin, approached from either side. The operator
+  // drives at one; the robot, shoved, is measured past the face while its reference is still 0.3 m
+  // short, and takes the reference with it in one step to where the cut goal is (the cut's
+  // rounding, from that far, larger than the face's ulp); then driven into it for 3 s. The
+  // reference is held on the face, never an ulp inside it (from where it used to walk on through).
   int runs = 0, entered = 0, off_face = 0;
   for (int k = 0; k < 200; ++k) {
     for (const double side : {1.0, -1.0}) {
