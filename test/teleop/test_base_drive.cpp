@@ -286,6 +286,22 @@ TEST(BaseDrive, AReferenceHeldAtAKeepOutNeverEntersItPushedInForSeconds) {
   EXPECT_EQ(off_face, 0);
 }
 
+TEST(BaseDrive, AReferenceStartingInsideAKeepOutIsLetOutThenHeldOut) {
+  // The keep-out about the standing robot (x, y in [-0.5, 0.5] m): driven ahead 3 s, the base walks
+  // out of it as with no box; driven back, it is held on the face it left by.
+  const Eigen::Vector3d v(0.3, 0.0, 0.0);
+  DriveRun r, free;
+  r.keep_out = Eigen::AlignedBox2d(Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(0.5, 0.5));
+  r.run(3.0, v, v);
+  free.run(3.0, v, v);
+  EXPECT_EQ(r.base.pose, free.base.pose);
+  EXPECT_GT(r.base.pose.x(), 0.5);
+  r.entered = false;
+  r.run(6.0, -v, -v);
+  EXPECT_EQ(r.base.pose.x(), 0.5);
+  EXPECT_FALSE(r.entered);
+}
+
 TEST(BaseDrive, DrivenJustBeforeAScheduledStopTheTrotStartsAgainAndTheBaseMoves) {
   // The base walks 0.4 m to a target and its stop is scheduled on a cycle boundary; the operator
   // drives it at 0.3 m/s half a lead time before that stop (too late to cancel it: the feet are
