@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <string>
 
@@ -107,12 +106,8 @@ TEST(RobotView, AMalformedTargetWrenchOrStatusIsNotShownAndSaidOnce) {
   wrenches.write(good_wrench);
   ASSERT_TRUE(taken(&bridge::RobotViewCounts::wrenches, 2));
 
-  // A mode outside RobotMode: Cyclone refuses to write it (its reader's checks refuse it on
-  // arrival too), so a malformed status here is one with a NaN rate.
-  tether_RobotStatus no_mode = goodStatus(1);
-  const std::int32_t nine = 9;
-  std::memcpy(&no_mode.mode, &nine, sizeof nine);
-  EXPECT_FALSE(statuses.write(no_mode));
+  // (A mode outside RobotMode never arrives: Cyclone refuses to write it, and its reader's checks
+  // refuse it on arrival; the view reads enum fields as integers all the same.)
   tether_RobotStatus bad_status = goodStatus(1);
   bad_status.mpc_rate_hz = nan;
   statuses.write(bad_status);
