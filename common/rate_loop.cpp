@@ -98,6 +98,8 @@ DurationStats RateLoop::periodStats() const {
 
 namespace {
 
+thread_local bool realtime_thread = false;  // see onRealtimeThread()
+
 /// The calling thread's nice value (Linux: per thread); 0 when set, else the errno.
 int setThreadNice(int nice) {
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
@@ -107,6 +109,7 @@ int setThreadNice(int nice) {
 }  // namespace
 
 bool requestRealtimeScheduling(int priority, const std::string& who, int fallback_nice) {
+  realtime_thread = true;
   sched_param param{};
   param.sched_priority = priority;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
@@ -125,7 +128,12 @@ bool requestRealtimeScheduling(int priority, const std::string& who, int fallbac
   return false;
 }
 
+bool onRealtimeThread() {
+  return realtime_thread;
+}
+
 void requestNormalScheduling(int nice) {
+  realtime_thread = false;
   int policy = SCHED_OTHER;
   sched_param param{};
   if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER) {

@@ -93,6 +93,12 @@ bool requestRealtimeScheduling(int priority, const std::string& who,
 /// at least as nice as `nice`: for work the real-time loops must preempt (the MPC's).
 void requestNormalScheduling(int nice);
 
+/// Whether the calling thread asked for real-time scheduling (requestRealtimeScheduling, granted
+/// or not, and no requestNormalScheduling since): what it calls must not wait for a lock that a
+/// normal-priority thread may hold while it writes a log line (an inversion that stalls the loop
+/// for as long as that thread is kept off the cores).
+bool onRealtimeThread();
+
 /// Keeps a SCHED_FIFO loop that runs behind (steps back to back to catch up) from starving the
 /// machine: after `limit` late steps in a row it sleeps one `pause` on the clock.
 class CatchUpBrake {

@@ -4,6 +4,7 @@
 #include <net/if.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +18,7 @@
 
 #include "common/clock.hpp"
 #include "common/config.hpp"
+#include "common/rate_loop.hpp"
 #include "tether_source_paths.hpp"
 
 namespace tether {
@@ -150,17 +152,24 @@ void decideDefault(ConfigState& s) {
 }
 
 /// The budget of routeCycloneLog(). Cyclone calls write() from any of its threads (holding its own
-/// log lock for reading), hence the mutex. Never destroyed: Cyclone may log until the process ends.
+/// log lock for reading), hence the mutex, and from a real-time loop's own (a writer's failed send
+/// when the network path is cut, at the loop's rate): that thread only counts its line, lock-free,
+/// and the next line of another thread, or the exit, tells the count. Never destroyed: Cyclone may
+/// log until the process ends.
 class CycloneLogBudget {
  public:
   static constexpr TimeNs kSummaryInterval = 5 * kNsPerSecond;
 
   void write(const dds_log_data_t& data) {
+    const bool error = (data.priority & (DDS_LC_FATAL | DDS_LC_ERROR)) != 0;
+    if (onRealtimeThread()) {
+      (error ? realtime_errors_ : realtime_others_).fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     std::string_view message(data.message, data.size);
     while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) {
       message.remove_suffix(1);
     }
-    const bool error = (data.priority & (DDS_LC_FATAL | DDS_LC_ERROR)) != 0;
     const spdlog::level::level_enum level =
         error                                   ? spdlog::level::err
         : (data.priority & DDS_LC_WARNING) != 0 ? spdlog::level::warn
@@ -168,6 +177,7 @@ class CycloneLogBudget {
                                                 : spdlog::level::debug;
     std::lock_guard lock(mutex_);
     const TimeNs now = clock_.now();
+    takeRealtime(now);
     Lane& lane = error ? errors_ : others_;
     if (lane.suppressed > 0 && now - lane.first_suppressed >= kSummaryInterval) {
       spdlog::log(lane.level,
@@ -199,6 +209,7 @@ class CycloneLogBudget {
   void flush() {
     std::lock_guard lock(mutex_);
     const TimeNs now = clock_.now();
+    takeRealtime(now);
     for (Lane* lane : {&errors_, &others_}) {
       if (lane->suppressed == 0) continue;
       spdlog::log(lane->level,
@@ -210,10 +221,28 @@ class CycloneLogBudget {
 
   CycloneLogCounts counts() {
     std::lock_guard lock(mutex_);
+    takeRealtime(clock_.now());
     return {forwarded_, suppressed_};
   }
 
  private:
+  /// The lines real-time threads counted since, as suppressed ones of their lanes (mutex_ held).
+  void takeRealtime(TimeNs now) {
+    const std::pair<std::atomic<std::uint64_t>*, Lane*> lanes[] = {{&realtime_errors_, &errors_},
+                                                                   {&realtime_others_, &others_}};
+    for (const auto& [count, lane] : lanes) {
+      const std::uint64_t n = count->exchange(0, std::memory_order_relaxed);
+      if (n == 0) continue;
+      if (lane->suppressed == 0) {
+        lane->first_suppressed = now;
+        lane->level = lane == &errors_ ? spdlog::level::err : spdlog::level::warn;
+        std::snprintf(lane->last, sizeof(lane->last), "a line of a real-time loop's thread");
+      }
+      lane->suppressed += n;
+      suppressed_ += n;
+    }
+  }
+
   struct Lane {
     TimeNs second_start = -kNsPerSecond;
     int lines = 0;
@@ -228,6 +257,7 @@ class CycloneLogBudget {
   Lane others_;
   std::uint64_t forwarded_ = 0;
   std::uint64_t suppressed_ = 0;
+  std::atomic<std::uint64_t> realtime_errors_{0}, realtime_others_{0};
 };
 
 CycloneLogBudget& cycloneLogBudget() {

@@ -12,6 +12,7 @@ tether_target_options(tether_protocol_peer)
 tether_add_test(test_protocol_unit LABEL unit
   SOURCES test_validation.cpp test_link_metrics.cpp test_impairment.cpp test_control_authority.cpp
           test_peer_clock.cpp test_streams.cpp test_state_codec.cpp test_target_codec.cpp
+          test_cyclone_log_budget.cpp
   DEPS tether_protocol)
 # The observer streams: names, QoS as Cyclone applies it (one in-process participant, domain 231),
 # the rate limiter, the codec (unit).
