@@ -189,9 +189,7 @@ void BaseFollower::scheduleGait(double t, const BaseMeasurement& base) {
   GaitWindow& trot = plan_.trot;
   if (!walking_) {
     if (!must_move) return;
-    walking_ = true;
-    ++walks_started_;
-    trot = GaitWindow{t + settings_.lead_time};
+    startWalk(t);
     spdlog::info(
         "robot_server: walk: the target left the arm's reach; stepping {:.2f} m, turning {:.2f} "
         "rad to ({:.2f}, {:.2f}, yaw {:.2f})",
@@ -253,6 +251,12 @@ void BaseFollower::keepOut(const Eigen::AlignedBox2d& keep_out,
   }
 }
 
+void BaseFollower::startWalk(double t) {
+  walking_ = true;
+  ++walks_started_;
+  plan_.trot = GaitWindow{t + settings_.lead_time};
+}
+
 void BaseFollower::stand(const BaseMeasurement& base) {
   walking_ = false;
   driven_this_walk_ = false;
@@ -276,9 +280,7 @@ bool BaseFollower::scheduleDrive(double t, const BaseMeasurement& base, const Ba
     // again, a lead time on.
     if (walking_ && t >= trot.stop) stand(base);
     if (!walking_) {
-      walking_ = true;
-      ++walks_started_;
-      trot = GaitWindow{t + settings_.lead_time};
+      startWalk(t);
       spdlog::info(
           "robot_server: walk: the operator drives the base at ({:.2f}, {:.2f}) m/s, {:.2f} rad/s "
           "(F_r); trotting",

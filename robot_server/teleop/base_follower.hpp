@@ -75,6 +75,8 @@ class BaseFollower {
   /// The goal and the reference kept out of drive.keep_out: cut where the line to them enters it,
   /// on its face exactly; from a face they may leave it or run along it.
   void keepOut(const Eigen::AlignedBox2d& keep_out, const Eigen::Vector2d& previous_reference);
+  /// A walk starts: the trot a lead time on.
+  void startWalk(double t);
   /// The trot stopped: standing.
   void stand(const BaseMeasurement& base);
   /// The trot's stop on the first cycle boundary a lead time ahead (every foot down from then).
